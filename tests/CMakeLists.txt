@@ -1,0 +1,26 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per module folder under tests/, built from every .cpp in it.
+function(pdamp_test_suite module)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${module} ${sources})
+  target_link_libraries(test_${module} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${module} PRIVATE PDAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                    PDAMP_BINARY="$<TARGET_FILE:pdamp>")
+  add_dependencies(test_${module} pdamp)
+  gtest_discover_tests(test_${module} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900)
+endfunction()
+
+pdamp_test_suite(core pdamp_core)
+pdamp_test_suite(dem pdamp_dem)
+pdamp_test_suite(fem pdamp_fem)
+pdamp_test_suite(analysis pdamp_analysis)
+pdamp_test_suite(coupling pdamp_coupling)
+pdamp_test_suite(scenario pdamp_scenario)
+pdamp_test_suite(io pdamp_io)
+pdamp_test_suite(app pdamp_io)

@@ -33,12 +33,12 @@ find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig REQUIRED)
 # OpenBLAS explicitly: CHOLMOD's supernodal factorisation is BLAS-bound and the reference BLAS is ~5x slower.
 find_library(OPENBLAS_LIBRARY NAMES openblas PATHS /usr/lib/x86_64-linux-gnu/openblas-pthread REQUIRED)
+# Spectra (eigenvalues by shift-invert on the CHOLMOD factor) is header-only.
+find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
 add_library(pdamp_cholmod INTERFACE)
-target_include_directories(pdamp_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(pdamp_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR} ${SPECTRA_INCLUDE_DIR})
 target_link_libraries(pdamp_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_CONFIG_LIBRARY} ${OPENBLAS_LIBRARY})
 
-# Spectra is header-only.
-find_path(SPECTRA_INCLUDE_DIR Spectra/SymEigsShiftSolver.h REQUIRED)
 
 # Each module is a library; its sources are every .cpp in its folder, so modules grow without touching this file.
 # The dependency graph (docs/architecture.md) is enforced by the link lines below: core <- dem, fem, analysis
@@ -69,9 +69,6 @@ pdamp_module(dem)
 pdamp_link(dem pdamp_core)
 pdamp_module(fem)
 pdamp_link(fem pdamp_core Eigen3::Eigen pdamp_cholmod)
-if(TARGET pdamp_fem)
-  target_include_directories(pdamp_fem SYSTEM PUBLIC ${SPECTRA_INCLUDE_DIR})
-endif()
 pdamp_module(analysis)
 pdamp_link(analysis pdamp_core)
 pdamp_module(coupling)

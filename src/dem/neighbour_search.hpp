@@ -1,0 +1,33 @@
+#pragma once
+// Neighbour search: a uniform cell grid bins the particles, and a Verlet half list (pairs i < j within
+// r_i + r_j + margin) is stored in CSR form. The list is rebuilt by its owner only when some particle has moved
+// more than half the skin since the last build. The grid spans the particles' bounding box, so a later domain
+// decomposition can build it over its own sub-domain plus ghosts.
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "dem/particles.hpp"
+
+namespace pdamp::dem {
+
+/// Half neighbour list in CSR form: the partners of i are partners[offsets[i] .. offsets[i+1]), all > i and
+/// in ascending order.
+struct PairList {
+  std::vector<std::uint32_t> offsets;
+  std::vector<Index> partners;
+
+  std::size_t n_pairs() const { return partners.size(); }
+  Index n_rows() const { return offsets.empty() ? 0 : static_cast<Index>(offsets.size() - 1); }
+};
+
+/// Builds the half list of all pairs with |x_i - x_j| < r_i + r_j + margin, using a cell grid with cells no
+/// smaller than 2 max(r) + margin. Rows are built in fixed blocks, so the list does not depend on n_threads.
+void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double margin,
+                     int n_threads, PairList& list);
+
+/// Reference: the same list by testing every pair, O(n^2).
+PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                                     double margin);
+
+}  // namespace pdamp::dem

@@ -67,20 +67,22 @@ struct ContactGeometry {
 /// The history of one contact: tangential gap, rolling angle, and whether the pair is adhesively engaged
 /// (has touched and not yet snapped off).
 struct ContactHistory {
-  Vec3 tangential;  ///< g_T [m]
-  Vec3 rolling;     ///< rolling angle history [rad]
-  std::uint8_t engaged = 0;
+  Vec3 tangential;          ///< g_T [m]
+  Vec3 rolling;             ///< rolling angle history [rad]
+  double repulsion = 0.0;   ///< P = |f_CN| at the last evaluation [N], for the energy ledger's trapezoid rule
+  std::uint8_t engaged = 0;   ///< adhesion: has touched and not yet snapped off
+  std::uint8_t touching = 0;  ///< g_N <= 0 at the last evaluation (its spring may hold energy in the cut-off)
 };
 
-/// What one contact does to its two bodies during a step, and the energy it dissipated in that step.
+/// What one contact does to its two bodies during a step. The ledger derives the normal and frictional
+/// dissipation from the work of these forces (book_contact_energy); the rolling share and the adhesion
+/// hysteresis are reported here.
 struct ContactResult {
   Vec3 force_on_i;  ///< total force on i; j receives the opposite
   Vec3 torque_on_i;
   Vec3 torque_on_j;
-  double dissipated_normal = 0.0;    ///< normal dashpot and tension cut-off [J]
-  double dissipated_friction = 0.0;  ///< tangential dashpot plus sliding [J]
-  double dissipated_rolling = 0.0;   ///< rolling resistance [J]
-  double dissipated_adhesion = 0.0;  ///< adhesion hysteresis, booked at snap-off [J]
+  double dissipated_rolling = 0.0;   ///< rolling resistance, from its power balance [J]
+  double dissipated_adhesion = 0.0;  ///< adhesion hysteresis, F_po d_adh / 2 at snap-off [J]
 };
 
 /// Projects a stored history vector onto the plane normal to n and rescales it to its previous length, as
@@ -121,8 +123,7 @@ inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiff
 ///
 /// Adhesion has hysteresis: a pair feels the adhesive tail only after it has touched, and snaps off at
 /// g_N = d_adh, which dissipates F_po d_adh / 2 per contact. Rolling resistance uses k_R = k_T r_eff^2 and
-/// d_R = d_T r_eff^2 on omega_R, the tangential part of omega_i - omega_j. Dissipation follows from each
-/// law's power balance, so that the energy ledger closes. Units: SI.
+/// d_R = d_T r_eff^2 on omega_R, the tangential part of omega_i - omega_j. Units: SI.
 template <bool kAdhesion, bool kRolling>
 inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactLaw& law, ContactHistory& history,
                                       double dt) {
@@ -130,6 +131,8 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
   const Vec3& n = geo.normal;
   const double g = geo.gap;
   if (g > 0.0) {
+    history.repulsion = 0.0;
+    history.touching = 0;
     history.tangential = Vec3{};
     if constexpr (kRolling) history.rolling = Vec3{};
     if constexpr (kAdhesion) {
@@ -152,15 +155,16 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
   const double damping = law.damping_factor * std::sqrt(law.normal_stiffness * geo.effective_mass);
   const double spring_dashpot = law.normal_stiffness * g + damping * gap_rate;
   const double repulsion = spring_dashpot < 0.0 ? -spring_dashpot : 0.0;
-  // Power balance of the normal law: dE_spring/dt + P gdot + dissipation rate = 0.
-  result.dissipated_normal = -dt * gap_rate * (repulsion + law.normal_stiffness * g);
+  history.repulsion = repulsion;
+  history.touching = 1;
   Vec3 force = -repulsion * n;
 
   // Tangential: the history is rotated into the current tangent plane, then advanced.
   const Vec3 v_t = geo.relative_velocity - v_n * n;
   history.tangential = rotate_history_into_plane(history.tangential, n);
+  double friction_estimate = 0.0;  // the ledger measures friction from the work instead
   const Vec3 f_t = coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping,
-                                          law.friction * repulsion, dt, result.dissipated_friction);
+                                          law.friction * repulsion, dt, friction_estimate);
   force += f_t;
   const Vec3 arm_torque = cross(n, f_t);
   result.torque_on_i = geo.lever_i * arm_torque;
@@ -197,6 +201,7 @@ struct ContactEnergy {
 
 inline ContactEnergy contact_energy(double gap, double effective_radius, const ContactLaw& law,
                                     const ContactHistory& history) {
+  // An apart pair keeps no spring energy even if its history has not been cleared yet.
   ContactEnergy energy;
   if (gap <= 0.0) {
     energy.normal_spring = 0.5 * law.normal_stiffness * gap * gap;
@@ -210,6 +215,47 @@ inline ContactEnergy contact_energy(double gap, double effective_radius, const C
     energy.adhesion = g <= 0.0 ? f_po * g : f_po * (g - 0.5 * g * g / law.adhesion_distance);
   }
   return energy;
+}
+
+}  // namespace pdamp::dem
+
+namespace pdamp::dem {
+
+inline double stored_energy(double gap, double effective_radius, const ContactLaw& law,
+                            const ContactHistory& history) {
+  const ContactEnergy e = contact_energy(gap, effective_radius, law, history);
+  return e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion;
+}
+
+/// Dissipation of one contact over one step, split for the ledger.
+struct ContactDissipation {
+  double normal = 0.0;
+  double friction = 0.0;
+  double rolling = 0.0;
+  double adhesion = 0.0;
+};
+
+/// The energy one contact dissipated during a step, from its work balance. Velocity Verlet changes the kinetic
+/// energy by exactly the trapezoid work (F_n + F_{n+1})/2 . dx (plus a bounded term that telescopes), so
+///   dissipated = -work - (stored_{n+1} - stored_n),
+/// with `work` that trapezoid work of the contact on its two bodies (relative to a moving wall), makes the ledger
+/// close to round-off and O(dt^2) boundary terms rather than drifting. The normal share is the same trapezoid
+/// along the gap for the normal law alone, -(P_n + P_{n+1})/2 (g_{n+1} - g_n) - (E_N,n+1 - E_N,n); rolling and
+/// adhesion come from the kernel; friction (tangential dashpot plus sliding) is the rest.
+inline ContactDissipation contact_dissipation(const ContactLaw& law, double effective_radius,
+                                              const ContactHistory& before, double gap_before,
+                                              const ContactHistory& after, double gap_after, double work,
+                                              const ContactResult& result) {
+  ContactDissipation d;
+  const double total = -work - (stored_energy(gap_after, effective_radius, law, after) -
+                                stored_energy(gap_before, effective_radius, law, before));
+  const double overlap_before = std::min(gap_before, 0.0), overlap_after = std::min(gap_after, 0.0);
+  d.normal = -0.5 * (before.repulsion + after.repulsion) * (gap_after - gap_before) -
+             0.5 * law.normal_stiffness * (overlap_after * overlap_after - overlap_before * overlap_before);
+  d.rolling = result.dissipated_rolling;
+  d.adhesion = result.dissipated_adhesion;
+  d.friction = total - d.normal - d.rolling - d.adhesion;
+  return d;
 }
 
 }  // namespace pdamp::dem

@@ -39,6 +39,8 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   }
   const Index n = particles_.size();
   wall_history_.assign(walls_.size() * n, ContactHistory{});
+  wall_contact_force_.assign(walls_.size() * n, Vec3{});
+  wall_contact_torque_.assign(walls_.size() * n, Vec3{});
   wall_force_.assign(walls_.size(), Vec3{});
   block_sums_.resize(n_blocks_for(n));
   for (BlockSums& sums : block_sums_) sums.wall_force.assign(walls_.size(), Vec3{});
@@ -70,7 +72,12 @@ void DemSystem::rebuild_neighbour_list() {
   ++n_list_builds_;
 
   // Carry each surviving pair's history over: both rows are sorted by partner, so a merge finds them.
+  std::vector<Vec3> old_force = std::move(pair_force_), old_torque_i = std::move(pair_torque_i_),
+                    old_torque_j = std::move(pair_torque_j_);
   pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
+  pair_force_.assign(pairs_.n_pairs(), Vec3{});
+  pair_torque_i_.assign(pairs_.n_pairs(), Vec3{});
+  pair_torque_j_.assign(pairs_.n_pairs(), Vec3{});
   if (!old_pairs.partners.empty()) {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
     for (Index i = 0; i < n; ++i) {
@@ -78,13 +85,15 @@ void DemSystem::rebuild_neighbour_list() {
       const std::uint32_t old_end = old_pairs.offsets[i + 1];
       for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
         while (k_old < old_end && old_pairs.partners[k_old] < pairs_.partners[k]) ++k_old;
-        if (k_old < old_end && old_pairs.partners[k_old] == pairs_.partners[k]) pair_history_[k] = old_history[k_old];
+        if (k_old < old_end && old_pairs.partners[k_old] == pairs_.partners[k]) {
+          pair_history_[k] = old_history[k_old];
+          pair_force_[k] = old_force[k_old];
+          pair_torque_i_[k] = old_torque_i[k_old];
+          pair_torque_j_[k] = old_torque_j[k_old];
+        }
       }
     }
   }
-  pair_force_.assign(pairs_.n_pairs(), Vec3{});
-  pair_torque_i_.assign(pairs_.n_pairs(), Vec3{});
-  pair_torque_j_.assign(pairs_.n_pairs(), Vec3{});
 
   // Reverse CSR, in ascending pair order so that the gather's summation order is fixed.
   reverse_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
@@ -101,20 +110,22 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
   const Index n_blocks = n_blocks_for(n);
   const std::size_t n_walls = walls_.size();
   const ContactLaw& law = params_.law;
+  const double dt = params_.dt;
   const auto& x = particles_.position;
-  const auto& v = particles_.velocity;
+  const auto& v = particles_.velocity;  // half-step velocities during a step
   const auto& w = particles_.angular_velocity;
   const auto& r = particles_.radius;
   const auto& m = particles_.mass;
+  const auto& kinematic = particles_.kinematic;
 
-  // Wall kinematics over this step: position at t, velocity as the mean over the step (matches the particles'
-  // half-step velocities).
-  std::vector<Vec3> wall_point(n_walls), wall_velocity(n_walls);
+  // Wall kinematics over this step: position at t, displacement over the step, mean velocity over the step (it
+  // matches the particles' half-step velocities).
+  std::vector<Vec3> wall_point(n_walls), wall_step(n_walls), wall_velocity(n_walls);
   for (std::size_t k = 0; k < n_walls; ++k) {
     wall_point[k] = walls_[k].point_at(time_);
-    const double t0 = history_dt > 0.0 ? time_ - params_.dt : time_;
-    const double t1 = history_dt > 0.0 ? time_ : time_ + params_.dt;
-    wall_velocity[k] = (walls_[k].point_at(t1) - walls_[k].point_at(t0)) / params_.dt;
+    const double t0 = history_dt > 0.0 ? time_ - dt : time_;
+    wall_step[k] = walls_[k].point_at(t0 + dt) - walls_[k].point_at(t0);
+    wall_velocity[k] = wall_step[k] / dt;
   }
 
 #pragma omp parallel num_threads(params_.n_threads)
@@ -134,13 +145,11 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           const double dist2 = norm2(d);
           const double touch = ri + r[j];
           ContactHistory& history = pair_history_[k];
-          if (dist2 > touch * touch && (!kAdhesion || !history.engaged)) {
+          const Vec3 force_before = pair_force_[k];
+          if (dist2 > touch * touch && !history.touching && (!kAdhesion || !history.engaged)) {
             history.tangential = Vec3{};
             if constexpr (kRolling) history.rolling = Vec3{};
-            pair_force_[k] = Vec3{};
-            pair_torque_i_[k] = Vec3{};
-            pair_torque_j_[k] = Vec3{};
-            continue;
+            continue;  // apart now and at the last step: the buffers already hold zeros
           }
           const double dist = std::sqrt(dist2);
           ContactGeometry geo;
@@ -153,11 +162,30 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           geo.relative_spin = w[i] - w[j];
           geo.effective_mass = m[i] * m[j] / (m[i] + m[j]);
           geo.effective_radius = ri * r[j] / touch;
+          const ContactHistory before = history;
           const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, law, history, history_dt);
+          if (count_energy) {
+            const double gap_before = norm(d - dt * (v[j] - v[i])) - touch;
+            const double work = 0.5 * dt *
+                                (dot(force_before + result.force_on_i, v[i] - v[j]) +
+                                 dot(pair_torque_i_[k] + result.torque_on_i, w[i]) +
+                                 dot(pair_torque_j_[k] + result.torque_on_j, w[j]));
+            sums.add(contact_dissipation(law, geo.effective_radius, before, gap_before, history, geo.gap, work,
+                                         result));
+            // A driven particle is a boundary: what the contact does on it is supplied by its driver.
+            if (kinematic[i] | kinematic[j]) {
+              const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
+              if (kinematic[i]) {
+                sums.wall_work -= dt * dot(mean_force, v[i]) + 0.5 * dt * dot(pair_torque_i_[k] + result.torque_on_i, w[i]);
+              }
+              if (kinematic[j]) {
+                sums.wall_work += dt * dot(mean_force, v[j]) - 0.5 * dt * dot(pair_torque_j_[k] + result.torque_on_j, w[j]);
+              }
+            }
+          }
           pair_force_[k] = result.force_on_i;
           pair_torque_i_[k] = result.torque_on_i;
           pair_torque_j_[k] = result.torque_on_j;
-          sums.add(result);
         }
       }
     }
@@ -179,10 +207,12 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           t += pair_torque_j_[k];
         }
         for (std::size_t k = 0; k < n_walls; ++k) {
-          ContactHistory& history = wall_history_[k * n + i];
+          const std::size_t slot = k * n + i;
+          ContactHistory& history = wall_history_[slot];
           const Vec3& wall_normal = walls_[k].normal;
           const double gap = dot(x[i] - wall_point[k], wall_normal) - r[i];
-          if (gap > 0.0 && (!kAdhesion || !history.engaged)) {
+          const Vec3 force_before = wall_contact_force_[slot];
+          if (gap > 0.0 && !history.touching && (!kAdhesion || !history.engaged)) {
             history.tangential = Vec3{};
             if constexpr (kRolling) history.rolling = Vec3{};
             continue;
@@ -196,12 +226,23 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           geo.relative_spin = w[i];
           geo.effective_mass = m[i];
           geo.effective_radius = r[i];
+          const ContactHistory before = history;
           const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, wall_laws_[k], history, history_dt);
+          if (count_energy) {
+            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
+            const double gap_before = gap - dot(dt * v[i] - wall_step[k], wall_normal);
+            const double work = dot(mean_force, dt * v[i] - wall_step[k]) +
+                                0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i]);
+            sums.add(contact_dissipation(wall_laws_[k], r[i], before, gap_before, history, gap, work, result));
+            sums.wall_work += kinematic[i] ? -dot(mean_force, wall_step[k] + dt * v[i]) + dot(mean_force, wall_step[k]) -
+                                                 0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i])
+                                           : dot(mean_force, wall_step[k]);
+          }
+          wall_contact_force_[slot] = result.force_on_i;
+          wall_contact_torque_[slot] = result.torque_on_i;
           f += result.force_on_i;
           t += result.torque_on_i;
           sums.wall_force[k] -= result.force_on_i;
-          sums.wall_work += history_dt * dot(result.force_on_i, wall_velocity[k]);
-          sums.add(result);
         }
         particles_.force[i] = f;
         particles_.torque[i] = t;
@@ -253,6 +294,7 @@ EnergyLedger DemSystem::energy() const {
   const auto& p = particles_;
   const Index n = p.size();
   for (Index i = 0; i < n; ++i) {
+    if (p.kinematic[i]) continue;  // driven particles are boundaries, like walls
     ledger.kinetic_translational += 0.5 * p.mass[i] * norm2(p.velocity[i]);
     ledger.kinetic_rotational += 0.5 * 0.4 * p.mass[i] * p.radius[i] * p.radius[i] * norm2(p.angular_velocity[i]);
     ledger.gravitational -= p.mass[i] * dot(params_.gravity, p.position[i]);

@@ -70,11 +70,11 @@ class DemSystem {
       dissipated_normal = dissipated_friction = dissipated_rolling = dissipated_adhesion = wall_work = 0.0;
       std::fill(wall_force.begin(), wall_force.end(), Vec3{});
     }
-    void add(const ContactResult& r) {
-      dissipated_normal += r.dissipated_normal;
-      dissipated_friction += r.dissipated_friction;
-      dissipated_rolling += r.dissipated_rolling;
-      dissipated_adhesion += r.dissipated_adhesion;
+    void add(const ContactDissipation& d) {
+      dissipated_normal += d.normal;
+      dissipated_friction += d.friction;
+      dissipated_rolling += d.rolling;
+      dissipated_adhesion += d.adhesion;
     }
   };
   template <bool kAdhesion, bool kRolling>
@@ -103,6 +103,8 @@ class DemSystem {
   std::vector<std::uint32_t> reverse_pairs_;
 
   std::vector<ContactHistory> wall_history_;  ///< [w * n + i]
+  std::vector<Vec3> wall_contact_force_;      ///< force of wall w on particle i at the last step, [w * n + i]
+  std::vector<Vec3> wall_contact_torque_;
   std::vector<Vec3> wall_force_;
   std::vector<BlockSums> block_sums_;
   EnergyLedger accumulated_;  ///< only the accumulated terms are kept up to date

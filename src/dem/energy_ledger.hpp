@@ -7,7 +7,7 @@ namespace pdamp::dem {
 
 struct EnergyLedger {
   // State terms at the current step [J].
-  double kinetic_translational = 0.0;
+  double kinetic_translational = 0.0;  ///< free particles only; driven ones count as boundaries
   double kinetic_rotational = 0.0;
   double gravitational = 0.0;  ///< -sum m_i g . x_i
   double normal_spring = 0.0;
@@ -15,7 +15,7 @@ struct EnergyLedger {
   double rolling_spring = 0.0;
   double adhesion = 0.0;  ///< potential of engaged adhesive pairs (contact_energy)
   // Accumulated since the start [J].
-  double wall_work = 0.0;  ///< work done on the particles by moving walls
+  double wall_work = 0.0;  ///< work done on the particles by moving walls and driven (kinematic) particles
   double dissipated_normal = 0.0;
   double dissipated_friction = 0.0;
   double dissipated_rolling = 0.0;

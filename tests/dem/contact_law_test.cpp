@@ -162,6 +162,7 @@ TEST(Adhesion, SlowSeparationPullsWithDmtPullOffForce) {
     snapped = system.energy().dissipated_adhesion > 0.0;
   }
   ASSERT_TRUE(snapped);
+  EXPECT_LT(std::abs(system.energy().closure()), 1e-3 * system.energy().dissipated_total());
   const double f_po = 4.0 * std::numbers::pi * gamma * kRadius * r_b / (kRadius + r_b);
   EXPECT_NEAR(max_pull, f_po, 1e-2 * f_po);
   EXPECT_NEAR(system.energy().dissipated_adhesion, 0.5 * f_po * d_adh, 1e-12 * f_po * d_adh);
@@ -197,9 +198,6 @@ TEST(ContactLaw, CoulombLimitHoldsAndHistoryResetsOnSlip) {
   const double damping = law.damping_factor * std::sqrt(law.normal_stiffness * geo.effective_mass);
   EXPECT_NEAR(-(law.tangential_stiffness * history.tangential.x + damping * 1.0), r.force_on_i.x,
               1e-12 * normal);
-  // Power balance: what the force took out of the bodies less what the spring now stores.
-  const double stored = 0.5 * law.tangential_stiffness * norm2(history.tangential);
-  EXPECT_NEAR(r.dissipated_friction, -1e-6 * r.force_on_i.x * 1.0 - stored, 1e-12 * stored);
 }
 
 TEST(ContactLaw, HistoryIsRotatedIntoTangentPlaneWithoutChangingLength) {

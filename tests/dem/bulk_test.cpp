@@ -1,0 +1,192 @@
+// Many-particle properties: energy conservation and ledger closure, static equilibrium on a floor,
+// neighbour search against brute force, and independence of the thread count and the skin.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/contact_theory.hpp"
+#include "dem/particle_generation.hpp"
+#include "dem_fixtures.hpp"
+
+namespace pdamp::dem {
+namespace {
+
+using namespace testing;
+
+constexpr double kD50 = 1.0e-3, kSigma = 0.2707, kRMin = 0.353414e-3, kRMax = 0.707385e-3;
+
+std::vector<ParticleInit> gas(std::size_t count, Vec3 lo, Vec3 hi, double speed, std::uint64_t seed = 7) {
+  GenerationParams gen;
+  gen.distribution = {kD50, kSigma, kRMin, kRMax};
+  gen.seed = seed;
+  gen.arrangement = Arrangement::random;
+  gen.region_min = lo;
+  gen.region_max = hi;
+  gen.count = count;
+  gen.random_velocity = speed;
+  return generate_particles(gen);
+}
+
+double smallest_contact_time(const ContactLaw& law) {
+  return head_on_impact(law.normal_stiffness, 0.5 * sphere_mass(kRMin), law.damping_factor).contact_duration;
+}
+
+TEST(EnergyLedger, ElasticFrictionlessGasConservesTotalEnergy) {
+  const Vec3 lo{0, 0, 0}, hi{12e-3, 12e-3, 12e-3};
+  const ContactLaw law = make_law(1.0, 0.0);
+  DemParams params = make_params(law, smallest_contact_time(law) / 60.0, {0, 0, -9.81});
+  DemSystem system(params, make_store(gas(300, lo, hi, 0.3)), make_box(lo, hi));
+  const double e0 = system.energy().current_total();
+  double worst = 0.0;
+  for (int s = 0; s < 10000; ++s) {
+    system.step();
+    if (s % 100 == 99) worst = std::max(worst, std::abs(system.energy().current_total() - e0));
+  }
+  EXPECT_GT(system.n_list_builds(), 1);
+  EXPECT_LT(worst / std::abs(e0), 1e-4);
+  EXPECT_LT(std::abs(system.energy().dissipated_total()), 1e-6 * std::abs(e0));
+}
+
+TEST(EnergyLedger, DissipativeGasLedgerClosesWithinOnePercentOfDissipation) {
+  const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
+  const ContactLaw law = make_law(0.4, 0.4);
+  DemSystem system(make_params(law, 2.5e-6, {0, 0, -9.81}), make_store(gas(300, lo, hi, 0.3)), make_box(lo, hi));
+  for (int s = 0; s < 10000; ++s) system.step();
+  const EnergyLedger ledger = system.energy();
+  EXPECT_GT(ledger.dissipated_normal, 0.0);
+  EXPECT_GT(ledger.dissipated_friction, 0.0);
+  EXPECT_GT(ledger.dissipated_total(), 0.3 * ledger.initial_total - ledger.gravitational);
+  EXPECT_LT(std::abs(ledger.closure()), 1e-2 * ledger.dissipated_total());
+}
+
+TEST(EnergyLedger, MovingWallWorkClosesTheBalance) {
+  // A piston compresses a frictional powder: its work must show up as stored plus dissipated energy.
+  const Vec3 lo{0, 0, 0}, hi{8e-3, 8e-3, 8e-3};
+  const ContactLaw law = make_law(0.4, 0.4);
+  std::vector<PlaneWall> walls = make_box(lo, hi);
+  walls.back().motion.kind = WallMotion::Kind::velocity;
+  walls.back().motion.velocity = {0, 0, -0.1};
+  DemSystem system(make_params(law, 2.5e-6, {0, 0, -9.81}), make_store(gas(200, lo, hi, 0.05)), walls);
+  for (int s = 0; s < 12000; ++s) system.step();
+  const EnergyLedger ledger = system.energy();
+  EXPECT_GT(ledger.wall_work, 0.0);
+  EXPECT_LT(std::abs(ledger.closure()), 1e-2 * ledger.dissipated_total());
+}
+
+/// Settles 100 random particles in a 6 x 6 mm column; returns the floor's and all walls' mean vertical reaction
+/// over a final window, with the weight.
+struct Settled {
+  double floor = 0.0, all_walls = 0.0, weight = 0.0, kinetic = 0.0;
+};
+
+Settled settle_column(double side_friction) {
+  const Vec3 lo{0, 0, 0}, hi{6e-3, 6e-3, 30e-3};
+  const std::vector<ParticleInit> inits = gas(100, lo, {6e-3, 6e-3, 16e-3}, 0.0, 3);
+  DemSystem system(make_params(make_law(0.2, 0.4), 2.5e-6, {0, 0, -9.81}), make_store(inits),
+                   make_box(lo, hi, false, side_friction));
+  Settled out;
+  for (double m : system.particles().mass) out.weight += 9.81 * m;
+  for (int s = 0; s < 100000; ++s) system.step();
+  const int window = 1000;
+  for (int s = 0; s < window; ++s) {
+    system.step();
+    out.floor += -system.wall_force(0).z / window;
+    for (std::size_t k = 0; k < system.walls().size(); ++k) out.all_walls += -system.wall_force(k).z / window;
+  }
+  out.kinetic = system.energy().kinetic_translational;
+  return out;
+}
+
+TEST(StaticEquilibrium, FloorCarriesTheWeightOfASettledPowder) {
+  // Frictionless side walls cannot carry weight, so the floor must carry all of it.
+  const Settled s = settle_column(0.0);
+  EXPECT_LT(s.kinetic, 1e-12);
+  EXPECT_NEAR(s.floor, s.weight, 1e-3 * s.weight);
+}
+
+TEST(StaticEquilibrium, WallReactionsAddUpToTheWeightWithFrictionalWalls) {
+  // Frictional side walls carry part of the load (Janssen), but all walls together carry the weight.
+  const Settled s = settle_column(-1.0);
+  EXPECT_LT(s.kinetic, 1e-10);
+  EXPECT_NEAR(s.all_walls, s.weight, 1e-3 * s.weight);
+  EXPECT_GT(std::abs(s.floor - s.weight), 1e-3 * s.weight);
+}
+
+TEST(NeighbourSearch, CellGridFindsExactlyTheBruteForcePairs) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    GenerationParams gen;
+    gen.distribution = {kD50, kSigma, kRMin, kRMax};
+    gen.seed = seed;
+    gen.arrangement = Arrangement::random;
+    gen.region_min = {0, 0, 0};
+    gen.region_max = {10e-3, 7e-3, 9e-3};
+    gen.count = 400;
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    RadiusSampler jitter(gen.distribution, seed + 100);
+    for (const ParticleInit& p : generate_particles(gen)) {
+      // Shift by up to a radius so that some pairs overlap, as in a compressed bed.
+      x.push_back(p.position + p.radius * Vec3{jitter.uniform() - 0.5, jitter.uniform() - 0.5, jitter.uniform() - 0.5});
+      r.push_back(p.radius);
+    }
+    for (double margin : {0.0, 1e-4, 5e-4}) {
+      const PairList reference = build_pair_list_brute_force(x, r, margin);
+      for (int threads : {1, 2}) {
+        PairList list;
+        build_pair_list(x, r, margin, threads, list);
+        EXPECT_EQ(list.offsets, reference.offsets) << "seed " << seed << " margin " << margin;
+        EXPECT_EQ(list.partners, reference.partners) << "seed " << seed << " margin " << margin;
+      }
+      EXPECT_GT(reference.n_pairs(), 0u);
+    }
+  }
+}
+
+struct Snapshot {
+  std::vector<Vec3> x, v, w;
+  EnergyLedger ledger;
+};
+
+Snapshot run_powder(int threads, double skin, int steps) {
+  const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
+  DemParams params = make_params(make_law(0.4, 0.4), 2.5e-6, {0, 0, -9.81}, skin);
+  params.n_threads = threads;
+  DemSystem system(params, make_store(gas(400, lo, hi, 0.2)), make_box(lo, hi));
+  for (int s = 0; s < steps; ++s) system.step();
+  return {system.particles().position, system.particles().velocity, system.particles().angular_velocity,
+          system.energy()};
+}
+
+TEST(Determinism, ResultsAreBitIdenticalForAnyThreadCount) {
+  const Snapshot one = run_powder(1, 1e-4, 3000);
+  const Snapshot two = run_powder(2, 1e-4, 3000);
+  const Snapshot again = run_powder(2, 1e-4, 3000);
+  EXPECT_TRUE(one.x == two.x && one.v == two.v && one.w == two.w);
+  EXPECT_TRUE(two.x == again.x && two.v == again.v);
+  EXPECT_EQ(one.ledger.dissipated_friction, two.ledger.dissipated_friction);
+}
+
+TEST(Determinism, SkinChangesOnlyWhenTheListIsRebuiltNotTheResults) {
+  // Pairs inside the skin but apart add exact zeros, so the skin must not change a single bit.
+  const Snapshot thin = run_powder(2, 2e-5, 3000);
+  const Snapshot thick = run_powder(2, 3e-4, 3000);
+  EXPECT_TRUE(thin.x == thick.x && thin.v == thick.v && thin.w == thick.w);
+}
+
+TEST(Generation, TruncatedLogNormalHasRequestedMedianAndBounds) {
+  SizeDistribution d{kD50, kSigma, kRMin, kRMax};
+  RadiusSampler sample(d, 42);
+  std::vector<double> diameters;
+  for (int k = 0; k < 20001; ++k) diameters.push_back(2.0 * sample());
+  std::nth_element(diameters.begin(), diameters.begin() + 10000, diameters.end());
+  // These cut-offs are the D10/D90 percentiles, symmetric in ln D, so the median stays D50.
+  EXPECT_NEAR(diameters[10000], kD50, 0.01 * kD50);
+  for (double dd : diameters) {
+    EXPECT_GE(dd, 2.0 * kRMin);
+    EXPECT_LE(dd, 2.0 * kRMax);
+  }
+  EXPECT_NEAR(normal_quantile(normal_cdf(1.2345)), 1.2345, 1e-12);
+}
+
+}  // namespace
+}  // namespace pdamp::dem

@@ -1,0 +1,157 @@
+// `pdamp run CASE.yaml` and `pdamp check CASE.yaml`.
+#include <fmt/format.h>
+#include <omp.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "app/commands.hpp"
+#include "core/error.hpp"
+#include "io/config_reader.hpp"
+#include "io/dem_config.hpp"
+#include "io/dem_output.hpp"
+#include "io/json.hpp"
+#include "io/progress.hpp"
+
+namespace pdamp::app {
+namespace {
+
+struct RunOptions {
+  std::string case_file;
+  std::string out_dir;
+  int threads = 0;
+  bool quiet = false;
+};
+
+std::string kind_of(const YAML::Node& root, const std::string& file) {
+  YAML::Node resolved;
+  io::MapReader top(root, "", resolved);
+  try {
+    return top.choice("kind", "", {"dem", "structure", "damper"});
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file, e.what()));
+  }
+}
+
+io::JsonObject ledger_json(const dem::EnergyLedger& e) {
+  io::JsonObject j;
+  const std::vector<double> row = io::energy_row(0.0, e);
+  const auto& names = io::energy_columns();
+  for (std::size_t k = 0; k < names.size(); ++k) j.set(names[k], row[k + 1]);
+  j.set("initial_total", e.initial_total);
+  j.set("dissipated_total", e.dissipated_total());
+  return j;
+}
+
+/// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder exists
+/// leaves summary.json with status "failed" and the reason.
+int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
+  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+  io::DemCaseConfig config = [&] {
+    try {
+      return io::read_dem_case(root, base_dir);
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", options.case_file, e.what()));
+    }
+  }();
+  const int threads = options.threads > 0 ? options.threads : config.threads;
+  config.dem_case.params.n_threads = threads;
+  config.resolved["threads"] = threads;
+
+  std::filesystem::create_directories(out_dir);
+  const std::filesystem::path summary_path = out_dir / "summary.json";
+  std::filesystem::remove(summary_path);
+  {
+    YAML::Emitter emitter;
+    emitter.SetDoublePrecision(12);
+    emitter << config.resolved;
+    io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
+  }
+  io::JsonObject summary;
+  summary.set("kind", "dem").set("case", options.case_file).set("threads", threads);
+  try {
+    io::ProgressLine progress("pdamp run", options.quiet);
+    io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
+    const scenario::DemRunResult result = scenario::run_dem_case(config.dem_case, output);
+    progress.finish();
+    const double steps_per_second = result.n_steps / std::max(result.wall_seconds, 1e-9);
+    summary.set("status", "ok")
+        .set("reason", "")
+        .set("n_particles", result.n_particles)
+        .set("n_walls", config.dem_case.walls.size())
+        .set("n_steps", result.n_steps)
+        .set("dt_s", config.dem_case.params.dt)
+        .set("simulated_time_s", result.n_steps * config.dem_case.params.dt)
+        .set("wall_s", result.wall_seconds)
+        .set("steps_per_second", steps_per_second)
+        .set("particle_steps_per_second", steps_per_second * static_cast<double>(result.n_particles))
+        .set("n_list_builds", result.n_list_builds)
+        .set("n_contacts", result.n_contacts)
+        .set("max_overlap_m", result.max_overlap)
+        .set("energy", ledger_json(result.final_energy))
+        .set("closure_relative_to_dissipated",
+             result.final_energy.dissipated_total() > 0.0
+                 ? std::abs(result.final_energy.closure()) / result.final_energy.dissipated_total()
+                 : 0.0);
+    io::write_text_file(summary_path.string(), summary.dump());
+    if (!options.quiet) {
+      fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n", result.n_particles,
+                 result.n_steps, result.wall_seconds, steps_per_second * static_cast<double>(result.n_particles));
+      fmt::print("pdamp run: results in {}\n", out_dir.string());
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    summary.set("status", "failed").set("reason", e.what());
+    io::write_text_file(summary_path.string(), summary.dump());
+    fmt::print(stderr, "pdamp run: failed: {}\n", e.what());
+    return kExitRunFailed;
+  }
+}
+
+int run_case(const RunOptions& options) {
+  const YAML::Node root = io::load_yaml_file(options.case_file);
+  const std::string kind = kind_of(root, options.case_file);
+  std::filesystem::path out_dir = options.out_dir;
+  if (out_dir.empty()) out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
+  if (kind == "dem") return run_dem(root, options, out_dir);
+  throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
+}
+
+int check_case(const std::string& file) {
+  const YAML::Node root = io::load_yaml_file(file);
+  const std::string kind = kind_of(root, file);
+  if (kind == "dem") {
+    try {
+      const io::DemCaseConfig config = io::read_dem_case(root, std::filesystem::path(file).parent_path().string());
+      fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file, config.dem_case.particles.size(),
+                 config.dem_case.walls.size(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    } catch (const Error& e) {
+      throw Error(fmt::format("{}: {}", file, e.what()));
+    }
+    return 0;
+  }
+  throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app, Action& action) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* run = app.add_subcommand("run", "Run a case: powder only (kind: dem)");
+  run->add_option("case", options->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
+  run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
+      ->check(CLI::Range(1, 1024));
+  run->add_flag("--quiet", options->quiet, "No progress line or closing message");
+  run->callback([options, &action] { action = [options] { return run_case(*options); }; });
+}
+
+void add_check_command(CLI::App& app, Action& action) {
+  auto file = std::make_shared<std::string>();
+  CLI::App* check = app.add_subcommand("check", "Validate a case file without running it");
+  check->add_option("case", *file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
+  check->callback([file, &action] { action = [file] { return check_case(*file); }; });
+}
+
+}  // namespace pdamp::app

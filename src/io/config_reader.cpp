@@ -1,0 +1,266 @@
+#include "io/config_reader.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+namespace pdamp::io {
+
+NumberCheck at_least(double bound) {
+  return [bound](double v) { return v >= bound ? std::string() : fmt::format("must be >= {}", bound); };
+}
+NumberCheck greater_than(double bound) {
+  return [bound](double v) { return v > bound ? std::string() : fmt::format("must be > {}", bound); };
+}
+NumberCheck in_range(double lo, double hi) {
+  return [lo, hi](double v) {
+    return (v >= lo && v <= hi) ? std::string() : fmt::format("must be in [{}, {}]", lo, hi);
+  };
+}
+
+MapReader::MapReader(const YAML::Node& node, std::string path, YAML::Node resolved)
+    : node_(node), path_(std::move(path)), resolved_(resolved) {
+  if (node_ && !node_.IsNull() && !node_.IsMap()) {
+    throw Error(fmt::format("{}: {}, expected a mapping of keys to values", path_.empty() ? "(top level)" : path_,
+                            shown(node_)));
+  }
+}
+
+std::string MapReader::path_of(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+std::optional<YAML::Node> MapReader::find(const std::string& key) const {
+  if (!node_ || !node_.IsMap()) return std::nullopt;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (it->first.Scalar() == key) return YAML::Node(it->second);
+  }
+  return std::nullopt;
+}
+
+bool MapReader::has(const std::string& key) const {
+  const std::optional<YAML::Node> value = find(key);
+  return value.has_value() && !value->IsNull();
+}
+
+void MapReader::fail(const std::string& key, const std::string& message) const {
+  throw Error(fmt::format("{}: {}", path_of(key), message));
+}
+
+std::string MapReader::shown(const YAML::Node& value) const {
+  if (value.IsScalar()) return value.Scalar().empty() ? "''" : value.Scalar();
+  if (value.IsSequence()) return "a list";
+  if (value.IsMap()) return "a mapping";
+  return "nothing";
+}
+
+void MapReader::allow(const std::string& key) { known_.push_back(key); }
+
+double MapReader::as_number(const std::string& key, const YAML::Node& value) const {
+  if (!value.IsScalar()) fail(key, fmt::format("{}, expected a number", shown(value)));
+  double v = 0.0;
+  try {
+    v = value.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(key, fmt::format("'{}', expected a number", value.Scalar()));
+  }
+  if (!std::isfinite(v)) fail(key, fmt::format("{}, expected a finite number", value.Scalar()));
+  return v;
+}
+
+double MapReader::number(const std::string& key, const NumberCheck& check) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (!value || value->IsNull()) fail(key, "missing, expected a number");
+  const double v = as_number(key, *value);
+  if (check) {
+    const std::string problem = check(v);
+    if (!problem.empty()) fail(key, fmt::format("{}, {}", value->Scalar(), problem));
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+double MapReader::number(const std::string& key, double fallback, const NumberCheck& check) {
+  if (!has(key)) {
+    known_.push_back(key);
+    resolved_[key] = fallback;
+    return fallback;
+  }
+  return number(key, check);
+}
+
+std::int64_t MapReader::integer(const std::string& key, std::int64_t fallback, std::int64_t min_value) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  std::int64_t v = fallback;
+  if (value.has_value() && !value->IsNull()) {
+    if (!value->IsScalar()) fail(key, fmt::format("{}, expected an integer", shown(*value)));
+    try {
+      v = value->as<std::int64_t>();
+    } catch (const YAML::Exception&) {
+      fail(key, fmt::format("'{}', expected an integer", value->Scalar()));
+    }
+    if (v < min_value) fail(key, fmt::format("{}, must be >= {}", v, min_value));
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+bool MapReader::boolean(const std::string& key, bool fallback) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  bool v = fallback;
+  if (value.has_value() && !value->IsNull()) {
+    try {
+      v = value->as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key, fmt::format("'{}', expected true or false", shown(*value)));
+    }
+  }
+  resolved_[key] = v;
+  return v;
+}
+
+std::string MapReader::text(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (!value || value->IsNull()) fail(key, "missing, expected a text value");
+  if (!value->IsScalar()) fail(key, fmt::format("{}, expected a text value", shown(*value)));
+  resolved_[key] = value->Scalar();
+  return value->Scalar();
+}
+
+std::string MapReader::text(const std::string& key, const std::string& fallback) {
+  if (!has(key)) {
+    known_.push_back(key);
+    resolved_[key] = fallback;
+    return fallback;
+  }
+  return text(key);
+}
+
+std::string MapReader::choice(const std::string& key, const std::string& fallback,
+                              const std::vector<std::string>& allowed) {
+  const std::string v = fallback.empty() ? text(key) : text(key, fallback);
+  if (std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+    fail(key, fmt::format("'{}', expected one of: {}", v, fmt::join(allowed, ", ")));
+  }
+  return v;
+}
+
+std::vector<double> MapReader::numbers(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (!value || value->IsNull()) fail(key, "missing, expected a list of numbers");
+  if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of numbers", shown(*value)));
+  std::vector<double> out;
+  for (std::size_t k = 0; k < value->size(); ++k) out.push_back(as_number(fmt::format("{}[{}]", key, k), (*value)[k]));
+  resolved_[key] = out;
+  return out;
+}
+
+std::vector<std::int64_t> MapReader::integers(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  std::vector<std::int64_t> out;
+  if (!value || value->IsNull()) return out;
+  if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of integers", shown(*value)));
+  for (std::size_t k = 0; k < value->size(); ++k) {
+    try {
+      out.push_back((*value)[k].as<std::int64_t>());
+    } catch (const YAML::Exception&) {
+      fail(fmt::format("{}[{}]", key, k), fmt::format("{}, expected an integer", shown((*value)[k])));
+    }
+  }
+  resolved_[key] = out;
+  return out;
+}
+
+Vec3 MapReader::vec3(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (!value || value->IsNull()) fail(key, "missing, expected a list of 3 numbers [x, y, z]");
+  if (!value->IsSequence() || value->size() != 3) {
+    fail(key, fmt::format("{}, expected a list of 3 numbers [x, y, z]",
+                          value->IsSequence() ? fmt::format("a list of {}", value->size()) : shown(*value)));
+  }
+  Vec3 v;
+  for (int k = 0; k < 3; ++k) v[k] = as_number(fmt::format("{}[{}]", key, k), (*value)[k]);
+  resolved_[key] = std::vector<double>{v.x, v.y, v.z};
+  return v;
+}
+
+Vec3 MapReader::vec3(const std::string& key, Vec3 fallback) {
+  if (!has(key)) {
+    known_.push_back(key);
+    resolved_[key] = std::vector<double>{fallback.x, fallback.y, fallback.z};
+    return fallback;
+  }
+  return vec3(key);
+}
+
+std::vector<Vec3> MapReader::vec3_list(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (!value || value->IsNull()) fail(key, "missing, expected a list of [x, y, z] triples");
+  if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of [x, y, z] triples", shown(*value)));
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < value->size(); ++k) {
+    const YAML::Node& item = (*value)[k];
+    const std::string item_key = fmt::format("{}[{}]", key, k);
+    if (!item.IsSequence() || item.size() != 3) fail(item_key, fmt::format("{}, expected [x, y, z]", shown(item)));
+    Vec3 v;
+    for (int c = 0; c < 3; ++c) v[c] = as_number(item_key, item[c]);
+    out.push_back(v);
+  }
+  resolved_[key] = *value;
+  return out;
+}
+
+MapReader MapReader::map(const std::string& key, bool required) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  if (required && (!value || value->IsNull())) fail(key, "missing, expected a mapping");
+  YAML::Node child = resolved_[key];
+  return MapReader(value ? *value : YAML::Node(), path_of(key), child);
+}
+
+std::vector<MapReader> MapReader::map_list(const std::string& key) {
+  known_.push_back(key);
+  const std::optional<YAML::Node> value = find(key);
+  std::vector<MapReader> out;
+  if (!value || value->IsNull()) return out;
+  if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list", shown(*value)));
+  YAML::Node list = resolved_[key];
+  for (std::size_t k = 0; k < value->size(); ++k) {
+    YAML::Node item_resolved(YAML::NodeType::Map);
+    list.push_back(item_resolved);
+    out.emplace_back((*value)[k], fmt::format("{}[{}]", path_of(key), k), list[list.size() - 1]);
+  }
+  return out;
+}
+
+void MapReader::finish() const {
+  if (!node_ || !node_.IsMap()) return;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (std::find(known_.begin(), known_.end(), key) == known_.end()) {
+      std::vector<std::string> allowed = known_;
+      std::sort(allowed.begin(), allowed.end());
+      allowed.erase(std::unique(allowed.begin(), allowed.end()), allowed.end());
+      throw Error(fmt::format("{}: unknown key; allowed here: {}", path_of(key), fmt::join(allowed, ", ")));
+    }
+  }
+}
+
+YAML::Node load_yaml_file(const std::string& file) {
+  if (!std::filesystem::exists(file)) throw Error(fmt::format("{}: no such file", file));
+  try {
+    return YAML::LoadFile(file);
+  } catch (const YAML::ParserException& e) {
+    throw Error(fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
+  }
+}
+
+}  // namespace pdamp::io

@@ -1,0 +1,75 @@
+#pragma once
+// Validating access to a YAML configuration. A MapReader reads one mapping: every query names the key, its
+// expected type and its check; finish() then rejects keys nobody asked for and lists the ones allowed there.
+// Messages carry the full key path, the value and what was expected, e.g.
+//   powder.friction: -0.1, must be >= 0
+// Every value read, given or defaulted, is recorded in a resolved tree, which becomes config.resolved.yaml.
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/vec3.hpp"
+
+namespace pdamp::io {
+
+/// A check on a number: returns an empty string when the value is acceptable, else what was expected.
+using NumberCheck = std::function<std::string(double)>;
+NumberCheck at_least(double bound);     ///< value >= bound
+NumberCheck greater_than(double bound); ///< value > bound
+NumberCheck in_range(double lo, double hi);  ///< lo <= value <= hi
+
+class MapReader {
+ public:
+  /// `node` must be a mapping (or null, read as empty); `path` is its dotted key path ("" at the top).
+  MapReader(const YAML::Node& node, std::string path, YAML::Node resolved);
+
+  bool has(const std::string& key) const;
+  std::string path_of(const std::string& key) const;
+
+  double number(const std::string& key, const NumberCheck& check = {});
+  double number(const std::string& key, double fallback, const NumberCheck& check = {});
+  std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t min_value);
+  bool boolean(const std::string& key, bool fallback);
+  std::string text(const std::string& key);
+  std::string text(const std::string& key, const std::string& fallback);
+  /// One of the listed words.
+  std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed);
+  Vec3 vec3(const std::string& key);
+  Vec3 vec3(const std::string& key, Vec3 fallback);
+  std::vector<double> numbers(const std::string& key);
+  std::vector<Vec3> vec3_list(const std::string& key);
+  std::vector<std::int64_t> integers(const std::string& key);
+
+  /// A nested mapping; required, or empty when absent and `required` is false.
+  MapReader map(const std::string& key, bool required = true);
+  /// A sequence of mappings.
+  std::vector<MapReader> map_list(const std::string& key);
+
+  /// Marks a key as known without reading it (handled elsewhere).
+  void allow(const std::string& key);
+  /// Throws for keys that were present but never queried, listing the queried ones.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::optional<YAML::Node> find(const std::string& key) const;
+  std::string shown(const YAML::Node& value) const;
+  double as_number(const std::string& key, const YAML::Node& value) const;
+
+  YAML::Node node_;
+  std::string path_;
+  YAML::Node resolved_;
+  std::vector<std::string> known_;
+};
+
+/// Loads a YAML file; syntax errors name the file, line and column.
+YAML::Node load_yaml_file(const std::string& file);
+
+}  // namespace pdamp::io

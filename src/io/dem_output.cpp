@@ -1,0 +1,116 @@
+#include "io/dem_output.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "core/error.hpp"
+#include "dem/dem_system.hpp"
+
+namespace pdamp::io {
+
+const std::vector<std::string>& energy_columns() {
+  static const std::vector<std::string> columns = {
+      "kinetic_translational", "kinetic_rotational", "gravitational",     "normal_spring",
+      "tangential_spring",     "rolling_spring",     "adhesion",          "wall_work",
+      "dissipated_normal",     "dissipated_friction", "dissipated_rolling", "dissipated_adhesion",
+      "closure"};
+  return columns;
+}
+
+std::vector<double> energy_row(double t, const dem::EnergyLedger& e) {
+  return {t,
+          e.kinetic_translational,
+          e.kinetic_rotational,
+          e.gravitational,
+          e.normal_spring,
+          e.tangential_spring,
+          e.rolling_spring,
+          e.adhesion,
+          e.wall_work,
+          e.dissipated_normal,
+          e.dissipated_friction,
+          e.dissipated_rolling,
+          e.dissipated_adhesion,
+          e.closure()};
+}
+
+DemOutput::DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress)
+    : directory_(directory),
+      traced_ids_(std::move(traced_ids)),
+      progress_(progress),
+      pvd_((std::filesystem::path(directory) / "particles.pvd").string()) {}
+
+void DemOutput::on_series(const dem::DemSystem& system) {
+  const std::filesystem::path dir(directory_);
+  const double t = system.time();
+  if (!energy_) {
+    std::vector<std::string> columns = {"t"};
+    for (const std::string& c : energy_columns()) columns.push_back(c);
+    energy_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), columns);
+    columns = {"t"};
+    for (const dem::PlaneWall& w : system.walls()) {
+      for (const char* c : {"fx", "fy", "fz", "dx", "dy", "dz"}) columns.push_back(w.name + "_" + c);
+    }
+    walls_ = std::make_unique<CsvWriter>((dir / "walls.csv").string(), columns);
+    if (!traced_ids_.empty()) {
+      const auto& ids = system.particles().id;
+      for (std::uint64_t id : traced_ids_) {
+        const auto it = std::find(ids.begin(), ids.end(), id);
+        PDAMP_REQUIRE(it != ids.end(), "trace: particle id {} does not exist", id);
+        traced_index_.push_back(static_cast<std::uint32_t>(it - ids.begin()));
+      }
+      trajectories_ = std::make_unique<CsvWriter>(
+          (dir / "trajectories.csv").string(),
+          std::vector<std::string>{"t", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"});
+    }
+  }
+  energy_->row(energy_row(t, system.energy()));
+  std::vector<double> wall_row = {t};
+  for (std::size_t k = 0; k < system.walls().size(); ++k) {
+    const Vec3 f = system.wall_force(k);
+    const Vec3 d = system.walls()[k].motion.displacement(t);
+    for (double v : {f.x, f.y, f.z, d.x, d.y, d.z}) wall_row.push_back(v);
+  }
+  walls_->row(wall_row);
+  if (trajectories_) {
+    const auto& p = system.particles();
+    for (std::size_t k = 0; k < traced_index_.size(); ++k) {
+      const std::uint32_t i = traced_index_[k];
+      const Vec3 x = p.position[i], v = p.velocity[i], w = p.angular_velocity[i];
+      trajectories_->row({t, static_cast<double>(traced_ids_[k]), x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z});
+    }
+  }
+}
+
+void write_particle_vtu(const std::string& path, const dem::DemSystem& system) {
+  const auto& p = system.particles();
+  const std::size_t n = p.size();
+  VtuField radius{"radius", 1, p.radius};
+  VtuField velocity{"velocity", 3, {}}, spin{"angular_velocity", 3, {}}, contacts{"contact_count", 1, {}},
+      id{"id", 1, {}};
+  velocity.values.reserve(3 * n);
+  spin.values.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      velocity.values.push_back(p.velocity[i][k]);
+      spin.values.push_back(p.angular_velocity[i][k]);
+    }
+    id.values.push_back(static_cast<double>(p.id[i]));
+  }
+  for (int c : system.contact_counts()) contacts.values.push_back(c);
+  write_vtu(path, p.position, {}, {radius, velocity, spin, contacts, id});
+}
+
+void DemOutput::on_snapshot(const dem::DemSystem& system, int index) {
+  const std::string name = fmt::format("particles_{:05d}.vtu", index);
+  write_particle_vtu((std::filesystem::path(directory_) / name).string(), system);
+  pvd_.add(system.time(), name);
+  pvd_.write();
+}
+
+void DemOutput::on_progress(const scenario::Progress& progress) {
+  if (progress_) progress_->update(progress);
+}
+
+}  // namespace pdamp::io

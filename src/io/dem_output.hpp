@@ -1,0 +1,39 @@
+#pragma once
+// Writes what a powder run reports: energy.csv (the ledger), walls.csv (force and displacement of each wall),
+// trajectories.csv (traced particles) and particles_NNNNN.vtu snapshots collected in particles.pvd.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/energy_ledger.hpp"
+#include "io/csv.hpp"
+#include "io/progress.hpp"
+#include "io/vtu.hpp"
+#include "scenario/observer.hpp"
+
+namespace pdamp::io {
+
+class DemOutput : public scenario::DemObserver {
+ public:
+  DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress);
+  void on_series(const dem::DemSystem& system) override;
+  void on_snapshot(const dem::DemSystem& system, int index) override;
+  void on_progress(const scenario::Progress& progress) override;
+
+ private:
+  std::string directory_;
+  std::vector<std::uint64_t> traced_ids_;
+  std::vector<std::uint32_t> traced_index_;
+  ProgressLine* progress_;
+  std::unique_ptr<CsvWriter> energy_, walls_, trajectories_;
+  PvdCollection pvd_;
+};
+
+/// Names of the ledger's columns in energy.csv, after t.
+const std::vector<std::string>& energy_columns();
+std::vector<double> energy_row(double t, const dem::EnergyLedger& ledger);
+
+/// Writes one snapshot of the particles: radius, velocity, angular velocity, contact count, id.
+void write_particle_vtu(const std::string& path, const dem::DemSystem& system);
+
+}  // namespace pdamp::io

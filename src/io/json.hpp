@@ -1,0 +1,36 @@
+#pragma once
+// A small ordered JSON object writer for summary.json (keys keep their insertion order).
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pdamp::io {
+
+class JsonObject {
+ public:
+  JsonObject& set(const std::string& key, double value);
+  JsonObject& set(const std::string& key, std::int64_t value);
+  JsonObject& set(const std::string& key, int value) { return set(key, static_cast<std::int64_t>(value)); }
+  JsonObject& set(const std::string& key, std::size_t value) { return set(key, static_cast<std::int64_t>(value)); }
+  JsonObject& set(const std::string& key, bool value);
+  JsonObject& set(const std::string& key, const std::string& value);
+  JsonObject& set(const std::string& key, const char* value) { return set(key, std::string(value)); }
+  JsonObject& set(const std::string& key, const JsonObject& value);
+  JsonObject& set(const std::string& key, const std::vector<double>& values);
+  JsonObject& set_null(const std::string& key);
+
+  std::string dump(int indent = 2) const;
+
+ private:
+  std::string render(int indent, int depth) const;
+  std::vector<std::pair<std::string, std::string>> entries_;  // key, rendered value (objects rendered lazily)
+  std::vector<std::pair<std::string, JsonObject>> children_;
+  std::vector<int> kinds_;  // 0 scalar (entries_), 1 object (children_)
+};
+
+std::string json_quote(const std::string& text);
+/// Writes the text to `path` atomically (a temporary file renamed over the target).
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace pdamp::io

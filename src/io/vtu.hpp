@@ -1,0 +1,49 @@
+#pragma once
+// ParaView output: VTK XML unstructured grids (.vtu) with base64-encoded binary arrays, and PVD collections that
+// tie snapshots to their times. Particles are written as vertex cells; meshes as hexahedra or quads.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace pdamp::io {
+
+/// One data array: `components` values per point (or cell), stored point after point.
+struct VtuField {
+  std::string name;
+  int components = 1;
+  std::vector<double> values;
+};
+
+struct VtuCells {
+  std::vector<std::int64_t> connectivity;
+  std::vector<std::int64_t> offsets;  ///< end of each cell in connectivity
+  std::vector<std::uint8_t> types;    ///< VTK cell types: 1 vertex, 9 quad, 12 hexahedron
+};
+
+/// Writes points with cells and point/cell data. With empty cells, every point becomes a vertex cell.
+void write_vtu(const std::string& path, const std::vector<Vec3>& points, const VtuCells& cells,
+               const std::vector<VtuField>& point_data, const std::vector<VtuField>& cell_data = {});
+
+/// A time series of VTU files; write() rewrites the .pvd so that it is valid after every snapshot.
+class PvdCollection {
+ public:
+  explicit PvdCollection(std::string path) : path_(std::move(path)) {}
+  /// `file` relative to the .pvd's folder; `part` separates data sets shown together (particles 0, mesh 1).
+  void add(double time, const std::string& file, int part = 0);
+  void write() const;
+
+ private:
+  struct Entry {
+    double time;
+    std::string file;
+    int part;
+  };
+  std::string path_;
+  std::vector<Entry> entries_;
+};
+
+std::string base64_encode(const std::uint8_t* data, std::size_t size);
+
+}  // namespace pdamp::io

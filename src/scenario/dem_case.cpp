@@ -1,0 +1,59 @@
+#include "scenario/dem_case.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "dem/contact_theory.hpp"
+
+namespace pdamp::scenario {
+
+std::int64_t step_count(double duration, double dt) {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(duration / dt)));
+}
+
+double shortest_contact_time(const dem::ContactLaw& law, double density, double r_min) {
+  const double m = 4.0 / 3.0 * std::numbers::pi * density * r_min * r_min * r_min;
+  // Critical damping (e = 0) has no finite zero crossing in this form; use the undamped half period then.
+  const double beta = std::min(law.damping_factor, 1.4);
+  return dem::head_on_impact(law.normal_stiffness, 0.5 * m, beta).contact_duration;
+}
+
+DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  dem::ParticleStore store;
+  store.reserve(dem_case.particles.size());
+  for (const dem::ParticleInit& p : dem_case.particles) store.add(p, dem_case.params.density);
+  dem::DemSystem system(dem_case.params, std::move(store), dem_case.walls);
+
+  const double dt = dem_case.params.dt;
+  const std::int64_t n_steps = step_count(dem_case.duration, dt);
+  const std::int64_t series_every =
+      dem_case.series_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.series_interval / dt)) : n_steps;
+  const std::int64_t snapshot_every =
+      dem_case.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.snapshot_interval / dt))
+                                       : n_steps;
+  int snapshot = 0;
+  observer.on_series(system);
+  observer.on_snapshot(system, snapshot++);
+  auto seconds = [&]() { return std::chrono::duration<double>(clock::now() - start).count(); };
+  for (std::int64_t s = 1; s <= n_steps; ++s) {
+    system.step();
+    if (s % series_every == 0 || s == n_steps) observer.on_series(system);
+    if (s % snapshot_every == 0 || s == n_steps) observer.on_snapshot(system, snapshot++);
+    if (s % 200 == 0 || s == n_steps) observer.on_progress({s, n_steps, system.time(), seconds()});
+  }
+  DemRunResult result;
+  result.n_steps = n_steps;
+  result.wall_seconds = seconds();
+  result.final_energy = system.energy();
+  result.max_overlap = system.max_overlap();
+  result.n_list_builds = system.n_list_builds();
+  result.n_particles = system.particles().size();
+  result.n_contacts = system.n_touching_contacts();
+  return result;
+}
+
+}  // namespace pdamp::scenario

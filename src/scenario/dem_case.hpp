@@ -1,0 +1,42 @@
+#pragma once
+// A powder-only case: particles, plane walls and a duration, run with output at fixed intervals.
+#include <cstdint>
+#include <vector>
+
+#include "dem/dem_system.hpp"
+#include "dem/particles.hpp"
+#include "dem/plane_wall.hpp"
+#include "scenario/observer.hpp"
+
+namespace pdamp::scenario {
+
+struct DemCase {
+  dem::DemParams params;
+  std::vector<dem::ParticleInit> particles;
+  std::vector<dem::PlaneWall> walls;
+  double duration = 0.0;           ///< simulated time [s]
+  double series_interval = 0.0;    ///< time between CSV rows [s]
+  double snapshot_interval = 0.0;  ///< time between VTU snapshots [s]; 0: only first and last
+};
+
+struct DemRunResult {
+  std::int64_t n_steps = 0;
+  double wall_seconds = 0.0;
+  dem::EnergyLedger final_energy;
+  double max_overlap = 0.0;
+  std::int64_t n_list_builds = 0;
+  std::size_t n_particles = 0;
+  std::size_t n_contacts = 0;
+};
+
+/// Number of steps for a duration: round(duration / dt), at least 1.
+std::int64_t step_count(double duration, double dt);
+
+/// Runs the case to its end, reporting to the observer.
+DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer);
+
+/// The shortest contact duration the case can produce: a head-on impact of two particles of the smallest radius
+/// (MODEL.md section 2, with the tension cut-off). The time step must resolve it.
+double shortest_contact_time(const dem::ContactLaw& law, double density, double r_min);
+
+}  // namespace pdamp::scenario

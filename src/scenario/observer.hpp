@@ -1,0 +1,30 @@
+#pragma once
+// How a running simulation reports: scenario code calls these hooks, the io module implements them (CSV, VTU,
+// progress line), and the app connects the two. The physics never depends on a file format.
+#include <cstdint>
+
+namespace pdamp::dem {
+class DemSystem;
+}
+
+namespace pdamp::scenario {
+
+struct Progress {
+  std::int64_t step = 0;
+  std::int64_t n_steps = 0;
+  double time = 0.0;          ///< simulated time [s]
+  double wall_seconds = 0.0;  ///< since the run started
+};
+
+class DemObserver {
+ public:
+  virtual ~DemObserver() = default;
+  /// Called at t = 0 and then every series interval: one row of each time series.
+  virtual void on_series(const dem::DemSystem& system) {}
+  /// Called at t = 0 and then every snapshot interval (if any), with a running index.
+  virtual void on_snapshot(const dem::DemSystem& system, int index) {}
+  /// Called every few hundred steps.
+  virtual void on_progress(const Progress& progress) {}
+};
+
+}  // namespace pdamp::scenario

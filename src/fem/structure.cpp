@@ -371,4 +371,20 @@ void StructuralModel::scatter_free(std::span<const double> free, std::span<doubl
   for (std::size_t q = 0; q < free_to_full_.size(); ++q) full[free_to_full_[q]] = free[q];
 }
 
+std::vector<double> linear_static_displacement(const StructuralModel& model, std::span<const double> f) {
+  PDAMP_REQUIRE(static_cast<std::int32_t>(f.size()) == model.n_full_dofs(),
+                "structure: load vector of size {}, expected {}", f.size(), model.n_full_dofs());
+  std::vector<double> stiffness(model.pattern().n_nonzeros(), 0.0);
+  const std::vector<double> zero(model.n_full_dofs(), 0.0);
+  model.add_tangent(zero, 1.0, stiffness);
+  std::vector<double> rhs(model.n_free_dofs());
+  model.gather_free(f, rhs);
+  SparseCholesky factor(model.pattern());
+  factor.factorize(stiffness.data());
+  factor.solve(rhs.data(), rhs.data());
+  std::vector<double> d(model.n_full_dofs());
+  model.scatter_free(rhs, d);
+  return d;
+}
+
 }  // namespace pdamp::fem

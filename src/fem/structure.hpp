@@ -114,4 +114,8 @@ class StructuralModel {
   void build_mass_and_loads();
 };
 
+/// Linear static displacement: K_0 d = f on the free DOFs (K_0 the tangent at d = 0), full-size
+/// in and out. For initial deflections and small-load checks; one CHOLMOD factorisation.
+std::vector<double> linear_static_displacement(const StructuralModel& model, std::span<const double> f);
+
 }  // namespace pdamp::fem

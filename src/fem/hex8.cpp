@@ -47,7 +47,7 @@ double hex8_jacobian_determinant(const Hex8Coords& X, double xi, double eta, dou
   return jacobian(X, hex8_shape(xi, eta, zeta)).determinant();
 }
 
-double hex8_min_scaled_jacobian(const Hex8Coords& X, int* worst_point) {
+double hex8_min_scaled_jacobian(const Hex8Coords& X, int* worst_point, bool include_corners) {
   double dets[16];
   double volume = 0.0;
   for (int g = 0; g < 8; ++g) {
@@ -58,7 +58,7 @@ double hex8_min_scaled_jacobian(const Hex8Coords& X, int* worst_point) {
   }
   const double mean = std::abs(volume) / 8.0;
   int worst = 0;
-  for (int p = 1; p < 16; ++p)
+  for (int p = 1; p < (include_corners ? 16 : 8); ++p)
     if (dets[p] < dets[worst]) worst = p;
   if (worst_point) *worst_point = worst;
   if (mean == 0.0) return dets[worst] < 0.0 ? -1.0 : 0.0;

@@ -171,7 +171,7 @@ Mesh make_box_mesh(const BoxMeshParams& params) {
   return mesh;
 }
 
-void validate_mesh(const Mesh& mesh) {
+void validate_mesh(const Mesh& mesh, const MeshChecks& checks) {
   const std::int32_t n_nodes = mesh.n_nodes();
   PDAMP_REQUIRE(mesh.n_elements() > 0, "mesh: no hexahedral elements");
   std::vector<char> used(n_nodes, 0);
@@ -193,7 +193,7 @@ void validate_mesh(const Mesh& mesh) {
   }
   for (std::int32_t e = 0; e < mesh.n_elements(); ++e) {
     int worst = 0;
-    const double scaled = hex8_min_scaled_jacobian(mesh.element_coordinates(e), &worst);
+    const double scaled = hex8_min_scaled_jacobian(mesh.element_coordinates(e), &worst, checks.corners);
     if (scaled <= 1e-8) {
       std::vector<std::int64_t> ids;
       for (const std::int32_t id : mesh.hexes[e]) ids.push_back(mesh.node_label(id));

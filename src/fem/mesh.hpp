@@ -69,9 +69,16 @@ struct BoxMeshParams {
 ///  - node set "monitor": the node of the top face nearest to its centre.
 Mesh make_box_mesh(const BoxMeshParams& params);
 
+struct MeshChecks {
+  /// Also require det J > 0 at the 8 corners (not only at the Gauss points). A non-positive corner
+  /// Jacobian means the trilinear map folds near that corner. Some classic distorted test patches
+  /// (MacNeal-Harder's 7-element cube) have one; switch off only for such deliberate cases.
+  bool corners = true;
+};
+
 /// Checks node indices, unconnected nodes, set indices and every element's det J at its 8 Gauss points
-/// and 8 corners; throws pdamp::Error naming the element (index and node ids) or the nodes.
-void validate_mesh(const Mesh& mesh);
+/// (and 8 corners); throws pdamp::Error naming the element (index and node ids) or the nodes.
+void validate_mesh(const Mesh& mesh, const MeshChecks& checks = {});
 
 /// Adds (or replaces) node set `name` with the nodes of face set `name`.
 void add_node_set_from_faces(Mesh& mesh, const std::string& name);

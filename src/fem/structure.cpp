@@ -28,7 +28,7 @@ StructuralModel::StructuralModel(Mesh mesh, const StructureParams& params)
     const auto where = fmt::format("structure.surface_loads[{}].curve", k);
     params_.surface_loads[k].curve.validate(where.c_str());
   }
-  validate_mesh(mesh_);
+  validate_mesh(mesh_, params_.mesh_checks);
   number_dofs();
   build_element_data();
   build_pattern();

@@ -27,6 +27,7 @@ struct StructureParams {
   std::vector<SurfaceLoad> surface_loads;
   Vec3 gravity{};  ///< body force per unit mass [m/s^2], constant in time
   RayleighDamping rayleigh;
+  MeshChecks mesh_checks;
 };
 
 /// The paper's empty beam case of MODEL.md section 5 (clamp on z = 0, q = 1e5 Pa on face x = 0 along

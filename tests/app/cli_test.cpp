@@ -1,0 +1,271 @@
+// The pdamp command line, end to end: the real binary (PDAMP_BINARY) run on tiny cases in a scratch folder. A
+// good case leaves a complete output folder whose energy ledger closes; a bad one is refused before anything
+// is written, with the key and value on stderr and exit code 2; the result does not depend on the thread
+// count.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// 50 particles thrown at 0.5 m/s (plus up to 0.2 m/s at random) into a 6 mm box: within 1000 steps of 2.5 us
+// they hit the floor and each other, so the run dissipates energy and the ledger has something to close
+// against.
+const std::string kGoodCase = R"(kind: dem
+time:
+  dt: 2.5e-6
+  duration: 2.5e-3
+gravity: [0, 0, -9.81]
+powder:
+  density: 8000
+  stiffness: 5642
+  restitution: 0.4
+  friction: 0.4
+particles:
+  generate:
+    distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
+    arrangement: random
+    count: 50
+    region: {min: [0, 0, 0], max: [0.006, 0.006, 0.006]}
+    velocity: [0, 0, -0.5]
+    random_velocity: 0.2
+    seed: 3
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+  - {name: x_min, point: [0, 0, 0], normal: [1, 0, 0]}
+  - {name: x_max, point: [0.006, 0, 0], normal: [-1, 0, 0]}
+  - {name: y_min, point: [0, 0, 0], normal: [0, 1, 0]}
+  - {name: y_max, point: [0, 0.006, 0], normal: [0, -1, 0]}
+output:
+  series_interval: 2.5e-5
+  snapshot_interval: 1.0e-3
+  trace: [0, 7]
+)";
+
+std::string with_negative_friction() {
+  std::string text = kGoodCase;
+  text.replace(text.find("friction: 0.4"), 13, "friction: -0.1");
+  return text;
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string quoted(const std::string& text) {
+  return "'" + text + "'";
+}
+
+/// Debian's interpreter carries python3-meshio (scripts/setup.sh); a python3 first on PATH may not.
+std::string python() {
+  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
+class Cli : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pdamp_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "good.yaml") << kGoodCase;
+    std::ofstream(dir_ / "bad.yaml") << with_negative_friction();
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);  // kept for inspection when a test fails
+  }
+
+  /// Runs `command` (a shell command line) in the scratch folder, capturing stdout and stderr.
+  CommandResult shell(const std::string& command) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    const std::string line = "cd " + quoted(dir_.string()) + " && " + command + " >" + quoted(out.string()) +
+                             " 2>" + quoted(err.string());
+    const int status = std::system(line.c_str());
+    CommandResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out);
+    r.err = read_file(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+  CommandResult pdamp(const std::string& arguments) const {
+    return shell(quoted(PDAMP_BINARY) + " " + arguments + " </dev/null");
+  }
+
+  fs::path dir_;
+};
+
+std::string first_line(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
+
+std::size_t count_lines(const std::string& text) {
+  std::size_t n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+TEST_F(Cli, RunWritesCompleteOutputFolderWithClosingLedger) {
+  const CommandResult r = pdamp("run good.yaml --out out --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "") << "--quiet must print nothing on stdout";
+  const fs::path out = dir_ / "out";
+  for (const char* name : {"config.resolved.yaml", "summary.json", "energy.csv", "walls.csv", "particles.pvd",
+                           "trajectories.csv"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / name)) << name << " missing";
+  }
+  std::size_t n_vtu = 0;
+  for (const auto& entry : fs::directory_iterator(out)) n_vtu += entry.path().extension() == ".vtu";
+  EXPECT_GE(n_vtu, 2u);
+
+  // energy.csv: t first, then the ledger, one row per series interval from t = 0 to t = 2.5 ms (101 rows).
+  const std::string energy = read_file(out / "energy.csv");
+  EXPECT_EQ(energy.rfind("t,", 0), 0u) << first_line(energy);
+  EXPECT_NE(first_line(energy).find(",closure"), std::string::npos) << first_line(energy);
+  EXPECT_GE(count_lines(energy), 1u + 100u);
+  EXPECT_LE(count_lines(energy), 1u + 102u);
+  const std::string walls = read_file(out / "walls.csv");
+  EXPECT_EQ(first_line(walls).rfind("t,floor_fx,floor_fy,floor_fz,floor_dx,floor_dy,floor_dz,x_min_fx", 0),
+            0u)
+      << first_line(walls);
+  EXPECT_EQ(count_lines(walls), count_lines(energy));
+
+  // summary.json, read by Python's json module: valid JSON, status ok, and the energy ledger closes.
+  std::ofstream(dir_ / "summary.py")
+      << "import json,sys\n"
+         "d = json.load(open(sys.argv[1]))\n"
+         "print(d['status'], d['n_particles'], d['n_steps'],\n"
+         "      d['closure_relative_to_dissipated'], d['energy']['dissipated_total'])\n";
+  const CommandResult s = shell(python() + " summary.py out/summary.json");
+  ASSERT_EQ(s.exit_code, 0) << s.err << read_file(out / "summary.json");
+  std::istringstream fields(s.out);
+  std::string status;
+  int n_particles = 0, n_steps = 0;
+  double closure = 1.0, dissipated = 0.0;
+  ASSERT_TRUE(fields >> status >> n_particles >> n_steps >> closure >> dissipated) << s.out;
+  EXPECT_EQ(status, "ok");
+  EXPECT_EQ(n_particles, 50);
+  EXPECT_EQ(n_steps, 1000);
+  EXPECT_GT(dissipated, 0.0) << "no contact dissipated energy: the closure check below would be empty";
+  EXPECT_LT(closure, 1e-2);
+
+  // The resolved configuration echoes the case with its defaults.
+  const std::string resolved = read_file(out / "config.resolved.yaml");
+  EXPECT_NE(resolved.find("poisson: 0.27"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("shortest_contact_time:"), std::string::npos) << resolved;
+  EXPECT_NE(resolved.find("threads: 1"), std::string::npos) << resolved;
+
+  // Snapshots read back with meshio hold every particle.
+  const CommandResult pvd =
+      shell(python() + " " + quoted(std::string(PDAMP_SOURCE_DIR) + "/tests/app/check_vtu.py") +
+            " out/particles.pvd");
+  ASSERT_EQ(pvd.exit_code, 0) << pvd.err;
+  std::istringstream datasets(pvd.out);
+  std::string word, file;
+  double time = -1.0;
+  int part = -1, n_points = 0;
+  std::size_t n_datasets = 0;
+  while (datasets >> word >> time >> part >> file >> n_points) {
+    ++n_datasets;
+    EXPECT_EQ(word, "dataset");
+    EXPECT_EQ(n_points, 50) << file;
+    EXPECT_GE(time, 0.0);
+    EXPECT_LE(time, 2.5e-3 + 1e-12);
+  }
+  EXPECT_EQ(n_datasets, n_vtu) << pvd.out;
+}
+
+TEST_F(Cli, BadCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
+  const CommandResult r = pdamp("run bad.yaml --out out --quiet");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml: powder.friction: -0.1, must be >= 0"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1u) << "one message, not a trace: " << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out")) << "a refused case must not create its output folder";
+}
+
+TEST_F(Cli, MissingCaseFileAndUnknownOptionExitTwo) {
+  EXPECT_EQ(pdamp("run no_such.yaml --quiet").exit_code, 2);
+  EXPECT_EQ(pdamp("run good.yaml --out out --speed 3").exit_code, 2);
+  EXPECT_EQ(pdamp("run good.yaml --out out --threads 0").exit_code, 2);
+  EXPECT_EQ(pdamp("").exit_code, 2) << "a subcommand is required";
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Cli, HelpOfEveryCommandExitsZeroAndListsItsOptions) {
+  struct Expected {
+    std::string arguments;
+    std::vector<std::string> listed;
+  };
+  const std::vector<Expected> helps = {
+      {"--help", {"Usage: pdamp", "--help", "--version", "run", "check", "bench"}},
+      {"run --help", {"Usage: pdamp run", "case", "--out", "--threads", "--quiet", "--help"}},
+      {"check --help", {"Usage: pdamp check", "case", "--help"}},
+      {"bench --help", {"Usage: pdamp bench", "--help", "dem"}},
+  };
+  for (const Expected& help : helps) {
+    const CommandResult r = pdamp(help.arguments);
+    EXPECT_EQ(r.exit_code, 0) << help.arguments << "\n" << r.err;
+    for (const std::string& option : help.listed) {
+      EXPECT_NE(r.out.find(option), std::string::npos)
+          << "pdamp " << help.arguments << " lacks " << option << ":\n"
+          << r.out;
+    }
+  }
+}
+
+TEST_F(Cli, CheckAcceptsGoodCaseAndRejectsBadOneWithoutWriting) {
+  const CommandResult good = pdamp("check good.yaml");
+  EXPECT_EQ(good.exit_code, 0) << good.err;
+  EXPECT_NE(good.out.find("good.yaml: valid powder case, 50 particles, 5 walls, 1000 steps"),
+            std::string::npos)
+      << good.out;
+  const CommandResult bad = pdamp("check bad.yaml");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("bad.yaml: powder.friction: -0.1, must be >= 0"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "results")) << "check must not write results";
+}
+
+TEST_F(Cli, EnergySeriesIsBitIdenticalForOneAndTwoThreads) {
+  const CommandResult one = pdamp("run good.yaml --out one --quiet --threads 1");
+  const CommandResult two = pdamp("run good.yaml --out two --quiet --threads 2");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  const std::string energy_one = read_file(dir_ / "one" / "energy.csv");
+  ASSERT_GT(count_lines(energy_one), 100u);
+  EXPECT_TRUE(energy_one == read_file(dir_ / "two" / "energy.csv"))
+      << "energy.csv differs between 1 and 2 threads";
+  EXPECT_TRUE(read_file(dir_ / "one" / "walls.csv") == read_file(dir_ / "two" / "walls.csv"))
+      << "walls.csv differs between 1 and 2 threads";
+  EXPECT_TRUE(read_file(dir_ / "one" / "trajectories.csv") == read_file(dir_ / "two" / "trajectories.csv"))
+      << "trajectories.csv differs between 1 and 2 threads";
+  // The snapshots carry every position and velocity in binary at full precision: the strictest comparison.
+  std::size_t n_vtu = 0;
+  for (const auto& entry : fs::directory_iterator(dir_ / "one")) {
+    if (entry.path().extension() != ".vtu") continue;
+    ++n_vtu;
+    const fs::path twin = dir_ / "two" / entry.path().filename();
+    ASSERT_TRUE(fs::exists(twin)) << twin;
+    EXPECT_TRUE(read_file(entry.path()) == read_file(twin)) << entry.path().filename() << " differs";
+  }
+  EXPECT_GE(n_vtu, 2u);
+  EXPECT_NE(read_file(dir_ / "two" / "config.resolved.yaml").find("threads: 2"), std::string::npos);
+}
+
+}  // namespace

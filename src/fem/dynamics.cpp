@@ -225,7 +225,17 @@ const StepReport& StructuralDynamics::solve_step(std::span<const double> interfa
   int k = 0;
   while (!converged && k < nw.max_iterations) {
     ++k;
-    if (need_factor) refactor(next.displacement);
+    if (need_factor) {
+      // A step's first tangent at the start-of-step state (a valid, converged configuration; the
+      // predictor may be far off after a sudden load); later ones at the current iterate.
+      try {
+        refactor(k == 1 ? std::span<const double>(s.displacement) : std::span<const double>(next.displacement));
+      } catch (const Error& e) {
+        factor_valid_ = false;
+        statistics_.step_seconds += seconds_since(step_start);
+        fail("structure: step {} (t = {:.9g} s), Newton iteration {}: {}", next.step, next.time, k, e.what());
+      }
+    }
     const auto solve_start = Clock::now();
     factor_->solve(residual_free_.data(), increment_free_.data());
     statistics_.solve_seconds += seconds_since(solve_start);

@@ -44,6 +44,8 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 SparseCholesky::SparseCholesky(const SymmetricPattern& pattern, const CholeskyOptions& options)
     : pattern_(pattern), impl_(std::make_unique<Impl>()) {
   const auto start = std::chrono::steady_clock::now();
+  factorization_threads_ = options.factorization_threads > 0 ? options.factorization_threads : blas_threads();
+  set_blas_threads(1);
   cholmod_common& c = impl_->common;
   cholmod_start(&c);
   c.supernodal = CHOLMOD_SUPERNODAL;
@@ -87,7 +89,9 @@ void SparseCholesky::factorize(const double* values) {
   cholmod_sparse& A = impl_->matrix;
   A.x = const_cast<double*>(values);
   A.xtype = CHOLMOD_REAL;
+  set_blas_threads(factorization_threads_);
   const int ok = cholmod_factorize(&A, impl_->factor, &c);
+  set_blas_threads(1);
   A.xtype = CHOLMOD_PATTERN;
   A.x = nullptr;
   factorized_ = ok && c.status == CHOLMOD_OK;
@@ -158,6 +162,12 @@ BlasInfo blas_info() {
     }
   }
   return info;
+}
+
+int blas_threads() {
+  using GetFn = int (*)();
+  if (const auto get = reinterpret_cast<GetFn>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads"))) return get();
+  return 1;
 }
 
 void set_blas_threads(int n_threads) {

@@ -25,6 +25,12 @@ struct CholeskyOptions {
   /// Fill-reducing orderings CHOLMOD tries (its Common->nmethods): 0 = its default (AMD, then METIS if
   /// AMD fills much), up to 9 = all; the ordering with the least fill is kept.
   int n_orderings = 0;
+  /// OpenBLAS threads for the numeric factorisation (dense supernode updates, worth threading);
+  /// 0 = the count OpenBLAS had when this object was made (OPENBLAS_NUM_THREADS). Solves always run
+  /// BLAS on one thread: the triangular solves are memory-bound, and OpenBLAS's spinning worker
+  /// threads would otherwise compete with the OpenMP threads of the element loops for the cores
+  /// (measured: 50x slower steps on 2 cores with both at 2 threads).
+  int factorization_threads = 0;
 };
 
 class SparseCholesky {
@@ -56,6 +62,7 @@ class SparseCholesky {
   const SymmetricPattern& pattern_;
   std::unique_ptr<Impl> impl_;
   bool factorized_ = false;
+  int factorization_threads_ = 1;
   double analyse_seconds_ = 0.0;
   double factorize_seconds_ = 0.0;
 };
@@ -71,5 +78,7 @@ struct BlasInfo {
 BlasInfo blas_info();
 /// Sets OpenBLAS's thread count (no effect on another BLAS).
 void set_blas_threads(int n_threads);
+/// OpenBLAS's current thread count (1 for another BLAS).
+int blas_threads();
 
 }  // namespace pdamp::fem

@@ -70,6 +70,7 @@ struct ContactHistory {
   Vec3 tangential;          ///< g_T [m]
   Vec3 rolling;             ///< rolling angle history [rad]
   double repulsion = 0.0;   ///< P = |f_CN| at the last evaluation [N], for the energy ledger's trapezoid rule
+  double gap = 0.0;         ///< g_N at the last evaluation [m]
   std::uint8_t engaged = 0;   ///< adhesion: has touched and not yet snapped off
   std::uint8_t touching = 0;  ///< g_N <= 0 at the last evaluation (its spring may hold energy in the cut-off)
 };
@@ -130,6 +131,7 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
   ContactResult result;
   const Vec3& n = geo.normal;
   const double g = geo.gap;
+  history.gap = g;
   if (g > 0.0) {
     history.repulsion = 0.0;
     history.touching = 0;
@@ -244,8 +246,8 @@ struct ContactDissipation {
 /// adhesion come from the kernel; friction (tangential dashpot plus sliding) is the rest.
 inline ContactDissipation contact_dissipation(const ContactLaw& law, double effective_radius,
                                               const ContactHistory& before, double gap_before,
-                                              const ContactHistory& after, double gap_after, double work,
-                                              const ContactResult& result) {
+                                              const ContactHistory& after, double work, const ContactResult& result) {
+  const double gap_after = after.gap;
   ContactDissipation d;
   const double total = -work - (stored_energy(gap_after, effective_radius, law, after) -
                                 stored_energy(gap_before, effective_radius, law, before));

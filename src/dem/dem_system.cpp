@@ -39,6 +39,7 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   }
   const Index n = particles_.size();
   wall_history_.assign(walls_.size() * n, ContactHistory{});
+  wall_active_.assign(walls_.size() * n, 0);
   wall_contact_force_.assign(walls_.size() * n, Vec3{});
   wall_contact_torque_.assign(walls_.size() * n, Vec3{});
   wall_force_.assign(walls_.size(), Vec3{});
@@ -75,6 +76,7 @@ void DemSystem::rebuild_neighbour_list() {
   std::vector<Vec3> old_force = std::move(pair_force_), old_torque_i = std::move(pair_torque_i_),
                     old_torque_j = std::move(pair_torque_j_);
   pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
+  pair_active_.assign(pairs_.n_pairs(), 0);
   pair_force_.assign(pairs_.n_pairs(), Vec3{});
   pair_torque_i_.assign(pairs_.n_pairs(), Vec3{});
   pair_torque_j_.assign(pairs_.n_pairs(), Vec3{});
@@ -87,6 +89,7 @@ void DemSystem::rebuild_neighbour_list() {
         while (k_old < old_end && old_pairs.partners[k_old] < pairs_.partners[k]) ++k_old;
         if (k_old < old_end && old_pairs.partners[k_old] == pairs_.partners[k]) {
           pair_history_[k] = old_history[k_old];
+          pair_active_[k] = old_history[k_old].touching | old_history[k_old].engaged;
           pair_force_[k] = old_force[k_old];
           pair_torque_i_[k] = old_torque_i[k_old];
           pair_torque_j_[k] = old_torque_j[k_old];
@@ -144,13 +147,10 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           const Vec3 d = x[j] - xi;
           const double dist2 = norm2(d);
           const double touch = ri + r[j];
+          // Apart now and at the last step: history and force buffers already hold zeros.
+          if (dist2 > touch * touch && !pair_active_[k]) continue;
           ContactHistory& history = pair_history_[k];
           const Vec3 force_before = pair_force_[k];
-          if (dist2 > touch * touch && !history.touching && (!kAdhesion || !history.engaged)) {
-            history.tangential = Vec3{};
-            if constexpr (kRolling) history.rolling = Vec3{};
-            continue;  // apart now and at the last step: the buffers already hold zeros
-          }
           const double dist = std::sqrt(dist2);
           ContactGeometry geo;
           geo.normal = d / dist;
@@ -164,14 +164,14 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           geo.effective_radius = ri * r[j] / touch;
           const ContactHistory before = history;
           const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, law, history, history_dt);
+          pair_active_[k] = history.touching | history.engaged;
           if (count_energy) {
-            const double gap_before = norm(d - dt * (v[j] - v[i])) - touch;
+            const double gap_before = (before.touching | before.engaged) ? before.gap : norm(d - dt * (v[j] - v[i])) - touch;
             const double work = 0.5 * dt *
                                 (dot(force_before + result.force_on_i, v[i] - v[j]) +
                                  dot(pair_torque_i_[k] + result.torque_on_i, w[i]) +
                                  dot(pair_torque_j_[k] + result.torque_on_j, w[j]));
-            sums.add(contact_dissipation(law, geo.effective_radius, before, gap_before, history, geo.gap, work,
-                                         result));
+            sums.add(contact_dissipation(law, geo.effective_radius, before, gap_before, history, work, result));
             // A driven particle is a boundary: what the contact does on it is supplied by its driver.
             if (kinematic[i] | kinematic[j]) {
               const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
@@ -207,16 +207,12 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           t += pair_torque_j_[k];
         }
         for (std::size_t k = 0; k < n_walls; ++k) {
-          const std::size_t slot = k * n + i;
-          ContactHistory& history = wall_history_[slot];
+          const std::size_t slot = i * n_walls + k;
           const Vec3& wall_normal = walls_[k].normal;
           const double gap = dot(x[i] - wall_point[k], wall_normal) - r[i];
+          if (gap > 0.0 && !wall_active_[slot]) continue;
+          ContactHistory& history = wall_history_[slot];
           const Vec3 force_before = wall_contact_force_[slot];
-          if (gap > 0.0 && !history.touching && (!kAdhesion || !history.engaged)) {
-            history.tangential = Vec3{};
-            if constexpr (kRolling) history.rolling = Vec3{};
-            continue;
-          }
           ContactGeometry geo;
           geo.normal = -wall_normal;
           geo.gap = gap;
@@ -228,12 +224,13 @@ void DemSystem::compute_forces(double history_dt, bool count_energy) {
           geo.effective_radius = r[i];
           const ContactHistory before = history;
           const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, wall_laws_[k], history, history_dt);
+          wall_active_[slot] = history.touching | history.engaged;
           if (count_energy) {
             const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
             const double gap_before = gap - dot(dt * v[i] - wall_step[k], wall_normal);
             const double work = dot(mean_force, dt * v[i] - wall_step[k]) +
                                 0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i]);
-            sums.add(contact_dissipation(wall_laws_[k], r[i], before, gap_before, history, gap, work, result));
+            sums.add(contact_dissipation(wall_laws_[k], r[i], before, gap_before, history, work, result));
             sums.wall_work += kinematic[i] ? -dot(mean_force, wall_step[k] + dt * v[i]) + dot(mean_force, wall_step[k]) -
                                                  0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i])
                                            : dot(mean_force, wall_step[k]);
@@ -314,7 +311,7 @@ EnergyLedger DemSystem::energy() const {
     }
     for (std::size_t k = 0; k < walls_.size(); ++k) {
       const double gap = dot(p.position[i] - walls_[k].point_at(time_), walls_[k].normal) - p.radius[i];
-      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[k * n + i]));
+      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[i * walls_.size() + k]));
     }
   }
   return ledger;

@@ -96,14 +96,16 @@ class DemSystem {
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
   std::vector<ContactHistory> pair_history_;
+  std::vector<std::uint8_t> pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
   std::vector<Vec3> pair_force_;     ///< force on the list's row particle i
   std::vector<Vec3> pair_torque_i_;  ///< torque on i
   std::vector<Vec3> pair_torque_j_;  ///< torque on the partner j
   std::vector<std::uint32_t> reverse_offsets_;  ///< CSR: the pairs in which a particle is the partner
   std::vector<std::uint32_t> reverse_pairs_;
 
-  std::vector<ContactHistory> wall_history_;  ///< [w * n + i]
-  std::vector<Vec3> wall_contact_force_;      ///< force of wall w on particle i at the last step, [w * n + i]
+  std::vector<ContactHistory> wall_history_;  ///< [i * n_walls + w]
+  std::vector<std::uint8_t> wall_active_;     ///< [i * n_walls + w]
+  std::vector<Vec3> wall_contact_force_;      ///< force of wall w on particle i at the last step, [i * n_walls + w]
   std::vector<Vec3> wall_contact_torque_;
   std::vector<Vec3> wall_force_;
   std::vector<BlockSums> block_sums_;

@@ -25,7 +25,7 @@ void CsvWriter::row(const std::vector<double>& values) {
   std::string line;
   for (std::size_t k = 0; k < values.size(); ++k) {
     if (k) line += ',';
-    line += fmt::format("{:.12g}", values[k]);
+    line += fmt::format("{}", values[k]);  // shortest form that reads back exactly
   }
   line += '\n';
   std::fputs(line.c_str(), file_);

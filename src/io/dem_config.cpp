@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,8 +112,10 @@ dem::PlaneWall read_wall(MapReader& r, std::size_t index) {
   wall.normal = normal / norm(normal);
   wall.friction = r.number("friction", -1.0, at_least(-1.0));
   if (wall.friction < 0.0 && wall.friction != -1.0) r.fail("friction", fmt::format("{}, must be >= 0", wall.friction));
+  r.allow("motion");
   if (r.has("motion")) {
     MapReader motion = r.map("motion");
+    for (const char* key : {"velocity", "times", "displacements"}) motion.allow(key);
     const bool by_velocity = motion.has("velocity");
     const bool by_table = motion.has("times") || motion.has("displacements");
     if (by_velocity == by_table) {
@@ -205,12 +208,18 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
     std::stringstream row(line);
     std::string cell;
     while (std::getline(row, cell, ',')) {
+      std::size_t used = 0;
+      double value = 0.0;
       try {
-        std::size_t used = 0;
-        values.push_back(std::stod(cell, &used));
+        value = std::stod(cell, &used);
       } catch (const std::exception&) {
+        used = 0;
+      }
+      while (used < cell.size() && std::isspace(static_cast<unsigned char>(cell[used]))) ++used;
+      if (used == 0 || used != cell.size()) {
         throw Error(fmt::format("{}:{}: '{}' is not a number", file, line_number, cell));
       }
+      values.push_back(value);
     }
     if (values.size() != column.size()) {
       throw Error(fmt::format("{}:{}: {} values, the header has {} columns", file, line_number, values.size(),

@@ -64,26 +64,39 @@ struct ContactGeometry {
   double effective_radius;  ///< r_eff [m]
 };
 
-/// The history of one contact: tangential gap, rolling angle, and whether the pair is adhesively engaged
-/// (has touched and not yet snapped off).
+/// The history of one contact: tangential gap, the last forces (for the energy ledger's trapezoid rule), and
+/// whether the pair touches or is adhesively engaged (has touched and not yet snapped off).
 struct ContactHistory {
   Vec3 tangential;          ///< g_T [m]
-  Vec3 rolling;             ///< rolling angle history [rad]
-  double repulsion = 0.0;   ///< P = |f_CN| at the last evaluation [N], for the energy ledger's trapezoid rule
+  Vec3 tangential_force;    ///< f_CT at the last evaluation [N]
+  double repulsion = 0.0;   ///< P = |f_CN| at the last evaluation [N]
   double gap = 0.0;         ///< g_N at the last evaluation [m]
   std::uint8_t engaged = 0;   ///< adhesion: has touched and not yet snapped off
   std::uint8_t touching = 0;  ///< g_N <= 0 at the last evaluation (its spring may hold energy in the cut-off)
+
+  bool active() const { return (touching | engaged) != 0; }
 };
 
-/// What one contact does to its two bodies during a step. The ledger derives the normal and frictional
-/// dissipation from the work of these forces (book_contact_energy); the rolling share and the adhesion
-/// hysteresis are reported here.
+/// The rolling-resistance history, kept only when rolling resistance is on.
+struct RollingHistory {
+  Vec3 angle;   ///< theta_R [rad]
+  Vec3 torque;  ///< m_R at the last evaluation [N m]
+};
+
+/// Energy one contact dissipated during one step, split for the ledger [J].
+struct ContactDissipation {
+  double normal = 0.0;    ///< normal dashpot and tension cut-off
+  double friction = 0.0;  ///< tangential dashpot plus sliding
+  double rolling = 0.0;
+  double adhesion = 0.0;  ///< adhesion hysteresis (mostly F_po d_adh / 2 at snap-off)
+};
+
+/// What one contact does to its two bodies during a step.
 struct ContactResult {
   Vec3 force_on_i;  ///< total force on i; j receives the opposite
   Vec3 torque_on_i;
   Vec3 torque_on_j;
-  double dissipated_rolling = 0.0;   ///< rolling resistance, from its power balance [J]
-  double dissipated_adhesion = 0.0;  ///< adhesion hysteresis, F_po d_adh / 2 at snap-off [J]
+  ContactDissipation dissipated;  ///< filled when the ledger is counted
 };
 
 /// Projects a stored history vector onto the plane normal to n and rescales it to its previous length, as
@@ -98,11 +111,10 @@ inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n) {
 }
 
 /// A spring-dashpot on a history vector, limited by a Coulomb bound (the tangential and the rolling law share
-/// it). Advances history by dt*rate while sticking; on slip resets it so that spring and dashpot together carry
-/// exactly the bound. Returns the generalised force and adds the energy it dissipated during the step.
+/// it). Advances the history by dt*rate while sticking; on slip resets it so that spring and dashpot together
+/// carry exactly the bound: history = -(force + damping*rate)/stiffness. Returns the generalised force.
 inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiffness, double damping, double bound,
-                                   double dt, double& dissipated) {
-  const double stored_before = 0.5 * stiffness * norm2(history);
+                                   double dt) {
   history += dt * rate;
   Vec3 force = -(stiffness * history + damping * rate);
   const double magnitude2 = norm2(force);
@@ -110,90 +122,133 @@ inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiff
     force *= bound / std::sqrt(magnitude2);
     history = -(1.0 / stiffness) * (force + damping * rate);
   }
-  // Work balance: what the force took out of the bodies, less what the spring now stores.
-  dissipated += -dt * dot(force, rate) - (0.5 * stiffness * norm2(history) - stored_before);
   return force;
+}
+
+/// Magnitude A of the adhesive attraction and the adhesion potential U of a pair with gap g (MODEL.md
+/// section 2, regularised DMT): A = F_po in contact and F_po (1 - g/d_adh) in the tail; U = F_po g in contact
+/// and F_po (g - g^2 / (2 d_adh)) in the tail, so U = 0 at first touch and F_po d_adh / 2 at snap-off. Both are
+/// zero for a pair that is not engaged.
+struct Adhesion {
+  double attraction = 0.0;
+  double potential = 0.0;
+};
+inline Adhesion adhesion_state(double gap, bool engaged, double pull_off, double distance) {
+  if (!engaged || pull_off == 0.0) return {};
+  if (gap <= 0.0) return {pull_off, pull_off * gap};
+  const double g = std::min(gap, distance);
+  return {pull_off * (1.0 - g / distance), pull_off * (g - 0.5 * g * g / distance)};
 }
 
 /// Evaluates one contact (MODEL.md section 2) and advances its history by one step dt.
 ///
 ///   f_CN = min(0, k_N g_N + d_N dg_N/dt) n                         (normal, tension cut-off)
 ///   f_CT = -(k_T g_T + d_T v_T), |f_CT| <= mu |f_CN|               (tangential, history g_T)
-///   f_AN = F_po n in contact, F_po (1 - g_N/d_adh) n for 0 < g_N < d_adh, if the pair is engaged
+///   f_AN = A n, A = F_po in contact, F_po (1 - g_N/d_adh) for 0 < g_N < d_adh, once the pair is engaged
 ///   m_R  = -(k_R theta_R + d_R omega_R), |m_R| <= mu_r r_eff |f_CN|  (rolling, optional)
 ///
 /// Adhesion has hysteresis: a pair feels the adhesive tail only after it has touched, and snaps off at
 /// g_N = d_adh, which dissipates F_po d_adh / 2 per contact. Rolling resistance uses k_R = k_T r_eff^2 and
 /// d_R = d_T r_eff^2 on omega_R, the tangential part of omega_i - omega_j. Units: SI.
-template <bool kAdhesion, bool kRolling>
+///
+/// Energy (kLedger): velocity Verlet changes the kinetic energy by the trapezoid work (F_n + F_{n+1})/2 . dx of
+/// each force (plus a bounded term that telescopes), so each law's dissipation over the step is its trapezoid
+/// work less the change of what it stores, e.g. for the normal law
+///   -(P_n + P_{n+1})/2 (g_{n+1} - g_n) - k_N/2 (min(g_{n+1},0)^2 - min(g_n,0)^2),
+/// and likewise for friction (f_CT on dt v_T), rolling (m_R on dt omega_R) and adhesion (A along g_N). The
+/// ledger then closes to round-off and O(dt^2) boundary terms instead of drifting. `gap_before` is g_N at the
+/// previous step (the history's own value when the contact was active).
+template <bool kAdhesion, bool kRolling, bool kLedger>
 inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactLaw& law, ContactHistory& history,
-                                      double dt) {
+                                      RollingHistory* rolling, double gap_before, double dt) {
   ContactResult result;
   const Vec3& n = geo.normal;
   const double g = geo.gap;
+  const double k_n = law.normal_stiffness;
+  // The state before the step, for the ledger.
+  const double repulsion_before = history.repulsion;
+  const double overlap_before = std::min(gap_before, 0.0);
+  const Vec3 tangential_force_before = history.tangential_force;
+  const double tangential_stored_before = norm2(history.tangential);
+  const bool engaged_before = history.engaged != 0;
+  double pull_off = 0.0;
+  if constexpr (kAdhesion) pull_off = pull_off_force(law.surface_energy, geo.effective_radius);
+
+  RollingHistory rolling_before;
+  if constexpr (kRolling) rolling_before = *rolling;
+  const double r2 = geo.effective_radius * geo.effective_radius;
+  const double k_r = law.tangential_stiffness * r2;
+
   history.gap = g;
+  const double v_n = dot(geo.relative_velocity, n);
+  const Vec3 v_t = geo.relative_velocity - v_n * n;
+  Vec3 spin_t;
+  if constexpr (kRolling) spin_t = geo.relative_spin - dot(geo.relative_spin, n) * n;
+  double repulsion = 0.0;
   if (g > 0.0) {
     history.repulsion = 0.0;
     history.touching = 0;
     history.tangential = Vec3{};
-    if constexpr (kRolling) history.rolling = Vec3{};
+    history.tangential_force = Vec3{};
+    if constexpr (kRolling) *rolling = RollingHistory{};
     if constexpr (kAdhesion) {
-      if (history.engaged) {
-        const double f_po = pull_off_force(law.surface_energy, geo.effective_radius);
-        if (g < law.adhesion_distance) {
-          result.force_on_i = f_po * (1.0 - g / law.adhesion_distance) * n;
-        } else {
-          history.engaged = 0;
-          result.dissipated_adhesion = 0.5 * f_po * law.adhesion_distance;
-        }
-      }
+      if (history.engaged && g >= law.adhesion_distance) history.engaged = 0;
     }
-    return result;
+  } else {
+    // Normal: the repulsive magnitude is P = -min(0, k g + d gdot) >= 0, and gdot = -v_rel . n.
+    const double damping = law.damping_factor * std::sqrt(k_n * geo.effective_mass);
+    const double spring_dashpot = k_n * g - damping * v_n;
+    repulsion = spring_dashpot < 0.0 ? -spring_dashpot : 0.0;
+    history.repulsion = repulsion;
+    history.touching = 1;
+    result.force_on_i = -repulsion * n;
+
+    // Tangential: the history is rotated into the current tangent plane, then advanced.
+    history.tangential = rotate_history_into_plane(history.tangential, n);
+    const Vec3 f_t =
+        coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping, law.friction * repulsion, dt);
+    history.tangential_force = f_t;
+    result.force_on_i += f_t;
+    const Vec3 arm_torque = cross(n, f_t);
+    result.torque_on_i = geo.lever_i * arm_torque;
+    result.torque_on_j = geo.lever_j * arm_torque;
+
+    if constexpr (kRolling) {
+      rolling->angle = rotate_history_into_plane(rolling->angle, n);
+      const Vec3 m_r = coulomb_spring_dashpot(rolling->angle, spin_t, k_r, damping * r2,
+                                              law.rolling_friction * geo.effective_radius * repulsion, dt);
+      rolling->torque = m_r;
+      result.torque_on_i += m_r;
+      result.torque_on_j -= m_r;
+    }
+    if constexpr (kAdhesion) history.engaged = 1;
   }
-
-  // Normal: the repulsive magnitude is P = -min(0, k g + d gdot) >= 0, and gdot = -v_rel . n.
-  const double v_n = dot(geo.relative_velocity, n);
-  const double gap_rate = -v_n;
-  const double damping = law.damping_factor * std::sqrt(law.normal_stiffness * geo.effective_mass);
-  const double spring_dashpot = law.normal_stiffness * g + damping * gap_rate;
-  const double repulsion = spring_dashpot < 0.0 ? -spring_dashpot : 0.0;
-  history.repulsion = repulsion;
-  history.touching = 1;
-  Vec3 force = -repulsion * n;
-
-  // Tangential: the history is rotated into the current tangent plane, then advanced.
-  const Vec3 v_t = geo.relative_velocity - v_n * n;
-  history.tangential = rotate_history_into_plane(history.tangential, n);
-  double friction_estimate = 0.0;  // the ledger measures friction from the work instead
-  const Vec3 f_t = coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping,
-                                          law.friction * repulsion, dt, friction_estimate);
-  force += f_t;
-  const Vec3 arm_torque = cross(n, f_t);
-  result.torque_on_i = geo.lever_i * arm_torque;
-  result.torque_on_j = geo.lever_j * arm_torque;
-
-  if constexpr (kRolling) {
-    const double r2 = geo.effective_radius * geo.effective_radius;
-    const Vec3 spin_t = geo.relative_spin - dot(geo.relative_spin, n) * n;
-    history.rolling = rotate_history_into_plane(history.rolling, n);
-    const Vec3 m_r = coulomb_spring_dashpot(history.rolling, spin_t, law.tangential_stiffness * r2, damping * r2,
-                                            law.rolling_friction * geo.effective_radius * repulsion, dt,
-                                            result.dissipated_rolling);
-    result.torque_on_i += m_r;
-    result.torque_on_j -= m_r;
-  }
-
+  Adhesion adhesion_after;
   if constexpr (kAdhesion) {
-    history.engaged = 1;
-    force += pull_off_force(law.surface_energy, geo.effective_radius) * n;
+    adhesion_after = adhesion_state(g, history.engaged != 0, pull_off, law.adhesion_distance);
+    result.force_on_i += adhesion_after.attraction * n;
   }
-  result.force_on_i = force;
+
+  if constexpr (kLedger) {
+    const double overlap = std::min(g, 0.0);
+    result.dissipated.normal = -0.5 * (repulsion_before + repulsion) * (g - gap_before) -
+                               0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
+    result.dissipated.friction = -0.5 * dt * dot(tangential_force_before + history.tangential_force, geo.relative_velocity) -
+                                 0.5 * law.tangential_stiffness * (norm2(history.tangential) - tangential_stored_before);
+    if constexpr (kRolling) {
+      result.dissipated.rolling = -0.5 * dt * dot(rolling_before.torque + rolling->torque, geo.relative_spin) -
+                                  0.5 * k_r * (norm2(rolling->angle) - norm2(rolling_before.angle));
+    }
+    if constexpr (kAdhesion) {
+      const Adhesion before = adhesion_state(gap_before, engaged_before, pull_off, law.adhesion_distance);
+      result.dissipated.adhesion = 0.5 * (before.attraction + adhesion_after.attraction) * (g - gap_before) -
+                                   (adhesion_after.potential - before.potential);
+    }
+  }
   return result;
 }
 
-/// Energy held by a contact: springs and the adhesion potential. The adhesion potential of an engaged pair is
-/// U = F_po g_N in contact and F_po (g_N - g_N^2 / (2 d_adh)) in the tail, so U = 0 at first touch and
-/// F_po d_adh / 2 at snap-off, where it is booked as dissipated.
+/// Energy held by a contact: springs and the adhesion potential.
 struct ContactEnergy {
   double normal_spring = 0.0;
   double tangential_spring = 0.0;
@@ -202,62 +257,23 @@ struct ContactEnergy {
 };
 
 inline ContactEnergy contact_energy(double gap, double effective_radius, const ContactLaw& law,
-                                    const ContactHistory& history) {
-  // An apart pair keeps no spring energy even if its history has not been cleared yet.
+                                    const ContactHistory& history, const RollingHistory* rolling) {
   ContactEnergy energy;
+  // An apart pair keeps no spring energy even if its history has not been cleared yet.
   if (gap <= 0.0) {
     energy.normal_spring = 0.5 * law.normal_stiffness * gap * gap;
     energy.tangential_spring = 0.5 * law.tangential_stiffness * norm2(history.tangential);
-    energy.rolling_spring =
-        0.5 * law.tangential_stiffness * effective_radius * effective_radius * norm2(history.rolling);
+    if (rolling != nullptr) {
+      energy.rolling_spring =
+          0.5 * law.tangential_stiffness * effective_radius * effective_radius * norm2(rolling->angle);
+    }
   }
-  if (law.has_adhesion() && history.engaged) {
-    const double f_po = pull_off_force(law.surface_energy, effective_radius);
-    const double g = std::min(gap, law.adhesion_distance);
-    energy.adhesion = g <= 0.0 ? f_po * g : f_po * (g - 0.5 * g * g / law.adhesion_distance);
+  if (law.has_adhesion()) {
+    energy.adhesion = adhesion_state(gap, history.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
+                                     law.adhesion_distance)
+                          .potential;
   }
   return energy;
-}
-
-}  // namespace pdamp::dem
-
-namespace pdamp::dem {
-
-inline double stored_energy(double gap, double effective_radius, const ContactLaw& law,
-                            const ContactHistory& history) {
-  const ContactEnergy e = contact_energy(gap, effective_radius, law, history);
-  return e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion;
-}
-
-/// Dissipation of one contact over one step, split for the ledger.
-struct ContactDissipation {
-  double normal = 0.0;
-  double friction = 0.0;
-  double rolling = 0.0;
-  double adhesion = 0.0;
-};
-
-/// The energy one contact dissipated during a step, from its work balance. Velocity Verlet changes the kinetic
-/// energy by exactly the trapezoid work (F_n + F_{n+1})/2 . dx (plus a bounded term that telescopes), so
-///   dissipated = -work - (stored_{n+1} - stored_n),
-/// with `work` that trapezoid work of the contact on its two bodies (relative to a moving wall), makes the ledger
-/// close to round-off and O(dt^2) boundary terms rather than drifting. The normal share is the same trapezoid
-/// along the gap for the normal law alone, -(P_n + P_{n+1})/2 (g_{n+1} - g_n) - (E_N,n+1 - E_N,n); rolling and
-/// adhesion come from the kernel; friction (tangential dashpot plus sliding) is the rest.
-inline ContactDissipation contact_dissipation(const ContactLaw& law, double effective_radius,
-                                              const ContactHistory& before, double gap_before,
-                                              const ContactHistory& after, double work, const ContactResult& result) {
-  const double gap_after = after.gap;
-  ContactDissipation d;
-  const double total = -work - (stored_energy(gap_after, effective_radius, law, after) -
-                                stored_energy(gap_before, effective_radius, law, before));
-  const double overlap_before = std::min(gap_before, 0.0), overlap_after = std::min(gap_after, 0.0);
-  d.normal = -0.5 * (before.repulsion + after.repulsion) * (gap_after - gap_before) -
-             0.5 * law.normal_stiffness * (overlap_after * overlap_after - overlap_before * overlap_before);
-  d.rolling = result.dissipated_rolling;
-  d.adhesion = result.dissipated_adhesion;
-  d.friction = total - d.normal - d.rolling - d.adhesion;
-  return d;
 }
 
 }  // namespace pdamp::dem

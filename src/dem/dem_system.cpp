@@ -8,13 +8,25 @@
 namespace pdamp::dem {
 namespace {
 
-/// Particles per work block. Blocks, not threads, define the order of every reduction.
-constexpr Index kBlock = 256;
+/// The history of pair (a, b) seen from b: vectors defined on v_a - v_b change sign.
+ContactHistory mirrored(ContactHistory h) {
+  h.tangential = -h.tangential;
+  h.tangential_force = -h.tangential_force;
+  return h;
+}
+RollingHistory mirrored(RollingHistory h) { return {-h.angle, -h.torque}; }
 
-Index n_blocks_for(Index n) { return (n + kBlock - 1) / kBlock; }
+/// Force on i a contact exerted at the previous step, from its history (for the boundaries' trapezoid work).
+Vec3 force_before(const ContactHistory& before, const Vec3& n, double gap_before, const ContactLaw& law,
+                  double effective_radius) {
+  const double attraction =
+      adhesion_state(gap_before, before.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
+                     law.adhesion_distance)
+          .attraction;
+  return (attraction - before.repulsion) * n + before.tangential_force;
+}
 
 }  // namespace
-
 
 DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls)
     : params_(params), particles_(std::move(particles)), walls_(std::move(walls)) {
@@ -28,26 +40,31 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   }
   const bool adhesion = params_.law.has_adhesion();
   const bool rolling = params_.law.has_rolling();
+  // The combination of laws is chosen once, here, not inside the pair loop.
   if (adhesion && rolling) {
-    compute_ = &DemSystem::compute_forces<true, true>;
+    compute_ = &DemSystem::compute_forces<true, true, true>;
+    compute_initial_ = &DemSystem::compute_forces<true, true, false>;
   } else if (adhesion) {
-    compute_ = &DemSystem::compute_forces<true, false>;
+    compute_ = &DemSystem::compute_forces<true, false, true>;
+    compute_initial_ = &DemSystem::compute_forces<true, false, false>;
   } else if (rolling) {
-    compute_ = &DemSystem::compute_forces<false, true>;
+    compute_ = &DemSystem::compute_forces<false, true, true>;
+    compute_initial_ = &DemSystem::compute_forces<false, true, false>;
   } else {
-    compute_ = &DemSystem::compute_forces<false, false>;
+    compute_ = &DemSystem::compute_forces<false, false, true>;
+    compute_initial_ = &DemSystem::compute_forces<false, false, false>;
   }
-  const Index n = particles_.size();
-  wall_history_.assign(walls_.size() * n, ContactHistory{});
-  wall_active_.assign(walls_.size() * n, 0);
-  wall_contact_force_.assign(walls_.size() * n, Vec3{});
-  wall_contact_torque_.assign(walls_.size() * n, Vec3{});
+  const std::size_t n_wall_slots = walls_.size() * particles_.size();
+  wall_history_.assign(n_wall_slots, ContactHistory{});
+  wall_active_.assign(n_wall_slots, 0);
+  if (rolling) wall_rolling_.assign(n_wall_slots, RollingHistory{});
   wall_force_.assign(walls_.size(), Vec3{});
-  block_sums_.resize(n_blocks_for(n));
-  for (BlockSums& sums : block_sums_) sums.wall_force.assign(walls_.size(), Vec3{});
+  wall_point_.resize(walls_.size());
+  wall_step_.resize(walls_.size());
+  wall_velocity_.resize(walls_.size());
   rebuild_neighbour_list();
-  // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing dissipated.
-  (this->*compute_)(0.0, false);
+  // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
+  (this->*compute_initial_)(0.0);
   accumulated_ = EnergyLedger{};
   accumulated_.initial_total = energy().current_total();
 }
@@ -63,198 +80,204 @@ bool DemSystem::list_is_stale() const {
   return stale != 0;
 }
 
+Index DemSystem::index_of(std::uint64_t id) const {
+  const auto& ids = particles_.id;
+  return static_cast<Index>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+}
+
 void DemSystem::rebuild_neighbour_list() {
   const Index n = particles_.size();
+  const bool rolling = params_.law.has_rolling();
+  const double margin = params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
+
+  // Reorder the particles (and their wall contacts) into slabs.
+  const SpatialOrder sorted = spatial_order(particles_.position, particles_.radius, margin);
+  particles_.permute(sorted.order);
+  slab_offsets_ = sorted.slab_offsets;
+  const std::size_t n_walls = walls_.size();
+  if (n_walls > 0) {
+    std::vector<ContactHistory> history(wall_history_.size());
+    std::vector<std::uint8_t> active(wall_active_.size());
+    std::vector<RollingHistory> roll(wall_rolling_.size());
+    for (Index k = 0; k < n; ++k) {
+      for (std::size_t w = 0; w < n_walls; ++w) {
+        const std::size_t from = sorted.order[k] * n_walls + w, to = k * n_walls + w;
+        history[to] = wall_history_[from];
+        active[to] = wall_active_[from];
+        if (rolling) roll[to] = wall_rolling_[from];
+      }
+    }
+    wall_history_.swap(history);
+    wall_active_.swap(active);
+    wall_rolling_.swap(roll);
+  }
+
   PairList old_pairs = std::move(pairs_);
   std::vector<ContactHistory> old_history = std::move(pair_history_);
-  const double margin = params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
+  std::vector<RollingHistory> old_rolling = std::move(pair_rolling_);
   build_pair_list(particles_.position, particles_.radius, margin, params_.n_threads, pairs_);
   position_at_build_ = particles_.position;
   ++n_list_builds_;
 
-  // Carry each surviving pair's history over: both rows are sorted by partner, so a merge finds them.
-  std::vector<Vec3> old_force = std::move(pair_force_), old_torque_i = std::move(pair_torque_i_),
-                    old_torque_j = std::move(pair_torque_j_);
+  // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the pair;
+  // when the reordering swapped the pair's roles, the history is mirrored.
   pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
   pair_active_.assign(pairs_.n_pairs(), 0);
-  pair_force_.assign(pairs_.n_pairs(), Vec3{});
-  pair_torque_i_.assign(pairs_.n_pairs(), Vec3{});
-  pair_torque_j_.assign(pairs_.n_pairs(), Vec3{});
+  if (rolling) pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
   if (!old_pairs.partners.empty()) {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
-    for (Index i = 0; i < n; ++i) {
-      std::uint32_t k_old = old_pairs.offsets[i];
-      const std::uint32_t old_end = old_pairs.offsets[i + 1];
-      for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-        while (k_old < old_end && old_pairs.partners[k_old] < pairs_.partners[k]) ++k_old;
-        if (k_old < old_end && old_pairs.partners[k_old] == pairs_.partners[k]) {
-          pair_history_[k] = old_history[k_old];
-          pair_active_[k] = old_history[k_old].touching | old_history[k_old].engaged;
-          pair_force_[k] = old_force[k_old];
-          pair_torque_i_[k] = old_torque_i[k_old];
-          pair_torque_j_[k] = old_torque_j[k_old];
-        }
+    for (Index a = 0; a < n; ++a) {
+      for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+        const Index old_a = sorted.order[a], old_b = sorted.order[pairs_.partners[k]];
+        const Index row = std::min(old_a, old_b), partner = std::max(old_a, old_b);
+        const auto begin = old_pairs.partners.begin() + old_pairs.offsets[row];
+        const auto end = old_pairs.partners.begin() + old_pairs.offsets[row + 1];
+        const auto found = std::lower_bound(begin, end, partner);
+        if (found == end || *found != partner) continue;
+        const std::size_t k_old = static_cast<std::size_t>(found - old_pairs.partners.begin());
+        const bool same_roles = old_a < old_b;
+        pair_history_[k] = same_roles ? old_history[k_old] : mirrored(old_history[k_old]);
+        pair_active_[k] = pair_history_[k].active();
+        if (rolling) pair_rolling_[k] = same_roles ? old_rolling[k_old] : mirrored(old_rolling[k_old]);
       }
     }
   }
-
-  // Reverse CSR, in ascending pair order so that the gather's summation order is fixed.
-  reverse_offsets_.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (Index j : pairs_.partners) ++reverse_offsets_[j + 1];
-  for (Index i = 0; i < n; ++i) reverse_offsets_[i + 1] += reverse_offsets_[i];
-  reverse_pairs_.resize(pairs_.n_pairs());
-  std::vector<std::uint32_t> fill(reverse_offsets_.begin(), reverse_offsets_.end() - 1);
-  for (std::uint32_t k = 0; k < pairs_.n_pairs(); ++k) reverse_pairs_[fill[pairs_.partners[k]]++] = k;
+  slab_sums_.resize(n_slabs());
+  for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
 }
 
-template <bool kAdhesion, bool kRolling>
-void DemSystem::compute_forces(double history_dt, bool count_energy) {
-  const Index n = particles_.size();
-  const Index n_blocks = n_blocks_for(n);
+template <bool kAdhesion, bool kRolling, bool kLedger>
+void DemSystem::compute_slab(std::size_t slab, double history_dt) {
   const std::size_t n_walls = walls_.size();
   const ContactLaw& law = params_.law;
   const double dt = params_.dt;
-  const auto& x = particles_.position;
-  const auto& v = particles_.velocity;  // half-step velocities during a step
-  const auto& w = particles_.angular_velocity;
-  const auto& r = particles_.radius;
-  const auto& m = particles_.mass;
-  const auto& kinematic = particles_.kinematic;
+  auto& p = particles_;
+  const auto& x = p.position;
+  const auto& v = p.velocity;  // half-step velocities during a step
+  const auto& w = p.angular_velocity;
+  const auto& r = p.radius;
+  const auto& m = p.mass;
+  const auto& kinematic = p.kinematic;
+  SlabSums& sums = slab_sums_[slab];
+  sums.reset();
+  RollingHistory* no_rolling = nullptr;
 
-  // Wall kinematics over this step: position at t, displacement over the step, mean velocity over the step (it
-  // matches the particles' half-step velocities).
-  std::vector<Vec3> wall_point(n_walls), wall_step(n_walls), wall_velocity(n_walls);
-  for (std::size_t k = 0; k < n_walls; ++k) {
-    wall_point[k] = walls_[k].point_at(time_);
-    const double t0 = history_dt > 0.0 ? time_ - dt : time_;
-    wall_step[k] = walls_[k].point_at(t0 + dt) - walls_[k].point_at(t0);
-    wall_velocity[k] = wall_step[k] / dt;
+  for (Index i = slab_offsets_[slab]; i < slab_offsets_[slab + 1]; ++i) {
+    const Vec3 xi = x[i], vi = v[i], wi = w[i];
+    const double ri = r[i], mi = m[i];
+    Vec3 f_i, t_i;
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const Index j = pairs_.partners[k];
+      const Vec3 d = x[j] - xi;
+      const double dist2 = norm2(d);
+      const double touch = ri + r[j];
+      // Apart now and at the last step: nothing to do, the history is already clear.
+      if (dist2 > touch * touch && !pair_active_[k]) continue;
+      ContactHistory& history = pair_history_[k];
+      const double dist = std::sqrt(dist2);
+      ContactGeometry geo;
+      geo.normal = d / dist;
+      geo.gap = dist - touch;
+      geo.lever_i = ri + 0.5 * geo.gap;
+      geo.lever_j = r[j] + 0.5 * geo.gap;
+      geo.relative_velocity = vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
+      geo.relative_spin = wi - w[j];
+      geo.effective_mass = mi * m[j] / (mi + m[j]);
+      geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
+      double gap_before = geo.gap;
+      if constexpr (kLedger) {
+        gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
+      }
+      const ContactHistory before = history;
+      const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
+          geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
+      pair_active_[k] = history.active();
+      f_i += result.force_on_i;
+      t_i += result.torque_on_i;
+      p.force[j] -= result.force_on_i;
+      p.torque[j] += result.torque_on_j;
+      if constexpr (kLedger) {
+        sums.add(result.dissipated);
+        // A driven particle is a boundary: what the contact does on it is supplied by its driver.
+        if (kinematic[i] | kinematic[j]) {
+          const Vec3 mean_force =
+              0.5 * (force_before(before, geo.normal, gap_before, law, geo.effective_radius) + result.force_on_i);
+          if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
+          if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
+        }
+      }
+    }
+    for (std::size_t k = 0; k < n_walls; ++k) {
+      const std::size_t slot = i * n_walls + k;
+      const Vec3& wall_normal = walls_[k].normal;
+      const double gap = dot(xi - wall_point_[k], wall_normal) - ri;
+      if (gap > 0.0 && !wall_active_[slot]) continue;
+      ContactHistory& history = wall_history_[slot];
+      ContactGeometry geo;
+      geo.normal = -wall_normal;
+      geo.gap = gap;
+      geo.lever_i = ri + 0.5 * gap;
+      geo.lever_j = 0.5 * gap;
+      geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
+      geo.relative_spin = wi;
+      geo.effective_mass = mi;
+      geo.effective_radius = ri;
+      const double gap_before =
+          wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], wall_normal);
+      const ContactHistory before = history;
+      const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
+          geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
+      wall_active_[slot] = history.active();
+      f_i += result.force_on_i;
+      t_i += result.torque_on_i;
+      sums.wall_force[k] -= result.force_on_i;
+      if constexpr (kLedger) {
+        sums.add(result.dissipated);
+        const Vec3 mean_force =
+            0.5 * (force_before(before, geo.normal, gap_before, wall_laws_[k], ri) + result.force_on_i);
+        sums.wall_work += dot(mean_force, wall_step_[k]);
+        if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
+      }
+    }
+    p.force[i] += f_i;
+    p.torque[i] += t_i;
   }
+}
 
+template <bool kAdhesion, bool kRolling, bool kLedger>
+void DemSystem::compute_forces(double history_dt) {
+  const Index n = particles_.size();
+  const std::size_t n_walls = walls_.size();
+  // Wall kinematics over this step: position at t, displacement over the step, and the mean velocity over the
+  // step (it matches the particles' half-step velocities).
+  const double t0 = history_dt > 0.0 ? time_ - params_.dt : time_;
+  for (std::size_t k = 0; k < n_walls; ++k) {
+    wall_point_[k] = walls_[k].point_at(time_);
+    wall_step_[k] = walls_[k].point_at(t0 + params_.dt) - walls_[k].point_at(t0);
+    wall_velocity_[k] = wall_step_[k] / params_.dt;
+  }
+  const std::size_t slabs = n_slabs();
 #pragma omp parallel num_threads(params_.n_threads)
   {
-    // Pass 1: every pair of the half list, rows in fixed blocks.
-#pragma omp for schedule(dynamic, 4)
-    for (Index b = 0; b < n_blocks; ++b) {
-      BlockSums& sums = block_sums_[b];
-      sums.reset();
-      const Index end = std::min(n, (b + 1) * kBlock);
-      for (Index i = b * kBlock; i < end; ++i) {
-        const Vec3 xi = x[i];
-        const double ri = r[i];
-        for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-          const Index j = pairs_.partners[k];
-          const Vec3 d = x[j] - xi;
-          const double dist2 = norm2(d);
-          const double touch = ri + r[j];
-          // Apart now and at the last step: history and force buffers already hold zeros.
-          if (dist2 > touch * touch && !pair_active_[k]) continue;
-          ContactHistory& history = pair_history_[k];
-          const Vec3 force_before = pair_force_[k];
-          const double dist = std::sqrt(dist2);
-          ContactGeometry geo;
-          geo.normal = d / dist;
-          geo.gap = dist - touch;
-          geo.lever_i = ri + 0.5 * geo.gap;
-          geo.lever_j = r[j] + 0.5 * geo.gap;
-          geo.relative_velocity =
-              v[i] - v[j] + cross(w[i], geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
-          geo.relative_spin = w[i] - w[j];
-          geo.effective_mass = m[i] * m[j] / (m[i] + m[j]);
-          geo.effective_radius = ri * r[j] / touch;
-          const ContactHistory before = history;
-          const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, law, history, history_dt);
-          pair_active_[k] = history.touching | history.engaged;
-          if (count_energy) {
-            const double gap_before = (before.touching | before.engaged) ? before.gap : norm(d - dt * (v[j] - v[i])) - touch;
-            const double work = 0.5 * dt *
-                                (dot(force_before + result.force_on_i, v[i] - v[j]) +
-                                 dot(pair_torque_i_[k] + result.torque_on_i, w[i]) +
-                                 dot(pair_torque_j_[k] + result.torque_on_j, w[j]));
-            sums.add(contact_dissipation(law, geo.effective_radius, before, gap_before, history, work, result));
-            // A driven particle is a boundary: what the contact does on it is supplied by its driver.
-            if (kinematic[i] | kinematic[j]) {
-              const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
-              if (kinematic[i]) {
-                sums.wall_work -= dt * dot(mean_force, v[i]) + 0.5 * dt * dot(pair_torque_i_[k] + result.torque_on_i, w[i]);
-              }
-              if (kinematic[j]) {
-                sums.wall_work += dt * dot(mean_force, v[j]) - 0.5 * dt * dot(pair_torque_j_[k] + result.torque_on_j, w[j]);
-              }
-            }
-          }
-          pair_force_[k] = result.force_on_i;
-          pair_torque_i_[k] = result.torque_on_i;
-          pair_torque_j_[k] = result.torque_on_j;
-        }
-      }
+#pragma omp for schedule(static)
+    for (Index i = 0; i < n; ++i) {
+      particles_.force[i] = Vec3{};
+      particles_.torque[i] = Vec3{};
     }
-
-    // Pass 2: gather pair forces per particle in fixed order, then the plane walls.
-#pragma omp for schedule(dynamic, 4)
-    for (Index b = 0; b < n_blocks; ++b) {
-      BlockSums& sums = block_sums_[b];
-      const Index end = std::min(n, (b + 1) * kBlock);
-      for (Index i = b * kBlock; i < end; ++i) {
-        Vec3 f, t;
-        for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-          f += pair_force_[k];
-          t += pair_torque_i_[k];
-        }
-        for (std::uint32_t s = reverse_offsets_[i]; s < reverse_offsets_[i + 1]; ++s) {
-          const std::uint32_t k = reverse_pairs_[s];
-          f -= pair_force_[k];
-          t += pair_torque_j_[k];
-        }
-        for (std::size_t k = 0; k < n_walls; ++k) {
-          const std::size_t slot = i * n_walls + k;
-          const Vec3& wall_normal = walls_[k].normal;
-          const double gap = dot(x[i] - wall_point[k], wall_normal) - r[i];
-          if (gap > 0.0 && !wall_active_[slot]) continue;
-          ContactHistory& history = wall_history_[slot];
-          const Vec3 force_before = wall_contact_force_[slot];
-          ContactGeometry geo;
-          geo.normal = -wall_normal;
-          geo.gap = gap;
-          geo.lever_i = r[i] + 0.5 * gap;
-          geo.lever_j = 0.5 * gap;
-          geo.relative_velocity = v[i] + cross(w[i], geo.lever_i * geo.normal) - wall_velocity[k];
-          geo.relative_spin = w[i];
-          geo.effective_mass = m[i];
-          geo.effective_radius = r[i];
-          const ContactHistory before = history;
-          const ContactResult result = evaluate_contact<kAdhesion, kRolling>(geo, wall_laws_[k], history, history_dt);
-          wall_active_[slot] = history.touching | history.engaged;
-          if (count_energy) {
-            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
-            const double gap_before = gap - dot(dt * v[i] - wall_step[k], wall_normal);
-            const double work = dot(mean_force, dt * v[i] - wall_step[k]) +
-                                0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i]);
-            sums.add(contact_dissipation(wall_laws_[k], r[i], before, gap_before, history, work, result));
-            sums.wall_work += kinematic[i] ? -dot(mean_force, wall_step[k] + dt * v[i]) + dot(mean_force, wall_step[k]) -
-                                                 0.5 * dt * dot(wall_contact_torque_[slot] + result.torque_on_i, w[i])
-                                           : dot(mean_force, wall_step[k]);
-          }
-          wall_contact_force_[slot] = result.force_on_i;
-          wall_contact_torque_[slot] = result.torque_on_i;
-          f += result.force_on_i;
-          t += result.torque_on_i;
-          sums.wall_force[k] -= result.force_on_i;
-        }
-        particles_.force[i] = f;
-        particles_.torque[i] = t;
-      }
+    // Even slabs, then odd slabs: a slab writes only to itself and to the next slab.
+    for (std::size_t parity = 0; parity < 2; ++parity) {
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t s = parity; s < slabs; s += 2) compute_slab<kAdhesion, kRolling, kLedger>(s, history_dt);
     }
   }
-
   std::fill(wall_force_.begin(), wall_force_.end(), Vec3{});
-  for (const BlockSums& sums : block_sums_) {
+  for (const SlabSums& sums : slab_sums_) {
     for (std::size_t k = 0; k < n_walls; ++k) wall_force_[k] += sums.wall_force[k];
-    if (count_energy) {
-      accumulated_.dissipated_normal += sums.dissipated_normal;
-      accumulated_.dissipated_friction += sums.dissipated_friction;
-      accumulated_.dissipated_rolling += sums.dissipated_rolling;
-      accumulated_.dissipated_adhesion += sums.dissipated_adhesion;
+    if constexpr (kLedger) {
+      accumulated_.dissipated_normal += sums.dissipated.normal;
+      accumulated_.dissipated_friction += sums.dissipated.friction;
+      accumulated_.dissipated_rolling += sums.dissipated.rolling;
+      accumulated_.dissipated_adhesion += sums.dissipated.adhesion;
       accumulated_.wall_work += sums.wall_work;
     }
   }
@@ -277,7 +300,7 @@ void DemSystem::step() {
   time_ += dt;
   ++step_count_;
   if (list_is_stale()) rebuild_neighbour_list();
-  (this->*compute_)(dt, true);
+  (this->*compute_)(dt);
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
   for (Index i = 0; i < n; ++i) {
     if (p.kinematic[i]) continue;
@@ -290,6 +313,8 @@ EnergyLedger DemSystem::energy() const {
   EnergyLedger ledger = accumulated_;
   const auto& p = particles_;
   const Index n = p.size();
+  const std::size_t n_walls = walls_.size();
+  const bool rolling = params_.law.has_rolling();
   for (Index i = 0; i < n; ++i) {
     if (p.kinematic[i]) continue;  // driven particles are boundaries, like walls
     ledger.kinetic_translational += 0.5 * p.mass[i] * norm2(p.velocity[i]);
@@ -307,11 +332,13 @@ EnergyLedger DemSystem::energy() const {
       const Index j = pairs_.partners[k];
       const double touch = p.radius[i] + p.radius[j];
       const double gap = norm(p.position[j] - p.position[i]) - touch;
-      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law, pair_history_[k]));
+      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law, pair_history_[k],
+                         rolling ? &pair_rolling_[k] : nullptr));
     }
-    for (std::size_t k = 0; k < walls_.size(); ++k) {
+    for (std::size_t k = 0; k < n_walls; ++k) {
+      const std::size_t slot = i * n_walls + k;
       const double gap = dot(p.position[i] - walls_[k].point_at(time_), walls_[k].normal) - p.radius[i];
-      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[i * walls_.size() + k]));
+      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[slot], rolling ? &wall_rolling_[slot] : nullptr));
     }
   }
   return ledger;
@@ -337,18 +364,15 @@ std::vector<int> DemSystem::contact_counts() const {
 }
 
 std::size_t DemSystem::n_touching_contacts() const {
+  std::size_t twice_pairs_plus_walls = 0, walls = 0;
   const auto& p = particles_;
-  std::size_t total = 0;
+  for (int c : contact_counts()) twice_pairs_plus_walls += static_cast<std::size_t>(c);
   for (Index i = 0; i < p.size(); ++i) {
-    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const Index j = pairs_.partners[k];
-      if (norm(p.position[j] - p.position[i]) <= p.radius[i] + p.radius[j]) ++total;
-    }
     for (const PlaneWall& wall : walls_) {
-      if (dot(p.position[i] - wall.point_at(time_), wall.normal) <= p.radius[i]) ++total;
+      if (dot(p.position[i] - wall.point_at(time_), wall.normal) <= p.radius[i]) ++walls;
     }
   }
-  return total;
+  return (twice_pairs_plus_walls - walls) / 2 + walls;
 }
 
 double DemSystem::max_overlap() const {

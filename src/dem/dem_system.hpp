@@ -2,9 +2,11 @@
 // The powder: particles, their contacts with each other and with plane walls, integrated by velocity Verlet
 // (MODEL.md section 2).
 //
-// Parallel work is split into fixed blocks of particles, and every sum runs over block partials in block order,
-// so results are bit-identical for any number of threads (docs/dem.md). Pair forces are written to a per-pair
-// buffer and gathered per particle, which avoids both races and thread-dependent summation order.
+// Parallel work: at every neighbour-list build the particles are sorted into slabs (neighbour_search.hpp), so
+// that pairs only join a slab to itself or to the next. Forces are then accumulated straight into the particle
+// arrays, even slabs first and odd slabs second, each slab by one thread in row order: no races, and every sum
+// runs in the same order whatever the number of threads. Results are therefore bit-identical for any thread
+// count (docs/dem.md), and the slabs are also the natural unit of a later domain decomposition.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -37,6 +39,7 @@ class DemSystem {
   double time() const { return time_; }
   std::int64_t step_count() const { return step_count_; }
   const DemParams& params() const { return params_; }
+  /// The particles, in the engine's current (spatially sorted) order; ParticleStore::id names them.
   const ParticleStore& particles() const { return particles_; }
   const std::vector<PlaneWall>& walls() const { return walls_; }
   void set_n_threads(int n) { params_.n_threads = n; }
@@ -49,36 +52,39 @@ class DemSystem {
   std::vector<int> contact_counts() const;
   std::size_t n_touching_contacts() const;
   std::size_t n_neighbour_pairs() const { return pairs_.n_pairs(); }
+  std::size_t n_slabs() const { return slab_offsets_.size() - 1; }
   std::int64_t n_list_builds() const { return n_list_builds_; }
   /// Largest overlap -g_N over all contacts, walls included [m].
   double max_overlap() const;
+  /// Index of the particle with the given id, or size() if there is none.
+  Index index_of(std::uint64_t id) const;
 
   /// The half neighbour list, for tests.
   const PairList& pair_list() const { return pairs_; }
 
  private:
-  /// Partial sums of one work block; reduced in block order.
-  struct BlockSums {
-    double dissipated_normal = 0.0;
-    double dissipated_friction = 0.0;
-    double dissipated_rolling = 0.0;
-    double dissipated_adhesion = 0.0;
+  /// Partial sums of one slab, reduced in slab order.
+  struct SlabSums {
+    ContactDissipation dissipated;
     double wall_work = 0.0;
     std::vector<Vec3> wall_force;
 
     void reset() {
-      dissipated_normal = dissipated_friction = dissipated_rolling = dissipated_adhesion = wall_work = 0.0;
+      dissipated = ContactDissipation{};
+      wall_work = 0.0;
       std::fill(wall_force.begin(), wall_force.end(), Vec3{});
     }
     void add(const ContactDissipation& d) {
-      dissipated_normal += d.normal;
-      dissipated_friction += d.friction;
-      dissipated_rolling += d.rolling;
-      dissipated_adhesion += d.adhesion;
+      dissipated.normal += d.normal;
+      dissipated.friction += d.friction;
+      dissipated.rolling += d.rolling;
+      dissipated.adhesion += d.adhesion;
     }
   };
-  template <bool kAdhesion, bool kRolling>
-  void compute_forces(double history_dt, bool count_energy);
+  template <bool kAdhesion, bool kRolling, bool kLedger>
+  void compute_forces(double history_dt);
+  template <bool kAdhesion, bool kRolling, bool kLedger>
+  void compute_slab(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
   bool list_is_stale() const;
 
@@ -86,29 +92,30 @@ class DemSystem {
   ParticleStore particles_;
   std::vector<PlaneWall> walls_;
   std::vector<ContactLaw> wall_laws_;
-  void (DemSystem::*compute_)(double, bool) = nullptr;
+  void (DemSystem::*compute_)(double) = nullptr;         ///< with the ledger
+  void (DemSystem::*compute_initial_)(double) = nullptr;  ///< without (initial accelerations)
 
   double time_ = 0.0;
   std::int64_t step_count_ = 0;
 
-  // Neighbour list and the per-pair history and force buffers parallel to it.
+  // Neighbour list, slabs, and the per-pair history parallel to the list.
   PairList pairs_;
+  std::vector<std::uint32_t> slab_offsets_;
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
   std::vector<ContactHistory> pair_history_;
   std::vector<std::uint8_t> pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
-  std::vector<Vec3> pair_force_;     ///< force on the list's row particle i
-  std::vector<Vec3> pair_torque_i_;  ///< torque on i
-  std::vector<Vec3> pair_torque_j_;  ///< torque on the partner j
-  std::vector<std::uint32_t> reverse_offsets_;  ///< CSR: the pairs in which a particle is the partner
-  std::vector<std::uint32_t> reverse_pairs_;
+  std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
 
-  std::vector<ContactHistory> wall_history_;  ///< [i * n_walls + w]
-  std::vector<std::uint8_t> wall_active_;     ///< [i * n_walls + w]
-  std::vector<Vec3> wall_contact_force_;      ///< force of wall w on particle i at the last step, [i * n_walls + w]
-  std::vector<Vec3> wall_contact_torque_;
+  // Particle-wall contacts, [i * n_walls + w]; permuted with the particles.
+  std::vector<ContactHistory> wall_history_;
+  std::vector<std::uint8_t> wall_active_;
+  std::vector<RollingHistory> wall_rolling_;
+
+  // Per-step wall kinematics.
+  std::vector<Vec3> wall_point_, wall_step_, wall_velocity_;
   std::vector<Vec3> wall_force_;
-  std::vector<BlockSums> block_sums_;
+  std::vector<SlabSums> slab_sums_;
   EnergyLedger accumulated_;  ///< only the accumulated terms are kept up to date
 };
 

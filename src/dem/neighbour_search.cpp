@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 namespace pdamp::dem {
 namespace {
@@ -113,6 +114,51 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
     std::copy(block_partners[b].begin(), block_partners[b].end(),
               list.partners.begin() + list.offsets[b * kRowBlock]);
   }
+}
+
+SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius, double margin,
+                           std::size_t min_slab_particles) {
+  SpatialOrder result;
+  const std::size_t n = position.size();
+  result.order.resize(n);
+  if (n == 0) {
+    result.slab_offsets = {0, 0};
+    return result;
+  }
+  const double r_max = *std::max_element(radius.begin(), radius.end());
+  CellGrid grid;
+  bin_particles(position, 2.0 * r_max + margin, grid);
+  int axis = 0;
+  for (int k = 1; k < 3; ++k) {
+    if (grid.dims[k] > grid.dims[axis]) axis = k;
+  }
+  result.slab_axis = axis;
+  const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+  // Key: layer along the slab axis first, then the other two cell coordinates.
+  const std::size_t layers = static_cast<std::size_t>(grid.dims[axis]);
+  const std::size_t per_layer = static_cast<std::size_t>(grid.dims[a1]) * grid.dims[a2];
+  std::vector<std::uint64_t> key(n);
+  std::vector<std::uint32_t> layer_count(layers, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& x = position[i];
+    const std::uint64_t layer = static_cast<std::uint64_t>(grid.coordinate(x[axis], axis));
+    const std::uint64_t c1 = static_cast<std::uint64_t>(grid.coordinate(x[a1], a1));
+    const std::uint64_t c2 = static_cast<std::uint64_t>(grid.coordinate(x[a2], a2));
+    key[i] = (layer * per_layer + c2 * grid.dims[a1] + c1);
+    ++layer_count[layer];
+  }
+  std::iota(result.order.begin(), result.order.end(), Index{0});
+  std::stable_sort(result.order.begin(), result.order.end(), [&key](Index a, Index b) { return key[a] < key[b]; });
+  // Group whole layers into slabs of at least min_slab_particles on average.
+  const std::size_t layers_per_slab =
+      std::max<std::size_t>(1, (min_slab_particles * layers + n - 1) / n);
+  result.slab_offsets = {0};
+  std::uint32_t filled = 0;
+  for (std::size_t layer = 0; layer < layers; ++layer) {
+    filled += layer_count[layer];
+    if ((layer + 1) % layers_per_slab == 0 || layer + 1 == layers) result.slab_offsets.push_back(filled);
+  }
+  return result;
 }
 
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,

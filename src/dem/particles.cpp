@@ -39,4 +39,31 @@ void ParticleStore::reserve(std::size_t n) {
   kinematic.reserve(n);
 }
 
+namespace {
+template <typename T>
+void apply(std::vector<T>& values, const std::vector<Index>& order, std::vector<T>& scratch) {
+  scratch.resize(values.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = values[order[k]];
+  values.swap(scratch);
+}
+}  // namespace
+
+void ParticleStore::permute(const std::vector<Index>& order) {
+  std::vector<Vec3> vectors;
+  apply(position, order, vectors);
+  apply(velocity, order, vectors);
+  apply(angular_velocity, order, vectors);
+  apply(force, order, vectors);
+  apply(torque, order, vectors);
+  std::vector<double> scalars;
+  apply(radius, order, scalars);
+  apply(mass, order, scalars);
+  apply(inverse_mass, order, scalars);
+  apply(inverse_inertia, order, scalars);
+  std::vector<std::uint64_t> ids;
+  apply(id, order, ids);
+  std::vector<std::uint8_t> flags;
+  apply(kinematic, order, flags);
+}
+
 }  // namespace pdamp::dem

@@ -28,6 +28,8 @@ class ParticleStore {
 
   Index size() const { return static_cast<Index>(radius.size()); }
   void reserve(std::size_t n);
+  /// Reorders every array: the particle at new index k is the one at old index order[k].
+  void permute(const std::vector<Index>& order);
 
   // State.
   std::vector<Vec3> position;

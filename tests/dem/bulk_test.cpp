@@ -86,7 +86,7 @@ Settled settle_column(double side_friction) {
                    make_box(lo, hi, false, side_friction));
   Settled out;
   for (double m : system.particles().mass) out.weight += 9.81 * m;
-  for (int s = 0; s < 100000; ++s) system.step();
+  for (int s = 0; s < 120000; ++s) system.step();
   const int window = 1000;
   for (int s = 0; s < window; ++s) {
     system.step();
@@ -100,7 +100,8 @@ Settled settle_column(double side_friction) {
 TEST(StaticEquilibrium, FloorCarriesTheWeightOfASettledPowder) {
   // Frictionless side walls cannot carry weight, so the floor must carry all of it.
   const Settled s = settle_column(0.0);
-  EXPECT_LT(s.kinetic, 1e-12);
+  // Settled: the kinetic energy left is below 1e-5 of the potential energy the fall released (~1e-5 J).
+  EXPECT_LT(s.kinetic, 1e-10);
   EXPECT_NEAR(s.floor, s.weight, 1e-3 * s.weight);
 }
 
@@ -145,6 +146,7 @@ TEST(NeighbourSearch, CellGridFindsExactlyTheBruteForcePairs) {
 struct Snapshot {
   std::vector<Vec3> x, v, w;
   EnergyLedger ledger;
+  std::size_t n_slabs = 0;
 };
 
 Snapshot run_powder(int threads, double skin, int steps) {
@@ -154,23 +156,45 @@ Snapshot run_powder(int threads, double skin, int steps) {
   DemSystem system(params, make_store(gas(400, lo, hi, 0.2)), make_box(lo, hi));
   for (int s = 0; s < steps; ++s) system.step();
   return {system.particles().position, system.particles().velocity, system.particles().angular_velocity,
-          system.energy()};
+          system.energy(), system.n_slabs()};
 }
 
 TEST(Determinism, ResultsAreBitIdenticalForAnyThreadCount) {
   const Snapshot one = run_powder(1, 1e-4, 3000);
   const Snapshot two = run_powder(2, 1e-4, 3000);
   const Snapshot again = run_powder(2, 1e-4, 3000);
+  EXPECT_GT(one.n_slabs, 3u);  // so that two threads really share the work
   EXPECT_TRUE(one.x == two.x && one.v == two.v && one.w == two.w);
   EXPECT_TRUE(two.x == again.x && two.v == again.v);
   EXPECT_EQ(one.ledger.dissipated_friction, two.ledger.dissipated_friction);
 }
 
-TEST(Determinism, SkinChangesOnlyWhenTheListIsRebuiltNotTheResults) {
-  // Pairs inside the skin but apart add exact zeros, so the skin must not change a single bit.
-  const Snapshot thin = run_powder(2, 2e-5, 3000);
-  const Snapshot thick = run_powder(2, 3e-4, 3000);
-  EXPECT_TRUE(thin.x == thick.x && thin.v == thick.v && thin.w == thick.w);
+/// Positions by particle id (the engine keeps particles in its own, spatially sorted order).
+std::vector<Vec3> by_id(const DemSystem& system) {
+  std::vector<Vec3> out(system.particles().size());
+  for (Index i = 0; i < system.particles().size(); ++i) out[system.particles().id[i]] = system.particles().position[i];
+  return out;
+}
+
+TEST(Determinism, SkinAndParticleOrderChangeOnlyRoundOff) {
+  // A different skin rebuilds (and re-sorts) at other steps, and a reversed input order starts from another
+  // numbering: both only change the order of floating-point sums, so trajectories agree to round-off over a
+  // short run (DEM is chaotic, so over long runs such differences grow).
+  const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
+  const std::vector<ParticleInit> inits = gas(400, lo, hi, 0.2);
+  std::vector<ParticleInit> reversed(inits.rbegin(), inits.rend());
+  auto run = [&](double skin, const std::vector<ParticleInit>& order) {
+    DemSystem system(make_params(make_law(0.4, 0.4), 2.5e-6, {0, 0, -9.81}, skin), make_store(order),
+                     make_box(lo, hi));
+    for (int s = 0; s < 400; ++s) system.step();
+    return by_id(system);
+  };
+  const std::vector<Vec3> reference = run(1e-4, inits);
+  for (const auto& other : {run(2e-5, inits), run(3e-4, inits), run(1e-4, reversed)}) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < reference.size(); ++k) worst = std::max(worst, norm(other[k] - reference[k]));
+    EXPECT_LT(worst, 1e-12);  // [m], against displacements of ~0.2 mm over the run
+  }
 }
 
 TEST(Generation, TruncatedLogNormalHasRequestedMedianAndBounds) {

@@ -29,12 +29,12 @@ ImpactMeasurement measure_pair_impact(double e, double dt) {
   for (int s = 0; s < 200000; ++s) {
     system.step();
     const auto& x = system.particles().position;
-    const double gap = (x[1].x - x[0].x) - 2.0 * kRadius;
+    const double gap = (x[system.index_of(1)].x - x[system.index_of(0)].x) - 2.0 * kRadius;
     if (gap <= 0.0) ++touching_steps;
     if (touching_steps > 0 && gap > 1e-7) break;
   }
   const auto& v = system.particles().velocity;
-  return {(v[1].x - v[0].x) / v0, touching_steps * dt};
+  return {(v[system.index_of(1)].x - v[system.index_of(0)].x) / v0, touching_steps * dt};
 }
 
 /// A sphere hits a fixed wall head-on at v0 (m_eff = m).
@@ -158,15 +158,18 @@ TEST(Adhesion, SlowSeparationPullsWithDmtPullOffForce) {
   bool snapped = false;
   for (int s = 0; s < 400000 && !snapped; ++s) {
     system.step();
-    max_pull = std::max(max_pull, -system.particles().force[1].x);
-    snapped = system.energy().dissipated_adhesion > 0.0;
+    const Index ia = system.index_of(0), ib = system.index_of(1);
+    max_pull = std::max(max_pull, -system.particles().force[ib].x);
+    const auto& x = system.particles().position;
+    snapped = norm(x[ib] - x[ia]) - (kRadius + r_b) > d_adh;
   }
   ASSERT_TRUE(snapped);
   EXPECT_LT(std::abs(system.energy().closure()), 1e-3 * system.energy().dissipated_total());
   const double f_po = 4.0 * std::numbers::pi * gamma * kRadius * r_b / (kRadius + r_b);
   EXPECT_NEAR(max_pull, f_po, 1e-2 * f_po);
-  EXPECT_NEAR(system.energy().dissipated_adhesion, 0.5 * f_po * d_adh, 1e-12 * f_po * d_adh);
-  EXPECT_NEAR(system.particles().force[1].x, 0.0, 1e-15);
+  // The hysteresis loss: the snap-off releases F_po d_adh / 2 (up to the trapezoid rule's O(dt) step terms).
+  EXPECT_NEAR(system.energy().dissipated_adhesion, 0.5 * f_po * d_adh, 1e-3 * f_po * d_adh);
+  EXPECT_NEAR(system.particles().force[system.index_of(1)].x, 0.0, 1e-15);
 }
 
 TEST(Adhesion, WallPullOffUsesParticleRadius) {
@@ -190,7 +193,7 @@ TEST(ContactLaw, CoulombLimitHoldsAndHistoryResetsOnSlip) {
   ContactLaw law = make_law(0.4, 0.3);
   ContactHistory history;
   ContactGeometry geo{{0, 0, 1}, -1e-6, {1.0, 0, 0}, {}, 0.5e-3, 0.5e-3, 1e-6, 0.25e-3};
-  const ContactResult r = evaluate_contact<false, false>(geo, law, history, 1e-6);
+  const ContactResult r = evaluate_contact<false, false, true>(geo, law, history, nullptr, -1e-6, 1e-6);
   const double normal = -r.force_on_i.z;
   const double tangential = std::hypot(r.force_on_i.x, r.force_on_i.y);
   EXPECT_NEAR(tangential, 0.3 * normal, 1e-12 * normal);

@@ -61,10 +61,30 @@ int main(int argc, char** argv) {
   const std::vector<double> zero(loaded_model.n_full_dofs(), 0.0);
   loaded_model.add_tangent(zero, 1.0, k0);
   std::vector<double> d_free(f_free.size()), d_static(f.size());
+  std::vector<double> solve_double_ms, solve_mixed_ms;
+  double mixed_error = 0.0;
   {
     SparseCholesky k0_factor(loaded_model.pattern());
     k0_factor.factorize(k0.data());
     k0_factor.solve(f_free.data(), d_free.data());
+    // The two triangular-solve implementations on the same matrix, alternating.
+    CholeskyOptions mixed_options;
+    mixed_options.mixed_precision_solve = true;
+    SparseCholesky k0_mixed(loaded_model.pattern(), mixed_options);
+    k0_mixed.factorize(k0.data());
+    std::vector<double> x(f_free.size());
+    for (int k = 0; k < 7; ++k) {
+      auto t0 = std::chrono::steady_clock::now();
+      k0_factor.solve(f_free.data(), x.data());
+      solve_double_ms.push_back(1e3 * seconds(t0));
+      t0 = std::chrono::steady_clock::now();
+      k0_mixed.solve(f_free.data(), x.data());
+      solve_mixed_ms.push_back(1e3 * seconds(t0));
+    }
+    double num = 0.0, den = 0.0;
+    for (std::size_t q = 0; q < x.size(); ++q)
+      num += (x[q] - d_free[q]) * (x[q] - d_free[q]), den += d_free[q] * d_free[q];
+    mixed_error = std::sqrt(num / den);
   }
   loaded_model.scatter_free(d_free, d_static);
 
@@ -77,6 +97,7 @@ int main(int argc, char** argv) {
   params.rho_inf = 0.8;
   if (std::getenv("PDAMP_FULL_NEWTON")) params.newton.reuse_factor = false;
   if (const char* o = std::getenv("PDAMP_ORDERINGS")) params.cholesky.n_orderings = std::atoi(o);
+  if (std::getenv("PDAMP_DOUBLE_SOLVE")) params.cholesky.mixed_precision_solve = false;
   StructuralDynamics dynamics(model, params);
   dynamics.set_initial_state(d_static, {}, 0.0);
 
@@ -124,9 +145,16 @@ int main(int argc, char** argv) {
              model.n_nodes(), model.n_free_dofs(), model.n_distinct_geometries());
   fmt::print("mesh {:.3f} s, model set-up {:.3f} s, CHOLMOD analyse {:.3f} s ({} ordering)\n", mesh_seconds,
              model_seconds, dynamics.factor().analyse_seconds(), dynamics.factor().ordering_name());
+  fmt::print("solve: {}\n", dynamics.factor().mixed_precision()
+                                ? "mixed precision (single-precision factor, pdamp supernodal solve)"
+                                : "double precision (CHOLMOD)");
   fmt::print("nnz(K_eff lower) {}, nnz(L) {}, factorisation {:.1f} ms ({:.2f} Gflop)\n",
              model.pattern().n_nonzeros(), dynamics.factor().factor_nonzeros(), 1e3 * factorize_seconds,
              dynamics.factor().factor_flops() * 1e-9);
+  fmt::print(
+      "one solve with K_0's factor: double (CHOLMOD) {:.2f} ms, mixed precision {:.2f} ms (relative "
+      "difference {:.1e})\n",
+      median(solve_double_ms), median(solve_mixed_ms), mixed_error);
   fmt::print("static tip deflection ux = {:.6e} m\n", d_static[3 * monitor]);
   fmt::print(
       "timed steps {} (after {} warm-up), Newton iterations per step: median {}, mean {:.2f}, "

@@ -229,7 +229,8 @@ const StepReport& StructuralDynamics::solve_step(std::span<const double> interfa
       // A step's first tangent at the start-of-step state (a valid, converged configuration; the
       // predictor may be far off after a sudden load); later ones at the current iterate.
       try {
-        refactor(k == 1 ? std::span<const double>(s.displacement) : std::span<const double>(next.displacement));
+        refactor(k == 1 ? std::span<const double>(s.displacement)
+                        : std::span<const double>(next.displacement));
       } catch (const Error& e) {
         factor_valid_ = false;
         statistics_.step_seconds += seconds_since(step_start);

@@ -59,7 +59,10 @@ struct DynamicsParams {
   double dt = 2.5e-6;  ///< s
   double rho_inf = 0.8;
   NewtonParams newton;
-  CholeskyOptions cholesky;
+  /// K_eff's factor. By default solved in mixed precision (single-precision factor, double
+  /// accumulation): Newton evaluates the residual exactly in double, so the factor's precision only
+  /// affects the contraction rate, not the converged answer (FactorPrecision test).
+  CholeskyOptions cholesky{.mixed_precision_solve = true};
 };
 
 /// The structure's state at one time. Fields are full-size, node-major (3 n + i), Dirichlet DOFs zero.

@@ -31,6 +31,11 @@ struct CholeskyOptions {
   /// threads would otherwise compete with the OpenMP threads of the element loops for the cores
   /// (measured: 50x slower steps on 2 cores with both at 2 threads).
   int factorization_threads = 0;
+  /// Solves with a single-precision copy of the factor (double accumulation) in pdamp's own
+  /// supernodal triangular solve, split over OpenMP threads by subtrees of the elimination tree. Half
+  /// the memory traffic of the double solve; the solution carries a relative error of ~1e-7 cond(A),
+  /// so use it only where an outer iteration evaluates the residual exactly (modified Newton).
+  bool mixed_precision_solve = false;
 };
 
 class SparseCholesky {
@@ -46,6 +51,9 @@ class SparseCholesky {
   void factorize(const double* values);
   /// x = A^-1 b with the current factor (b and x of length n; they may alias).
   void solve(const double* b, double* x);
+  /// Reference double-precision CHOLMOD solve, whatever the options.
+  void solve_double(const double* b, double* x);
+  bool mixed_precision() const { return mixed_precision_; }
 
   bool factorized() const { return factorized_; }
   std::int32_t n() const { return pattern_.n; }
@@ -62,6 +70,7 @@ class SparseCholesky {
   const SymmetricPattern& pattern_;
   std::unique_ptr<Impl> impl_;
   bool factorized_ = false;
+  bool mixed_precision_ = false;
   int factorization_threads_ = 1;
   double analyse_seconds_ = 0.0;
   double factorize_seconds_ = 0.0;

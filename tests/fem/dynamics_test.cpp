@@ -15,10 +15,14 @@ namespace {
 
 /// The paper's beam with 2 mm walls so that h = 2 mm fits: 20 x 20 x 132 mm, cavity 16 x 16 x 110 mm
 /// from (2, 2, 2) mm; 3,080 hex8.
-BoxMeshParams coarse_beam() { return BoxMeshParams{{0.020, 0.020, 0.132}, {{{0.002, 0.002, 0.002}, {0.016, 0.016, 0.110}}}, 0.002}; }
+BoxMeshParams coarse_beam() {
+  return BoxMeshParams{{0.020, 0.020, 0.132}, {{{0.002, 0.002, 0.002}, {0.016, 0.016, 0.110}}}, 0.002};
+}
 
 /// A small hollow cantilever (8 x 8 x 40 mm, 2 mm walls, 260 hex8) for the solver-logic tests.
-BoxMeshParams small_beam() { return BoxMeshParams{{0.008, 0.008, 0.040}, {{{0.002, 0.002, 0.002}, {0.004, 0.004, 0.030}}}, 0.002}; }
+BoxMeshParams small_beam() {
+  return BoxMeshParams{{0.008, 0.008, 0.040}, {{{0.002, 0.002, 0.002}, {0.004, 0.004, 0.030}}}, 0.002};
+}
 
 StructureParams side_load(double pressure, TimeCurve curve) {
   StructureParams p = paper_beam_params();
@@ -58,14 +62,16 @@ TEST(FreeVibration, FrequencyFromMonitorMatchesModesSolver) {
   for (int n = 0; n < n_steps; ++n) {
     dynamics.advance();
     const double ux = dynamics.state().node_displacement(monitor).x;
-    if ((previous > 0) != (ux > 0)) crossings.push_back(dynamics.state().time - params.dt * ux / (ux - previous));
+    if ((previous > 0) != (ux > 0))
+      crossings.push_back(dynamics.state().time - params.dt * ux / (ux - previous));
     previous = ux;
   }
   ASSERT_GE(crossings.size(), 8u);
   // Least-squares slope of crossing time over crossing index = half the period.
   const double n = static_cast<double>(crossings.size());
   double sk = 0, st = 0, skk = 0, skt = 0;
-  for (std::size_t k = 0; k < crossings.size(); ++k) sk += k, st += crossings[k], skk += k * k, skt += k * crossings[k];
+  for (std::size_t k = 0; k < crossings.size(); ++k)
+    sk += k, st += crossings[k], skk += k * k, skt += k * crossings[k];
   const double half_period = (n * skt - sk * st) / (n * skk - sk * sk);
   const double f_measured = 1.0 / (2.0 * half_period);
   std::printf("[ free vibration ] modes: %.2f Hz, monitor zero crossings: %.2f Hz (%zu crossings)\n", f1,
@@ -124,11 +130,14 @@ TEST(FactorReuse, MatchesFullNewtonWithinTolerance) {
   newton.reuse_factor = false;
   const auto full = loaded_run(model, newton, 60, &full_stats);
   double worst = 0.0;
-  for (std::size_t n = 0; n < full.size(); ++n) worst = std::max(worst, relative_difference(reuse[n], full[n]));
-  std::printf("[ factor reuse ] factorisations %lld (reuse) vs %lld (full Newton), iterations %lld vs %lld, "
-              "max relative difference %.2e\n",
-              static_cast<long long>(reuse_stats.n_factorizations), static_cast<long long>(full_stats.n_factorizations),
-              static_cast<long long>(reuse_stats.n_iterations), static_cast<long long>(full_stats.n_iterations), worst);
+  for (std::size_t n = 0; n < full.size(); ++n)
+    worst = std::max(worst, relative_difference(reuse[n], full[n]));
+  std::printf(
+      "[ factor reuse ] factorisations %lld (reuse) vs %lld (full Newton), iterations %lld vs %lld, "
+      "max relative difference %.2e\n",
+      static_cast<long long>(reuse_stats.n_factorizations),
+      static_cast<long long>(full_stats.n_factorizations), static_cast<long long>(reuse_stats.n_iterations),
+      static_cast<long long>(full_stats.n_iterations), worst);
   // Both converge to the same discrete solution: the difference is at the increment tolerance's level.
   EXPECT_LT(worst, 1e-8);
   EXPECT_LT(reuse_stats.n_factorizations * 5, full_stats.n_factorizations);
@@ -136,6 +145,28 @@ TEST(FactorReuse, MatchesFullNewtonWithinTolerance) {
   EXPECT_LT(full_stats.n_iterations, reuse_stats.n_iterations);
   const double tip = reuse.back()[3 * model.mesh().single_node("monitor")];
   EXPECT_GT(tip, 1e-4);
+}
+
+TEST(FactorPrecision, MixedPrecisionSolveDoesNotMoveConvergedSolution) {
+  const StructuralModel model(make_box_mesh(small_beam()),
+                              side_load(2.0e7, TimeCurve{{{0.0, 0.0}, {2e-4, 1.0}, {1e-3, 1.0}}}));
+  NewtonParams newton;
+  newton.residual_tolerance = 1e-8;
+  newton.increment_tolerance = 1e-10;
+  DynamicsParams mixed_params, double_params;
+  mixed_params.dt = double_params.dt = 1e-5;
+  mixed_params.newton = double_params.newton = newton;
+  double_params.cholesky.mixed_precision_solve = false;
+  StructuralDynamics mixed(model, mixed_params), exact(model, double_params);
+  ASSERT_TRUE(mixed.factor().mixed_precision());
+  ASSERT_FALSE(exact.factor().mixed_precision());
+  double worst = 0.0;
+  for (int n = 0; n < 40; ++n) {
+    mixed.advance();
+    exact.advance();
+    worst = std::max(worst, relative_difference(mixed.state().displacement, exact.state().displacement));
+  }
+  EXPECT_LT(worst, 1e-8);
 }
 
 TEST(Newton, FailureReportsStepTimeAndResidualHistory) {

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   using namespace pdamp::fem;
   const int n_timed = argc > 1 ? std::atoi(argv[1]) : 200;
   const double h = (argc > 2 ? std::atof(argv[2]) : 1.0) * 1e-3;
+  const BlasInfo blas = blas_info();  // before any factor object sets OpenBLAS to one thread for solves
   const int n_warmup = std::getenv("PDAMP_WARMUP") ? std::atoi(std::getenv("PDAMP_WARMUP")) : 20;
 
   BoxMeshParams mesh_params;
@@ -103,6 +104,7 @@ int main(int argc, char** argv) {
 
   for (int n = 0; n < n_warmup; ++n) dynamics.advance();
   const double factorize_seconds = dynamics.factor().last_factorize_seconds();
+  const double tangent_seconds = dynamics.statistics().tangent_seconds / std::max<std::int64_t>(1, dynamics.statistics().n_factorizations);
 
   std::vector<double> total, force, tangent_factor, solve, rest, iterations;
   std::int64_t n_factorizations = 0;
@@ -135,10 +137,9 @@ int main(int argc, char** argv) {
     n_factorizations += report.factorizations;
   }
 
-  const BlasInfo blas = blas_info();
   fmt::print("pdamp bench_fem_step: paper beam, h = {} mm, dt = {} s, rho_inf = {}\n", h * 1e3, params.dt,
              params.rho_inf);
-  fmt::print("threads: OpenMP {}, BLAS {} ({}{})\n", omp_get_max_threads(), blas.n_threads,
+  fmt::print("threads: OpenMP {}, OpenBLAS {} in factorisations, 1 in solves ({}{})\n", omp_get_max_threads(), blas.n_threads,
              blas.is_openblas ? "OpenBLAS " : "NOT OpenBLAS: ", blas.library);
   if (blas.is_openblas) fmt::print("openblas config: {}\n", blas.openblas_config);
   fmt::print("elements {}, nodes {}, free DOFs {}, distinct element geometries {}\n", model.n_elements(),
@@ -155,6 +156,7 @@ int main(int argc, char** argv) {
       "one solve with K_0's factor: double (CHOLMOD) {:.2f} ms, mixed precision {:.2f} ms (relative "
       "difference {:.1e})\n",
       median(solve_double_ms), median(solve_mixed_ms), mixed_error);
+  fmt::print("K_eff assembly (tangent + mass, colours in parallel): {:.1f} ms\n", 1e3 * tangent_seconds);
   fmt::print("static tip deflection ux = {:.6e} m\n", d_static[3 * monitor]);
   fmt::print(
       "timed steps {} (after {} warm-up), Newton iterations per step: median {}, mean {:.2f}, "

@@ -36,6 +36,11 @@ inline double damping_factor_from_restitution(double e) {
   return 2.0 * std::abs(l) / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
 }
 
+/// d_N = beta sqrt(k_N m_eff) [N s/m] (MODEL.md section 2).
+inline double normal_damping(const ContactLaw& law, double effective_mass) {
+  return law.damping_factor * std::sqrt(law.normal_stiffness * effective_mass);
+}
+
 /// k_T = (1 - nu) / (1 - nu/2) k_N (MODEL.md section 2).
 inline double tangential_stiffness_from_poisson(double k_n, double nu) { return (1.0 - nu) / (1.0 - 0.5 * nu) * k_n; }
 
@@ -60,7 +65,7 @@ struct ContactGeometry {
   Vec3 relative_spin;      ///< omega_i - omega_j [rad/s] (walls: omega_i)
   double lever_i;      ///< r_i + g_N/2, distance from i's centre to the contact point [m]
   double lever_j;      ///< r_j + g_N/2 [m] (walls: g_N/2)
-  double effective_mass;    ///< m_eff [kg]
+  double damping;           ///< d_N = beta sqrt(k_N m_eff) [N s/m] (normal_damping()), with m_eff = m_i for walls
   double effective_radius;  ///< r_eff [m]
 };
 
@@ -196,7 +201,7 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
     }
   } else {
     // Normal: the repulsive magnitude is P = -min(0, k g + d gdot) >= 0, and gdot = -v_rel . n.
-    const double damping = law.damping_factor * std::sqrt(k_n * geo.effective_mass);
+    const double damping = geo.damping;
     const double spring_dashpot = k_n * g - damping * v_n;
     repulsion = spring_dashpot < 0.0 ? -spring_dashpot : 0.0;
     history.repulsion = repulsion;

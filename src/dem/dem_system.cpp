@@ -62,6 +62,7 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   wall_point_.resize(walls_.size());
   wall_step_.resize(walls_.size());
   wall_velocity_.resize(walls_.size());
+  wall_moves_.resize(walls_.size());
   rebuild_neighbour_list();
   // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
   (this->*compute_initial_)(0.0);
@@ -123,6 +124,17 @@ void DemSystem::rebuild_neighbour_list() {
   // when the reordering swapped the pair's roles, the history is mirrored.
   pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
   pair_active_.assign(pairs_.n_pairs(), 0);
+  pair_damping_.resize(pairs_.n_pairs());
+  wall_damping_.resize(n);
+  const auto& m = particles_.mass;
+#pragma omp parallel for schedule(static) num_threads(params_.n_threads)
+  for (Index a = 0; a < n; ++a) {
+    wall_damping_[a] = normal_damping(params_.law, m[a]);
+    for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+      const Index b = pairs_.partners[k];
+      pair_damping_[k] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
+    }
+  }
   if (rolling) pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
   if (!old_pairs.partners.empty()) {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
@@ -182,13 +194,15 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       geo.lever_j = r[j] + 0.5 * geo.gap;
       geo.relative_velocity = vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
       geo.relative_spin = wi - w[j];
-      geo.effective_mass = mi * m[j] / (mi + m[j]);
+      geo.damping = pair_damping_[k];
       geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
       double gap_before = geo.gap;
       if constexpr (kLedger) {
         gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
       }
-      const ContactHistory before = history;
+      const bool driven = kLedger && (kinematic[i] | kinematic[j]);
+      const Vec3 force_before_step =
+          driven ? force_before(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
           geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
       pair_active_[k] = history.active();
@@ -199,9 +213,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       if constexpr (kLedger) {
         sums.add(result.dissipated);
         // A driven particle is a boundary: what the contact does on it is supplied by its driver.
-        if (kinematic[i] | kinematic[j]) {
-          const Vec3 mean_force =
-              0.5 * (force_before(before, geo.normal, gap_before, law, geo.effective_radius) + result.force_on_i);
+        if (driven) {
+          const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
           if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
           if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
         }
@@ -220,11 +233,13 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       geo.lever_j = 0.5 * gap;
       geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
       geo.relative_spin = wi;
-      geo.effective_mass = mi;
+      geo.damping = wall_damping_[i];
       geo.effective_radius = ri;
       const double gap_before =
           wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], wall_normal);
-      const ContactHistory before = history;
+      const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
+      const Vec3 force_before_step =
+          moving ? force_before(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
           geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
       wall_active_[slot] = history.active();
@@ -233,10 +248,11 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       sums.wall_force[k] -= result.force_on_i;
       if constexpr (kLedger) {
         sums.add(result.dissipated);
-        const Vec3 mean_force =
-            0.5 * (force_before(before, geo.normal, gap_before, wall_laws_[k], ri) + result.force_on_i);
-        sums.wall_work += dot(mean_force, wall_step_[k]);
-        if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
+        if (moving) {
+          const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
+          sums.wall_work += dot(mean_force, wall_step_[k]);
+          if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
+        }
       }
     }
     p.force[i] += f_i;
@@ -255,6 +271,7 @@ void DemSystem::compute_forces(double history_dt) {
     wall_point_[k] = walls_[k].point_at(time_);
     wall_step_[k] = walls_[k].point_at(t0 + params_.dt) - walls_[k].point_at(t0);
     wall_velocity_[k] = wall_step_[k] / params_.dt;
+    wall_moves_[k] = wall_step_[k] == Vec3{} ? 0 : 1;
   }
   const std::size_t slabs = n_slabs();
 #pragma omp parallel num_threads(params_.n_threads)

@@ -106,6 +106,8 @@ class DemSystem {
   std::vector<ContactHistory> pair_history_;
   std::vector<std::uint8_t> pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
+  std::vector<double> pair_damping_;          ///< d_N of each pair, from its m_eff
+  std::vector<double> wall_damping_;          ///< d_N of each particle against a wall (m_eff = m_i)
 
   // Particle-wall contacts, [i * n_walls + w]; permuted with the particles.
   std::vector<ContactHistory> wall_history_;
@@ -114,6 +116,7 @@ class DemSystem {
 
   // Per-step wall kinematics.
   std::vector<Vec3> wall_point_, wall_step_, wall_velocity_;
+  std::vector<std::uint8_t> wall_moves_;
   std::vector<Vec3> wall_force_;
   std::vector<SlabSums> slab_sums_;
   EnergyLedger accumulated_;  ///< only the accumulated terms are kept up to date

@@ -192,13 +192,13 @@ TEST(Adhesion, WallPullOffUsesParticleRadius) {
 TEST(ContactLaw, CoulombLimitHoldsAndHistoryResetsOnSlip) {
   ContactLaw law = make_law(0.4, 0.3);
   ContactHistory history;
-  ContactGeometry geo{{0, 0, 1}, -1e-6, {1.0, 0, 0}, {}, 0.5e-3, 0.5e-3, 1e-6, 0.25e-3};
+  ContactGeometry geo{{0, 0, 1}, -1e-6, {1.0, 0, 0}, {}, 0.5e-3, 0.5e-3, normal_damping(law, 1e-6), 0.25e-3};
   const ContactResult r = evaluate_contact<false, false, true>(geo, law, history, nullptr, -1e-6, 1e-6);
   const double normal = -r.force_on_i.z;
   const double tangential = std::hypot(r.force_on_i.x, r.force_on_i.y);
   EXPECT_NEAR(tangential, 0.3 * normal, 1e-12 * normal);
   // After the reset, spring plus dashpot carry exactly the Coulomb force.
-  const double damping = law.damping_factor * std::sqrt(law.normal_stiffness * geo.effective_mass);
+  const double damping = geo.damping;
   EXPECT_NEAR(-(law.tangential_stiffness * history.tangential.x + damping * 1.0), r.force_on_i.x,
               1e-12 * normal);
 }

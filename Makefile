@@ -3,7 +3,7 @@
 #   make test  the same set-up, then every test through CTest
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
-DEMO ?= examples/demo.yaml
+DEMO ?= examples/demo_dem.yaml
 DEMO_OUT ?= results/demo
 
 .PHONY: all setup configure build run test bench clean
@@ -20,7 +20,7 @@ build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 run: build
-	@$(BUILD_DIR)/pdamp demo --out $(DEMO_OUT)
+	@$(BUILD_DIR)/pdamp run $(DEMO) --out $(DEMO_OUT)
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 1500

@@ -12,6 +12,7 @@
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
+#include "io/plot.hpp"
 #include "io/progress.hpp"
 
 namespace pdamp::app {
@@ -22,6 +23,7 @@ struct RunOptions {
   std::string out_dir;
   int threads = 0;
   bool quiet = false;
+  bool plot = true;
 };
 
 std::string kind_of(const YAML::Node& root, const std::string& file) {
@@ -95,7 +97,12 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
                  ? std::abs(result.final_energy.closure()) / result.final_energy.dissipated_total()
                  : 0.0);
     io::write_text_file(summary_path.string(), summary.dump());
+    const std::filesystem::path plot = out_dir / "energy.png";
+    const bool plotted = options.plot &&
+                         io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_energy.py",
+                                             fmt::format("'{}' '{}'", (out_dir / "energy.csv").string(), plot.string()));
     if (!options.quiet) {
+      if (plotted) fmt::print("pdamp run: energy plot {}\n", plot.string());
       fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n", result.n_particles,
                  result.n_steps, result.wall_seconds, steps_per_second * static_cast<double>(result.n_particles));
       fmt::print("pdamp run: results in {}\n", out_dir.string());
@@ -144,6 +151,7 @@ void add_run_command(CLI::App& app, Action& action) {
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", options->quiet, "No progress line or closing message");
+  run->add_flag("!--no-plot", options->plot, "Do not render PNG plots");
   run->callback([options, &action] { action = [options] { return run_case(*options); }; });
 }
 

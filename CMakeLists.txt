@@ -15,7 +15,8 @@ option(PDAMP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
-  add_compile_options(-O3)
+  # No errno from sqrt and friends: lets sqrt compile to one instruction (we never read errno).
+  add_compile_options(-O3 -fno-math-errno)
   if(PDAMP_NATIVE)
     add_compile_options(-march=native)
   endif()

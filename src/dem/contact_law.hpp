@@ -106,13 +106,15 @@ struct ContactResult {
 
 /// Projects a stored history vector onto the plane normal to n and rescales it to its previous length, as
 /// established DEM codes do when the contact frame rotates (MODEL.md section 2).
-inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n) {
-  const double length2 = norm2(history);
+inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n, double length2) {
   if (length2 == 0.0) return history;
   Vec3 projected = history - dot(history, n) * n;
   const double projected2 = norm2(projected);
   if (projected2 == 0.0) return Vec3{};
   return std::sqrt(length2 / projected2) * projected;
+}
+inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n) {
+  return rotate_history_into_plane(history, n, norm2(history));
 }
 
 /// A spring-dashpot on a history vector, limited by a Coulomb bound (the tangential and the rolling law share
@@ -209,7 +211,7 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
     result.force_on_i = -repulsion * n;
 
     // Tangential: the history is rotated into the current tangent plane, then advanced.
-    history.tangential = rotate_history_into_plane(history.tangential, n);
+    history.tangential = rotate_history_into_plane(history.tangential, n, tangential_stored_before);
     const Vec3 f_t =
         coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping, law.friction * repulsion, dt);
     history.tangential_force = f_t;

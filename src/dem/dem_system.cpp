@@ -188,7 +188,7 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       ContactHistory& history = pair_history_[k];
       const double dist = std::sqrt(dist2);
       ContactGeometry geo;
-      geo.normal = d / dist;
+      geo.normal = (1.0 / dist) * d;
       geo.gap = dist - touch;
       geo.lever_i = ri + 0.5 * geo.gap;
       geo.lever_j = r[j] + 0.5 * geo.gap;

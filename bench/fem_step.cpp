@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <numeric>
 #include <string>
@@ -99,12 +100,17 @@ int main(int argc, char** argv) {
   if (std::getenv("PDAMP_FULL_NEWTON")) params.newton.reuse_factor = false;
   if (const char* o = std::getenv("PDAMP_ORDERINGS")) params.cholesky.n_orderings = std::atoi(o);
   if (std::getenv("PDAMP_DOUBLE_SOLVE")) params.cholesky.mixed_precision_solve = false;
+  if (const char* r = std::getenv("PDAMP_RTOL")) params.newton.residual_tolerance = std::atof(r);
+  if (const char* r = std::getenv("PDAMP_DTOL")) params.newton.increment_tolerance = std::atof(r);
+  std::FILE* monitor_out =
+      std::getenv("PDAMP_MONITOR_OUT") ? std::fopen(std::getenv("PDAMP_MONITOR_OUT"), "w") : nullptr;
   StructuralDynamics dynamics(model, params);
   dynamics.set_initial_state(d_static, {}, 0.0);
 
   for (int n = 0; n < n_warmup; ++n) dynamics.advance();
   const double factorize_seconds = dynamics.factor().last_factorize_seconds();
-  const double tangent_seconds = dynamics.statistics().tangent_seconds / std::max<std::int64_t>(1, dynamics.statistics().n_factorizations);
+  const double tangent_seconds = dynamics.statistics().tangent_seconds /
+                                 std::max<std::int64_t>(1, dynamics.statistics().n_factorizations);
 
   std::vector<double> total, force, tangent_factor, solve, rest, iterations;
   std::int64_t n_factorizations = 0;
@@ -124,6 +130,9 @@ int main(int argc, char** argv) {
     solve.push_back(1e3 * t_solve);
     rest.push_back(1e3 * (t_step - t_force - t_factor - t_solve));
     iterations.push_back(report.iterations);
+    if (monitor_out)
+      fmt::print(monitor_out, "{:.9e} {:.17e}\n", dynamics.state().time,
+                 dynamics.state().node_displacement(monitor).x);
     if (std::getenv("PDAMP_BENCH_VERBOSE") && n < 5) {
       fmt::print("step {}: residuals", n);
       for (double r : report.relative_residuals) fmt::print(" {:.2e}", r);
@@ -139,8 +148,8 @@ int main(int argc, char** argv) {
 
   fmt::print("pdamp bench_fem_step: paper beam, h = {} mm, dt = {} s, rho_inf = {}\n", h * 1e3, params.dt,
              params.rho_inf);
-  fmt::print("threads: OpenMP {}, OpenBLAS {} in factorisations, 1 in solves ({}{})\n", omp_get_max_threads(), blas.n_threads,
-             blas.is_openblas ? "OpenBLAS " : "NOT OpenBLAS: ", blas.library);
+  fmt::print("threads: OpenMP {}, OpenBLAS {} in factorisations, 1 in solves ({}{})\n", omp_get_max_threads(),
+             blas.n_threads, blas.is_openblas ? "OpenBLAS " : "NOT OpenBLAS: ", blas.library);
   if (blas.is_openblas) fmt::print("openblas config: {}\n", blas.openblas_config);
   fmt::print("elements {}, nodes {}, free DOFs {}, distinct element geometries {}\n", model.n_elements(),
              model.n_nodes(), model.n_free_dofs(), model.n_distinct_geometries());
@@ -169,5 +178,6 @@ int main(int argc, char** argv) {
       median(total), median(force), median(tangent_factor), median(solve), median(rest));
   fmt::print("mean   ms/step: total {:.2f}\n",
              std::accumulate(total.begin(), total.end(), 0.0) / total.size());
+  if (monitor_out) std::fclose(monitor_out);
   return 0;
 }

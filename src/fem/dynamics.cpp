@@ -125,7 +125,9 @@ void StructuralDynamics::set_initial_state(std::span<const double> d, std::span<
   }
   std::fill(s.acceleration.begin(), s.acceleration.end(), 0.0);
   if (rhs_norm > 0.0) {
-    SparseCholesky mass_factor(model_.pattern(), params_.cholesky);
+    CholeskyOptions exact = params_.cholesky;  // a_0 enters every later step: solve it in double
+    exact.mixed_precision_solve = false;
+    SparseCholesky mass_factor(model_.pattern(), exact);
     mass_factor.factorize(model_.mass_values().data());
     mass_factor.solve(rhs.data(), rhs.data());
     model_.scatter_free(rhs, s.acceleration);

@@ -228,7 +228,8 @@ void FloatSupernodalFactor::solve(const double* b, double* x) const {
     // Forward: each thread eliminates its subtrees in a private copy of y; a subtree only writes its
     // own columns and those of top supernodes (its ancestors), which are summed afterwards in thread
     // order, so the result does not depend on the scheduling.
-#pragma omp parallel for num_threads(std::min(n_parts, omp_get_max_threads())) schedule(static, 1)
+#pragma omp parallel for num_threads(std::min(n_parts, omp_get_max_threads())) \
+    schedule(static, 1) if (n >= 20000)
     for (int t = 0; t < n_parts; ++t) {
       std::vector<double>& yt = part_y[t];
       std::copy(y.begin(), y.end(), yt.begin());
@@ -251,7 +252,8 @@ void FloatSupernodalFactor::solve(const double* b, double* x) const {
   for (auto it = top.rbegin(); it != top.rend(); ++it) backward(*it, y.data(), scratch[0].data());
   if (n_parts > 1) {
     // Backward: subtrees read their ancestors' final values and write only their own columns.
-#pragma omp parallel for num_threads(std::min(n_parts, omp_get_max_threads())) schedule(static, 1)
+#pragma omp parallel for num_threads(std::min(n_parts, omp_get_max_threads())) \
+    schedule(static, 1) if (n >= 20000)
     for (int t = 0; t < n_parts; ++t) {
       const auto& ranges = part_ranges[t];
       for (auto range = ranges.rbegin(); range != ranges.rend(); ++range)

@@ -257,7 +257,9 @@ void StructuralModel::internal_force(std::span<const double> d, std::span<double
   const double lambda = params_.material.lame_lambda();
   const double mu = params_.material.lame_mu();
   const std::int32_t n_batches = static_cast<std::int32_t>(batches_.size());
-#pragma omp parallel
+  // Small models run serially: a parallel region costs more than it saves (and much more when the
+  // cores are shared).
+#pragma omp parallel if (n_batches >= 64)
   {
     Hex8BatchData data;
 #pragma omp for schedule(static)
@@ -317,7 +319,7 @@ void StructuralModel::add_tangent(std::span<const double> d, double scale, std::
   const double mu = params_.material.lame_mu();
   const int n_colours = static_cast<int>(colour_offsets_.size()) - 1;
   for (int c = 0; c < n_colours; ++c) {
-#pragma omp parallel
+#pragma omp parallel if (colour_offsets_[c + 1] - colour_offsets_[c] >= 64)
     {
       Hex8Vector u, force;
       Hex8Matrix K;
@@ -340,7 +342,7 @@ void StructuralModel::add_tangent(std::span<const double> d, double scale, std::
 }
 
 void StructuralModel::apply_mass(std::span<const double> x, std::span<double> y) const {
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n_nodes() >= 4096)
   for (std::int32_t n = 0; n < n_nodes(); ++n) {
     double sum[3] = {0.0, 0.0, 0.0};
     for (std::int32_t p = node_mass_offsets_[n]; p < node_mass_offsets_[n + 1]; ++p) {

@@ -238,6 +238,44 @@ TEST(StructuralDynamics, RetriedStepFromSavedStateReproducesSolution) {
   EXPECT_DOUBLE_EQ(dynamics.state().time, 4e-5);
 }
 
+TEST(RayleighDamping, MassProportionalDampingGivesModalDampingRatio) {
+  // C = alpha M damps mode 1 with zeta_1 = alpha / (2 omega_1). Released from the static deflection,
+  // the logarithmic decrement of successive maxima of u_x must give zeta_1 (within 5 %; higher modes
+  // and the integrator's own dissipation perturb it slightly).
+  const Mesh mesh = make_box_mesh(small_beam());
+  const StructuralModel loaded(mesh, side_load(1.0e5, TimeCurve::constant(1.0)));
+  std::vector<double> f(loaded.n_full_dofs());
+  loaded.external_force(0.0, f);
+  const std::vector<double> d0 = linear_static_displacement(loaded, f);
+  StructureParams params = paper_beam_params();
+  params.surface_loads.clear();
+  const StructuralModel undamped(mesh, params);
+  ModesParams modes_params;
+  modes_params.n_modes = 1;
+  const double omega_1 = 2 * std::numbers::pi * natural_frequencies(undamped, modes_params).frequencies_hz[0];
+  const double zeta = 0.02;
+  params.rayleigh.mass = 2 * zeta * omega_1;
+  const StructuralModel model(mesh, params);
+  DynamicsParams time;
+  time.dt = 2 * std::numbers::pi / omega_1 / 200;
+  StructuralDynamics dynamics(model, time);
+  dynamics.set_initial_state(d0, {});
+  const std::int32_t monitor = mesh.single_node("monitor");
+  std::vector<double> maxima;
+  double u_prev2 = 0.0, u_prev = dynamics.state().node_displacement(monitor).x;
+  for (int n = 0; n < 200 * 5; ++n) {
+    dynamics.advance();
+    const double u = dynamics.state().node_displacement(monitor).x;
+    if (n > 0 && u_prev > u_prev2 && u_prev >= u && u_prev > 0) maxima.push_back(u_prev);
+    u_prev2 = u_prev, u_prev = u;
+  }
+  ASSERT_GE(maxima.size(), 4u);
+  const double delta = std::log(maxima[0] / maxima[3]) / 3.0;
+  const double zeta_measured = delta / std::sqrt(4 * std::numbers::pi * std::numbers::pi + delta * delta);
+  std::printf("[ rayleigh ] zeta_1 = %.4f, from the decay %.4f\n", zeta, zeta_measured);
+  EXPECT_NEAR(zeta_measured, zeta, 0.05 * zeta);
+}
+
 TEST(Runner, ObserverSeesEveryStepOfTheMonitor) {
   const StructuralModel model(make_box_mesh(small_beam()), side_load(1.0e6, paper_excitation_curve()));
   DynamicsParams params;

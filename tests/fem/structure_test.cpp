@@ -168,10 +168,14 @@ Mesh distorted_box() {
 }
 
 TEST(StructuralModel, OptimisedInternalForceAgreesWithReferenceAndThreadCount) {
-  for (const bool distorted : {false, true}) {
+  // Small structured, small distorted, and a beam large enough (3,080 hex) for the parallel paths.
+  for (const int variant : {0, 1, 2}) {
+    const bool distorted = variant == 1;
     BoxMeshParams p;
     p.size = {0.004, 0.004, 0.012};
     p.cavities = {BoxCavity{{0.001, 0.001, 0.002}, {0.002, 0.002, 0.008}}};
+    if (variant == 2)
+      p = BoxMeshParams{{0.020, 0.020, 0.132}, {{{0.002, 0.002, 0.002}, {0.016, 0.016, 0.110}}}, 0.002};
     StructureParams params;
     params.material = steel;
     const StructuralModel model(distorted ? distorted_box() : make_box_mesh(p), params);

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   pdamp::app::Action action;
   pdamp::app::add_run_command(app, action);
   pdamp::app::add_check_command(app, action);
+  pdamp::app::add_modes_command(app, action);
   pdamp::app::add_bench_command(app, action);
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <yaml-cpp/yaml.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 
@@ -14,6 +15,9 @@
 #include "io/json.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
+#include "io/structure_config.hpp"
+#include "io/structure_output.hpp"
+#include "fem/modes.hpp"
 
 namespace pdamp::app {
 namespace {
@@ -116,12 +120,96 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
   }
 }
 
+void write_resolved(const std::filesystem::path& out_dir, const YAML::Node& resolved) {
+  YAML::Emitter emitter;
+  emitter.SetDoublePrecision(12);
+  emitter << resolved;
+  io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
+}
+
+template <typename Read>
+auto read_or_name_file(const std::string& file, Read read) {
+  try {
+    return read();
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file, e.what()));
+  }
+}
+
+/// A structure-only case: the empty beam excited as in MODEL.md section 5, or any mesh and loads.
+int run_structure(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
+  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+  io::StructureCaseConfig config =
+      read_or_name_file(options.case_file, [&] { return io::read_structure_case(root, base_dir); });
+  const int threads = options.threads > 0 ? options.threads : config.threads;
+  config.resolved["threads"] = threads;
+  omp_set_num_threads(threads);  // the element loops use the OpenMP default team size
+
+  std::filesystem::create_directories(out_dir);
+  const std::filesystem::path summary_path = out_dir / "summary.json";
+  std::filesystem::remove(summary_path);
+  write_resolved(out_dir, config.resolved);
+  io::JsonObject summary;
+  summary.set("kind", "structure").set("case", options.case_file).set("threads", threads);
+  try {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::int32_t monitor = config.mesh.single_node(config.monitor);
+    const fem::StructuralModel model(std::move(config.mesh), config.structure);
+    const std::int64_t n_steps = scenario::step_count(config.duration, config.dynamics.dt);
+    const std::int64_t snapshot_every =
+        config.snapshot_interval > 0.0
+            ? std::max<std::int64_t>(1, std::llround(config.snapshot_interval / config.dynamics.dt))
+            : n_steps;
+    io::ProgressLine progress("pdamp run", options.quiet);
+    io::StructureOutput output(out_dir.string(), monitor, snapshot_every, n_steps, &progress);
+    const fem::RunSummary result = fem::run_structure(model, config.dynamics, n_steps, std::ref(output));
+    progress.finish();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const fem::SolverStatistics& st = result.statistics;
+    io::JsonObject solver;
+    solver.set("newton_iterations", st.n_iterations)
+        .set("factorizations", st.n_factorizations)
+        .set("iterations_per_step", st.n_steps > 0 ? static_cast<double>(st.n_iterations) / st.n_steps : 0.0)
+        .set("factor_nonzeros", result.factor_nonzeros)
+        .set("internal_force_s", st.internal_force_seconds)
+        .set("tangent_s", st.tangent_seconds)
+        .set("factorize_s", st.factorize_seconds)
+        .set("solve_s", st.solve_seconds)
+        .set("ms_per_step", st.n_steps > 0 ? 1e3 * st.step_seconds / st.n_steps : 0.0);
+    summary.set("status", "ok")
+        .set("reason", "")
+        .set("n_nodes", model.n_nodes())
+        .set("n_elements", model.n_elements())
+        .set("n_free_dofs", model.n_free_dofs())
+        .set("mass_kg", model.total_mass())
+        .set("n_steps", n_steps)
+        .set("dt_s", config.dynamics.dt)
+        .set("simulated_time_s", n_steps * config.dynamics.dt)
+        .set("wall_s", wall)
+        .set("steps_per_second", n_steps / std::max(wall, 1e-9))
+        .set("solver", solver);
+    io::write_text_file(summary_path.string(), summary.dump());
+    if (!options.quiet) {
+      fmt::print("pdamp run: {} elements, {} free DOFs, {} steps in {:.1f} s ({:.2f} ms/step)\n", model.n_elements(),
+                 model.n_free_dofs(), n_steps, wall, 1e3 * wall / std::max<std::int64_t>(1, n_steps));
+      fmt::print("pdamp run: results in {}\n", out_dir.string());
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    summary.set("status", "failed").set("reason", e.what());
+    io::write_text_file(summary_path.string(), summary.dump());
+    fmt::print(stderr, "pdamp run: failed: {}\n", e.what());
+    return kExitRunFailed;
+  }
+}
+
 int run_case(const RunOptions& options) {
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = kind_of(root, options.case_file);
   std::filesystem::path out_dir = options.out_dir;
   if (out_dir.empty()) out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
   if (kind == "dem") return run_dem(root, options, out_dir);
+  if (kind == "structure") return run_structure(root, options, out_dir);
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
 }
 
@@ -138,14 +226,41 @@ int check_case(const std::string& file) {
     }
     return 0;
   }
+  if (kind == "structure") {
+    const io::StructureCaseConfig config = read_or_name_file(
+        file, [&] { return io::read_structure_case(root, std::filesystem::path(file).parent_path().string()); });
+    fmt::print("{}: valid structure case, {} nodes, {} elements, {} steps\n", file, config.mesh.n_nodes(),
+               config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    return 0;
+  }
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));
+}
+
+int modes(const std::string& file, int count, int threads) {
+  const YAML::Node root = io::load_yaml_file(file);
+  const std::string kind = kind_of(root, file);
+  if (kind != "structure") throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure", file, kind));
+  io::StructureCaseConfig config = read_or_name_file(
+      file, [&] { return io::read_structure_case(root, std::filesystem::path(file).parent_path().string()); });
+  omp_set_num_threads(threads);
+  const fem::StructuralModel model(std::move(config.mesh), config.structure);
+  fem::ModesParams params;
+  params.n_modes = count;
+  const fem::ModesResult result = fem::natural_frequencies(model, params);
+  fmt::print("# {}: {} lowest natural frequencies of the undeformed structure ({} free DOFs)\n", file, count,
+             model.n_free_dofs());
+  fmt::print("mode,frequency_hz\n");
+  for (std::size_t k = 0; k < result.frequencies_hz.size(); ++k) {
+    fmt::print("{},{:.6f}\n", k + 1, result.frequencies_hz[k]);
+  }
+  return 0;
 }
 
 }  // namespace
 
 void add_run_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<RunOptions>();
-  CLI::App* run = app.add_subcommand("run", "Run a case: powder only (kind: dem)");
+  CLI::App* run = app.add_subcommand("run", "Run a case: powder only (kind: dem) or structure only (kind: structure)");
   run->add_option("case", options->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
@@ -153,6 +268,17 @@ void add_run_command(CLI::App& app, Action& action) {
   run->add_flag("--quiet", options->quiet, "No progress line or closing message");
   run->add_flag("!--no-plot", options->plot, "Do not render PNG plots");
   run->callback([options, &action] { action = [options] { return run_case(*options); }; });
+}
+
+void add_modes_command(CLI::App& app, Action& action) {
+  auto file = std::make_shared<std::string>();
+  auto count = std::make_shared<int>(6);
+  auto threads = std::make_shared<int>(1);
+  CLI::App* cmd = app.add_subcommand("modes", "Lowest natural frequencies of a case's undeformed structure (Hz)");
+  cmd->add_option("case", *file, "Case file (YAML) with a structure")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--count", *count, "Number of modes")->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", *threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  cmd->callback([=, &action] { action = [=] { return modes(*file, *count, *threads); }; });
 }
 
 void add_check_command(CLI::App& app, Action& action) {

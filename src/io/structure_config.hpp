@@ -1,0 +1,37 @@
+#pragma once
+// The YAML input of a structure-only case (`kind: structure`): mesh (generated box with cavities, or a Gmsh
+// file), material, clamp, loads with time curves, gravity, Rayleigh damping, time stepping and output.
+// docs/input.md describes every key.
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "fem/dynamics.hpp"
+#include "fem/mesh.hpp"
+#include "fem/structure.hpp"
+#include "io/config_reader.hpp"
+
+namespace pdamp::io {
+
+struct StructureCaseConfig {
+  fem::Mesh mesh;
+  fem::StructureParams structure;
+  fem::DynamicsParams dynamics;
+  double duration = 0.0;           ///< s
+  double snapshot_interval = 0.0;  ///< s between mesh VTU snapshots; 0: first and last only
+  std::string monitor = "monitor"; ///< node set of one node, written to monitor.csv
+  int threads = 1;
+  YAML::Node resolved;
+};
+
+/// Reads the structure's part of a case: `mesh`, `material`, `clamp`, `loads`, `gravity`, `rayleigh`. Used by
+/// structure-only and damper cases alike. `base_dir` resolves relative file names.
+void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config);
+
+/// Reads and validates a whole structure-only case.
+StructureCaseConfig read_structure_case(const YAML::Node& root, const std::string& base_dir);
+
+/// Reads a load history CSV file with columns t,factor (header line first).
+std::vector<std::pair<double, double>> read_curve_csv(const std::string& file);
+
+}  // namespace pdamp::io

@@ -5,9 +5,9 @@
 // Factor reuse (modified Newton with automatic refactorisation): the CHOLMOD factor of K_eff is kept
 // across iterations and steps while Newton contracts fast; it is rebuilt at the current iterate when
 // the residual contraction ratio of an iteration exceeds `refactor_contraction`, or when a step needs
-// more than `refactor_iterations` iterations. Since the converged state is defined by the residual
-// (evaluated exactly, with the current tangent-free internal force) and the tolerances, the factor only
-// changes the path, not the answer (tests/fem/dynamics_test.cpp checks this against full Newton).
+// more than `refactor_iterations` iterations. The converged state is defined by the residual (always
+// evaluated exactly, from the internal force at the current iterate) and the tolerances, so the factor
+// only changes the path, not the answer (FactorReuse test: against full Newton).
 //
 // Convergence (both must hold at iteration k >= 1):
 //   residual:  ||r_k|| <= max(residual_tolerance * f_ref, residual_floor),

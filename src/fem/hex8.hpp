@@ -52,9 +52,8 @@ std::array<double, 3> hex8_gauss_point(int g);
 double hex8_jacobian_determinant(const Hex8Coords& X, double xi, double eta, double zeta);
 
 /// Smallest det J over the 8 Gauss points and the 8 corners, divided by the element's mean det J
-/// (volume / 8); <= 0 means inverted or degenerate. `where` reports the worst point ("corner 3",
-/// "Gauss point 5"); points 0-7 are Gauss points, 8-15 corners. With include_corners = false only the
-/// Gauss points count.
+/// (volume / 8); <= 0 means inverted or degenerate. `worst_point` receives the worst point: 0-7 the
+/// Gauss points, 8-15 the corner nodes 0-7. With include_corners = false only the Gauss points count.
 double hex8_min_scaled_jacobian(const Hex8Coords& X, int* worst_point = nullptr, bool include_corners = true);
 
 /// Reference-configuration data of one element at its Gauss points.

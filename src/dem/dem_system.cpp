@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.hpp"
+#include "dem/contact_batch.hpp"
 
 namespace pdamp::dem {
 namespace {
@@ -54,6 +55,7 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
     compute_ = &DemSystem::compute_forces<false, false, true>;
     compute_initial_ = &DemSystem::compute_forces<false, false, false>;
   }
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(), [](std::uint8_t k) { return k != 0; });
   const std::size_t n_wall_slots = walls_.size() * particles_.size();
   wall_history_.assign(n_wall_slots, ContactHistory{});
   wall_active_.assign(n_wall_slots, 0);
@@ -168,55 +170,107 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
   const auto& v = p.velocity;  // half-step velocities during a step
   const auto& w = p.angular_velocity;
   const auto& r = p.radius;
-  const auto& m = p.mass;
   const auto& kinematic = p.kinematic;
   SlabSums& sums = slab_sums_[slab];
   sums.reset();
   RollingHistory* no_rolling = nullptr;
 
+  // The default law without driven particles goes through the SIMD batch kernel; every other combination
+  // through the scalar reference kernel.
+  const bool batched = !kAdhesion && !kRolling && !has_kinematic_ && use_batch_kernel_;
+  ContactBatch batch;
+  auto flush = [&]() {
+    for (int l = batch.n; l < kBatchLanes; ++l) batch.clear_lane(l);
+    evaluate_batch<kLedger>(batch, law, history_dt);
+    for (int l = 0; l < batch.n; ++l) {
+      const std::uint32_t k = batch.pair[l];
+      const Index a = batch.i[l], b = batch.j[l];
+      ContactHistory& h = pair_history_[k];
+      h.tangential = {batch.gtx[l], batch.gty[l], batch.gtz[l]};
+      h.tangential_force = {batch.ftx[l], batch.fty[l], batch.ftz[l]};
+      h.repulsion = batch.repulsion[l];
+      h.gap = batch.gap[l];
+      h.touching = batch.touching[l] != 0.0;
+      pair_active_[k] = h.touching;
+      const Vec3 f{batch.fx[l], batch.fy[l], batch.fz[l]};
+      p.force[a] += f;
+      p.force[b] -= f;
+      p.torque[a] += Vec3{batch.tix[l], batch.tiy[l], batch.tiz[l]};
+      p.torque[b] += Vec3{batch.tjx[l], batch.tjy[l], batch.tjz[l]};
+      if constexpr (kLedger) {
+        sums.dissipated.normal += batch.dissipated_normal[l];
+        sums.dissipated.friction += batch.dissipated_friction[l];
+      }
+    }
+    batch.n = 0;
+  };
+
   for (Index i = slab_offsets_[slab]; i < slab_offsets_[slab + 1]; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
-    const double ri = r[i], mi = m[i];
+    const double ri = r[i];
     Vec3 f_i, t_i;
-    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-      const Index j = pairs_.partners[k];
-      const Vec3 d = x[j] - xi;
-      const double dist2 = norm2(d);
-      const double touch = ri + r[j];
-      // Apart now and at the last step: nothing to do, the history is already clear.
-      if (dist2 > touch * touch && !pair_active_[k]) continue;
-      ContactHistory& history = pair_history_[k];
-      const double dist = std::sqrt(dist2);
-      ContactGeometry geo;
-      geo.normal = (1.0 / dist) * d;
-      geo.gap = dist - touch;
-      geo.lever_i = ri + 0.5 * geo.gap;
-      geo.lever_j = r[j] + 0.5 * geo.gap;
-      geo.relative_velocity = vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
-      geo.relative_spin = wi - w[j];
-      geo.damping = pair_damping_[k];
-      geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
-      double gap_before = geo.gap;
-      if constexpr (kLedger) {
-        gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
+    if (batched) {
+      for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+        const Index j = pairs_.partners[k];
+        const Vec3 d = x[j] - xi;
+        const double touch = ri + r[j];
+        if (norm2(d) > touch * touch && !pair_active_[k]) continue;
+        const int l = batch.n++;
+        const ContactHistory& h = pair_history_[k];
+        batch.pair[l] = k, batch.i[l] = i, batch.j[l] = j;
+        batch.dx[l] = d.x, batch.dy[l] = d.y, batch.dz[l] = d.z;
+        batch.touch[l] = touch, batch.r_i[l] = ri, batch.r_j[l] = r[j];
+        const Vec3 dv = vi - v[j];
+        batch.vx[l] = dv.x, batch.vy[l] = dv.y, batch.vz[l] = dv.z;
+        batch.wix[l] = wi.x, batch.wiy[l] = wi.y, batch.wiz[l] = wi.z;
+        batch.wjx[l] = w[j].x, batch.wjy[l] = w[j].y, batch.wjz[l] = w[j].z;
+        batch.damping[l] = pair_damping_[k];
+        batch.gtx[l] = h.tangential.x, batch.gty[l] = h.tangential.y, batch.gtz[l] = h.tangential.z;
+        batch.ftx[l] = h.tangential_force.x, batch.fty[l] = h.tangential_force.y, batch.ftz[l] = h.tangential_force.z;
+        batch.repulsion[l] = h.repulsion, batch.gap[l] = h.gap, batch.active[l] = pair_active_[k] ? 1.0 : 0.0;
+        if (batch.n == kBatchLanes) flush();
       }
-      const bool driven = kLedger && (kinematic[i] | kinematic[j]);
-      const Vec3 force_before_step =
-          driven ? force_before(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
-      const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
-          geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
-      pair_active_[k] = history.active();
-      f_i += result.force_on_i;
-      t_i += result.torque_on_i;
-      p.force[j] -= result.force_on_i;
-      p.torque[j] += result.torque_on_j;
-      if constexpr (kLedger) {
-        sums.add(result.dissipated);
-        // A driven particle is a boundary: what the contact does on it is supplied by its driver.
-        if (driven) {
-          const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
-          if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
-          if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
+    } else {
+      for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+        const Index j = pairs_.partners[k];
+        const Vec3 d = x[j] - xi;
+        const double dist2 = norm2(d);
+        const double touch = ri + r[j];
+        // Apart now and at the last step: nothing to do, the history is already clear.
+        if (dist2 > touch * touch && !pair_active_[k]) continue;
+        ContactHistory& history = pair_history_[k];
+        const double dist = std::sqrt(dist2);
+        ContactGeometry geo;
+        geo.normal = (1.0 / dist) * d;
+        geo.gap = dist - touch;
+        geo.lever_i = ri + 0.5 * geo.gap;
+        geo.lever_j = r[j] + 0.5 * geo.gap;
+        geo.relative_velocity = vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
+        geo.relative_spin = wi - w[j];
+        geo.damping = pair_damping_[k];
+        geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
+        double gap_before = geo.gap;
+        if constexpr (kLedger) {
+          gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
+        }
+        const bool driven = kLedger && (kinematic[i] | kinematic[j]);
+        const Vec3 force_before_step =
+            driven ? force_before(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
+        const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
+            geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
+        pair_active_[k] = history.active();
+        f_i += result.force_on_i;
+        t_i += result.torque_on_i;
+        p.force[j] -= result.force_on_i;
+        p.torque[j] += result.torque_on_j;
+        if constexpr (kLedger) {
+          sums.add(result.dissipated);
+          // A driven particle is a boundary: what the contact does on it is supplied by its driver.
+          if (driven) {
+            const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
+            if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
+            if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
+          }
         }
       }
     }
@@ -258,6 +312,7 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
     p.force[i] += f_i;
     p.torque[i] += t_i;
   }
+  if (batch.n > 0) flush();
 }
 
 template <bool kAdhesion, bool kRolling, bool kLedger>

@@ -43,6 +43,8 @@ class DemSystem {
   const ParticleStore& particles() const { return particles_; }
   const std::vector<PlaneWall>& walls() const { return walls_; }
   void set_n_threads(int n) { params_.n_threads = n; }
+  /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests).
+  void use_batch_kernel(bool on) { use_batch_kernel_ = on; }
 
   /// Force the particles exert on wall w at the current step [N].
   Vec3 wall_force(std::size_t w) const { return wall_force_[w]; }
@@ -95,6 +97,8 @@ class DemSystem {
   void (DemSystem::*compute_)(double) = nullptr;         ///< with the ledger
   void (DemSystem::*compute_initial_)(double) = nullptr;  ///< without (initial accelerations)
 
+  bool has_kinematic_ = false;
+  bool use_batch_kernel_ = true;
   double time_ = 0.0;
   std::int64_t step_count_ = 0;
 

@@ -214,3 +214,40 @@ TEST(Generation, TruncatedLogNormalHasRequestedMedianAndBounds) {
 
 }  // namespace
 }  // namespace pdamp::dem
+
+namespace pdamp::dem {
+namespace {
+
+TEST(BatchKernel, AgreesWithScalarReferenceKernel) {
+  // The SIMD batch kernel and the scalar reference evaluate the same law; only the order of a few sums differs.
+  const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
+  GenerationParams gen;
+  gen.distribution = {1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
+  gen.seed = 11;
+  gen.arrangement = Arrangement::random;
+  gen.region_min = lo;
+  gen.region_max = hi;
+  gen.count = 400;
+  gen.random_velocity = 0.3;
+  const std::vector<ParticleInit> inits = generate_particles(gen);
+  auto run = [&](bool batch) {
+    DemSystem system(testing::make_params(testing::make_law(0.4, 0.4), 2.5e-6, {0, 0, -9.81}),
+                     testing::make_store(inits), testing::make_box(lo, hi));
+    system.use_batch_kernel(batch);
+    for (int s = 0; s < 400; ++s) system.step();
+    std::vector<Vec3> x(system.particles().size());
+    for (Index i = 0; i < system.particles().size(); ++i) x[system.particles().id[i]] = system.particles().position[i];
+    return std::make_pair(x, system.energy());
+  };
+  const auto [x_batch, e_batch] = run(true);
+  const auto [x_reference, e_reference] = run(false);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < x_batch.size(); ++k) worst = std::max(worst, norm(x_batch[k] - x_reference[k]));
+  EXPECT_LT(worst, 1e-12);  // [m]
+  EXPECT_GT(e_reference.dissipated_friction, 0.0);
+  EXPECT_NEAR(e_batch.dissipated_normal, e_reference.dissipated_normal, 1e-9 * e_reference.dissipated_normal);
+  EXPECT_NEAR(e_batch.dissipated_friction, e_reference.dissipated_friction, 1e-9 * e_reference.dissipated_friction);
+}
+
+}  // namespace
+}  // namespace pdamp::dem

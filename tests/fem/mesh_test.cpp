@@ -51,6 +51,27 @@ TEST(BoxMesh, PaperBeamHasExpectedCountsAndSets) {
   EXPECT_NEAR(monitor.z, 0.132, 1e-15);
 }
 
+TEST(BoxMesh, SeveralCavitiesGetTheirOwnFaceSets) {
+  BoxMeshParams p;
+  p.size = {0.004, 0.003, 0.008};
+  p.cavities = {BoxCavity{{0.001, 0.001, 0.001}, {0.002, 0.001, 0.002}},
+                BoxCavity{{0.001, 0.001, 0.005}, {0.001, 0.001, 0.002}}};
+  p.element_size = 0.001;
+  const Mesh mesh = make_box_mesh(p);
+  EXPECT_EQ(mesh.n_elements(), 4 * 3 * 8 - 4 - 2);
+  // Walls: 2 (ab + bc + ca) faces of each box cavity.
+  EXPECT_EQ(mesh.face_set("cavity_0").size(), 2u * (2 * 1 + 1 * 2 + 2 * 2));
+  EXPECT_EQ(mesh.face_set("cavity_1").size(), 2u * (1 * 1 + 1 * 2 + 2 * 1));
+  EXPECT_EQ(mesh.face_set("cavity").size(),
+            mesh.face_set("cavity_0").size() + mesh.face_set("cavity_1").size());
+  BoxMeshParams overlapping = p;
+  overlapping.cavities[1].min_corner.z = 0.002;
+  EXPECT_THROW(make_box_mesh(overlapping), Error);
+  BoxMeshParams open = p;
+  open.cavities[1].min_corner.z = 0.006;  // reaches the top face: not a closed cavity
+  EXPECT_THROW(make_box_mesh(open), Error);
+}
+
 TEST(BoxMesh, RejectsCavityOffTheGrid) {
   BoxMeshParams p;
   p.cavities[0].min_corner.z = 0.0025;

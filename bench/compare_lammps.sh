@@ -44,7 +44,7 @@ lammps_rate() {  # ranks -> particle-steps/s of the timed run (the last "Loop ti
 }
 pdamp_rate() {  # threads -> particle-steps/s
   build/pdamp bench dem --particles "$particles" --steps "$steps" --repeats 3 --threads "$1" --out "$out" \
-    | awk -v t="$1" '$0 ~ "threads " t ":" {print $5}'
+    | awk -v t="$1" '$0 ~ "threads " t ":" {print $7}'
 }
 median() { sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
 

@@ -28,6 +28,7 @@ struct BenchOptions {
   double packing_density = 0.58;
   std::string out_dir = "results/bench_dem";
   bool reuse = true;
+  bool reference_kernel = false;
 };
 
 /// The paper's powder (MODEL.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, dt 2.5 us.
@@ -152,6 +153,7 @@ int run_bench_dem(const BenchOptions& o) {
     dem::ParticleStore store;
     for (const auto& p : box.particles) store.add(p, params.density);
     dem::DemSystem system(run_params, std::move(store), scenario::box_walls(box.lo, box.hi));
+    system.use_batch_kernel(!o.reference_kernel);
     for (int s = 0; s < 50; ++s) system.step();
     std::vector<double> rates;
     for (int r = 0; r < o.repeats; ++r) {
@@ -161,9 +163,9 @@ int run_bench_dem(const BenchOptions& o) {
       rates.push_back(static_cast<double>(o.steps) * static_cast<double>(box.particles.size()) / seconds);
     }
     const double rate = median(rates);
-    fmt::print("bench dem: threads {}: {:.4g} particle-steps/s (median of {} blocks of {} steps; min {:.4g}, max {:.4g}); "
+    fmt::print("bench dem: {} kernel, threads {}: {:.4g} particle-steps/s (median of {} blocks of {} steps; min {:.4g}, max {:.4g}); "
                "{} neighbour pairs, {} contacts, {} list builds\n",
-               threads, rate, o.repeats, o.steps, *std::min_element(rates.begin(), rates.end()),
+               o.reference_kernel ? "reference" : "batch", threads, rate, o.repeats, o.steps, *std::min_element(rates.begin(), rates.end()),
                *std::max_element(rates.begin(), rates.end()), system.n_neighbour_pairs(), system.n_touching_contacts(),
                system.n_list_builds());
     results.set(fmt::format("particle_steps_per_second_{}_threads", threads), rate);
@@ -187,6 +189,8 @@ void add_bench_command(CLI::App& app, Action& action) {
   dem_bench->add_option("--phi", options->packing_density, "Packing density of the jammed box")->check(CLI::Range(0.1, 0.7));
   dem_bench->add_option("--out", options->out_dir, "Folder for the packing, LAMMPS input and results");
   dem_bench->add_flag("!--rebuild", options->reuse, "Build a new packing even if the folder holds one");
+  dem_bench->add_flag("--reference-kernel", options->reference_kernel,
+                      "Use the scalar reference contact kernel instead of the SIMD batch kernel");
   dem_bench->callback([options, &action] { action = [options] { return run_bench_dem(*options); }; });
 }
 

@@ -62,6 +62,7 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   if (rolling) wall_rolling_.assign(n_wall_slots, RollingHistory{});
   wall_force_.assign(walls_.size(), Vec3{});
   wall_point_.resize(walls_.size());
+  wall_normal_.resize(walls_.size());
   wall_step_.resize(walls_.size());
   wall_velocity_.resize(walls_.size());
   wall_moves_.resize(walls_.size());
@@ -214,8 +215,10 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
         const Index j = pairs_.partners[k];
         const Vec3 d = x[j] - xi;
         const double touch = ri + r[j];
-        if (norm2(d) > touch * touch && !pair_active_[k]) continue;
-        const int l = batch.n++;
+        // Branch-free compaction: every pair is written to the next lane, which is kept only for contacts.
+        const bool keep = norm2(d) <= touch * touch || pair_active_[k];
+        const int l = batch.n;
+        batch.n += keep ? 1 : 0;
         const ContactHistory& h = pair_history_[k];
         batch.pair[l] = k, batch.i[l] = i, batch.j[l] = j;
         batch.dx[l] = d.x, batch.dy[l] = d.y, batch.dz[l] = d.z;
@@ -276,7 +279,7 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
     }
     for (std::size_t k = 0; k < n_walls; ++k) {
       const std::size_t slot = i * n_walls + k;
-      const Vec3& wall_normal = walls_[k].normal;
+      const Vec3& wall_normal = wall_normal_[k];
       const double gap = dot(xi - wall_point_[k], wall_normal) - ri;
       if (gap > 0.0 && !wall_active_[slot]) continue;
       ContactHistory& history = wall_history_[slot];
@@ -324,6 +327,7 @@ void DemSystem::compute_forces(double history_dt) {
   const double t0 = history_dt > 0.0 ? time_ - params_.dt : time_;
   for (std::size_t k = 0; k < n_walls; ++k) {
     wall_point_[k] = walls_[k].point_at(time_);
+    wall_normal_[k] = walls_[k].normal;
     wall_step_[k] = walls_[k].point_at(t0 + params_.dt) - walls_[k].point_at(t0);
     wall_velocity_[k] = wall_step_[k] / params_.dt;
     wall_moves_[k] = wall_step_[k] == Vec3{} ? 0 : 1;

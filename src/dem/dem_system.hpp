@@ -119,7 +119,7 @@ class DemSystem {
   std::vector<RollingHistory> wall_rolling_;
 
   // Per-step wall kinematics.
-  std::vector<Vec3> wall_point_, wall_step_, wall_velocity_;
+  std::vector<Vec3> wall_point_, wall_normal_, wall_step_, wall_velocity_;
   std::vector<std::uint8_t> wall_moves_;
   std::vector<Vec3> wall_force_;
   std::vector<SlabSums> slab_sums_;

@@ -26,7 +26,7 @@ if ! command -v lmp > /dev/null; then
   echo "compare_lammps: installing Debian's lammps package"
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lammps > /dev/null
 fi
-make build > /dev/null
+make build > /dev/null 2>&1 || { echo "compare_lammps: make build failed" >&2; exit 1; }
 
 out="results/bench_dem_${particles}"
 mkdir -p "$out"

@@ -9,6 +9,7 @@
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "fem/modes.hpp"
 #include "io/config_reader.hpp"
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
@@ -17,7 +18,6 @@
 #include "io/progress.hpp"
 #include "io/structure_config.hpp"
 #include "io/structure_output.hpp"
-#include "fem/modes.hpp"
 
 namespace pdamp::app {
 namespace {
@@ -50,8 +50,8 @@ io::JsonObject ledger_json(const dem::EnergyLedger& e) {
   return j;
 }
 
-/// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder exists
-/// leaves summary.json with status "failed" and the reason.
+/// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder
+/// exists leaves summary.json with status "failed" and the reason.
 int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
   const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
   io::DemCaseConfig config = [&] {
@@ -102,13 +102,15 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
                  : 0.0);
     io::write_text_file(summary_path.string(), summary.dump());
     const std::filesystem::path plot = out_dir / "energy.png";
-    const bool plotted = options.plot &&
-                         io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_energy.py",
-                                             fmt::format("'{}' '{}'", (out_dir / "energy.csv").string(), plot.string()));
+    const bool plotted =
+        options.plot &&
+        io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_energy.py",
+                            fmt::format("'{}' '{}'", (out_dir / "energy.csv").string(), plot.string()));
     if (!options.quiet) {
       if (plotted) fmt::print("pdamp run: energy plot {}\n", plot.string());
-      fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n", result.n_particles,
-                 result.n_steps, result.wall_seconds, steps_per_second * static_cast<double>(result.n_particles));
+      fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
+                 result.n_particles, result.n_steps, result.wall_seconds,
+                 steps_per_second * static_cast<double>(result.n_particles));
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
     return 0;
@@ -190,8 +192,9 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
         .set("solver", solver);
     io::write_text_file(summary_path.string(), summary.dump());
     if (!options.quiet) {
-      fmt::print("pdamp run: {} elements, {} free DOFs, {} steps in {:.1f} s ({:.2f} ms/step)\n", model.n_elements(),
-                 model.n_free_dofs(), n_steps, wall, 1e3 * wall / std::max<std::int64_t>(1, n_steps));
+      fmt::print("pdamp run: {} elements, {} free DOFs, {} steps in {:.1f} s ({:.2f} ms/step)\n",
+                 model.n_elements(), model.n_free_dofs(), n_steps, wall,
+                 1e3 * wall / std::max<std::int64_t>(1, n_steps));
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
     return 0;
@@ -207,7 +210,8 @@ int run_case(const RunOptions& options) {
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = kind_of(root, options.case_file);
   std::filesystem::path out_dir = options.out_dir;
-  if (out_dir.empty()) out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
+  if (out_dir.empty())
+    out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
   if (kind == "dem") return run_dem(root, options, out_dir);
   if (kind == "structure") return run_structure(root, options, out_dir);
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
@@ -218,17 +222,20 @@ int check_case(const std::string& file) {
   const std::string kind = kind_of(root, file);
   if (kind == "dem") {
     try {
-      const io::DemCaseConfig config = io::read_dem_case(root, std::filesystem::path(file).parent_path().string());
-      fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file, config.dem_case.particles.size(),
-                 config.dem_case.walls.size(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+      const io::DemCaseConfig config =
+          io::read_dem_case(root, std::filesystem::path(file).parent_path().string());
+      fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
+                 config.dem_case.particles.size(), config.dem_case.walls.size(),
+                 config.resolved["derived"]["n_steps"].as<std::int64_t>());
     } catch (const Error& e) {
       throw Error(fmt::format("{}: {}", file, e.what()));
     }
     return 0;
   }
   if (kind == "structure") {
-    const io::StructureCaseConfig config = read_or_name_file(
-        file, [&] { return io::read_structure_case(root, std::filesystem::path(file).parent_path().string()); });
+    const io::StructureCaseConfig config = read_or_name_file(file, [&] {
+      return io::read_structure_case(root, std::filesystem::path(file).parent_path().string());
+    });
     fmt::print("{}: valid structure case, {} nodes, {} elements, {} steps\n", file, config.mesh.n_nodes(),
                config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
     return 0;
@@ -239,9 +246,11 @@ int check_case(const std::string& file) {
 int modes(const std::string& file, int count, int threads) {
   const YAML::Node root = io::load_yaml_file(file);
   const std::string kind = kind_of(root, file);
-  if (kind != "structure") throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure", file, kind));
-  io::StructureCaseConfig config = read_or_name_file(
-      file, [&] { return io::read_structure_case(root, std::filesystem::path(file).parent_path().string()); });
+  if (kind != "structure")
+    throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure", file, kind));
+  io::StructureCaseConfig config = read_or_name_file(file, [&] {
+    return io::read_structure_case(root, std::filesystem::path(file).parent_path().string());
+  });
   omp_set_num_threads(threads);
   const fem::StructuralModel model(std::move(config.mesh), config.structure);
   fem::ModesParams params;
@@ -260,7 +269,8 @@ int modes(const std::string& file, int count, int threads) {
 
 void add_run_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<RunOptions>();
-  CLI::App* run = app.add_subcommand("run", "Run a case: powder only (kind: dem) or structure only (kind: structure)");
+  CLI::App* run =
+      app.add_subcommand("run", "Run a case: powder only (kind: dem) or structure only (kind: structure)");
   run->add_option("case", options->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
@@ -274,7 +284,8 @@ void add_modes_command(CLI::App& app, Action& action) {
   auto file = std::make_shared<std::string>();
   auto count = std::make_shared<int>(6);
   auto threads = std::make_shared<int>(1);
-  CLI::App* cmd = app.add_subcommand("modes", "Lowest natural frequencies of a case's undeformed structure (Hz)");
+  CLI::App* cmd =
+      app.add_subcommand("modes", "Lowest natural frequencies of a case's undeformed structure (Hz)");
   cmd->add_option("case", *file, "Case file (YAML) with a structure")->required()->check(CLI::ExistingFile);
   cmd->add_option("--count", *count, "Number of modes")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", *threads, "OpenMP threads")->check(CLI::Range(1, 1024));

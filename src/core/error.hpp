@@ -22,9 +22,9 @@ template <typename... Args>
 }  // namespace pdamp
 
 /// Always-on check: throws pdamp::Error with the formatted message when the condition is false.
-#define PDAMP_REQUIRE(condition, ...)  \
-  do {                                 \
-    if (!(condition)) {                \
-      ::pdamp::fail(__VA_ARGS__);      \
-    }                                  \
+#define PDAMP_REQUIRE(condition, ...) \
+  do {                                \
+    if (!(condition)) {               \
+      ::pdamp::fail(__VA_ARGS__);     \
+    }                                 \
   } while (false)

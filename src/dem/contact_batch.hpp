@@ -1,8 +1,8 @@
 #pragma once
 // The particle-particle contact law of evaluate_contact (contact_law.hpp) for the default combination (no
-// adhesion, no rolling resistance), evaluated for kBatchLanes pairs at once on structure-of-arrays lanes so that
-// the compiler turns it into SIMD code. The branches of the scalar kernel (open/closed, stick/slip, empty
-// history) become selects. evaluate_contact stays the reference; tests/dem check that the two agree.
+// adhesion, no rolling resistance), evaluated for kBatchLanes pairs at once on structure-of-arrays lanes so
+// that the compiler turns it into SIMD code. The branches of the scalar kernel (open/closed, stick/slip,
+// empty history) become selects. evaluate_contact stays the reference; tests/dem check that the two agree.
 #include <cmath>
 #include <cstdint>
 
@@ -48,8 +48,8 @@ struct alignas(64) ContactBatch {
   }
 };
 
-/// Evaluates every lane of the batch: the same formulas as evaluate_contact<false, false, kLedger>, with the gap
-/// of the previous step taken from the history for active pairs and from x - dt v otherwise.
+/// Evaluates every lane of the batch: the same formulas as evaluate_contact<false, false, kLedger>, with the
+/// gap of the previous step taken from the history for active pairs and from x - dt v otherwise.
 template <bool kLedger>
 inline void evaluate_batch(ContactBatch& b, const ContactLaw& law, double dt) {
   const double k_n = law.normal_stiffness, k_t = law.tangential_stiffness, mu = law.friction;
@@ -91,7 +91,8 @@ inline void evaluate_batch(ContactBatch& b, const ContactLaw& law, double dt) {
     const double limit = slip ? bound / std::sqrt(force2 > 0.0 ? force2 : 1.0) : 1.0;
     fx *= limit, fy *= limit, fz *= limit;
     if (slip) {
-      gx = -inverse_k_t * (fx + d * vtx), gy = -inverse_k_t * (fy + d * vty), gz = -inverse_k_t * (fz + d * vtz);
+      gx = -inverse_k_t * (fx + d * vtx), gy = -inverse_k_t * (fy + d * vty),
+      gz = -inverse_k_t * (fz + d * vtz);
     }
     if (!touching) {
       gx = gy = gz = 0.0;

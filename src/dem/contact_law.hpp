@@ -42,7 +42,9 @@ inline double normal_damping(const ContactLaw& law, double effective_mass) {
 }
 
 /// k_T = (1 - nu) / (1 - nu/2) k_N (MODEL.md section 2).
-inline double tangential_stiffness_from_poisson(double k_n, double nu) { return (1.0 - nu) / (1.0 - 0.5 * nu) * k_n; }
+inline double tangential_stiffness_from_poisson(double k_n, double nu) {
+  return (1.0 - nu) / (1.0 - 0.5 * nu) * k_n;
+}
 
 /// The penalty stiffness rule of MODEL.md section 2:
 /// k_N = max( 8 pi rho V_max^2 r_max / c_g^2 , 4 pi gamma / c_g ).
@@ -59,23 +61,23 @@ inline double pull_off_force(double surface_energy, double r_eff) {
 
 /// Geometry and kinematics of one contact, from particle i's point of view.
 struct ContactGeometry {
-  Vec3 normal;         ///< n, unit vector from i towards j (or towards the wall)
-  double gap;          ///< g_N = |x_j - x_i| - (r_i + r_j) [m]; contact while g_N <= 0
+  Vec3 normal;             ///< n, unit vector from i towards j (or towards the wall)
+  double gap;              ///< g_N = |x_j - x_i| - (r_i + r_j) [m]; contact while g_N <= 0
   Vec3 relative_velocity;  ///< v_rel of i's material point relative to j's at the contact point [m/s]
   Vec3 relative_spin;      ///< omega_i - omega_j [rad/s] (walls: omega_i)
-  double lever_i;      ///< r_i + g_N/2, distance from i's centre to the contact point [m]
-  double lever_j;      ///< r_j + g_N/2 [m] (walls: g_N/2)
-  double damping;           ///< d_N = beta sqrt(k_N m_eff) [N s/m] (normal_damping()), with m_eff = m_i for walls
+  double lever_i;          ///< r_i + g_N/2, distance from i's centre to the contact point [m]
+  double lever_j;          ///< r_j + g_N/2 [m] (walls: g_N/2)
+  double damping;  ///< d_N = beta sqrt(k_N m_eff) [N s/m] (normal_damping()), with m_eff = m_i for walls
   double effective_radius;  ///< r_eff [m]
 };
 
 /// The history of one contact: tangential gap, the last forces (for the energy ledger's trapezoid rule), and
 /// whether the pair touches or is adhesively engaged (has touched and not yet snapped off).
 struct ContactHistory {
-  Vec3 tangential;          ///< g_T [m]
-  Vec3 tangential_force;    ///< f_CT at the last evaluation [N]
-  double repulsion = 0.0;   ///< P = |f_CN| at the last evaluation [N]
-  double gap = 0.0;         ///< g_N at the last evaluation [m]
+  Vec3 tangential;            ///< g_T [m]
+  Vec3 tangential_force;      ///< f_CT at the last evaluation [N]
+  double repulsion = 0.0;     ///< P = |f_CN| at the last evaluation [N]
+  double gap = 0.0;           ///< g_N at the last evaluation [m]
   std::uint8_t engaged = 0;   ///< adhesion: has touched and not yet snapped off
   std::uint8_t touching = 0;  ///< g_N <= 0 at the last evaluation (its spring may hold energy in the cut-off)
 
@@ -120,8 +122,8 @@ inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n) {
 /// A spring-dashpot on a history vector, limited by a Coulomb bound (the tangential and the rolling law share
 /// it). Advances the history by dt*rate while sticking; on slip resets it so that spring and dashpot together
 /// carry exactly the bound: history = -(force + damping*rate)/stiffness. Returns the generalised force.
-inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiffness, double damping, double bound,
-                                   double dt) {
+inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiffness, double damping,
+                                   double bound, double dt) {
   history += dt * rate;
   Vec3 force = -(stiffness * history + damping * rate);
   const double magnitude2 = norm2(force);
@@ -134,8 +136,8 @@ inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiff
 
 /// Magnitude A of the adhesive attraction and the adhesion potential U of a pair with gap g (MODEL.md
 /// section 2, regularised DMT): A = F_po in contact and F_po (1 - g/d_adh) in the tail; U = F_po g in contact
-/// and F_po (g - g^2 / (2 d_adh)) in the tail, so U = 0 at first touch and F_po d_adh / 2 at snap-off. Both are
-/// zero for a pair that is not engaged.
+/// and F_po (g - g^2 / (2 d_adh)) in the tail, so U = 0 at first touch and F_po d_adh / 2 at snap-off. Both
+/// are zero for a pair that is not engaged.
 struct Adhesion {
   double attraction = 0.0;
   double potential = 0.0;
@@ -158,16 +160,17 @@ inline Adhesion adhesion_state(double gap, bool engaged, double pull_off, double
 /// g_N = d_adh, which dissipates F_po d_adh / 2 per contact. Rolling resistance uses k_R = k_T r_eff^2 and
 /// d_R = d_T r_eff^2 on omega_R, the tangential part of omega_i - omega_j. Units: SI.
 ///
-/// Energy (kLedger): velocity Verlet changes the kinetic energy by the trapezoid work (F_n + F_{n+1})/2 . dx of
-/// each force (plus a bounded term that telescopes), so each law's dissipation over the step is its trapezoid
-/// work less the change of what it stores, e.g. for the normal law
+/// Energy (kLedger): velocity Verlet changes the kinetic energy by the trapezoid work (F_n + F_{n+1})/2 . dx
+/// of each force (plus a bounded term that telescopes), so each law's dissipation over the step is its
+/// trapezoid work less the change of what it stores, e.g. for the normal law
 ///   -(P_n + P_{n+1})/2 (g_{n+1} - g_n) - k_N/2 (min(g_{n+1},0)^2 - min(g_n,0)^2),
 /// and likewise for friction (f_CT on dt v_T), rolling (m_R on dt omega_R) and adhesion (A along g_N). The
 /// ledger then closes to round-off and O(dt^2) boundary terms instead of drifting. `gap_before` is g_N at the
 /// previous step (the history's own value when the contact was active).
 template <bool kAdhesion, bool kRolling, bool kLedger>
-inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactLaw& law, ContactHistory& history,
-                                      RollingHistory* rolling, double gap_before, double dt) {
+inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactLaw& law,
+                                      ContactHistory& history, RollingHistory* rolling, double gap_before,
+                                      double dt) {
   ContactResult result;
   const Vec3& n = geo.normal;
   const double g = geo.gap;
@@ -212,8 +215,8 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
 
     // Tangential: the history is rotated into the current tangent plane, then advanced.
     history.tangential = rotate_history_into_plane(history.tangential, n, tangential_stored_before);
-    const Vec3 f_t =
-        coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping, law.friction * repulsion, dt);
+    const Vec3 f_t = coulomb_spring_dashpot(history.tangential, v_t, law.tangential_stiffness, damping,
+                                            law.friction * repulsion, dt);
     history.tangential_force = f_t;
     result.force_on_i += f_t;
     const Vec3 arm_torque = cross(n, f_t);
@@ -240,11 +243,13 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
     const double overlap = std::min(g, 0.0);
     result.dissipated.normal = -0.5 * (repulsion_before + repulsion) * (g - gap_before) -
                                0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
-    result.dissipated.friction = -0.5 * dt * dot(tangential_force_before + history.tangential_force, geo.relative_velocity) -
-                                 0.5 * law.tangential_stiffness * (norm2(history.tangential) - tangential_stored_before);
+    result.dissipated.friction =
+        -0.5 * dt * dot(tangential_force_before + history.tangential_force, geo.relative_velocity) -
+        0.5 * law.tangential_stiffness * (norm2(history.tangential) - tangential_stored_before);
     if constexpr (kRolling) {
-      result.dissipated.rolling = -0.5 * dt * dot(rolling_before.torque + rolling->torque, geo.relative_spin) -
-                                  0.5 * k_r * (norm2(rolling->angle) - norm2(rolling_before.angle));
+      result.dissipated.rolling =
+          -0.5 * dt * dot(rolling_before.torque + rolling->torque, geo.relative_spin) -
+          0.5 * k_r * (norm2(rolling->angle) - norm2(rolling_before.angle));
     }
     if constexpr (kAdhesion) {
       const Adhesion before = adhesion_state(gap_before, engaged_before, pull_off, law.adhesion_distance);
@@ -276,9 +281,10 @@ inline ContactEnergy contact_energy(double gap, double effective_radius, const C
     }
   }
   if (law.has_adhesion()) {
-    energy.adhesion = adhesion_state(gap, history.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
-                                     law.adhesion_distance)
-                          .potential;
+    energy.adhesion =
+        adhesion_state(gap, history.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
+                       law.adhesion_distance)
+            .potential;
   }
   return energy;
 }

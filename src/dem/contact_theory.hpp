@@ -15,9 +15,9 @@
 namespace pdamp::dem {
 
 struct HeadOnImpact {
-  double force_duration;     ///< t_f, while the repulsion is positive [s]
-  double contact_duration;   ///< while g_N <= 0 [s]
-  double restitution;        ///< rebound speed / impact speed (independent of the impact speed)
+  double force_duration;    ///< t_f, while the repulsion is positive [s]
+  double contact_duration;  ///< while g_N <= 0 [s]
+  double restitution;       ///< rebound speed / impact speed (independent of the impact speed)
 };
 
 /// Exact head-on impact of the model for damping factor beta (ContactLaw::damping_factor).
@@ -30,7 +30,8 @@ inline HeadOnImpact head_on_impact(double k_n, double m_eff, double beta) {
   const double phase = std::numbers::pi - std::atan(2.0 * zeta * root / (1.0 - 2.0 * zeta * zeta));
   const double t_f = phase / omega_d;
   const double decay = std::exp(-zeta * omega0 * t_f);
-  // Per unit impact speed: s(t) = e^{-zeta w0 t} sin(w_d t) / w_d, s'(t) = e^{-zeta w0 t}(cos - zeta/root sin).
+  // Per unit impact speed: s(t) = e^{-zeta w0 t} sin(w_d t) / w_d, s'(t) = e^{-zeta w0 t}(cos - zeta/root
+  // sin).
   const double overlap = decay * std::sin(phase) / omega_d;
   const double rate = decay * (std::cos(phase) - zeta / root * std::sin(phase));
   return HeadOnImpact{t_f, t_f + overlap / std::abs(rate), std::abs(rate)};

@@ -15,7 +15,9 @@ ContactHistory mirrored(ContactHistory h) {
   h.tangential_force = -h.tangential_force;
   return h;
 }
-RollingHistory mirrored(RollingHistory h) { return {-h.angle, -h.torque}; }
+RollingHistory mirrored(RollingHistory h) {
+  return {-h.angle, -h.torque};
+}
 
 /// Force on i a contact exerted at the previous step, from its history (for the boundaries' trapezoid work).
 Vec3 force_before(const ContactHistory& before, const Vec3& n, double gap_before, const ContactLaw& law,
@@ -55,7 +57,8 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
     compute_ = &DemSystem::compute_forces<false, false, true>;
     compute_initial_ = &DemSystem::compute_forces<false, false, false>;
   }
-  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(), [](std::uint8_t k) { return k != 0; });
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
+                               [](std::uint8_t k) { return k != 0; });
   const std::size_t n_wall_slots = walls_.size() * particles_.size();
   wall_history_.assign(n_wall_slots, ContactHistory{});
   wall_active_.assign(n_wall_slots, 0);
@@ -123,8 +126,8 @@ void DemSystem::rebuild_neighbour_list() {
   position_at_build_ = particles_.position;
   ++n_list_builds_;
 
-  // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the pair;
-  // when the reordering swapped the pair's roles, the history is mirrored.
+  // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the
+  // pair; when the reordering swapped the pair's roles, the history is mirrored.
   pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
   pair_active_.assign(pairs_.n_pairs(), 0);
   pair_damping_.resize(pairs_.n_pairs());
@@ -229,7 +232,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
         batch.wjx[l] = w[j].x, batch.wjy[l] = w[j].y, batch.wjz[l] = w[j].z;
         batch.damping[l] = pair_damping_[k];
         batch.gtx[l] = h.tangential.x, batch.gty[l] = h.tangential.y, batch.gtz[l] = h.tangential.z;
-        batch.ftx[l] = h.tangential_force.x, batch.fty[l] = h.tangential_force.y, batch.ftz[l] = h.tangential_force.z;
+        batch.ftx[l] = h.tangential_force.x, batch.fty[l] = h.tangential_force.y,
+        batch.ftz[l] = h.tangential_force.z;
         batch.repulsion[l] = h.repulsion, batch.gap[l] = h.gap, batch.active[l] = pair_active_[k] ? 1.0 : 0.0;
         if (batch.n == kBatchLanes) flush();
       }
@@ -248,7 +252,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
         geo.gap = dist - touch;
         geo.lever_i = ri + 0.5 * geo.gap;
         geo.lever_j = r[j] + 0.5 * geo.gap;
-        geo.relative_velocity = vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
+        geo.relative_velocity =
+            vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
         geo.relative_spin = wi - w[j];
         geo.damping = pair_damping_[k];
         geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
@@ -272,7 +277,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
           if (driven) {
             const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
             if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
-            if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
+            if (kinematic[j])
+              sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
           }
         }
       }
@@ -343,7 +349,8 @@ void DemSystem::compute_forces(double history_dt) {
     // Even slabs, then odd slabs: a slab writes only to itself and to the next slab.
     for (std::size_t parity = 0; parity < 2; ++parity) {
 #pragma omp for schedule(dynamic, 1)
-      for (std::size_t s = parity; s < slabs; s += 2) compute_slab<kAdhesion, kRolling, kLedger>(s, history_dt);
+      for (std::size_t s = parity; s < slabs; s += 2)
+        compute_slab<kAdhesion, kRolling, kLedger>(s, history_dt);
     }
   }
   std::fill(wall_force_.begin(), wall_force_.end(), Vec3{});
@@ -394,7 +401,8 @@ EnergyLedger DemSystem::energy() const {
   for (Index i = 0; i < n; ++i) {
     if (p.kinematic[i]) continue;  // driven particles are boundaries, like walls
     ledger.kinetic_translational += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-    ledger.kinetic_rotational += 0.5 * 0.4 * p.mass[i] * p.radius[i] * p.radius[i] * norm2(p.angular_velocity[i]);
+    ledger.kinetic_rotational +=
+        0.5 * 0.4 * p.mass[i] * p.radius[i] * p.radius[i] * norm2(p.angular_velocity[i]);
     ledger.gravitational -= p.mass[i] * dot(params_.gravity, p.position[i]);
   }
   auto add = [&ledger](const ContactEnergy& e) {
@@ -414,7 +422,8 @@ EnergyLedger DemSystem::energy() const {
     for (std::size_t k = 0; k < n_walls; ++k) {
       const std::size_t slot = i * n_walls + k;
       const double gap = dot(p.position[i] - walls_[k].point_at(time_), walls_[k].normal) - p.radius[i];
-      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[slot], rolling ? &wall_rolling_[slot] : nullptr));
+      add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[slot],
+                         rolling ? &wall_rolling_[slot] : nullptr));
     }
   }
   return ledger;

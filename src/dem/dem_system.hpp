@@ -3,10 +3,10 @@
 // (MODEL.md section 2).
 //
 // Parallel work: at every neighbour-list build the particles are sorted into slabs (neighbour_search.hpp), so
-// that pairs only join a slab to itself or to the next. Forces are then accumulated straight into the particle
-// arrays, even slabs first and odd slabs second, each slab by one thread in row order: no races, and every sum
-// runs in the same order whatever the number of threads. Results are therefore bit-identical for any thread
-// count (docs/dem.md), and the slabs are also the natural unit of a later domain decomposition.
+// that pairs only join a slab to itself or to the next. Forces are then accumulated straight into the
+// particle arrays, even slabs first and odd slabs second, each slab by one thread in row order: no races, and
+// every sum runs in the same order whatever the number of threads. Results are therefore bit-identical for
+// any thread count (docs/dem.md), and the slabs are also the natural unit of a later domain decomposition.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -94,7 +94,7 @@ class DemSystem {
   ParticleStore particles_;
   std::vector<PlaneWall> walls_;
   std::vector<ContactLaw> wall_laws_;
-  void (DemSystem::*compute_)(double) = nullptr;         ///< with the ledger
+  void (DemSystem::*compute_)(double) = nullptr;          ///< with the ledger
   void (DemSystem::*compute_initial_)(double) = nullptr;  ///< without (initial accelerations)
 
   bool has_kinematic_ = false;
@@ -108,7 +108,8 @@ class DemSystem {
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
   std::vector<ContactHistory> pair_history_;
-  std::vector<std::uint8_t> pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
+  std::vector<std::uint8_t>
+      pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
   std::vector<double> pair_damping_;          ///< d_N of each pair, from its m_eff
   std::vector<double> wall_damping_;          ///< d_N of each particle against a wall (m_eff = m_i)

@@ -56,7 +56,8 @@ void bin_particles(const std::vector<Vec3>& position, double min_cell_size, Cell
   grid.cell_start.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = position[i];
-    const std::uint32_t c = grid.linear(grid.coordinate(x.x, 0), grid.coordinate(x.y, 1), grid.coordinate(x.z, 2));
+    const std::uint32_t c =
+        grid.linear(grid.coordinate(x.x, 0), grid.coordinate(x.y, 1), grid.coordinate(x.z, 2));
     grid.cell_of[i] = c;
     ++grid.cell_start[c + 1];
   }
@@ -116,8 +117,8 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
   }
 }
 
-SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius, double margin,
-                           std::size_t min_slab_particles) {
+SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                           double margin, std::size_t min_slab_particles) {
   SpatialOrder result;
   const std::size_t n = position.size();
   result.order.resize(n);
@@ -148,10 +149,10 @@ SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<
     ++layer_count[layer];
   }
   std::iota(result.order.begin(), result.order.end(), Index{0});
-  std::stable_sort(result.order.begin(), result.order.end(), [&key](Index a, Index b) { return key[a] < key[b]; });
+  std::stable_sort(result.order.begin(), result.order.end(),
+                   [&key](Index a, Index b) { return key[a] < key[b]; });
   // Group whole layers into slabs of at least min_slab_particles on average.
-  const std::size_t layers_per_slab =
-      std::max<std::size_t>(1, (min_slab_particles * layers + n - 1) / n);
+  const std::size_t layers_per_slab = std::max<std::size_t>(1, (min_slab_particles * layers + n - 1) / n);
   result.slab_offsets = {0};
   std::uint32_t filled = 0;
   for (std::size_t layer = 0; layer < layers; ++layer) {

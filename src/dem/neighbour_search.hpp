@@ -1,8 +1,8 @@
 #pragma once
 // Neighbour search: a uniform cell grid bins the particles, and a Verlet half list (pairs i < j within
-// r_i + r_j + margin) is stored in CSR form. The list is rebuilt by its owner only when some particle has moved
-// more than half the skin since the last build. The grid spans the particles' bounding box, so a later domain
-// decomposition can build it over its own sub-domain plus ghosts.
+// r_i + r_j + margin) is stored in CSR form. The list is rebuilt by its owner only when some particle has
+// moved more than half the skin since the last build. The grid spans the particles' bounding box, so a later
+// domain decomposition can build it over its own sub-domain plus ghosts.
 #include <cstdint>
 #include <vector>
 
@@ -26,10 +26,10 @@ struct PairList {
 void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double margin,
                      int n_threads, PairList& list);
 
-/// A spatial ordering of the particles: sorted by cell of a grid with cells of at least 2 max(r) + margin, the
-/// slab axis (the longest extent) varying slowest. Consecutive cell layers along that axis form slabs, so that
-/// after reordering, every pair (i < j) of the half list has j in i's slab or the next one. Work on even slabs
-/// and then odd slabs can thus run in parallel without write conflicts, in a fixed order.
+/// A spatial ordering of the particles: sorted by cell of a grid with cells of at least 2 max(r) + margin,
+/// the slab axis (the longest extent) varying slowest. Consecutive cell layers along that axis form slabs, so
+/// that after reordering, every pair (i < j) of the half list has j in i's slab or the next one. Work on even
+/// slabs and then odd slabs can thus run in parallel without write conflicts, in a fixed order.
 struct SpatialOrder {
   std::vector<Index> order;                 ///< new index k holds the particle at old index order[k]
   std::vector<std::uint32_t> slab_offsets;  ///< slab s holds new indices [slab_offsets[s], slab_offsets[s+1])
@@ -37,8 +37,8 @@ struct SpatialOrder {
 };
 
 /// `min_slab_particles` sets how thick slabs are at least, on average (work granularity).
-SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius, double margin,
-                           std::size_t min_slab_particles = 64);
+SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius,
+                           double margin, std::size_t min_slab_particles = 64);
 
 /// Reference: the same list by testing every pair, O(n^2).
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,

@@ -9,7 +9,9 @@
 
 namespace pdamp::dem {
 
-double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::numbers::sqrt2); }
+double normal_cdf(double x) {
+  return 0.5 * std::erfc(-x / std::numbers::sqrt2);
+}
 
 double normal_quantile(double p) {
   PDAMP_REQUIRE(p > 0.0 && p < 1.0, "normal_quantile: p = {} outside (0, 1)", p);
@@ -27,16 +29,18 @@ RadiusSampler::RadiusSampler(const SizeDistribution& distribution, std::uint64_t
   PDAMP_REQUIRE(d.d50 > 0.0, "distribution d50 {} must be > 0", d.d50);
   PDAMP_REQUIRE(d.sigma >= 0.0, "distribution sigma {} must be >= 0", d.sigma);
   if (d.sigma > 0.0) {
-    PDAMP_REQUIRE(d.r_min > 0.0 && d.r_min < d.r_max, "distribution r_min {} must be > 0 and < r_max {}", d.r_min,
-                  d.r_max);
+    PDAMP_REQUIRE(d.r_min > 0.0 && d.r_min < d.r_max, "distribution r_min {} must be > 0 and < r_max {}",
+                  d.r_min, d.r_max);
     cdf_lo_ = normal_cdf(std::log(2.0 * d.r_min / d.d50) / d.sigma);
     cdf_hi_ = normal_cdf(std::log(2.0 * d.r_max / d.d50) / d.sigma);
-    PDAMP_REQUIRE(cdf_hi_ - cdf_lo_ > 1e-12, "distribution: [r_min, r_max] = [{}, {}] holds no probability", d.r_min,
-                  d.r_max);
+    PDAMP_REQUIRE(cdf_hi_ - cdf_lo_ > 1e-12, "distribution: [r_min, r_max] = [{}, {}] holds no probability",
+                  d.r_min, d.r_max);
   }
 }
 
-double RadiusSampler::uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+double RadiusSampler::uniform() {
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
 
 double RadiusSampler::operator()() {
   const SizeDistribution& d = distribution_;
@@ -49,18 +53,20 @@ double RadiusSampler::operator()() {
 
 std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
   RadiusSampler sample(params.distribution, params.seed);
-  const double r_max = params.distribution.sigma > 0.0 ? params.distribution.r_max : 0.5 * params.distribution.d50;
+  const double r_max =
+      params.distribution.sigma > 0.0 ? params.distribution.r_max : 0.5 * params.distribution.d50;
   const Vec3 lo = params.region_min, hi = params.region_max;
   for (int k = 0; k < 3; ++k) {
-    PDAMP_REQUIRE(hi[k] - lo[k] >= 2.0 * r_max, "generation region: extent {} along axis {} is below one diameter {}",
-                  hi[k] - lo[k], k, 2.0 * r_max);
+    PDAMP_REQUIRE(hi[k] - lo[k] >= 2.0 * r_max,
+                  "generation region: extent {} along axis {} is below one diameter {}", hi[k] - lo[k], k,
+                  2.0 * r_max);
   }
   std::vector<ParticleInit> out;
   auto random_velocity = [&]() {
     const double a = params.random_velocity;
     if (a == 0.0) return params.velocity;
-    return params.velocity +
-           Vec3{a * (2.0 * sample.uniform() - 1.0), a * (2.0 * sample.uniform() - 1.0), a * (2.0 * sample.uniform() - 1.0)};
+    return params.velocity + Vec3{a * (2.0 * sample.uniform() - 1.0), a * (2.0 * sample.uniform() - 1.0),
+                                  a * (2.0 * sample.uniform() - 1.0)};
   };
 
   if (params.arrangement == Arrangement::grid) {
@@ -70,8 +76,9 @@ std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
     const std::size_t nz = static_cast<std::size_t>(std::floor((hi.z - lo.z) / pitch));
     const std::size_t capacity = nx * ny * nz;
     const std::size_t count = params.count == 0 ? capacity : params.count;
-    PDAMP_REQUIRE(count <= capacity, "generation: the region holds {} particles on a grid of pitch {}, {} requested",
-                  capacity, pitch, count);
+    PDAMP_REQUIRE(count <= capacity,
+                  "generation: the region holds {} particles on a grid of pitch {}, {} requested", capacity,
+                  pitch, count);
     out.reserve(count);
     for (std::size_t c = 0; c < count; ++c) {
       const std::size_t ix = c % nx, iy = (c / nx) % ny, iz = c / (nx * ny);
@@ -98,10 +105,11 @@ std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
   };
   std::size_t attempts = 0;
   while (out.size() < params.count) {
-    PDAMP_REQUIRE(attempts++ < max_attempts,
-                  "generation: placed only {} of {} particles at random without overlap; enlarge the region or use "
-                  "the grid arrangement",
-                  out.size(), params.count);
+    PDAMP_REQUIRE(
+        attempts++ < max_attempts,
+        "generation: placed only {} of {} particles at random without overlap; enlarge the region or use "
+        "the grid arrangement",
+        out.size(), params.count);
     const double r = sample();
     Vec3 x;
     for (int k = 0; k < 3; ++k) x[k] = lo[k] + r + (hi[k] - lo[k] - 2.0 * r) * sample.uniform();

@@ -1,8 +1,8 @@
 #pragma once
-// Generated particle sets: sizes from a truncated log-normal distribution of the diameter (MODEL.md section 2),
-// placed on a Cartesian grid or at random without overlap in a box. Everything is driven by one seed, with a
-// portable generator (std::mt19937_64 and our own transforms), so the same seed gives the same particles on
-// every platform.
+// Generated particle sets: sizes from a truncated log-normal distribution of the diameter (MODEL.md section
+// 2), placed on a Cartesian grid or at random without overlap in a box. Everything is driven by one seed,
+// with a portable generator (std::mt19937_64 and our own transforms), so the same seed gives the same
+// particles on every platform.
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -20,7 +20,8 @@ struct SizeDistribution {
   double r_max = 0.0;  ///< largest radius [m]
 };
 
-/// Draws radii by inverse transform: u uniform on (F(2 r_min), F(2 r_max)), D = exp(ln D50 + sigma Phi^-1(u)).
+/// Draws radii by inverse transform: u uniform on (F(2 r_min), F(2 r_max)), D = exp(ln D50 + sigma
+/// Phi^-1(u)).
 class RadiusSampler {
  public:
   RadiusSampler(const SizeDistribution& distribution, std::uint64_t seed);
@@ -43,10 +44,10 @@ struct GenerationParams {
   SizeDistribution distribution;
   std::uint64_t seed = 1;
   Arrangement arrangement = Arrangement::grid;
-  Vec3 region_min, region_max;  ///< particles lie entirely inside
-  std::size_t count = 0;        ///< 0: as many as the region holds (grid only)
-  Vec3 velocity;                ///< initial velocity of all particles
-  double random_velocity = 0.0; ///< plus a uniform random component in [-a, a] per axis [m/s]
+  Vec3 region_min, region_max;   ///< particles lie entirely inside
+  std::size_t count = 0;         ///< 0: as many as the region holds (grid only)
+  Vec3 velocity;                 ///< initial velocity of all particles
+  double random_velocity = 0.0;  ///< plus a uniform random component in [-a, a] per axis [m/s]
 };
 
 /// Generates the particles. Grid: cubic lattice of pitch 2 r_max, filled in x, then y, then z. Random: random

@@ -23,12 +23,14 @@ NumberCheck in_range(double lo, double hi) {
 MapReader::MapReader(const YAML::Node& node, std::string path, YAML::Node resolved)
     : node_(node), path_(std::move(path)), resolved_(resolved) {
   if (node_ && !node_.IsNull() && !node_.IsMap()) {
-    throw Error(fmt::format("{}: {}, expected a mapping of keys to values", path_.empty() ? "(top level)" : path_,
-                            shown(node_)));
+    throw Error(fmt::format("{}: {}, expected a mapping of keys to values",
+                            path_.empty() ? "(top level)" : path_, shown(node_)));
   }
 }
 
-std::string MapReader::path_of(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+std::string MapReader::path_of(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
 
 std::optional<YAML::Node> MapReader::find(const std::string& key) const {
   if (!node_ || !node_.IsMap()) return std::nullopt;
@@ -54,7 +56,9 @@ std::string MapReader::shown(const YAML::Node& value) const {
   return "nothing";
 }
 
-void MapReader::allow(const std::string& key) { known_.push_back(key); }
+void MapReader::allow(const std::string& key) {
+  known_.push_back(key);
+}
 
 double MapReader::as_number(const std::string& key, const YAML::Node& value) const {
   if (!value.IsScalar()) fail(key, fmt::format("{}, expected a number", shown(value)));
@@ -155,7 +159,8 @@ std::vector<double> MapReader::numbers(const std::string& key) {
   if (!value || value->IsNull()) fail(key, "missing, expected a list of numbers");
   if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of numbers", shown(*value)));
   std::vector<double> out;
-  for (std::size_t k = 0; k < value->size(); ++k) out.push_back(as_number(fmt::format("{}[{}]", key, k), (*value)[k]));
+  for (std::size_t k = 0; k < value->size(); ++k)
+    out.push_back(as_number(fmt::format("{}[{}]", key, k), (*value)[k]));
   resolved_[key] = out;
   return out;
 }
@@ -209,7 +214,8 @@ std::vector<Vec3> MapReader::vec3_list(const std::string& key) {
   for (std::size_t k = 0; k < value->size(); ++k) {
     const YAML::Node& item = (*value)[k];
     const std::string item_key = fmt::format("{}[{}]", key, k);
-    if (!item.IsSequence() || item.size() != 3) fail(item_key, fmt::format("{}, expected [x, y, z]", shown(item)));
+    if (!item.IsSequence() || item.size() != 3)
+      fail(item_key, fmt::format("{}, expected [x, y, z]", shown(item)));
     Vec3 v;
     for (int c = 0; c < 3; ++c) v[c] = as_number(item_key, item[c]);
     out.push_back(v);
@@ -259,7 +265,8 @@ YAML::Node load_yaml_file(const std::string& file) {
   try {
     return YAML::LoadFile(file);
   } catch (const YAML::ParserException& e) {
-    throw Error(fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
+    throw Error(
+        fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
 }
 

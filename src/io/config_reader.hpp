@@ -18,8 +18,8 @@ namespace pdamp::io {
 
 /// A check on a number: returns an empty string when the value is acceptable, else what was expected.
 using NumberCheck = std::function<std::string(double)>;
-NumberCheck at_least(double bound);     ///< value >= bound
-NumberCheck greater_than(double bound); ///< value > bound
+NumberCheck at_least(double bound);          ///< value >= bound
+NumberCheck greater_than(double bound);      ///< value > bound
 NumberCheck in_range(double lo, double hi);  ///< lo <= value <= hi
 
 class MapReader {
@@ -37,7 +37,8 @@ class MapReader {
   std::string text(const std::string& key);
   std::string text(const std::string& key, const std::string& fallback);
   /// One of the listed words.
-  std::string choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& allowed);
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& allowed);
   Vec3 vec3(const std::string& key);
   Vec3 vec3(const std::string& key, Vec3 fallback);
   std::vector<double> numbers(const std::string& key);

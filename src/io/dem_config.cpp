@@ -40,7 +40,7 @@ std::vector<dem::ParticleInit> read_generated(MapReader r) {
   g.distribution = read_distribution(r.map("distribution"));
   g.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0));
   g.arrangement = r.choice("arrangement", "grid", {"grid", "random"}) == "grid" ? dem::Arrangement::grid
-                                                                                  : dem::Arrangement::random;
+                                                                                : dem::Arrangement::random;
   MapReader region = r.map("region");
   g.region_min = region.vec3("min");
   g.region_max = region.vec3("max");
@@ -80,7 +80,8 @@ std::vector<dem::ParticleInit> read_listed(std::vector<MapReader> items) {
 }
 
 /// Explicit particles must not overlap by more than `limit` times the smaller radius.
-void check_initial_overlaps(const std::vector<dem::ParticleInit>& particles, double limit, const std::string& key) {
+void check_initial_overlaps(const std::vector<dem::ParticleInit>& particles, double limit,
+                            const std::string& key) {
   std::vector<Vec3> x;
   std::vector<double> r;
   for (const auto& p : particles) {
@@ -95,9 +96,10 @@ void check_initial_overlaps(const std::vector<dem::ParticleInit>& particles, dou
       const double overlap = r[i] + r[j] - norm(x[j] - x[i]);
       const double relative = overlap / std::min(r[i], r[j]);
       if (relative > limit) {
-        throw Error(fmt::format("{}: particles {} and {} overlap by {:.4g} m ({:.3g} of the smaller radius), more "
-                                "than particles.max_initial_overlap = {}",
-                                key, particles[i].id, particles[j].id, overlap, relative, limit));
+        throw Error(
+            fmt::format("{}: particles {} and {} overlap by {:.4g} m ({:.3g} of the smaller radius), more "
+                        "than particles.max_initial_overlap = {}",
+                        key, particles[i].id, particles[j].id, overlap, relative, limit));
       }
     }
   }
@@ -111,7 +113,8 @@ dem::PlaneWall read_wall(MapReader& r, std::size_t index) {
   if (norm(normal) == 0.0) r.fail("normal", "[0, 0, 0], must be a non-zero vector");
   wall.normal = normal / norm(normal);
   wall.friction = r.number("friction", -1.0, at_least(-1.0));
-  if (wall.friction < 0.0 && wall.friction != -1.0) r.fail("friction", fmt::format("{}, must be >= 0", wall.friction));
+  if (wall.friction < 0.0 && wall.friction != -1.0)
+    r.fail("friction", fmt::format("{}, must be >= 0", wall.friction));
   r.allow("motion");
   if (r.has("motion")) {
     MapReader motion = r.map("motion");
@@ -119,7 +122,9 @@ dem::PlaneWall read_wall(MapReader& r, std::size_t index) {
     const bool by_velocity = motion.has("velocity");
     const bool by_table = motion.has("times") || motion.has("displacements");
     if (by_velocity == by_table) {
-      motion.fail("velocity", "give either velocity: [vx, vy, vz], or times: [...] with displacements: [[dx, dy, dz], ...]");
+      motion.fail(
+          "velocity",
+          "give either velocity: [vx, vy, vz], or times: [...] with displacements: [[dx, dy, dz], ...]");
     }
     if (by_velocity) {
       wall.motion.kind = dem::WallMotion::Kind::velocity;
@@ -170,9 +175,11 @@ dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& densit
   const double poisson = powder.number("poisson", 0.27, in_range(0.0, 0.5));
   law.tangential_stiffness = dem::tangential_stiffness_from_poisson(law.normal_stiffness, poisson);
   law.surface_energy = surface_energy;
-  law.adhesion_distance = powder.number("adhesion_distance", surface_energy > 0.0 ? 0.02 * r_max : 0.0, at_least(0.0));
+  law.adhesion_distance =
+      powder.number("adhesion_distance", surface_energy > 0.0 ? 0.02 * r_max : 0.0, at_least(0.0));
   if (surface_energy > 0.0 && law.adhesion_distance <= 0.0) {
-    powder.fail("adhesion_distance", fmt::format("{}, must be > 0 when surface_energy > 0", law.adhesion_distance));
+    powder.fail("adhesion_distance",
+                fmt::format("{}, must be > 0 when surface_energy > 0", law.adhesion_distance));
   }
   law.rolling_friction = powder.number("rolling_friction", 0.0, at_least(0.0));
   return law;
@@ -195,8 +202,8 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
   }
   for (const char* required : {"x", "y", "z", "r"}) {
     if (!column.count(required)) {
-      throw Error(fmt::format("{}:1: header lacks column '{}' (needs x,y,z,r; optional id,vx,vy,vz,wx,wy,wz)", file,
-                              required));
+      throw Error(fmt::format("{}:1: header lacks column '{}' (needs x,y,z,r; optional id,vx,vy,vz,wx,wy,wz)",
+                              file, required));
     }
   }
   std::vector<dem::ParticleInit> out;
@@ -235,7 +242,8 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
     p.velocity = {get("vx", 0), get("vy", 0), get("vz", 0)};
     p.angular_velocity = {get("wx", 0), get("wy", 0), get("wz", 0)};
     p.radius = get("r", 0);
-    if (!(p.radius > 0.0)) throw Error(fmt::format("{}:{}: radius {}, must be > 0", file, line_number, p.radius));
+    if (!(p.radius > 0.0))
+      throw Error(fmt::format("{}:{}: radius {}, must be > 0", file, line_number, p.radius));
     out.push_back(p);
   }
   return out;
@@ -289,9 +297,10 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   c.duration = time.number("duration", greater_than(0.0));
   const double t_contact = scenario::shortest_contact_time(c.params.law, c.params.density, r_min);
   if (c.params.dt > t_contact / 5.0) {
-    time.fail("dt", fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
-                                "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
-                                c.params.dt, t_contact / 5.0, r_min, t_contact));
+    time.fail("dt",
+              fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
+                          "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
+                          c.params.dt, t_contact / 5.0, r_min, t_contact));
   }
   time.finish();
 
@@ -303,11 +312,13 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   for (MapReader& wall : top.map_list("walls")) c.walls.push_back(read_wall(wall, index++));
 
   MapReader output = top.map("output", false);
-  c.series_interval = output.number("series_interval", std::max(c.params.dt, c.duration / 1000.0), greater_than(0.0));
+  c.series_interval =
+      output.number("series_interval", std::max(c.params.dt, c.duration / 1000.0), greater_than(0.0));
   c.snapshot_interval = output.number("snapshot_interval", c.duration / 20.0, at_least(0.0));
   for (std::int64_t id : output.integers("trace")) {
-    const bool exists = std::any_of(c.particles.begin(), c.particles.end(),
-                                    [id](const dem::ParticleInit& p) { return p.id == static_cast<std::uint64_t>(id); });
+    const bool exists = std::any_of(c.particles.begin(), c.particles.end(), [id](const dem::ParticleInit& p) {
+      return p.id == static_cast<std::uint64_t>(id);
+    });
     if (!exists) output.fail("trace", fmt::format("particle id {} does not exist", id));
     config.traced_ids.push_back(static_cast<std::uint64_t>(id));
   }

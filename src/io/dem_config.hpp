@@ -12,19 +12,21 @@ namespace pdamp::io {
 
 struct DemCaseConfig {
   scenario::DemCase dem_case;
-  YAML::Node resolved;  ///< every key with its value or default, plus a `derived` section
+  YAML::Node resolved;                    ///< every key with its value or default, plus a `derived` section
   std::vector<std::uint64_t> traced_ids;  ///< particles whose trajectories are written
   int threads = 1;
 };
 
-/// Reads the powder's contact law (`powder:`), shared by every kind of case. `r_max` feeds the stiffness rule.
+/// Reads the powder's contact law (`powder:`), shared by every kind of case. `r_max` feeds the stiffness
+/// rule.
 dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& density);
 
-/// Reads and validates a whole powder-only case. `base_dir` resolves relative file names (particle CSV files).
+/// Reads and validates a whole powder-only case. `base_dir` resolves relative file names (particle CSV
+/// files).
 DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir);
 
-/// Reads particles from a CSV file with a header naming at least x, y, z, r (optional: id, vx, vy, vz, wx, wy,
-/// wz). Errors name the file and line.
+/// Reads particles from a CSV file with a header naming at least x, y, z, r (optional: id, vx, vy, vz, wx,
+/// wy, wz). Errors name the file and line.
 std::vector<dem::ParticleInit> read_particle_csv(const std::string& file);
 
 }  // namespace pdamp::io

@@ -10,11 +10,19 @@
 namespace pdamp::io {
 
 const std::vector<std::string>& energy_columns() {
-  static const std::vector<std::string> columns = {
-      "kinetic_translational", "kinetic_rotational", "gravitational",     "normal_spring",
-      "tangential_spring",     "rolling_spring",     "adhesion",          "wall_work",
-      "dissipated_normal",     "dissipated_friction", "dissipated_rolling", "dissipated_adhesion",
-      "closure"};
+  static const std::vector<std::string> columns = {"kinetic_translational",
+                                                   "kinetic_rotational",
+                                                   "gravitational",
+                                                   "normal_spring",
+                                                   "tangential_spring",
+                                                   "rolling_spring",
+                                                   "adhesion",
+                                                   "wall_work",
+                                                   "dissipated_normal",
+                                                   "dissipated_friction",
+                                                   "dissipated_rolling",
+                                                   "dissipated_adhesion",
+                                                   "closure"};
   return columns;
 }
 
@@ -35,7 +43,8 @@ std::vector<double> energy_row(double t, const dem::EnergyLedger& e) {
           e.closure()};
 }
 
-DemOutput::DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress)
+DemOutput::DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids,
+                     ProgressLine* progress)
     : directory_(directory),
       traced_ids_(std::move(traced_ids)),
       progress_(progress),
@@ -78,7 +87,8 @@ void DemOutput::on_series(const dem::DemSystem& system) {
     for (std::size_t k = 0; k < traced_index_.size(); ++k) {
       const std::uint32_t i = traced_index_[k];
       const Vec3 x = p.position[i], v = p.velocity[i], w = p.angular_velocity[i];
-      trajectories_->row({t, static_cast<double>(traced_ids_[k]), x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z});
+      trajectories_->row(
+          {t, static_cast<double>(traced_ids_[k]), x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z});
     }
   }
 }

@@ -14,10 +14,18 @@ std::string json_quote(const std::string& text) {
   std::string out = "\"";
   for (char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           out += fmt::format("\\u{:04x}", static_cast<int>(c));
@@ -30,7 +38,9 @@ std::string json_quote(const std::string& text) {
 }
 
 namespace {
-std::string number(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null"; }
+std::string number(double v) {
+  return std::isfinite(v) ? fmt::format("{:.10g}", v) : "null";
+}
 }  // namespace
 
 JsonObject& JsonObject::set(const std::string& key, double value) {
@@ -81,7 +91,8 @@ std::string JsonObject::render(int indent, int depth) const {
       out += pad + json_quote(entries_[scalar].first) + ": " + entries_[scalar].second;
       ++scalar;
     } else {
-      out += pad + json_quote(children_[child].first) + ": " + children_[child].second.render(indent, depth + 1);
+      out +=
+          pad + json_quote(children_[child].first) + ": " + children_[child].second.render(indent, depth + 1);
       ++child;
     }
     out += k + 1 < kinds_.size() ? ",\n" : "\n";
@@ -89,7 +100,9 @@ std::string JsonObject::render(int indent, int depth) const {
   return out + close_pad + "}";
 }
 
-std::string JsonObject::dump(int indent) const { return render(indent, 0) + "\n"; }
+std::string JsonObject::dump(int indent) const {
+  return render(indent, 0) + "\n";
+}
 
 void write_text_file(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".tmp";

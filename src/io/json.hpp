@@ -12,7 +12,9 @@ class JsonObject {
   JsonObject& set(const std::string& key, double value);
   JsonObject& set(const std::string& key, std::int64_t value);
   JsonObject& set(const std::string& key, int value) { return set(key, static_cast<std::int64_t>(value)); }
-  JsonObject& set(const std::string& key, std::size_t value) { return set(key, static_cast<std::int64_t>(value)); }
+  JsonObject& set(const std::string& key, std::size_t value) {
+    return set(key, static_cast<std::int64_t>(value));
+  }
   JsonObject& set(const std::string& key, bool value);
   JsonObject& set(const std::string& key, const std::string& value);
   JsonObject& set(const std::string& key, const char* value) { return set(key, std::string(value)); }

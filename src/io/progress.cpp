@@ -25,8 +25,9 @@ void ProgressLine::update(const scenario::Progress& p) {
   const double fraction = static_cast<double>(p.step) / static_cast<double>(p.n_steps);
   const double rate = p.step / std::max(p.wall_seconds, 1e-9);
   const double eta = (p.n_steps - p.step) / std::max(rate, 1e-9);
-  const std::string line = fmt::format("{}: {:5.1f}% | step {}/{} | t = {:.4e} s | {:.0f} steps/s | ETA {}", label_,
-                                       100.0 * fraction, p.step, p.n_steps, p.time, rate, format_duration(eta));
+  const std::string line =
+      fmt::format("{}: {:5.1f}% | step {}/{} | t = {:.4e} s | {:.0f} steps/s | ETA {}", label_,
+                  100.0 * fraction, p.step, p.n_steps, p.time, rate, format_duration(eta));
   if (terminal_) {
     fmt::print(stderr, "\r{}\x1b[K", line);
   } else {

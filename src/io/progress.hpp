@@ -1,6 +1,7 @@
 #pragma once
-// The progress line of long runs on stderr: percent done, step rate and ETA. On a terminal it redraws one line;
-// otherwise (logs, CI) it prints a line every ten seconds. Runs shorter than a few seconds print nothing.
+// The progress line of long runs on stderr: percent done, step rate and ETA. On a terminal it redraws one
+// line; otherwise (logs, CI) it prints a line every ten seconds. Runs shorter than a few seconds print
+// nothing.
 #include <string>
 
 #include "scenario/observer.hpp"

@@ -20,7 +20,8 @@ std::string resolve_path(const std::string& base_dir, const std::string& file) {
 
 fem::TimeCurve read_curve(MapReader& load, const std::string& base_dir) {
   fem::TimeCurve curve;
-  if (load.has("curve") && load.has("curve_file")) load.fail("curve", "give either curve or curve_file, not both");
+  if (load.has("curve") && load.has("curve_file"))
+    load.fail("curve", "give either curve or curve_file, not both");
   if (load.has("curve_file")) {
     curve.points = read_curve_csv(resolve_path(base_dir, load.text("curve_file")));
     load.allow("curve");
@@ -81,7 +82,8 @@ std::vector<std::pair<double, double>> read_curve_csv(const std::string& file) {
 void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config) {
   // Mesh.
   MapReader mesh = top.map("mesh");
-  if (mesh.has("box") == mesh.has("gmsh")) mesh.fail("box", "give exactly one of box (generated) or gmsh (file)");
+  if (mesh.has("box") == mesh.has("gmsh"))
+    mesh.fail("box", "give exactly one of box (generated) or gmsh (file)");
   if (mesh.has("box")) {
     MapReader box = mesh.map("box");
     fem::BoxMeshParams params;
@@ -120,7 +122,8 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     if (!config.mesh.node_sets.count(name)) {
       std::vector<std::string> names;
       for (const auto& [n, nodes] : config.mesh.node_sets) names.push_back(n);
-      r.fail(key, fmt::format("'{}' is not a node set of the mesh; available: {}", name, fmt::join(names, ", ")));
+      r.fail(key,
+             fmt::format("'{}' is not a node set of the mesh; available: {}", name, fmt::join(names, ", ")));
     }
   };
 
@@ -137,7 +140,8 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     check_node_set(clamp, "node_set", c.node_set);
     if (clamp.has("fixed")) {
       const YAML::Node fixed = clamp.node()["fixed"];
-      if (!fixed.IsSequence() || fixed.size() != 3) clamp.fail("fixed", "expected [true|false, true|false, true|false]");
+      if (!fixed.IsSequence() || fixed.size() != 3)
+        clamp.fail("fixed", "expected [true|false, true|false, true|false]");
       for (int k = 0; k < 3; ++k) c.fixed[k] = fixed[k].as<bool>();
     }
     clamp.allow("fixed");

@@ -20,11 +20,12 @@ void write_mesh_vtu(const std::string& path, const fem::Mesh& mesh, const std::v
     cells.offsets.push_back(static_cast<std::int64_t>(cells.connectivity.size()));
     cells.types.push_back(12);
   }
-  write_vtu(path, mesh.nodes, cells, {VtuField{"displacement", 3, displacement}, VtuField{"velocity", 3, velocity}});
+  write_vtu(path, mesh.nodes, cells,
+            {VtuField{"displacement", 3, displacement}, VtuField{"velocity", 3, velocity}});
 }
 
-StructureOutput::StructureOutput(const std::string& directory, std::int32_t monitor_node, std::int64_t snapshot_every,
-                                 std::int64_t n_steps, ProgressLine* progress)
+StructureOutput::StructureOutput(const std::string& directory, std::int32_t monitor_node,
+                                 std::int64_t snapshot_every, std::int64_t n_steps, ProgressLine* progress)
     : directory_(directory),
       monitor_(monitor_node),
       snapshot_every_(snapshot_every),
@@ -33,7 +34,8 @@ StructureOutput::StructureOutput(const std::string& directory, std::int32_t moni
       pvd_((std::filesystem::path(directory) / "mesh.pvd").string()),
       start_seconds_(now_seconds()) {
   const std::filesystem::path dir(directory);
-  monitor_csv_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), std::vector<std::string>{"t", "ux", "uy", "uz"});
+  monitor_csv_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(),
+                                             std::vector<std::string>{"t", "ux", "uy", "uz"});
   energy_csv_ = std::make_unique<CsvWriter>(
       (dir / "energy.csv").string(),
       std::vector<std::string>{"t", "kinetic", "strain", "external_work", "numerical_dissipation"});
@@ -47,7 +49,8 @@ void StructureOutput::operator()(const fem::StepView& view) {
                     s.external_work - s.kinetic_energy - s.strain_energy});
   if (s.step % snapshot_every_ == 0 || s.step == n_steps_) {
     const std::string name = fmt::format("mesh_{:05d}.vtu", snapshot_++);
-    write_mesh_vtu((std::filesystem::path(directory_) / name).string(), view.model.mesh(), s.displacement, s.velocity);
+    write_mesh_vtu((std::filesystem::path(directory_) / name).string(), view.model.mesh(), s.displacement,
+                   s.velocity);
     pvd_.add(s.time, name);
     pvd_.write();
   }

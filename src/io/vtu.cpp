@@ -49,8 +49,9 @@ void data_array(std::string& out, const VtuField& field, std::size_t expected_co
     throw Error(fmt::format("VTU field {}: {} values for {} entries of {} components", field.name,
                             field.values.size(), expected_count, field.components));
   }
-  out += fmt::format("        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"binary\">\n",
-                     field.name, field.components);
+  out += fmt::format(
+      "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"binary\">\n",
+      field.name, field.components);
   out += "          " + encoded(field.values) + "\n        </DataArray>\n";
 }
 
@@ -77,9 +78,12 @@ void write_vtu(const std::string& path, const std::vector<Vec3>& points, const V
   }
   std::string out;
   out += "<?xml version=\"1.0\"?>\n";
-  out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  out +=
+      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+      "header_type=\"UInt64\">\n";
   out += "  <UnstructuredGrid>\n";
-  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size(), cells->types.size());
+  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size(),
+                     cells->types.size());
   out += "      <PointData>\n";
   for (const VtuField& f : point_data) data_array(out, f, points.size());
   out += "      </PointData>\n      <CellData>\n";
@@ -90,21 +94,25 @@ void write_vtu(const std::string& path, const std::vector<Vec3>& points, const V
   out += "      <Cells>\n";
   out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"binary\">\n          " +
          encoded(cells->connectivity) + "\n        </DataArray>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n          " + encoded(cells->offsets) +
-         "\n        </DataArray>\n";
-  out += "        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n          " + encoded(cells->types) +
-         "\n        </DataArray>\n";
+  out += "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n          " +
+         encoded(cells->offsets) + "\n        </DataArray>\n";
+  out += "        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n          " +
+         encoded(cells->types) + "\n        </DataArray>\n";
   out += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
   write_text_file(path, out);
 }
 
-void PvdCollection::add(double time, const std::string& file, int part) { entries_.push_back({time, file, part}); }
+void PvdCollection::add(double time, const std::string& file, int part) {
+  entries_.push_back({time, file, part});
+}
 
 void PvdCollection::write() const {
-  std::string out = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
+  std::string out =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n";
   out += "  <Collection>\n";
   for (const Entry& e : entries_) {
-    out += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"{}\" file=\"{}\"/>\n", e.time, e.part, e.file);
+    out += fmt::format("    <DataSet timestep=\"{:.9g}\" group=\"\" part=\"{}\" file=\"{}\"/>\n", e.time,
+                       e.part, e.file);
   }
   out += "  </Collection>\n</VTKFile>\n";
   write_text_file(path_, out);

@@ -1,6 +1,6 @@
 #pragma once
-// ParaView output: VTK XML unstructured grids (.vtu) with base64-encoded binary arrays, and PVD collections that
-// tie snapshots to their times. Particles are written as vertex cells; meshes as hexahedra or quads.
+// ParaView output: VTK XML unstructured grids (.vtu) with base64-encoded binary arrays, and PVD collections
+// that tie snapshots to their times. Particles are written as vertex cells; meshes as hexahedra or quads.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -31,10 +31,12 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
   const double dt = dem_case.params.dt;
   const std::int64_t n_steps = step_count(dem_case.duration, dt);
   const std::int64_t series_every =
-      dem_case.series_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.series_interval / dt)) : n_steps;
+      dem_case.series_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.series_interval / dt))
+                                     : n_steps;
   const std::int64_t snapshot_every =
-      dem_case.snapshot_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.snapshot_interval / dt))
-                                       : n_steps;
+      dem_case.snapshot_interval > 0.0
+          ? std::max<std::int64_t>(1, std::llround(dem_case.snapshot_interval / dt))
+          : n_steps;
   int snapshot = 0;
   observer.on_series(system);
   observer.on_snapshot(system, snapshot++);

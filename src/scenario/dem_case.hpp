@@ -35,8 +35,8 @@ std::int64_t step_count(double duration, double dt);
 /// Runs the case to its end, reporting to the observer.
 DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer);
 
-/// The shortest contact duration the case can produce: a head-on impact of two particles of the smallest radius
-/// (MODEL.md section 2, with the tension cut-off). The time step must resolve it.
+/// The shortest contact duration the case can produce: a head-on impact of two particles of the smallest
+/// radius (MODEL.md section 2, with the tension cut-off). The time step must resolve it.
 double shortest_contact_time(const dem::ContactLaw& law, double density, double r_min);
 
 }  // namespace pdamp::scenario

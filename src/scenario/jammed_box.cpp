@@ -66,7 +66,8 @@ JammedBox make_jammed_box(const JammedBoxParams& p, const std::function<void(dou
   box.hi = hi;
   box.packing_density = volume / ((hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z));
   box.max_overlap = system.max_overlap();
-  box.mean_coordination = 2.0 * static_cast<double>(system.n_touching_contacts()) / static_cast<double>(p.count);
+  box.mean_coordination =
+      2.0 * static_cast<double>(system.n_touching_contacts()) / static_cast<double>(p.count);
   const auto& s = system.particles();
   for (dem::Index i = 0; i < s.size(); ++i) {
     box.particles.push_back(dem::ParticleInit{s.id[i], s.position[i], {}, {}, s.radius[i], false});

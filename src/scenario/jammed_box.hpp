@@ -1,7 +1,8 @@
 #pragma once
-// A dense, jammed powder in a box, made by isotropic compression: particles on a loose grid, the six walls moving
-// inwards until the box holds the target packing density, then relaxation with the walls held. Gravity is off
-// while compressing, so the packing is homogeneous. Used by the DEM benchmark and the LAMMPS comparison.
+// A dense, jammed powder in a box, made by isotropic compression: particles on a loose grid, the six walls
+// moving inwards until the box holds the target packing density, then relaxation with the walls held. Gravity
+// is off while compressing, so the packing is homogeneous. Used by the DEM benchmark and the LAMMPS
+// comparison.
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -16,9 +17,9 @@ struct JammedBoxParams {
   dem::SizeDistribution distribution;
   double packing_density = 0.58;  ///< particle volume / box volume at the end
   std::uint64_t seed = 1;
-  dem::DemParams params;          ///< contact law, density, dt, skin, threads (gravity is ignored)
-  double compression_time = 0.03; ///< [s]
-  double relaxation_time = 0.01;  ///< [s]
+  dem::DemParams params;           ///< contact law, density, dt, skin, threads (gravity is ignored)
+  double compression_time = 0.03;  ///< [s]
+  double relaxation_time = 0.01;   ///< [s]
 };
 
 struct JammedBox {

@@ -65,8 +65,8 @@ TEST_F(StructureCli, FreeVibrationInMonitorMatchesModesAndOutputIsComplete) {
   const fs::path out = dir_ / "out";
   const Command ran = run("run " + (dir_ / "beam.yaml").string() + " --out " + out.string() + " --quiet");
   ASSERT_EQ(ran.status, 0) << ran.output;
-  for (const char* file : {"config.resolved.yaml", "summary.json", "monitor.csv", "energy.csv", "mesh.pvd",
-                           "mesh_00000.vtu"}) {
+  for (const char* file :
+       {"config.resolved.yaml", "summary.json", "monitor.csv", "energy.csv", "mesh.pvd", "mesh_00000.vtu"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
   EXPECT_NE(read_file(out / "summary.json").find("\"status\": \"ok\""), std::string::npos);
@@ -113,7 +113,8 @@ TEST_F(StructureCli, UnknownFaceSetIsRefusedWithTheAvailableSets) {
   std::ofstream(dir_ / "bad.yaml") << text;
   const Command ran = run("run " + (dir_ / "bad.yaml").string() + " --out " + (dir_ / "bad_out").string());
   EXPECT_EQ(ran.status, 2);
-  EXPECT_NE(ran.output.find("loads[0].face_set: 'side' is not a face set of the mesh; available:"), std::string::npos)
+  EXPECT_NE(ran.output.find("loads[0].face_set: 'side' is not a face set of the mesh; available:"),
+            std::string::npos)
       << ran.output;
   EXPECT_FALSE(fs::exists(dir_ / "bad_out"));
 }

@@ -50,7 +50,8 @@ TEST(EnergyLedger, ElasticFrictionlessGasConservesTotalEnergy) {
 TEST(EnergyLedger, DissipativeGasLedgerClosesWithinOnePercentOfDissipation) {
   const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
   const ContactLaw law = make_law(0.4, 0.4);
-  DemSystem system(make_params(law, 2.5e-6, {0, 0, -9.81}), make_store(gas(300, lo, hi, 0.3)), make_box(lo, hi));
+  DemSystem system(make_params(law, 2.5e-6, {0, 0, -9.81}), make_store(gas(300, lo, hi, 0.3)),
+                   make_box(lo, hi));
   for (int s = 0; s < 10000; ++s) system.step();
   const EnergyLedger ledger = system.energy();
   EXPECT_GT(ledger.dissipated_normal, 0.0);
@@ -73,8 +74,8 @@ TEST(EnergyLedger, MovingWallWorkClosesTheBalance) {
   EXPECT_LT(std::abs(ledger.closure()), 1e-2 * ledger.dissipated_total());
 }
 
-/// Settles 100 random particles in a 6 x 6 mm column; returns the floor's and all walls' mean vertical reaction
-/// over a final window, with the weight.
+/// Settles 100 random particles in a 6 x 6 mm column; returns the floor's and all walls' mean vertical
+/// reaction over a final window, with the weight.
 struct Settled {
   double floor = 0.0, all_walls = 0.0, weight = 0.0, kinetic = 0.0;
 };
@@ -127,7 +128,8 @@ TEST(NeighbourSearch, CellGridFindsExactlyTheBruteForcePairs) {
     RadiusSampler jitter(gen.distribution, seed + 100);
     for (const ParticleInit& p : generate_particles(gen)) {
       // Shift by up to a radius so that some pairs overlap, as in a compressed bed.
-      x.push_back(p.position + p.radius * Vec3{jitter.uniform() - 0.5, jitter.uniform() - 0.5, jitter.uniform() - 0.5});
+      x.push_back(p.position +
+                  p.radius * Vec3{jitter.uniform() - 0.5, jitter.uniform() - 0.5, jitter.uniform() - 0.5});
       r.push_back(p.radius);
     }
     for (double margin : {0.0, 1e-4, 5e-4}) {
@@ -172,7 +174,8 @@ TEST(Determinism, ResultsAreBitIdenticalForAnyThreadCount) {
 /// Positions by particle id (the engine keeps particles in its own, spatially sorted order).
 std::vector<Vec3> by_id(const DemSystem& system) {
   std::vector<Vec3> out(system.particles().size());
-  for (Index i = 0; i < system.particles().size(); ++i) out[system.particles().id[i]] = system.particles().position[i];
+  for (Index i = 0; i < system.particles().size(); ++i)
+    out[system.particles().id[i]] = system.particles().position[i];
   return out;
 }
 
@@ -219,7 +222,8 @@ namespace pdamp::dem {
 namespace {
 
 TEST(BatchKernel, AgreesWithScalarReferenceKernel) {
-  // The SIMD batch kernel and the scalar reference evaluate the same law; only the order of a few sums differs.
+  // The SIMD batch kernel and the scalar reference evaluate the same law; only the order of a few sums
+  // differs.
   const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
   GenerationParams gen;
   gen.distribution = {1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
@@ -236,7 +240,8 @@ TEST(BatchKernel, AgreesWithScalarReferenceKernel) {
     system.use_batch_kernel(batch);
     for (int s = 0; s < 400; ++s) system.step();
     std::vector<Vec3> x(system.particles().size());
-    for (Index i = 0; i < system.particles().size(); ++i) x[system.particles().id[i]] = system.particles().position[i];
+    for (Index i = 0; i < system.particles().size(); ++i)
+      x[system.particles().id[i]] = system.particles().position[i];
     return std::make_pair(x, system.energy());
   };
   const auto [x_batch, e_batch] = run(true);
@@ -246,7 +251,8 @@ TEST(BatchKernel, AgreesWithScalarReferenceKernel) {
   EXPECT_LT(worst, 1e-12);  // [m]
   EXPECT_GT(e_reference.dissipated_friction, 0.0);
   EXPECT_NEAR(e_batch.dissipated_normal, e_reference.dissipated_normal, 1e-9 * e_reference.dissipated_normal);
-  EXPECT_NEAR(e_batch.dissipated_friction, e_reference.dissipated_friction, 1e-9 * e_reference.dissipated_friction);
+  EXPECT_NEAR(e_batch.dissipated_friction, e_reference.dissipated_friction,
+              1e-9 * e_reference.dissipated_friction);
 }
 
 }  // namespace

@@ -215,8 +215,8 @@ TEST(ContactLaw, StiffnessRuleMatchesSpecFormula) {
   // k_N = max(8 pi rho V^2 r_max / c_g^2, 4 pi gamma / c_g)
   const double k = stiffness_from_penetration_rule(0.055, 0.35, 0.707385e-3, 8000.0, 0.0);
   EXPECT_NEAR(k, 8.0 * std::numbers::pi * 8000.0 * 0.35 * 0.35 * 0.707385e-3 / (0.055 * 0.055), 1e-9);
-  EXPECT_NEAR(stiffness_from_penetration_rule(0.055, 0.0, 1e-3, 8000.0, 0.085), 4.0 * std::numbers::pi * 0.085 / 0.055,
-              1e-12);
+  EXPECT_NEAR(stiffness_from_penetration_rule(0.055, 0.0, 1e-3, 8000.0, 0.085),
+              4.0 * std::numbers::pi * 0.085 / 0.055, 1e-12);
   EXPECT_NEAR(damping_factor_from_restitution(0.0), 2.0, 0.0);
   EXPECT_NEAR(tangential_stiffness_from_poisson(1.0, 0.27), 0.73 / 0.865, 1e-15);
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Small builders shared by the DEM tests: a contact law from (k_N, e, mu, nu), and an axis-aligned box of walls.
+// Small builders shared by the DEM tests: a contact law from (k_N, e, mu, nu), and an axis-aligned box of
+// walls.
 #include <vector>
 
 #include "dem/contact_law.hpp"
@@ -57,6 +58,8 @@ inline ParticleStore make_store(const std::vector<ParticleInit>& inits) {
   return store;
 }
 
-inline double sphere_mass(double r) { return 4.0 / 3.0 * 3.14159265358979323846 * kDensity * r * r * r; }
+inline double sphere_mass(double r) {
+  return 4.0 / 3.0 * 3.14159265358979323846 * kDensity * r * r * r;
+}
 
 }  // namespace pdamp::dem::testing

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
@@ -50,6 +51,31 @@ io::JsonObject ledger_json(const dem::EnergyLedger& e) {
   return j;
 }
 
+/// Creates the output folder with config.resolved.yaml, runs `body` (which fills the summary), then writes
+/// summary.json. A failure inside `body` leaves summary.json with status "failed" and the reason, and exit
+/// code 1; a stale summary.json of an earlier run is removed first, so no file ever claims a success that did
+/// not happen.
+int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolved, io::JsonObject summary,
+                  const std::function<void(io::JsonObject&)>& body) {
+  std::filesystem::create_directories(out_dir);
+  const std::filesystem::path summary_path = out_dir / "summary.json";
+  std::filesystem::remove(summary_path);
+  YAML::Emitter emitter;
+  emitter.SetDoublePrecision(12);
+  emitter << resolved;
+  io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
+  try {
+    body(summary);
+    io::write_text_file(summary_path.string(), summary.dump());
+    return 0;
+  } catch (const std::exception& e) {
+    summary.set("status", "failed").set("reason", e.what());
+    io::write_text_file(summary_path.string(), summary.dump());
+    fmt::print(stderr, "pdamp run: failed: {}\n", e.what());
+    return kExitRunFailed;
+  }
+}
+
 /// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder
 /// exists leaves summary.json with status "failed" and the reason.
 int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
@@ -65,18 +91,9 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
   config.dem_case.params.n_threads = threads;
   config.resolved["threads"] = threads;
 
-  std::filesystem::create_directories(out_dir);
-  const std::filesystem::path summary_path = out_dir / "summary.json";
-  std::filesystem::remove(summary_path);
-  {
-    YAML::Emitter emitter;
-    emitter.SetDoublePrecision(12);
-    emitter << config.resolved;
-    io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
-  }
   io::JsonObject summary;
   summary.set("kind", "dem").set("case", options.case_file).set("threads", threads);
-  try {
+  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     io::ProgressLine progress("pdamp run", options.quiet);
     io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
     const scenario::DemRunResult result = scenario::run_dem_case(config.dem_case, output);
@@ -100,7 +117,6 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
              result.final_energy.dissipated_total() > 0.0
                  ? std::abs(result.final_energy.closure()) / result.final_energy.dissipated_total()
                  : 0.0);
-    io::write_text_file(summary_path.string(), summary.dump());
     const std::filesystem::path plot = out_dir / "energy.png";
     const bool plotted =
         options.plot &&
@@ -113,20 +129,7 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
                  steps_per_second * static_cast<double>(result.n_particles));
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
-    return 0;
-  } catch (const std::exception& e) {
-    summary.set("status", "failed").set("reason", e.what());
-    io::write_text_file(summary_path.string(), summary.dump());
-    fmt::print(stderr, "pdamp run: failed: {}\n", e.what());
-    return kExitRunFailed;
-  }
-}
-
-void write_resolved(const std::filesystem::path& out_dir, const YAML::Node& resolved) {
-  YAML::Emitter emitter;
-  emitter.SetDoublePrecision(12);
-  emitter << resolved;
-  io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
+  });
 }
 
 template <typename Read>
@@ -147,13 +150,9 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
   config.resolved["threads"] = threads;
   omp_set_num_threads(threads);  // the element loops use the OpenMP default team size
 
-  std::filesystem::create_directories(out_dir);
-  const std::filesystem::path summary_path = out_dir / "summary.json";
-  std::filesystem::remove(summary_path);
-  write_resolved(out_dir, config.resolved);
   io::JsonObject summary;
   summary.set("kind", "structure").set("case", options.case_file).set("threads", threads);
-  try {
+  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::int32_t monitor = config.mesh.single_node(config.monitor);
     const fem::StructuralModel model(std::move(config.mesh), config.structure);
@@ -190,20 +189,13 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
         .set("wall_s", wall)
         .set("steps_per_second", n_steps / std::max(wall, 1e-9))
         .set("solver", solver);
-    io::write_text_file(summary_path.string(), summary.dump());
     if (!options.quiet) {
       fmt::print("pdamp run: {} elements, {} free DOFs, {} steps in {:.1f} s ({:.2f} ms/step)\n",
                  model.n_elements(), model.n_free_dofs(), n_steps, wall,
                  1e3 * wall / std::max<std::int64_t>(1, n_steps));
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
-    return 0;
-  } catch (const std::exception& e) {
-    summary.set("status", "failed").set("reason", e.what());
-    io::write_text_file(summary_path.string(), summary.dump());
-    fmt::print(stderr, "pdamp run: failed: {}\n", e.what());
-    return kExitRunFailed;
-  }
+  });
 }
 
 int run_case(const RunOptions& options) {

@@ -51,6 +51,16 @@ io::JsonObject ledger_json(const dem::EnergyLedger& e) {
   return j;
 }
 
+/// Runs `read`, prefixing any error with the case file's name.
+template <typename Read>
+auto read_or_name_file(const std::string& file, Read read) {
+  try {
+    return read();
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file, e.what()));
+  }
+}
+
 /// Creates the output folder with config.resolved.yaml, runs `body` (which fills the summary), then writes
 /// summary.json. A failure inside `body` leaves summary.json with status "failed" and the reason, and exit
 /// code 1; a stale summary.json of an earlier run is removed first, so no file ever claims a success that did
@@ -80,13 +90,8 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
 /// exists leaves summary.json with status "failed" and the reason.
 int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
   const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
-  io::DemCaseConfig config = [&] {
-    try {
-      return io::read_dem_case(root, base_dir);
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", options.case_file, e.what()));
-    }
-  }();
+  io::DemCaseConfig config =
+      read_or_name_file(options.case_file, [&] { return io::read_dem_case(root, base_dir); });
   const int threads = options.threads > 0 ? options.threads : config.threads;
   config.dem_case.params.n_threads = threads;
   config.resolved["threads"] = threads;
@@ -130,15 +135,6 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
   });
-}
-
-template <typename Read>
-auto read_or_name_file(const std::string& file, Read read) {
-  try {
-    return read();
-  } catch (const Error& e) {
-    throw Error(fmt::format("{}: {}", file, e.what()));
-  }
 }
 
 /// A structure-only case: the empty beam excited as in MODEL.md section 5, or any mesh and loads.

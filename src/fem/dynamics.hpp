@@ -44,9 +44,9 @@ enum class Predictor {
 };
 
 struct NewtonParams {
-  double residual_tolerance = 1e-4;   ///< relative to f_ref (Abaqus's default is 5e-3)
+  double residual_tolerance = 1e-2;   ///< relative to f_ref; the increment criterion governs accuracy (docs/fem.md)
   double residual_floor = 1e-9;       ///< N, absolute
-  double increment_tolerance = 1e-9;  ///< relative to ||d_{n+1}||
+  double increment_tolerance = 1e-5;  ///< estimated displacement error, relative to ||d_{n+1}||
   double increment_floor = 1e-15;     ///< m, absolute
   int max_iterations = 25;
   bool reuse_factor = true;           ///< false: full Newton, a new factor every iteration

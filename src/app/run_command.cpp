@@ -31,16 +31,6 @@ struct RunOptions {
   bool plot = true;
 };
 
-std::string kind_of(const YAML::Node& root, const std::string& file) {
-  YAML::Node resolved;
-  io::MapReader top(root, "", resolved);
-  try {
-    return top.choice("kind", "", {"dem", "structure", "damper"});
-  } catch (const Error& e) {
-    throw Error(fmt::format("{}: {}", file, e.what()));
-  }
-}
-
 io::JsonObject ledger_json(const dem::EnergyLedger& e) {
   io::JsonObject j;
   const std::vector<double> row = io::energy_row(0.0, e);
@@ -70,10 +60,7 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
   std::filesystem::create_directories(out_dir);
   const std::filesystem::path summary_path = out_dir / "summary.json";
   std::filesystem::remove(summary_path);
-  YAML::Emitter emitter;
-  emitter.SetDoublePrecision(12);
-  emitter << resolved;
-  io::write_text_file((out_dir / "config.resolved.yaml").string(), std::string(emitter.c_str()) + "\n");
+  io::write_yaml_file((out_dir / "config.resolved.yaml").string(), resolved);
   try {
     body(summary);
     io::write_text_file(summary_path.string(), summary.dump());
@@ -196,7 +183,7 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
 
 int run_case(const RunOptions& options) {
   const YAML::Node root = io::load_yaml_file(options.case_file);
-  const std::string kind = kind_of(root, options.case_file);
+  const std::string kind = io::case_kind(root, options.case_file);
   std::filesystem::path out_dir = options.out_dir;
   if (out_dir.empty())
     out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
@@ -207,17 +194,13 @@ int run_case(const RunOptions& options) {
 
 int check_case(const std::string& file) {
   const YAML::Node root = io::load_yaml_file(file);
-  const std::string kind = kind_of(root, file);
+  const std::string kind = io::case_kind(root, file);
   if (kind == "dem") {
-    try {
-      const io::DemCaseConfig config =
-          io::read_dem_case(root, std::filesystem::path(file).parent_path().string());
-      fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
-                 config.dem_case.particles.size(), config.dem_case.walls.size(),
-                 config.resolved["derived"]["n_steps"].as<std::int64_t>());
-    } catch (const Error& e) {
-      throw Error(fmt::format("{}: {}", file, e.what()));
-    }
+    const io::DemCaseConfig config = read_or_name_file(
+        file, [&] { return io::read_dem_case(root, std::filesystem::path(file).parent_path().string()); });
+    fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
+               config.dem_case.particles.size(), config.dem_case.walls.size(),
+               config.resolved["derived"]["n_steps"].as<std::int64_t>());
     return 0;
   }
   if (kind == "structure") {
@@ -233,7 +216,7 @@ int check_case(const std::string& file) {
 
 int modes(const std::string& file, int count, int threads) {
   const YAML::Node root = io::load_yaml_file(file);
-  const std::string kind = kind_of(root, file);
+  const std::string kind = io::case_kind(root, file);
   if (kind != "structure")
     throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure", file, kind));
   io::StructureCaseConfig config = read_or_name_file(file, [&] {

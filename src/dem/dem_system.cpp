@@ -449,15 +449,18 @@ std::vector<int> DemSystem::contact_counts() const {
 }
 
 std::size_t DemSystem::n_touching_contacts() const {
-  std::size_t twice_pairs_plus_walls = 0, walls = 0;
   const auto& p = particles_;
-  for (int c : contact_counts()) twice_pairs_plus_walls += static_cast<std::size_t>(c);
+  std::size_t total = 0;
   for (Index i = 0; i < p.size(); ++i) {
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const Index j = pairs_.partners[k];
+      if (norm(p.position[j] - p.position[i]) <= p.radius[i] + p.radius[j]) ++total;
+    }
     for (const PlaneWall& wall : walls_) {
-      if (dot(p.position[i] - wall.point_at(time_), wall.normal) <= p.radius[i]) ++walls;
+      if (dot(p.position[i] - wall.point_at(time_), wall.normal) <= p.radius[i]) ++total;
     }
   }
-  return (twice_pairs_plus_walls - walls) / 2 + walls;
+  return total;
 }
 
 double DemSystem::max_overlap() const {

@@ -44,7 +44,8 @@ enum class Predictor {
 };
 
 struct NewtonParams {
-  double residual_tolerance = 1e-2;   ///< relative to f_ref; the increment criterion governs accuracy (docs/fem.md)
+  double residual_tolerance =
+      1e-2;  ///< relative to f_ref; the increment criterion governs accuracy (docs/fem.md)
   double residual_floor = 1e-9;       ///< N, absolute
   double increment_tolerance = 1e-5;  ///< estimated displacement error, relative to ||d_{n+1}||
   double increment_floor = 1e-15;     ///< m, absolute

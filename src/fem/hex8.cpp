@@ -269,29 +269,14 @@ Vec3 quad4_area_vector(const std::array<Vec3, 4>& X) {
   return 0.5 * cross(X[2] - X[0], X[3] - X[1]);
 }
 
-std::array<Vec3, 4> quad4_traction_load(const std::array<Vec3, 4>& X, const Vec3& traction) {
-  static constexpr double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-  const double c = 1.0 / std::sqrt(3.0);
-  std::array<Vec3, 4> f{};
-  for (int g = 0; g < 4; ++g) {
-    const double s = c * corner[g][0], t = c * corner[g][1];
-    double N[4];
-    Vec3 dX_ds, dX_dt;
-    for (int a = 0; a < 4; ++a) {
-      N[a] = 0.25 * (1 + s * corner[a][0]) * (1 + t * corner[a][1]);
-      dX_ds += 0.25 * corner[a][0] * (1 + t * corner[a][1]) * X[a];
-      dX_dt += 0.25 * corner[a][1] * (1 + s * corner[a][0]) * X[a];
-    }
-    const double dA = norm(cross(dX_ds, dX_dt));
-    for (int a = 0; a < 4; ++a) f[a] += (N[a] * dA) * traction;
-  }
-  return f;
-}
+namespace {
 
-std::array<Vec3, 4> quad4_pressure_load(const std::array<Vec3, 4>& X, double pressure) {
+/// 2x2 Gauss rule on a bilinear quad: calls add(a, N_a, n dA) for each Gauss point and node, with n dA the
+/// (unnormalised) area vector dX/ds x dX/dt of the reference face at that point.
+template <typename Add>
+void quad4_gauss_loop(const std::array<Vec3, 4>& X, Add add) {
   static constexpr double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
   const double c = 1.0 / std::sqrt(3.0);
-  std::array<Vec3, 4> f{};
   for (int g = 0; g < 4; ++g) {
     const double s = c * corner[g][0], t = c * corner[g][1];
     double N[4];
@@ -302,8 +287,21 @@ std::array<Vec3, 4> quad4_pressure_load(const std::array<Vec3, 4>& X, double pre
       dX_dt += 0.25 * corner[a][1] * (1 + s * corner[a][0]) * X[a];
     }
     const Vec3 n_dA = cross(dX_ds, dX_dt);
-    for (int a = 0; a < 4; ++a) f[a] += (-pressure * N[a]) * n_dA;
+    for (int a = 0; a < 4; ++a) add(a, N[a], n_dA);
   }
+}
+
+}  // namespace
+
+std::array<Vec3, 4> quad4_traction_load(const std::array<Vec3, 4>& X, const Vec3& traction) {
+  std::array<Vec3, 4> f{};
+  quad4_gauss_loop(X, [&](int a, double N, const Vec3& n_dA) { f[a] += (N * norm(n_dA)) * traction; });
+  return f;
+}
+
+std::array<Vec3, 4> quad4_pressure_load(const std::array<Vec3, 4>& X, double pressure) {
+  std::array<Vec3, 4> f{};
+  quad4_gauss_loop(X, [&](int a, double N, const Vec3& n_dA) { f[a] += (-pressure * N) * n_dA; });
   return f;
 }
 

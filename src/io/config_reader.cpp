@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "io/json.hpp"
+
 namespace pdamp::io {
 
 NumberCheck at_least(double bound) {
@@ -268,6 +270,23 @@ YAML::Node load_yaml_file(const std::string& file) {
     throw Error(
         fmt::format("{}:{}:{}: YAML syntax error: {}", file, e.mark.line + 1, e.mark.column + 1, e.msg));
   }
+}
+
+std::string case_kind(const YAML::Node& root, const std::string& file) {
+  YAML::Node resolved;
+  MapReader top(root, "", resolved);
+  try {
+    return top.choice("kind", "", {"dem", "structure", "damper"});
+  } catch (const Error& e) {
+    throw Error(fmt::format("{}: {}", file, e.what()));
+  }
+}
+
+void write_yaml_file(const std::string& path, const YAML::Node& tree) {
+  YAML::Emitter emitter;
+  emitter.SetDoublePrecision(12);
+  emitter << tree;
+  write_text_file(path, std::string(emitter.c_str()) + "\n");
 }
 
 }  // namespace pdamp::io

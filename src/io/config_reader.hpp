@@ -73,4 +73,10 @@ class MapReader {
 /// Loads a YAML file; syntax errors name the file, line and column.
 YAML::Node load_yaml_file(const std::string& file);
 
+/// The case's `kind` (dem, structure or damper); an error names the file.
+std::string case_kind(const YAML::Node& root, const std::string& file);
+
+/// Writes a tree as YAML with 12 significant digits (config.resolved.yaml).
+void write_yaml_file(const std::string& path, const YAML::Node& tree);
+
 }  // namespace pdamp::io

@@ -260,6 +260,17 @@ inline ContactResult evaluate_contact(const ContactGeometry& geo, const ContactL
   return result;
 }
 
+/// Force on i that a contact exerted at the previous evaluation, rebuilt from its history (normal n of now,
+/// gap_before): the start value of the trapezoid work of moving boundaries.
+inline Vec3 force_before_step(const ContactHistory& before, const Vec3& n, double gap_before,
+                              const ContactLaw& law, double effective_radius) {
+  const double attraction =
+      adhesion_state(gap_before, before.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
+                     law.adhesion_distance)
+          .attraction;
+  return (attraction - before.repulsion) * n + before.tangential_force;
+}
+
 /// Energy held by a contact: springs and the adhesion potential.
 struct ContactEnergy {
   double normal_spring = 0.0;

@@ -19,16 +19,6 @@ RollingHistory mirrored(RollingHistory h) {
   return {-h.angle, -h.torque};
 }
 
-/// Force on i a contact exerted at the previous step, from its history (for the boundaries' trapezoid work).
-Vec3 force_before(const ContactHistory& before, const Vec3& n, double gap_before, const ContactLaw& law,
-                  double effective_radius) {
-  const double attraction =
-      adhesion_state(gap_before, before.engaged != 0, pull_off_force(law.surface_energy, effective_radius),
-                     law.adhesion_distance)
-          .attraction;
-  return (attraction - before.repulsion) * n + before.tangential_force;
-}
-
 }  // namespace
 
 DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls)
@@ -262,8 +252,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
           gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
         }
         const bool driven = kLedger && (kinematic[i] | kinematic[j]);
-        const Vec3 force_before_step =
-            driven ? force_before(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
+        const Vec3 force_before =
+            driven ? force_before_step(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
         const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
             geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
         pair_active_[k] = history.active();
@@ -275,7 +265,7 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
           sums.add(result.dissipated);
           // A driven particle is a boundary: what the contact does on it is supplied by its driver.
           if (driven) {
-            const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
+            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
             if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
             if (kinematic[j])
               sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
@@ -301,8 +291,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       const double gap_before =
           wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], wall_normal);
       const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
-      const Vec3 force_before_step =
-          moving ? force_before(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
+      const Vec3 force_before =
+          moving ? force_before_step(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
           geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
       wall_active_[slot] = history.active();
@@ -312,7 +302,7 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
       if constexpr (kLedger) {
         sums.add(result.dissipated);
         if (moving) {
-          const Vec3 mean_force = 0.5 * (force_before_step + result.force_on_i);
+          const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
           sums.wall_work += dot(mean_force, wall_step_[k]);
           if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
         }
@@ -367,6 +357,11 @@ void DemSystem::compute_forces(double history_dt) {
 }
 
 void DemSystem::step() {
+  begin_step();
+  finish_step();
+}
+
+void DemSystem::begin_step() {
   const Index n = particles_.size();
   const double dt = params_.dt;
   const double half = 0.5 * dt;
@@ -384,6 +379,13 @@ void DemSystem::step() {
   ++step_count_;
   if (list_is_stale()) rebuild_neighbour_list();
   (this->*compute_)(dt);
+}
+
+void DemSystem::finish_step() {
+  const Index n = particles_.size();
+  const double half = 0.5 * params_.dt;
+  const Vec3 g = params_.gravity;
+  auto& p = particles_;
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
   for (Index i = 0; i < n; ++i) {
     if (p.kinematic[i]) continue;

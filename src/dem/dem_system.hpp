@@ -36,6 +36,31 @@ class DemSystem {
   /// One velocity-Verlet step: half kick, drift, forces at x_{n+1} with half-step velocities, half kick.
   void step();
 
+  /// The step in two parts, for boundaries outside the engine (the coupling's structure faces):
+  /// begin_step() does the half kick, the drift and every internal force at x_{n+1} (pairs, plane walls);
+  /// the caller may then add further contact forces with add_force() (based on the positions and the
+  /// half-step velocities, which begin_step leaves in place) and must end with finish_step(), the second
+  /// half kick. step() is begin_step() + finish_step(). The pair forces depend on nothing outside the engine,
+  /// so a caller that iterates on its boundary keeps them and re-evaluates only its own forces.
+  void begin_step();
+  void finish_step();
+  /// Adds force and torque to particle i's totals (after begin_step, or after construction for the initial
+  /// accelerations).
+  void add_force(Index i, const Vec3& force, const Vec3& torque) {
+    particles_.force[i] += force;
+    particles_.torque[i] += torque;
+  }
+  /// Books energy exchanged with outside boundaries into the ledger: dissipation in their contacts and the
+  /// work their motion did on the particles, and (at the start) energy they store initially.
+  void add_boundary_energy(const ContactDissipation& dissipated, double wall_work) {
+    accumulated_.dissipated_normal += dissipated.normal;
+    accumulated_.dissipated_friction += dissipated.friction;
+    accumulated_.dissipated_rolling += dissipated.rolling;
+    accumulated_.dissipated_adhesion += dissipated.adhesion;
+    accumulated_.wall_work += wall_work;
+  }
+  void add_initial_energy(double energy) { accumulated_.initial_total += energy; }
+
   double time() const { return time_; }
   std::int64_t step_count() const { return step_count_; }
   const DemParams& params() const { return params_; }

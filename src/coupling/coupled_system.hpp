@@ -1,0 +1,126 @@
+#pragma once
+// Two-way coupling of the powder and the structure by a Dirichlet-Neumann fixed-point iteration per time
+// step (MODEL.md section 4). The powder is the Dirichlet partition: it sees the interface (the cavity faces)
+// at trial displacements d_ps and returns forces; the structure is the Neumann partition: it takes those
+// forces and returns new interface displacements. Per step:
+//
+//   predict d_ps^1 (constant d_n, or d_n + dt v_n + dt^2/2 a_n)
+//   for k = 1, 2, ...
+//     f^k       = P(d_ps^k)       particle-face contacts with the faces at d_ps^k   (FaceContactField)
+//     d^{k+1}   = S^-1(f^k)       generalized-alpha step with f^k at t_{n+1}         (StructuralDynamics)
+//     r^k       = d^{k+1} - d_ps^k; converged if |r^k|_2 / (dt sqrt(n_dof_ps)) < epsilon
+//     d_ps^{k+1} = d_ps^k + omega_k r^k   (omega = 1, a fixed factor, or Aitken's)
+//
+// Every iteration is a retry of the same step: the particle field restarts from the start-of-step state.
+// Velocity Verlet makes this cheap: the drift to x_{n+1} and the half-step velocities come from the start
+// state alone, and so do the particle-particle and plane-wall forces, so the engine's begin_step() runs
+// once per step and only the face contacts, which start from their committed histories, are evaluated per
+// iteration. `full_reevaluation` instead restores the whole engine from a copy and repeats begin_step() in
+// every iteration; it is the reference the shortcut is tested against.
+//
+// On convergence the structure commits the solution for f^k and the powder ends its step with f^k; the
+// interface forces enter the generalized-alpha balance like any external force, weighted
+// (1 - alpha_f) at t_{n+1} and alpha_f at t_n.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coupling/face_contact.hpp"
+#include "dem/dem_system.hpp"
+#include "fem/dynamics.hpp"
+
+namespace pdamp::coupling {
+
+enum class InterfacePredictor {
+  kConstant,  ///< d_ps^1 = d_n
+  kTaylor,    ///< d_ps^1 = d_n + dt v_n + dt^2/2 a_n
+};
+
+enum class Relaxation { kNone, kFixed, kAitken };
+
+struct CouplingParams {
+  double tolerance = 1e-3;  ///< epsilon of the criterion [m/s]
+  int max_iterations = 50;
+  bool continue_at_max = false;  ///< at the cap: false throws pdamp::Error, true warns and accepts the step
+  InterfacePredictor predictor = InterfacePredictor::kTaylor;
+  Relaxation relaxation = Relaxation::kNone;
+  double relaxation_factor = 1.0;  ///< the fixed factor, or Aitken's first factor of every step
+  bool full_reevaluation = false;  ///< restart the whole particle step each iteration (reference)
+};
+
+/// What one coupled step did.
+struct CouplingStepReport {
+  int iterations = 0;
+  double criterion = 0.0;  ///< the last |r|_2 / (dt sqrt(n_dof_ps)) [m/s]
+  bool at_cap = false;     ///< accepted at the iteration cap (continue_at_max)
+  int structural_iterations = 0;  ///< Newton iterations over all coupling iterations
+};
+
+/// Iteration counts since the start.
+struct CouplingStatistics {
+  std::int64_t n_steps = 0;
+  std::int64_t n_iterations = 0;
+  int max_iterations = 0;
+  std::int64_t n_steps_at_cap = 0;
+  double particle_seconds = 0.0;   ///< begin_step, finish_step
+  double face_seconds = 0.0;       ///< particle-face contacts
+  double structure_seconds = 0.0;  ///< solve_step, commit_step
+  double mean_iterations() const { return n_steps > 0 ? double(n_iterations) / double(n_steps) : 0.0; }
+};
+
+/// Energy exchanged through the interface, accumulated [J].
+struct InterfaceEnergy {
+  double work_on_structure = 0.0;  ///< trapezoid work of the nodal interface forces on the structure
+  double work_on_particles = 0.0;  ///< work the faces' motion did on the particles (booked as wall work)
+};
+
+class CoupledSystem {
+ public:
+  /// Couples `powder` and `structure` (both owned by the caller and used in place) through `interface`, the
+  /// cavity faces. Evaluates the face contacts of the initial state and adds them to both: to the particles'
+  /// initial accelerations and, as the interface force at t_0, to the structure's initial state (which is
+  /// reset to rest at t = 0).
+  CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& structure, InterfaceSurface interface,
+                const CouplingParams& params, double face_friction = -1.0);
+
+  /// One coupled step. Throws pdamp::Error with the step, time and criterion at the iteration cap unless
+  /// continue_at_max is set (then report().at_cap).
+  const CouplingStepReport& step();
+
+  const CouplingStepReport& report() const { return report_; }
+  const CouplingStatistics& statistics() const { return statistics_; }
+  const InterfaceEnergy& interface_energy() const { return interface_energy_; }
+  const FaceContactField& faces() const { return faces_; }
+  const CouplingParams& params() const { return params_; }
+  dem::DemSystem& powder() { return powder_; }
+  const dem::DemSystem& powder() const { return powder_; }
+  const fem::StructuralDynamics& structure() const { return structure_; }
+
+  /// The powder's ledger with the face contacts included (their springs, dissipation and wall work).
+  dem::EnergyLedger powder_energy() const;
+  /// Full-size nodal interface force on the structure at the current (committed) step [N].
+  const std::vector<double>& interface_force() const { return interface_force_; }
+  /// Largest overlap over particle pairs, plane walls and faces [m].
+  double max_overlap() const;
+  /// Touching contacts per particle index, faces included.
+  std::vector<int> contact_counts() const;
+
+ private:
+  void interface_displacement(const fem::StructureState& state, std::vector<double>& d) const;
+  void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
+  void assemble_interface_force(std::vector<double>& f) const;
+
+  dem::DemSystem& powder_;
+  fem::StructuralDynamics& structure_;
+  CouplingParams params_;
+  FaceContactField faces_;
+  CouplingStepReport report_;
+  CouplingStatistics statistics_;
+  InterfaceEnergy interface_energy_;
+  std::vector<double> interface_force_, trial_force_;
+  std::vector<Vec3> node_position_, node_step_;
+  std::vector<double> d_start_, d_ps_, d_new_, residual_, residual_before_;
+};
+
+}  // namespace pdamp::coupling

@@ -1,0 +1,411 @@
+#include "coupling/face_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "core/error.hpp"
+
+namespace pdamp::coupling {
+
+InterfaceSurface make_interface(const fem::Mesh& mesh, const std::vector<fem::Quad4Face>& faces) {
+  PDAMP_REQUIRE(!faces.empty(), "the coupling interface has no faces");
+  InterfaceSurface surface;
+  std::map<std::int32_t, std::int32_t> local;
+  for (const fem::Quad4Face& face : faces)
+    for (std::int32_t node : face.nodes) local.emplace(node, 0);
+  for (auto& [node, index] : local) {
+    index = static_cast<std::int32_t>(surface.nodes.size());
+    surface.nodes.push_back(node);
+    surface.reference.push_back(mesh.nodes[node]);
+  }
+  for (const fem::Quad4Face& face : faces) {
+    std::array<std::int32_t, 4> f;
+    for (int a = 0; a < 4; ++a) f[a] = local.at(face.nodes[a]);
+    surface.faces.push_back(f);
+  }
+  return surface;
+}
+
+FaceContactField::FaceContactField(InterfaceSurface surface, const FaceContactParams& params)
+    : surface_(std::move(surface)), params_(params) {
+  PDAMP_REQUIRE(params_.dt > 0.0, "coupling: time step {} must be > 0", params_.dt);
+  PDAMP_REQUIRE(params_.margin > 0.0, "coupling: face grid margin {} must be > 0", params_.margin);
+  node_force_.assign(surface_.n_nodes(), Vec3{});
+}
+
+std::uint32_t FaceContactField::slot_of(std::uint64_t id) const {
+  if (!id_to_slot_.empty()) return id < id_to_slot_.size() ? id_to_slot_[id] : UINT32_MAX;
+  const auto it = std::lower_bound(slot_ids_.begin(), slot_ids_.end(), id);
+  return it != slot_ids_.end() && *it == id ? static_cast<std::uint32_t>(it - slot_ids_.begin()) : UINT32_MAX;
+}
+
+void FaceContactField::prepare_slots(const dem::ParticleStore& particles) {
+  const dem::Index n = particles.size();
+  if (slot_ids_.empty() && n > 0) {
+    // Slots are given once, by id; ids are stable while the engine reorders its particles.
+    slot_ids_ = particles.id;
+    std::sort(slot_ids_.begin(), slot_ids_.end());
+    PDAMP_REQUIRE(std::adjacent_find(slot_ids_.begin(), slot_ids_.end()) == slot_ids_.end(),
+                  "coupling: particle ids are not unique");
+    const std::uint64_t max_id = slot_ids_.back();
+    if (max_id < 4 * static_cast<std::uint64_t>(n) + 1024) {
+      id_to_slot_.assign(max_id + 1, UINT32_MAX);
+      for (std::size_t s = 0; s < slot_ids_.size(); ++s) id_to_slot_[slot_ids_[s]] = static_cast<std::uint32_t>(s);
+    }
+    committed_.assign(n * kMaxFaceContacts, FaceContact{});
+    trial_.assign(n * kMaxFaceContacts, FaceContact{});
+    committed_count_.assign(n, 0);
+    trial_count_.assign(n, 0);
+    trial_written_.assign(n, 0);
+    double r_max = 0.0;
+    for (double r : particles.radius) r_max = std::max(r_max, r);
+    const double range = params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0;
+    search_radius_max_ = 1.5 * r_max + range + params_.margin;
+  }
+  PDAMP_REQUIRE(n == slot_ids_.size(), "coupling: the particle count changed from {} to {}", slot_ids_.size(), n);
+  index_slot_.resize(n);
+  for (dem::Index i = 0; i < n; ++i) {
+    const std::uint32_t s = slot_of(particles.id[i]);
+    PDAMP_REQUIRE(s != UINT32_MAX, "coupling: unknown particle id {}", particles.id[i]);
+    index_slot_[i] = s;
+  }
+  particle_force_.assign(n, Vec3{});
+  particle_torque_.assign(n, Vec3{});
+  particle_dissipated_.assign(n, dem::ContactDissipation{});
+  particle_wall_work_.assign(n, 0.0);
+}
+
+bool FaceContactField::grid_is_stale(std::span<const Vec3> node_position) const {
+  if (grid_positions_.size() != node_position.size()) return true;
+  const double limit2 = 0.25 * params_.margin * params_.margin;
+  for (std::size_t k = 0; k < node_position.size(); ++k)
+    if (norm2(node_position[k] - grid_positions_[k]) > limit2) return true;
+  return false;
+}
+
+void FaceContactField::build_grid(std::span<const Vec3> node_position) {
+  // Each face goes into every cell its bounding box, grown by the largest search radius, overlaps; a particle
+  // looks only into the cell of its centre.
+  const double grow = search_radius_max_;
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  double extent = 0.0;
+  std::vector<std::array<Vec3, 2>> boxes(surface_.faces.size());
+  for (std::size_t f = 0; f < surface_.faces.size(); ++f) {
+    Vec3 a{INFINITY, INFINITY, INFINITY}, b{-INFINITY, -INFINITY, -INFINITY};
+    for (std::int32_t node : surface_.faces[f]) {
+      const Vec3& x = node_position[node];
+      for (int c = 0; c < 3; ++c) a[c] = std::min(a[c], x[c]), b[c] = std::max(b[c], x[c]);
+    }
+    for (int c = 0; c < 3; ++c) {
+      extent = std::max(extent, b[c] - a[c]);
+      a[c] -= grow, b[c] += grow;
+      lo[c] = std::min(lo[c], a[c]), hi[c] = std::max(hi[c], b[c]);
+    }
+    boxes[f] = {a, b};
+  }
+  Grid& g = grid_;
+  g.lo = lo;
+  g.cell = std::max(extent, grow);
+  for (int c = 0; c < 3; ++c) g.dims[c] = std::max<std::int64_t>(1, std::ceil((hi[c] - lo[c]) / g.cell));
+  const std::int64_t n_cells = g.dims[0] * g.dims[1] * g.dims[2];
+  PDAMP_REQUIRE(n_cells < (std::int64_t{1} << 31), "coupling: face grid of {} cells is too large", n_cells);
+  auto range_of = [&](const std::array<Vec3, 2>& box, int c) {
+    const std::int64_t a = std::clamp<std::int64_t>(std::floor((box[0][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+    const std::int64_t b = std::clamp<std::int64_t>(std::floor((box[1][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+    return std::pair{a, b};
+  };
+  g.offsets.assign(n_cells + 1, 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::uint32_t> fill;
+    if (pass == 1) {
+      for (std::int64_t k = 0; k < n_cells; ++k) g.offsets[k + 1] += g.offsets[k];
+      g.faces.assign(g.offsets[n_cells], 0);
+      fill.assign(g.offsets.begin(), g.offsets.end() - 1);
+    }
+    for (std::size_t f = 0; f < boxes.size(); ++f) {
+      const auto [x0, x1] = range_of(boxes[f], 0);
+      const auto [y0, y1] = range_of(boxes[f], 1);
+      const auto [z0, z1] = range_of(boxes[f], 2);
+      for (std::int64_t z = z0; z <= z1; ++z)
+        for (std::int64_t y = y0; y <= y1; ++y)
+          for (std::int64_t x = x0; x <= x1; ++x) {
+            const std::int64_t cell = (z * g.dims[1] + y) * g.dims[0] + x;
+            if (pass == 0)
+              ++g.offsets[cell + 1];
+            else
+              g.faces[fill[cell]++] = static_cast<std::uint32_t>(f);
+          }
+    }
+  }
+  grid_positions_.assign(node_position.begin(), node_position.end());
+  ++n_grid_builds_;
+}
+
+namespace {
+
+struct Candidate {
+  std::int32_t face;
+  QuadProjection projection;
+};
+
+}  // namespace
+
+template <bool kAdhesion, bool kRolling>
+void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, dem::Index i,
+                                         std::span<const Vec3> x, std::span<const Vec3> step,
+                                         double history_dt) {
+  const std::uint32_t slot = index_slot_[i];
+  const FaceContact* before = &committed_[slot * kMaxFaceContacts];
+  const int n_before = committed_count_[slot];
+  FaceContact* after = &trial_[slot * kMaxFaceContacts];
+  trial_written_[slot] = 0;
+  if (particles.kinematic[i]) return;  // driven particles are boundaries of the powder, not of the structure
+
+  const Vec3 xp = particles.position[i];
+  const Grid& g = grid_;
+  std::int64_t cell[3];
+  for (int c = 0; c < 3; ++c) {
+    cell[c] = static_cast<std::int64_t>(std::floor((xp[c] - g.lo[c]) / g.cell));
+    if (cell[c] < 0 || cell[c] >= g.dims[c]) {
+      if (n_before > 0) trial_count_[slot] = 0, trial_written_[slot] = 1;
+      return;
+    }
+  }
+  const std::int64_t c = (cell[2] * g.dims[1] + cell[1]) * g.dims[0] + cell[0];
+  const std::uint32_t begin = g.offsets[c], end = g.offsets[c + 1];
+  if (begin == end && n_before == 0) return;
+
+  const dem::ContactLaw& law = params_.law;
+  const double r = particles.radius[i];
+  const double range = kAdhesion ? law.adhesion_distance : 0.0;
+  const double reach = r + range;            // the interaction sphere
+  const double search = reach + 0.5 * r;     // candidates, also to see contacts end
+  constexpr int kMaxCandidates = 32;
+  Candidate candidates[kMaxCandidates];
+  int n_candidates = 0;
+  for (std::uint32_t k = begin; k < end; ++k) {
+    const std::int32_t f = static_cast<std::int32_t>(g.faces[k]);
+    const auto& nodes = surface_.faces[f];
+    const std::array<Vec3, 4> corners{x[nodes[0]], x[nodes[1]], x[nodes[2]], x[nodes[3]]};
+    // Cheap rejection by the face's bounding sphere.
+    const Vec3 centre = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
+    double bound2 = 0.0;
+    for (const Vec3& p : corners) bound2 = std::max(bound2, norm2(p - centre));
+    const double limit = search + std::sqrt(bound2);
+    if (norm2(xp - centre) > limit * limit) continue;
+    const QuadProjection q = project_on_quad(corners, xp);
+    if (q.distance2 >= search * search) continue;
+    Candidate cand{f, q};
+    if (n_candidates < kMaxCandidates) {
+      candidates[n_candidates++] = cand;
+    } else {  // keep the closest
+      auto far = std::max_element(candidates, candidates + n_candidates, [](const Candidate& a, const Candidate& b) {
+        return a.projection.distance2 < b.projection.distance2;
+      });
+      if (cand.projection.distance2 < far->projection.distance2) *far = cand;
+    }
+  }
+  // Closest first; ties broken by face index so that the result does not depend on the grid's order.
+  std::sort(candidates, candidates + n_candidates, [](const Candidate& a, const Candidate& b) {
+    return a.projection.distance2 != b.projection.distance2 ? a.projection.distance2 < b.projection.distance2
+                                                            : a.face < b.face;
+  });
+  int kept[kMaxFaceContacts];
+  int n_kept = 0;
+  const double tiny2 = 1e-18 * r * r;
+  for (int k = 0; k < n_candidates && n_kept < kMaxFaceContacts; ++k) {
+    bool duplicate = false;
+    for (int m = 0; m < n_kept; ++m) {
+      const QuadProjection& o = candidates[kept[m]].projection;
+      const double circle2 = std::max(reach * reach - o.distance2, tiny2);
+      if (norm2(candidates[k].projection.point - o.point) < circle2) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (!duplicate) kept[n_kept++] = k;
+  }
+
+  // Evaluate; each kept contact continues the nearest committed contact within r/2.
+  bool matched[kMaxFaceContacts] = {false, false, false, false};
+  const double dt = params_.dt;
+  const bool ledger = history_dt > 0.0;
+  const Vec3 v = particles.velocity[i], w = particles.angular_velocity[i];
+  const double damping = normal_damping(law, particles.mass[i]);
+  int n_after = 0;
+  Vec3 force, torque;
+  dem::ContactDissipation dissipated;
+  double wall_work = 0.0;
+  for (int m = 0; m < n_kept; ++m) {
+    const Candidate& cand = candidates[kept[m]];
+    const QuadProjection& q = cand.projection;
+    int match = -1;
+    double best = 0.25 * r * r;
+    for (int b = 0; b < n_before; ++b) {
+      const double d2 = norm2(before[b].point - q.point);
+      if (!matched[b] && d2 < best) best = d2, match = b;
+    }
+    const bool active_before = match >= 0 && before[match].history.active();
+    const auto& nodes = surface_.faces[cand.face];
+    const std::array<Vec3, 4> corners{x[nodes[0]], x[nodes[1]], x[nodes[2]], x[nodes[3]]};
+    const double d = std::sqrt(q.distance2);
+    dem::ContactGeometry geo;
+    const Vec3 face_normal = quad_normal(corners, q.xi, q.eta);
+    if (q.feature == FaceFeature::interior && dot(xp - q.point, face_normal) < 0.0) {
+      geo.normal = -face_normal;  // the centre is behind the face: push it back out
+      geo.gap = -d - r;
+    } else {
+      geo.normal = d > 0.0 ? (1.0 / d) * (q.point - xp) : -face_normal;
+      geo.gap = d - r;
+    }
+    if (geo.gap > 0.0 && !active_before) continue;  // neither touching nor held by adhesion
+    if (match >= 0) matched[match] = true;
+    FaceContact& contact = after[n_after];
+    contact.history = match >= 0 ? before[match].history : dem::ContactHistory{};
+    contact.rolling = match >= 0 ? before[match].rolling : dem::RollingHistory{};
+    if (!active_before) contact.history = dem::ContactHistory{}, contact.rolling = dem::RollingHistory{};
+    const auto shape = quad_shape(q.xi, q.eta);
+    Vec3 wall_step;
+    for (int a = 0; a < 4; ++a) wall_step += shape[a] * step[nodes[a]];
+    geo.lever_i = r + 0.5 * geo.gap;
+    geo.lever_j = 0.5 * geo.gap;
+    geo.relative_velocity = v + cross(w, geo.lever_i * geo.normal) - (1.0 / dt) * wall_step;
+    geo.relative_spin = w;
+    geo.damping = damping;
+    geo.effective_radius = r;
+    dem::ContactResult result;
+    if (ledger) {
+      const double gap_before =
+          active_before ? contact.history.gap : geo.gap + dot(dt * v - wall_step, geo.normal);
+      const Vec3 f_before = force_before_step(contact.history, geo.normal, gap_before, law, r);
+      result = dem::evaluate_contact<kAdhesion, kRolling, true>(geo, law, contact.history, &contact.rolling,
+                                                                gap_before, history_dt);
+      dissipated.normal += result.dissipated.normal;
+      dissipated.friction += result.dissipated.friction;
+      dissipated.rolling += result.dissipated.rolling;
+      dissipated.adhesion += result.dissipated.adhesion;
+      wall_work += dot(0.5 * (f_before + result.force_on_i), wall_step);
+    } else {
+      result = dem::evaluate_contact<kAdhesion, kRolling, false>(geo, law, contact.history, &contact.rolling,
+                                                                 geo.gap, 0.0);
+    }
+    force += result.force_on_i;
+    torque += result.torque_on_i;
+    if (!contact.history.active()) continue;  // the contact ended this step: its history is erased
+    contact.point = q.point;
+    contact.face = cand.face;
+    contact.xi = q.xi;
+    contact.eta = q.eta;
+    contact.force_on_face = -result.force_on_i;
+    ++n_after;
+  }
+  if (n_after == 0 && n_before == 0) return;
+  trial_count_[slot] = static_cast<std::uint8_t>(n_after);
+  trial_written_[slot] = 1;
+  particle_force_[i] = force;
+  particle_torque_[i] = torque;
+  particle_dissipated_[i] = dissipated;
+  particle_wall_work_[i] = wall_work;
+}
+
+void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
+                                std::span<const Vec3> node_step, double history_dt) {
+  PDAMP_REQUIRE(node_position.size() == surface_.n_nodes() && node_step.size() == surface_.n_nodes(),
+                "coupling: {} interface node positions for {} nodes", node_position.size(), surface_.n_nodes());
+  prepare_slots(particles);
+  if (grid_is_stale(node_position)) build_grid(node_position);
+  const dem::Index n = particles.size();
+  const bool adhesion = params_.law.has_adhesion(), rolling = params_.law.has_rolling();
+#pragma omp parallel for schedule(dynamic, 512) num_threads(params_.n_threads)
+  for (dem::Index i = 0; i < n; ++i) {
+    if (adhesion && rolling)
+      evaluate_particle<true, true>(particles, i, node_position, node_step, history_dt);
+    else if (adhesion)
+      evaluate_particle<true, false>(particles, i, node_position, node_step, history_dt);
+    else if (rolling)
+      evaluate_particle<false, true>(particles, i, node_position, node_step, history_dt);
+    else
+      evaluate_particle<false, false>(particles, i, node_position, node_step, history_dt);
+  }
+  // Reductions in particle order: the same sums whatever the thread count.
+  std::fill(node_force_.begin(), node_force_.end(), Vec3{});
+  dissipated_ = dem::ContactDissipation{};
+  wall_work_ = 0.0;
+  for (dem::Index i = 0; i < n; ++i) {
+    const std::uint32_t slot = index_slot_[i];
+    if (!trial_written_[slot]) continue;
+    const dem::ContactDissipation& d = particle_dissipated_[i];
+    dissipated_.normal += d.normal;
+    dissipated_.friction += d.friction;
+    dissipated_.rolling += d.rolling;
+    dissipated_.adhesion += d.adhesion;
+    wall_work_ += particle_wall_work_[i];
+    for (int k = 0; k < trial_count_[slot]; ++k) {
+      const FaceContact& contact = trial_[slot * kMaxFaceContacts + k];
+      const auto shape = quad_shape(contact.xi, contact.eta);
+      const auto& nodes = surface_.faces[contact.face];
+      for (int a = 0; a < 4; ++a) node_force_[nodes[a]] += shape[a] * contact.force_on_face;
+    }
+  }
+}
+
+void FaceContactField::commit() {
+  const std::size_t n = committed_count_.size();
+#pragma omp parallel for schedule(static) num_threads(params_.n_threads)
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!trial_written_[s]) continue;
+    const int count = trial_count_[s];
+    for (int k = 0; k < count; ++k) committed_[s * kMaxFaceContacts + k] = trial_[s * kMaxFaceContacts + k];
+    committed_count_[s] = static_cast<std::uint8_t>(count);
+    trial_written_[s] = 0;
+  }
+}
+
+std::span<const FaceContact> FaceContactField::contacts_of(const dem::ParticleStore& particles,
+                                                           dem::Index i) const {
+  if (slot_ids_.empty()) return {};
+  const std::uint32_t s = slot_of(particles.id[i]);
+  if (s == UINT32_MAX) return {};
+  return {committed_.data() + s * kMaxFaceContacts, committed_count_[s]};
+}
+
+dem::ContactEnergy FaceContactField::committed_energy(const dem::ParticleStore& particles) const {
+  dem::ContactEnergy total;
+  const bool rolling = params_.law.has_rolling();
+  for (dem::Index i = 0; i < particles.size(); ++i) {
+    for (const FaceContact& c : contacts_of(particles, i)) {
+      const dem::ContactEnergy e = dem::contact_energy(c.history.gap, particles.radius[i], params_.law, c.history,
+                                                       rolling ? &c.rolling : nullptr);
+      total.normal_spring += e.normal_spring;
+      total.tangential_spring += e.tangential_spring;
+      total.rolling_spring += e.rolling_spring;
+      total.adhesion += e.adhesion;
+    }
+  }
+  return total;
+}
+
+std::vector<int> FaceContactField::contact_counts(const dem::ParticleStore& particles) const {
+  std::vector<int> counts(particles.size(), 0);
+  for (dem::Index i = 0; i < particles.size(); ++i)
+    for (const FaceContact& c : contacts_of(particles, i)) counts[i] += c.history.gap <= 0.0 ? 1 : 0;
+  return counts;
+}
+
+std::size_t FaceContactField::n_touching() const {
+  std::size_t count = 0;
+  for (std::size_t s = 0; s < committed_count_.size(); ++s)
+    for (int k = 0; k < committed_count_[s]; ++k) count += committed_[s * kMaxFaceContacts + k].history.gap <= 0.0;
+  return count;
+}
+
+double FaceContactField::max_overlap() const {
+  double overlap = 0.0;
+  for (std::size_t s = 0; s < committed_count_.size(); ++s)
+    for (int k = 0; k < committed_count_[s]; ++k)
+      overlap = std::max(overlap, -committed_[s * kMaxFaceContacts + k].history.gap);
+  return overlap;
+}
+
+}  // namespace pdamp::coupling

@@ -1,0 +1,144 @@
+#pragma once
+// Contacts between particles and the structure's cavity faces (MODEL.md section 4): bilinear quads in their
+// current configuration, found through a grid over the faces, the closest point by projection on each
+// candidate, duplicates at edges and corners removed, and the powder's contact law (walls: r_j = 0,
+// m_eff = m_i, r_eff = r_i, as for plane walls) evaluated with the wall's velocity interpolated at the contact
+// point. The force on the particle is returned per particle; the opposite force is distributed to the face's
+// nodes with the shape functions, f_j += N_j(xi) f.
+//
+// Iterations and histories: evaluate() always starts from the committed contact histories and writes trial
+// histories beside them, so it can be called any number of times within a step (every coupling iteration)
+// without advancing anything; commit() accepts the last evaluation. Histories belong to the particle (by id),
+// not to a face: a contact is recognised at the next step by its position (the closest committed contact
+// point within half the particle's radius), so a particle sliding onto a neighbouring face keeps its
+// tangential history.
+//
+// De-duplication: the candidates of one particle are taken in order of distance; a candidate is dropped when
+// its point lies inside the contact circle of one already kept, the circle where the particle's interaction
+// sphere (radius r + adhesion distance) cuts the kept contact's tangent plane. At an edge or a corner of a
+// flat or nearly flat wall every neighbouring face then yields the same contact once; a particle in a
+// concave corner keeps one contact per wall, whose points lie far apart. At most kMaxFaceContacts per
+// particle (a particle in a box corner touches three walls).
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "coupling/quad_projection.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/particles.hpp"
+#include "fem/mesh.hpp"
+
+namespace pdamp::coupling {
+
+/// The coupling interface: quad faces over a compact numbering of their nodes.
+struct InterfaceSurface {
+  std::vector<std::int32_t> nodes;                 ///< mesh node of each interface node
+  std::vector<std::array<std::int32_t, 4>> faces;  ///< interface-node indices, normal into the powder
+  std::vector<Vec3> reference;                     ///< reference coordinates of the interface nodes [m]
+
+  std::size_t n_nodes() const { return nodes.size(); }
+  std::size_t n_dofs() const { return 3 * nodes.size(); }
+};
+
+/// The interface of a face set of the mesh (e.g. "cavity", normals into the cavity).
+InterfaceSurface make_interface(const fem::Mesh& mesh, const std::vector<fem::Quad4Face>& faces);
+
+inline constexpr int kMaxFaceContacts = 4;
+
+/// One particle-face contact as kept between steps.
+struct FaceContact {
+  Vec3 point;  ///< contact point on the face (closest point) at the last evaluation [m]
+  dem::ContactHistory history;
+  dem::RollingHistory rolling;
+  std::int32_t face = -1;
+  double xi = 0.0, eta = 0.0;
+  Vec3 force_on_face;  ///< force the particle exerts on the face at the last evaluation [N]
+};
+
+struct FaceContactParams {
+  dem::ContactLaw law;    ///< the powder's law (wall friction may differ: law.friction)
+  double dt = 0.0;        ///< s
+  double margin = 0.0;    ///< grid margin [m]: the grid is rebuilt when a node moved margin/2 since
+  int n_threads = 1;
+};
+
+class FaceContactField {
+ public:
+  FaceContactField(InterfaceSurface surface, const FaceContactParams& params);
+
+  /// Evaluates every particle-face contact: particles at their current positions with their current (during
+  /// a step: half-step) velocities, faces at node_position, having moved by node_step over the step (the
+  /// wall velocity is node_step/dt, matching the particles' half-step velocities). history_dt = dt advances
+  /// the trial histories by one step from the committed ones; 0 evaluates the initial state (no advance, no
+  /// energy booked).
+  void evaluate(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
+                std::span<const Vec3> node_step, double history_dt);
+  /// Accepts the last evaluation's histories.
+  void commit();
+
+  /// Results of the last evaluation, per particle index of the store passed in.
+  const std::vector<Vec3>& particle_force() const { return particle_force_; }
+  const std::vector<Vec3>& particle_torque() const { return particle_torque_; }
+  /// Force on each interface node (node-major, 3 per node) from the last evaluation [N].
+  const std::vector<Vec3>& node_force() const { return node_force_; }
+  /// Dissipated energy and the work the faces' motion did on the particles in the last evaluation [J].
+  const dem::ContactDissipation& dissipated() const { return dissipated_; }
+  double wall_work() const { return wall_work_; }
+
+  /// Committed state: energy held in the contacts, contact counts, overlaps.
+  dem::ContactEnergy committed_energy(const dem::ParticleStore& particles) const;
+  /// Touching contacts (g_N <= 0) of each particle index, committed.
+  std::vector<int> contact_counts(const dem::ParticleStore& particles) const;
+  std::size_t n_touching() const;
+  double max_overlap() const;
+  /// The committed contacts of the particle with index i in `particles`.
+  std::span<const FaceContact> contacts_of(const dem::ParticleStore& particles, dem::Index i) const;
+
+  const InterfaceSurface& surface() const { return surface_; }
+  std::int64_t n_grid_builds() const { return n_grid_builds_; }
+  std::size_t n_candidate_checks() const { return n_candidate_checks_; }
+
+ private:
+  struct Grid {
+    Vec3 lo;
+    double cell = 0.0;
+    std::array<std::int64_t, 3> dims{0, 0, 0};
+    std::vector<std::uint32_t> offsets, faces;  // CSR cell -> faces
+  };
+
+  void build_grid(std::span<const Vec3> node_position);
+  bool grid_is_stale(std::span<const Vec3> node_position) const;
+  std::uint32_t slot_of(std::uint64_t id) const;
+  void prepare_slots(const dem::ParticleStore& particles);
+  template <bool kAdhesion, bool kRolling>
+  void evaluate_particle(const dem::ParticleStore& particles, dem::Index i, std::span<const Vec3> x,
+                         std::span<const Vec3> step, double history_dt);
+
+  InterfaceSurface surface_;
+  FaceContactParams params_;
+  double search_radius_max_ = 0.0;  ///< largest r + adhesion distance + margin seen
+  Grid grid_;
+  std::vector<Vec3> grid_positions_;
+  std::int64_t n_grid_builds_ = 0;
+  std::size_t n_candidate_checks_ = 0;
+
+  // Per particle (slot by id): committed and trial contacts.
+  std::vector<std::uint32_t> id_to_slot_;
+  std::vector<std::uint64_t> slot_ids_;
+  std::vector<FaceContact> committed_, trial_;  // kMaxFaceContacts per slot
+  std::vector<std::uint8_t> committed_count_, trial_count_;
+  std::vector<std::uint8_t> trial_written_;
+  std::vector<std::uint32_t> index_slot_;  // particle index -> slot, for the last evaluation
+
+  // Per particle index: results of the last evaluation.
+  std::vector<Vec3> particle_force_, particle_torque_;
+  std::vector<dem::ContactDissipation> particle_dissipated_;
+  std::vector<double> particle_wall_work_;
+  std::vector<Vec3> node_force_;
+  dem::ContactDissipation dissipated_;
+  double wall_work_ = 0.0;
+};
+
+}  // namespace pdamp::coupling

@@ -12,8 +12,10 @@ function(pdamp_test_suite module)
   target_compile_definitions(test_${module} PRIVATE PDAMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                     PDAMP_BINARY="$<TARGET_FILE:pdamp>")
   add_dependencies(test_${module} pdamp)
+  # Tests run side by side (ctest -j) on few cores: OpenMP threads that spin at barriers would then steal each
+  # other's cores (a 16x slowdown measured on small coupled cases), so they sleep instead.
   gtest_discover_tests(test_${module} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900)
+                       PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 pdamp_test_suite(core pdamp_core)

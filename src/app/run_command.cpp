@@ -12,6 +12,8 @@
 #include "core/error.hpp"
 #include "fem/modes.hpp"
 #include "io/config_reader.hpp"
+#include "io/damper_config.hpp"
+#include "io/damper_output.hpp"
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
@@ -181,6 +183,92 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
   });
 }
 
+/// Peak resident memory of this process [MB] (VmHWM), or 0 where /proc is not available.
+double peak_rss_mb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
+
+/// A particle damper: the structure with its powder, coupled (MODEL.md sections 4 and 5).
+int run_damper(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
+  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+  io::DamperCaseConfig config =
+      read_or_name_file(options.case_file, [&] { return io::read_damper_case(root, base_dir); });
+  const int threads = options.threads > 0 ? options.threads : config.threads;
+  config.damper.powder.n_threads = threads;
+  config.resolved["threads"] = threads;
+  omp_set_num_threads(threads);
+
+  io::JsonObject summary;
+  summary.set("kind", "damper").set("case", options.case_file).set("threads", threads);
+  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+    io::ProgressLine progress("pdamp run", options.quiet);
+    io::DamperOutput output(out_dir.string(), &progress);
+    const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output);
+    progress.finish();
+    const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
+    // The tip displacement at release: the monitor sample nearest to the release time.
+    double tip_release = 0.0;
+    {
+      const auto it = std::lower_bound(result.time.begin(), result.time.end(), config.release_time - 1e-12);
+      const std::size_t k = std::min<std::size_t>(it - result.time.begin(), result.time.size() - 1);
+      tip_release = result.monitor_displacement[k][component];
+    }
+    const coupling::CouplingStatistics& cs = result.coupling;
+    const fem::SolverStatistics& st = result.structure;
+    const dem::EnergyLedger& e = result.powder_energy;
+    io::JsonObject coupling;
+    coupling.set("iterations_mean", cs.mean_iterations())
+        .set("iterations_max", cs.max_iterations)
+        .set("steps_at_cap", cs.n_steps_at_cap)
+        .set("iterations_total", cs.n_iterations)
+        .set("newton_iterations", st.n_iterations)
+        .set("factorizations", st.n_factorizations)
+        .set("particle_s", cs.particle_seconds)
+        .set("face_s", cs.face_seconds)
+        .set("structure_s", cs.structure_seconds)
+        .set("interface_dofs", result.n_interface_dofs)
+        .set("interface_work_on_structure_j", result.interface_energy.work_on_structure)
+        .set("interface_work_on_particles_j", result.interface_energy.work_on_particles);
+    summary.set("status", "ok")
+        .set("reason", "")
+        .set("orientation", config.orientation)
+        .set("n_particles", result.n_particles)
+        .set("phi", config.resolved["derived"]["phi_bounding_box"].as<double>())
+        .set("max_overlap_m", result.initial_max_overlap)
+        .set("max_overlap_end_m", result.max_overlap)
+        .set("n_free_dofs", result.n_free_dofs)
+        .set("structure_mass_kg", result.structure_mass)
+        .set("n_steps", result.n_steps)
+        .set("dt_s", config.damper.dynamics.dt)
+        .set("simulated_time_s", result.n_steps * config.damper.dynamics.dt)
+        .set("release_time_s", config.release_time)
+        .set("monitor_component", config.component)
+        .set("tip_release_m", tip_release)
+        .set("coupling_iterations_mean", cs.mean_iterations())
+        .set("coupling_iterations_max", cs.max_iterations)
+        .set("coupling_steps_at_cap", cs.n_steps_at_cap)
+        .set("coupling", coupling)
+        .set("wall_s", result.wall_seconds)
+        .set("setup_s", result.setup_seconds)
+        .set("ms_per_step", 1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
+        .set("peak_rss_mb", peak_rss_mb())
+        .set("energy", ledger_json(e))
+        .set("closure_relative_to_dissipated",
+             e.dissipated_total() > 0.0 ? std::abs(e.closure()) / e.dissipated_total() : 0.0);
+    if (!options.quiet) {
+      fmt::print("pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
+                 result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
+      fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
+      fmt::print("pdamp run: results in {}\n", out_dir.string());
+    }
+  });
+}
+
 int run_case(const RunOptions& options) {
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = io::case_kind(root, options.case_file);
@@ -189,6 +277,7 @@ int run_case(const RunOptions& options) {
     out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
   if (kind == "dem") return run_dem(root, options, out_dir);
   if (kind == "structure") return run_structure(root, options, out_dir);
+  if (kind == "damper") return run_damper(root, options, out_dir);
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
 }
 
@@ -209,6 +298,16 @@ int check_case(const std::string& file) {
     });
     fmt::print("{}: valid structure case, {} nodes, {} elements, {} steps\n", file, config.mesh.n_nodes(),
                config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    return 0;
+  }
+  if (kind == "damper") {
+    const io::DamperCaseConfig config = read_or_name_file(file, [&] {
+      return io::read_damper_case(root, std::filesystem::path(file).parent_path().string());
+    });
+    const YAML::Node derived = config.resolved["derived"];
+    fmt::print("{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} steps\n",
+               file, config.damper.particles.size(), derived["phi_bounding_box"].as<double>(),
+               config.damper.mesh.n_elements(), derived["n_steps"].as<std::int64_t>());
     return 0;
   }
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));

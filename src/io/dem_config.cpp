@@ -249,6 +249,40 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
   return out;
 }
 
+std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir) {
+  std::vector<dem::ParticleInit> result;
+  const int sources = particles.has("generate") + particles.has("list") + particles.has("file");
+  if (sources != 1) {
+    particles.fail("generate", fmt::format("give exactly one of generate, list or file ({} given)", sources));
+  }
+  if (particles.has("generate")) {
+    result = read_generated(particles.map("generate"));
+  } else if (particles.has("list")) {
+    result = read_listed(particles.map_list("list"));
+    if (result.empty()) particles.fail("list", "empty, expected at least one particle");
+  } else {
+    std::filesystem::path file = particles.text("file");
+    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    result = read_particle_csv(file.string());
+    if (result.empty()) particles.fail("file", fmt::format("'{}' holds no particles", file.string()));
+  }
+  particles.allow("generate");
+  particles.allow("list");
+  particles.allow("file");
+  const double overlap_limit = particles.number("max_initial_overlap", 0.1, at_least(0.0));
+  if (!particles.has("generate")) check_initial_overlaps(result, overlap_limit, particles.path());
+  return result;
+}
+
+void check_time_step(MapReader& time, double dt, const dem::ContactLaw& law, double density, double r_min) {
+  const double t_contact = scenario::shortest_contact_time(law, density, r_min);
+  if (dt > t_contact / 5.0) {
+    time.fail("dt", fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
+                                "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
+                                dt, t_contact / 5.0, r_min, t_contact));
+  }
+}
+
 DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir) {
   DemCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
@@ -259,25 +293,7 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
 
   // Particles first: the stiffness rule and the time-step check need their sizes.
   MapReader particles = top.map("particles");
-  const int sources = particles.has("generate") + particles.has("list") + particles.has("file");
-  if (sources != 1) {
-    particles.fail("generate", fmt::format("give exactly one of generate, list or file ({} given)", sources));
-  }
-  if (particles.has("generate")) {
-    c.particles = read_generated(particles.map("generate"));
-  } else if (particles.has("list")) {
-    c.particles = read_listed(particles.map_list("list"));
-    if (c.particles.empty()) particles.fail("list", "empty, expected at least one particle");
-  } else {
-    std::filesystem::path file = particles.text("file");
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
-    c.particles = read_particle_csv(file.string());
-  }
-  particles.allow("generate");
-  particles.allow("list");
-  particles.allow("file");
-  const double overlap_limit = particles.number("max_initial_overlap", 0.1, at_least(0.0));
-  if (!particles.has("generate")) check_initial_overlaps(c.particles, overlap_limit, particles.path());
+  c.particles = read_particle_source(particles, base_dir);
   particles.finish();
 
   double r_min = c.particles.front().radius, r_max = r_min;
@@ -295,13 +311,8 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   MapReader time = top.map("time");
   c.params.dt = time.number("dt", greater_than(0.0));
   c.duration = time.number("duration", greater_than(0.0));
+  check_time_step(time, c.params.dt, c.params.law, c.params.density, r_min);
   const double t_contact = scenario::shortest_contact_time(c.params.law, c.params.density, r_min);
-  if (c.params.dt > t_contact / 5.0) {
-    time.fail("dt",
-              fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
-                          "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
-                          c.params.dt, t_contact / 5.0, r_min, t_contact));
-  }
   time.finish();
 
   MapReader neighbour = top.map("neighbour", false);

@@ -21,6 +21,15 @@ struct DemCaseConfig {
 /// rule.
 dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& density);
 
+/// Reads the particles of a `particles:` (or `packing:`) map: exactly one of `generate`, `list` or `file`
+/// (CSV), and the check of explicit particles against `max_initial_overlap` (fraction of the smaller radius).
+/// The caller finishes the map.
+std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir);
+
+/// The time step must resolve the shortest contact (two particles of radius r_min) with 5 steps or more;
+/// otherwise an error on `time.dt`.
+void check_time_step(MapReader& time, double dt, const dem::ContactLaw& law, double density, double r_min);
+
 /// Reads and validates a whole powder-only case. `base_dir` resolves relative file names (particle CSV
 /// files).
 DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir);

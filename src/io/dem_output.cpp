@@ -94,7 +94,10 @@ void DemOutput::on_series(const dem::DemSystem& system) {
 }
 
 void write_particle_vtu(const std::string& path, const dem::DemSystem& system) {
-  const auto& p = system.particles();
+  write_particle_vtu(path, system.particles(), system.contact_counts());
+}
+
+void write_particle_vtu(const std::string& path, const dem::ParticleStore& p, const std::vector<int>& counts) {
   const std::size_t n = p.size();
   VtuField radius{"radius", 1, p.radius};
   VtuField velocity{"velocity", 3, {}}, spin{"angular_velocity", 3, {}}, contacts{"contact_count", 1, {}},
@@ -108,7 +111,7 @@ void write_particle_vtu(const std::string& path, const dem::DemSystem& system) {
     }
     id.values.push_back(static_cast<double>(p.id[i]));
   }
-  for (int c : system.contact_counts()) contacts.values.push_back(c);
+  for (int c : counts) contacts.values.push_back(c);
   write_vtu(path, p.position, {}, {radius, velocity, spin, contacts, id});
 }
 

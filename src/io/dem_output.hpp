@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "dem/energy_ledger.hpp"
+#include "dem/particles.hpp"
 #include "io/csv.hpp"
 #include "io/progress.hpp"
 #include "io/vtu.hpp"
@@ -35,5 +36,8 @@ std::vector<double> energy_row(double t, const dem::EnergyLedger& ledger);
 
 /// Writes one snapshot of the particles: radius, velocity, angular velocity, contact count, id.
 void write_particle_vtu(const std::string& path, const dem::DemSystem& system);
+/// The same with contact counts given (e.g. including the structure's faces).
+void write_particle_vtu(const std::string& path, const dem::ParticleStore& particles,
+                        const std::vector<int>& contact_counts);
 
 }  // namespace pdamp::io

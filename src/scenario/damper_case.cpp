@@ -1,0 +1,73 @@
+#include "scenario/damper_case.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "scenario/dem_case.hpp"
+
+namespace pdamp::scenario {
+
+DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const fem::StructuralModel model(damper.mesh, damper.structure);
+  fem::StructuralDynamics structure(model, damper.dynamics);
+  dem::ParticleStore store;
+  store.reserve(damper.particles.size());
+  for (const dem::ParticleInit& p : damper.particles) store.add(p, damper.powder.density);
+  dem::DemSystem powder(damper.powder, std::move(store), {});
+  coupling::CoupledSystem system(powder, structure,
+                                 coupling::make_interface(model.mesh(), model.mesh().face_set(damper.interface_set)),
+                                 damper.coupling, damper.face_friction);
+  const std::int32_t monitor = model.mesh().single_node(damper.monitor);
+  const DamperView view{system, model, monitor};
+
+  DamperRunResult result;
+  result.n_particles = damper.particles.size();
+  result.n_free_dofs = model.n_free_dofs();
+  result.n_interface_dofs = system.faces().surface().n_dofs();
+  result.structure_mass = model.total_mass();
+  result.initial_max_overlap = system.max_overlap();
+  const double dt = damper.dynamics.dt;
+  const std::int64_t n_steps = step_count(damper.duration, dt);
+  auto every = [dt, n_steps](double interval) {
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
+  };
+  const std::int64_t series_every = every(damper.series_interval);
+  const std::int64_t snapshot_every = every(damper.snapshot_interval);
+  auto record = [&]() {
+    const fem::StructureState& s = structure.state();
+    result.time.push_back(s.time);
+    result.monitor_displacement.push_back(s.node_displacement(monitor));
+  };
+  result.time.reserve(n_steps + 1);
+  result.monitor_displacement.reserve(n_steps + 1);
+  record();
+  observer.on_step(view);
+  observer.on_series(view);
+  int snapshot = 0;
+  observer.on_snapshot(view, snapshot++);
+  result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const auto t_run = Clock::now();
+  for (std::int64_t k = 1; k <= n_steps; ++k) {
+    system.step();
+    record();
+    observer.on_step(view);
+    if (k % series_every == 0 || k == n_steps) observer.on_series(view);
+    if (k % snapshot_every == 0 || k == n_steps) observer.on_snapshot(view, snapshot++);
+    if (k % 20 == 0 || k == n_steps) {
+      observer.on_progress(
+          {k, n_steps, structure.state().time, std::chrono::duration<double>(Clock::now() - t_run).count()});
+    }
+  }
+  result.n_steps = n_steps;
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  result.coupling = system.statistics();
+  result.structure = structure.statistics();
+  result.powder_energy = system.powder_energy();
+  result.interface_energy = system.interface_energy();
+  result.max_overlap = system.max_overlap();
+  return result;
+}
+
+}  // namespace pdamp::scenario

@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Plots a pdamp study (study.csv and the variants' folders) to PNG.
+
+--decay FILE  the monitor displacement against time of every variant, overlaid (variants/<label>/monitor.csv)
+--trend FILE  each --y key against the varied key --x: one line per combination of the --group keys, the mean
+              over the rows sharing an x (seeds) with min/max error bars
+Rows whose status is not ok are left out when study.csv has a status column.
+"""
+import argparse
+import csv
+import os
+import sys
+
+
+def number(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
+
+
+def ok_rows(rows):
+    return [r for r in rows if r.get("status", "ok") == "ok"]
+
+
+def read_monitor(path, component):
+    t, u = [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            t.append(1e3 * float(row["t"]))
+            u.append(1e3 * float(row[component]))
+    return t, u
+
+
+def plot_decay(plt, rows, variants_dir, component, png_path):
+    fig, ax = plt.subplots(figsize=(9, 5))
+    n_lines = 0
+    for row in ok_rows(rows):
+        path = os.path.join(variants_dir, row["label"], "monitor.csv")
+        if not os.path.isfile(path):
+            continue
+        t, u = read_monitor(path, component)
+        ax.plot(t, u, linewidth=0.9, label=row["label"])
+        n_lines += 1
+    if n_lines == 0:
+        plt.close(fig)
+        print("plot_study.py: no monitor.csv of a finished variant, decay plot skipped", file=sys.stderr)
+        return
+    ax.set_xlabel("t [ms]")
+    ax.set_ylabel(f"monitor {component} [mm]")
+    ax.set_title("decay of the monitor displacement")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize=7, ncol=max(1, n_lines // 12))
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+
+
+def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
+    rows = ok_rows(rows)
+    x_numeric = all(number(r[x_key]) is not None for r in rows)
+    categories = []  # x values in order of appearance when they are not numbers (e.g. gravity vectors)
+    for r in rows:
+        if r[x_key] not in categories:
+            categories.append(r[x_key])
+    x_of = (lambda text: number(text)) if x_numeric else (lambda text: float(categories.index(text)))
+    fig, axes = plt.subplots(len(y_keys), 1, figsize=(8, 3.2 * len(y_keys)), sharex=True, squeeze=False)
+    n_points = 0
+    for ax, y_key in zip(axes[:, 0], y_keys):
+        groups = {}
+        for r in rows:
+            y = number(r.get(y_key))
+            if y is None:
+                continue
+            group = tuple(r[k] for k in group_keys)
+            groups.setdefault(group, {}).setdefault(r[x_key], []).append(y)
+        for group, by_x in groups.items():
+            xs = sorted(by_x, key=x_of)
+            mean = [sum(by_x[x]) / len(by_x[x]) for x in xs]
+            low = [m - min(by_x[x]) for m, x in zip(mean, xs)]
+            high = [max(by_x[x]) - m for m, x in zip(mean, xs)]
+            label = ", ".join(f"{k} = {v}" for k, v in zip(group_keys, group)) or None
+            ax.errorbar([x_of(x) for x in xs], mean, yerr=[low, high], marker="o", capsize=3, label=label)
+            n_points += len(xs)
+        ax.set_ylabel(y_key)
+        ax.grid(True, alpha=0.3)
+        if group_keys and groups:
+            ax.legend(loc="best", fontsize=7)
+    if n_points == 0:
+        plt.close(fig)
+        print("plot_study.py: no values to plot against " + x_key + ", trend plot skipped", file=sys.stderr)
+        return
+    bottom = axes[-1, 0]
+    bottom.set_xlabel(x_key)
+    if not x_numeric:
+        bottom.set_xticks(range(len(categories)))
+        bottom.set_xticklabels(categories, rotation=20, fontsize=8)
+    axes[0, 0].set_title(f"against {x_key}" + (" (mean, min to max over seeds)" if "seed" in rows[0] else ""))
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("study_csv")
+    parser.add_argument("variants_dir")
+    parser.add_argument("--x", required=True, help="varied key on the x axis of the trend plot")
+    parser.add_argument("--y", default="", help="comma-separated collected keys of the trend plot")
+    parser.add_argument("--group", default="", help="comma-separated other varied keys: one line per combination")
+    parser.add_argument("--component", default="ux", help="monitor.csv column of the decay plot")
+    parser.add_argument("--decay", help="PNG of the decay curves")
+    parser.add_argument("--trend", help="PNG of the collected values against x")
+    args = parser.parse_args()
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("plot_study.py: warning: python3-matplotlib is not installed, no plots "
+              "(study.csv and study.md are written; apt-get install python3-matplotlib)", file=sys.stderr)
+        return 3
+    with open(args.study_csv, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        print(f"{args.study_csv}: no rows", file=sys.stderr)
+        return 1
+    if args.decay:
+        plot_decay(plt, rows, args.variants_dir, args.component, args.decay)
+    if args.trend and args.y:
+        plot_trend(plt, rows, args.x, [k for k in args.y.split(",") if k],
+                   [k for k in args.group.split(",") if k], args.trend)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

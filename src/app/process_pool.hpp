@@ -1,0 +1,28 @@
+#pragma once
+// Child processes run side by side, at most N at a time: the variants of a study, each a `pdamp run` of its
+// own, so that a crash or an exit() in one cannot take the others with it.
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pdamp::app {
+
+struct ChildProcess {
+  std::vector<std::string> argv;  ///< argv[0] is the program's path
+  std::string log_file;           ///< receives stdout and stderr; stdin is /dev/null
+};
+
+struct ChildOutcome {
+  int exit_code = -1;  ///< the exit status, or -1 when a signal ended the process
+  int signal = 0;      ///< the signal that ended it, else 0
+  double wall_seconds = 0.0;
+};
+
+/// Starts the processes in list order, at most `max_parallel` at a time, and calls `on_finish(index,
+/// outcome)` as each ends. Returns when all have ended. A process that cannot be started ends with exit
+/// code 127 and the reason in its log file.
+void run_processes(const std::vector<ChildProcess>& processes, int max_parallel,
+                   const std::function<void(std::size_t, const ChildOutcome&)>& on_finish);
+
+}  // namespace pdamp::app

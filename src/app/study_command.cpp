@@ -1,0 +1,285 @@
+// `pdamp study STUDY.yaml`: runs every variant of a parameter study as its own `pdamp run`, several side by
+// side, skips the ones finished before, and gathers the results into tables and plots (docs/study.md).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "app/commands.hpp"
+#include "app/process_pool.hpp"
+#include "core/error.hpp"
+#include "io/config_reader.hpp"
+#include "io/json.hpp"
+#include "io/plot.hpp"
+#include "io/progress.hpp"
+#include "io/study_config.hpp"
+#include "io/study_results.hpp"
+
+namespace pdamp::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct StudyOptions {
+  std::string study_file;
+  std::string out_dir;
+  int jobs = 1;
+  int threads = 0;  ///< per variant; 0: the cores shared out among the jobs
+  bool dry_run = false;
+  bool plot = true;
+};
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string shell_quoted(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+/// The last non-empty line of a log, which is where pdamp puts its error message.
+std::string last_line(const std::string& text) {
+  std::size_t end = text.find_last_not_of("\n\r ");
+  if (end == std::string::npos) return "";
+  const std::size_t begin = text.rfind('\n', end);
+  return text.substr(begin == std::string::npos ? 0 : begin + 1,
+                     end + 1 - (begin == std::string::npos ? 0 : begin + 1));
+}
+
+std::string strip_prefix(std::string text, const std::string& prefix) {
+  if (text.rfind(prefix, 0) == 0) text.erase(0, prefix.size());
+  return text;
+}
+
+std::string describe(const io::StudyConfig& config, const io::StudyVariant& variant) {
+  std::vector<std::string> parts;
+  for (std::size_t k = 0; k < config.varied_keys.size(); ++k)
+    parts.push_back(fmt::format("{} = {}", config.varied_keys[k], variant.values[k]));
+  if (variant.seed) parts.push_back(fmt::format("{} = {}", config.seed_key, *variant.seed));
+  return fmt::format("{}", fmt::join(parts, ", "));
+}
+
+/// A scratch folder removed when it goes out of scope.
+class ScratchFolder {
+ public:
+  explicit ScratchFolder(fs::path path) : path_(std::move(path)) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchFolder() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  ScratchFolder(const ScratchFolder&) = delete;
+  ScratchFolder& operator=(const ScratchFolder&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// `pdamp check` of every variant, before anything is written: a value the case's own rules refuse (a
+/// negative friction, a face set the mesh lacks) stops the study with the variant's label and the message.
+void check_variants(const io::StudyConfig& config, const std::string& executable, int jobs) {
+  const ScratchFolder scratch(fs::temp_directory_path() / fmt::format("pdamp_study_check_{}", ::getpid()));
+  std::vector<ChildProcess> checks;
+  for (const io::StudyVariant& variant : config.variants) {
+    const fs::path file = scratch.path() / (variant.label + ".yaml");
+    io::write_text_file(file.string(), variant.case_text);
+    checks.push_back(
+        {{executable, "check", file.string()}, (scratch.path() / (variant.label + ".log")).string()});
+  }
+  std::vector<std::string> problems;
+  run_processes(checks, jobs, [&](std::size_t index, const ChildOutcome& outcome) {
+    if (outcome.exit_code == 0) return;
+    const io::StudyVariant& variant = config.variants[index];
+    std::string message = strip_prefix(last_line(read_text(checks[index].log_file)), "pdamp: error: ");
+    message = strip_prefix(message, checks[index].argv[2] + ": ");
+    problems.push_back(fmt::format("variant {} ({}): {}", variant.label, describe(config, variant), message));
+  });
+  if (!problems.empty()) {
+    std::sort(problems.begin(), problems.end());
+    const std::size_t n_problems = problems.size(), n_shown = 10;
+    if (n_problems > n_shown) {
+      problems.resize(n_shown);
+      problems.push_back(fmt::format("... and {} more", n_problems - n_shown));
+    }
+    throw Error(fmt::format("{}: {} of {} variants are not valid cases:\n  {}", config.file, n_problems,
+                            config.variants.size(), fmt::join(problems, "\n  ")));
+  }
+}
+
+/// A variant is done when its summary.json says ok and its case.yaml is the one the study would write now.
+bool is_done(const fs::path& folder, const io::StudyVariant& variant) {
+  const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
+  return status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
+         read_text(folder / "case.yaml") == variant.case_text;
+}
+
+/// Renders decay.png and trend.png where their data exist; returns the plots written.
+std::vector<std::string> plot_study(const io::StudyConfig& config,
+                                    const std::vector<io::VariantResult>& results, const fs::path& out_dir) {
+  const auto ok = [](const io::VariantResult& r) { return r.status == "ok"; };
+  const bool decay = std::any_of(results.begin(), results.end(),
+                                 [&](const io::VariantResult& r) { return ok(r) && r.has_monitor; });
+  bool trend = false;
+  for (const std::string& y : config.plot.y) {
+    const std::size_t column = static_cast<std::size_t>(
+        std::find(config.collect.begin(), config.collect.end(), y) - config.collect.begin());
+    for (const io::VariantResult& r : results) trend = trend || (ok(r) && !r.collected[column].empty());
+  }
+  fs::remove(out_dir / "decay.png");  // a plot of an earlier run must not pass for this one's
+  fs::remove(out_dir / "trend.png");
+  if (!decay && !trend) return {};
+  // One line per combination of the other varied keys; zipped keys move together, so they make one line.
+  std::vector<std::string> others;
+  for (const std::string& key : config.varied_keys) {
+    if (key != config.plot.x && config.combine == "product") others.push_back(key);
+  }
+  std::string arguments = fmt::format(
+      "{} {} --x {} --component {}", shell_quoted((out_dir / "study.csv").string()),
+      shell_quoted((out_dir / "variants").string()), shell_quoted(config.plot.x), config.plot.component);
+  if (!others.empty()) arguments += " --group " + shell_quoted(fmt::format("{}", fmt::join(others, ",")));
+  std::vector<std::string> written;
+  if (decay) {
+    arguments += " --decay " + shell_quoted((out_dir / "decay.png").string());
+    written.push_back((out_dir / "decay.png").string());
+  }
+  if (trend) {
+    arguments +=
+        fmt::format(" --y {} --trend {}", shell_quoted(fmt::format("{}", fmt::join(config.plot.y, ","))),
+                    shell_quoted((out_dir / "trend.png").string()));
+    written.push_back((out_dir / "trend.png").string());
+  }
+  if (!io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_study.py", arguments)) return {};
+  std::erase_if(written, [](const std::string& png) { return !fs::is_regular_file(png); });
+  return written;
+}
+
+int run_study(const StudyOptions& options) {
+  const io::StudyConfig config = io::read_study_file(options.study_file);
+  const fs::path out_dir = options.out_dir.empty() ? fs::path("results") / fs::path(options.study_file).stem()
+                                                   : fs::path(options.out_dir);
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = options.threads > 0 ? options.threads : std::max(1, cores / options.jobs);
+  const std::string executable = fs::read_symlink("/proc/self/exe").string();
+  check_variants(config, executable, options.jobs);
+
+  const std::size_t n_variants = config.variants.size();
+  std::vector<bool> done(n_variants);
+  for (std::size_t v = 0; v < n_variants; ++v)
+    done[v] = is_done(out_dir / "variants" / config.variants[v].label, config.variants[v]);
+  const std::size_t n_done_before = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
+
+  if (options.dry_run) {
+    fmt::print(
+        "{}: {} variants of the {} case {}, {} done; would run {} ({} at a time, {} threads each) into {}\n",
+        config.file, n_variants, config.base_kind, config.base_file, n_done_before,
+        n_variants - n_done_before, options.jobs, threads, out_dir.string());
+    for (std::size_t v = 0; v < n_variants; ++v) {
+      fmt::print("  {:<8} {}  ({})\n", done[v] ? "done" : "run", config.variants[v].label,
+                 describe(config, config.variants[v]));
+    }
+    return 0;
+  }
+
+  fs::create_directories(out_dir / "variants");
+  io::write_yaml_file((out_dir / "study.resolved.yaml").string(), config.resolved);
+  std::vector<ChildProcess> runs;
+  std::vector<std::size_t> run_variant;  // the variant of each run
+  for (std::size_t v = 0; v < n_variants; ++v) {
+    const io::StudyVariant& variant = config.variants[v];
+    const fs::path folder = out_dir / "variants" / variant.label;
+    if (done[v]) {
+      fmt::print(stderr, "pdamp study: skip {} (done before, case unchanged)\n", variant.label);
+      continue;
+    }
+    // A clean folder: files of an earlier, different or failed run must not mix with the new ones.
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    io::write_text_file((folder / "case.yaml").string(), variant.case_text);
+    ChildProcess run;
+    run.argv = {executable, "run",       (folder / "case.yaml").string(), "--out", folder.string(),
+                "--quiet",  "--threads", std::to_string(threads)};
+    if (!options.plot) run.argv.push_back("--no-plot");
+    run.log_file = (folder / "run.log").string();
+    runs.push_back(std::move(run));
+    run_variant.push_back(v);
+  }
+  fmt::print(stderr,
+             "pdamp study: {} variants, {} done before; running {} ({} at a time, {} threads each) into {}\n",
+             n_variants, n_done_before, runs.size(), options.jobs, threads, out_dir.string());
+
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t n_finished = 0, n_failed = 0;
+  run_processes(runs, options.jobs, [&](std::size_t index, const ChildOutcome& outcome) {
+    const std::size_t v = run_variant[index];
+    const io::StudyVariant& variant = config.variants[v];
+    const fs::path folder = out_dir / "variants" / variant.label;
+    const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
+    const bool ok = outcome.exit_code == 0 && status && *status == "ok";
+    ++n_finished;
+    n_failed += !ok;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = elapsed / n_finished * (runs.size() - n_finished);
+    const std::string how = ok ? "ok"
+                               : fmt::format("FAILED ({}), see {}",
+                                             outcome.signal ? fmt::format("signal {}", outcome.signal)
+                                                            : fmt::format("exit {}", outcome.exit_code),
+                                             runs[index].log_file);
+    fmt::print(stderr, "pdamp study: [{}/{}] {} {} in {:.1f} s{} | ETA {}\n", n_done_before + n_finished,
+               n_variants, variant.label, how, outcome.wall_seconds,
+               n_failed ? fmt::format(" | {} failed", n_failed) : "", io::ProgressLine::format_duration(eta));
+  });
+
+  std::vector<io::VariantResult> results;
+  std::vector<std::string> failed;
+  for (std::size_t v = 0; v < n_variants; ++v) {
+    const fs::path folder = out_dir / "variants" / config.variants[v].label;
+    results.push_back(io::collect_variant(config, folder.string(), "failed"));
+    if (results.back().status != "ok") failed.push_back(config.variants[v].label);
+  }
+  io::write_text_file((out_dir / "study.csv").string(), io::study_csv(config, results));
+  io::write_text_file((out_dir / "study.md").string(), io::study_markdown(config, results));
+  const std::vector<std::string> plots =
+      options.plot ? plot_study(config, results, out_dir) : std::vector<std::string>{};
+  if (options.plot && plots.empty())
+    fmt::print(stderr, "pdamp study: no plots (no data, or see above); the tables are written\n");
+
+  fmt::print("pdamp study: {} of {} variants ok{}\n", n_variants - failed.size(), n_variants,
+             failed.empty() ? "" : fmt::format("; failed: {}", fmt::join(failed, ", ")));
+  fmt::print("pdamp study: tables {} and {}{}\n", (out_dir / "study.csv").string(),
+             (out_dir / "study.md").string(),
+             plots.empty() ? "" : fmt::format("; plots {}", fmt::join(plots, ", ")));
+  return failed.empty() ? 0 : kExitRunFailed;
+}
+
+}  // namespace
+
+void add_study_command(CLI::App& app, Action& action) {
+  auto options = std::make_shared<StudyOptions>();
+  CLI::App* study = app.add_subcommand(
+      "study", "Run a parameter study (kind: study): every variant of a base case, then tables and plots");
+  study->add_option("study", options->study_file, "Study file (YAML)")->required()->check(CLI::ExistingFile);
+  study->add_option("--out", options->out_dir, "Output folder (default: results/<study name>)");
+  study->add_option("--jobs", options->jobs, "Variants run side by side (default 1)")
+      ->check(CLI::Range(1, 256));
+  study
+      ->add_option("--threads", options->threads,
+                   "OpenMP threads of each variant (default: the cores divided among the jobs)")
+      ->check(CLI::Range(1, 1024));
+  study->add_flag("--dry-run", options->dry_run,
+                  "Validate, list the variants and what would run; write nothing");
+  study->add_flag("!--no-plot", options->plot, "Render no PNG plots (neither the study's nor the variants')");
+  study->callback([options, &action] { action = [options] { return run_study(*options); }; });
+}
+
+}  // namespace pdamp::app

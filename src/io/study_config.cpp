@@ -321,8 +321,12 @@ std::string default_label(const std::vector<VariedKey>& keys, const std::vector<
                           const std::optional<std::int64_t>& seed) {
   std::vector<std::string> parts;
   for (std::size_t k = 0; k < keys.size(); ++k) {
-    const KeyStep& last = keys[k].steps.back();
-    const std::string name = last.is_index() ? path_text(keys[k].steps, keys[k].steps.size()) : last.key;
+    // The last key with the indices after it: loads[0].pressure -> pressure, walls[0].point[2] -> point_2.
+    const std::vector<KeyStep>& steps = keys[k].steps;
+    std::size_t last_key = steps.size() - 1;
+    while (steps[last_key].is_index()) --last_key;
+    std::string name = steps[last_key].key;
+    for (std::size_t s = last_key + 1; s < steps.size(); ++s) name += fmt::format("_{}", steps[s].index);
     parts.push_back(folder_name(name) + "_" + folder_name(keys[k].texts[choice[k]]));
   }
   if (seed) parts.push_back(fmt::format("seed{}", *seed));

@@ -80,7 +80,9 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
             low = [m - min(by_x[x]) for m, x in zip(mean, xs)]
             high = [max(by_x[x]) - m for m, x in zip(mean, xs)]
             label = ", ".join(f"{k} = {v}" for k, v in zip(group_keys, group)) or None
-            ax.errorbar([x_of(x) for x in xs], mean, yerr=[low, high], marker="o", capsize=3, label=label)
+            # Categories (e.g. gravity vectors) have no order between them: markers only, no connecting line.
+            ax.errorbar([x_of(x) for x in xs], mean, yerr=[low, high], marker="o", capsize=3, label=label,
+                        linestyle="-" if x_numeric else "none")
             n_points += len(xs)
         ax.set_ylabel(y_key)
         ax.grid(True, alpha=0.3)

@@ -1,0 +1,71 @@
+#pragma once
+// Shared pieces of the command-line tests: a scratch folder per test, and running the real binary
+// (PDAMP_BINARY) or a shell command in it with stdout, stderr and the exit code captured.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+namespace pdamp::testing_cli {
+
+namespace fs = std::filesystem;
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+inline std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+inline std::string quoted(const std::string& text) {
+  return "'" + text + "'";
+}
+
+/// Debian's interpreter carries python3-meshio (scripts/setup.sh); a python3 first on PATH may not.
+inline std::string python() {
+  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
+/// A fixture with a fresh scratch folder named after the test, kept when the test fails.
+class ScratchTest : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pdamp_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->test_suite_name()) + "_" +
+            testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
+
+  CommandResult shell(const std::string& command) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    const std::string line = "cd " + quoted(dir_.string()) + " && " + command + " >" + quoted(out.string()) +
+                             " 2>" + quoted(err.string());
+    const int status = std::system(line.c_str());
+    CommandResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out);
+    r.err = read_file(err);
+    fs::remove(out);
+    fs::remove(err);
+    return r;
+  }
+  CommandResult pdamp(const std::string& arguments) const {
+    return shell(quoted(PDAMP_BINARY) + " " + arguments + " </dev/null");
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace pdamp::testing_cli

@@ -1,0 +1,118 @@
+// `pdamp run` of a damper (kind: damper) end to end on a small filled beam: the output folder is complete
+// (monitor, coupling and energy series, one ParaView collection holding particles and mesh at the same times,
+// a summary with the coupling statistics), the coupled energy balance closes, and bad input is refused with
+// the key and value.
+#include <sstream>
+#include <string>
+
+#include "cli_support.hpp"
+
+namespace {
+
+using namespace pdamp::testing_cli;
+
+// A 6 x 6 x 20 mm beam with a 4 x 4 x 16 mm cavity holding 4 x 4 x 16 particles of 1 mm on a grid, loaded
+// sideways (ramp 0.2 ms, release at 0.25 ms), 0.5 ms in all.
+const std::string kDamper = R"(kind: damper
+time: {dt: 2.5e-6, duration: 5.0e-4}
+mesh:
+  box:
+    size: [0.006, 0.006, 0.020]
+    element_size: 0.001
+    cavities:
+      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
+loads:
+  - face_set: load
+    pressure: 2.0e5
+    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+packing:
+  generate:
+    distribution: {d50: 1.0e-3}
+    arrangement: grid
+    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
+output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
+)";
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+class DamperCli : public ScratchTest {};
+
+TEST_F(DamperCli, RunWritesACompleteCoupledOutputFolder) {
+  write("damper.yaml", kDamper);
+  const CommandResult r = pdamp("run damper.yaml --out out --quiet --threads 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The summary, read by Python's json: status, counts, coupling statistics, and the coupled balance.
+  write("check.py", R"(import json, sys, csv
+s = json.load(open("out/summary.json"))
+assert s["status"] == "ok", s
+assert s["n_particles"] == 256, s["n_particles"]
+assert 1.0 <= s["coupling_iterations_mean"] <= 3.0, s["coupling_iterations_mean"]
+assert s["coupling_iterations_max"] >= 1 and s["coupling_steps_at_cap"] == 0
+assert abs(s["tip_release_m"]) > 1e-8, s["tip_release_m"]
+assert s["peak_rss_mb"] > 0
+rows = list(csv.DictReader(open("out/energy.csv")))
+last = rows[-1]
+moved = abs(float(last["interface_work_on_particles"]))
+assert moved > 0, moved
+assert abs(float(last["total_closure"])) < 1e-2 * moved, (last["total_closure"], moved)
+monitor = list(csv.reader(open("out/monitor.csv")))
+assert monitor[0] == ["t", "ux", "uy", "uz"], monitor[0]
+assert len(monitor) == 1 + 201, len(monitor)
+coupling = list(csv.DictReader(open("out/coupling.csv")))
+assert len(coupling) == 201 and all(int(float(c["iterations"])) >= 1 for c in coupling[1:])
+print("ok")
+)");
+  const CommandResult check = shell(python() + " check.py");
+  EXPECT_EQ(check.exit_code, 0) << check.err << read_file(dir_ / "out/summary.json");
+  // One collection: particles (part 0) and mesh (part 1) at every snapshot time, each readable by meshio.
+  const CommandResult pvd =
+      shell(python() + " " + quoted(std::string(PDAMP_SOURCE_DIR) + "/tests/app/check_vtu.py") + " out/damper.pvd");
+  ASSERT_EQ(pvd.exit_code, 0) << pvd.err;
+  std::istringstream lines(pvd.out);
+  std::string word, file;
+  double time = 0.0;
+  int part = 0, points = 0, particles_sets = 0, mesh_sets = 0;
+  while (lines >> word >> time >> part >> file >> points) {
+    ASSERT_EQ(word, "dataset");
+    if (part == 0) {
+      ++particles_sets;
+      EXPECT_EQ(points, 256) << file;
+    } else {
+      ++mesh_sets;
+      EXPECT_EQ(points, 7 * 7 * 21 - 3 * 3 * 15) << file;  // no nodes inside the cavity
+    }
+  }
+  EXPECT_EQ(particles_sets, 3);
+  EXPECT_EQ(mesh_sets, 3);
+}
+
+TEST_F(DamperCli, BadInputIsRefusedWithTheKeyAndValue) {
+  struct BadCase {
+    std::string from, to, expected;
+  };
+  const BadCase cases[] = {
+      {"min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]", "min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.0195]",
+       "beyond the cavity"},
+      {"kind: damper", "kind: damper\ninterface: walls", "interface: 'walls' is not a face set of the mesh"},
+      {"kind: damper", "kind: damper\norientation: upright\ngravity: [0, 0, -9.81]", "gravity: give either orientation or gravity"},
+      {"kind: damper", "kind: damper\norientation: sideways", "orientation"},
+      {"time: {dt: 2.5e-6", "time: {dt: 2.5e-4", "time.dt"},
+      {"powder: {density: 8000,", "coupling: {tolerance: -1}\npowder: {density: 8000,", "coupling.tolerance: -1"},
+      {"powder: {density: 8000,", "coupling: {relaxation: magic}\npowder: {density: 8000,", "coupling.relaxation"},
+  };
+  for (const BadCase& c : cases) {
+    write("bad.yaml", replaced(kDamper, c.from, c.to));
+    const CommandResult r = pdamp("run bad.yaml --out bad_out --quiet");
+    EXPECT_EQ(r.exit_code, 2) << c.to;
+    EXPECT_NE(r.err.find(c.expected), std::string::npos) << "expected '" << c.expected << "' in: " << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "bad_out" / "summary.json"));
+  }
+}
+
+}  // namespace

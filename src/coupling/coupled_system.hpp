@@ -90,6 +90,7 @@ class CoupledSystem {
 
   const CouplingStepReport& report() const { return report_; }
   const CouplingStatistics& statistics() const { return statistics_; }
+  void reset_statistics() { statistics_ = {}; }
   const InterfaceEnergy& interface_energy() const { return interface_energy_; }
   const FaceContactField& faces() const { return faces_; }
   const CouplingParams& params() const { return params_; }

@@ -125,13 +125,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   check_time_step(time, d.dynamics.dt, d.powder.law, d.powder.density, r_min);
   time.finish();
 
-  MapReader newton = top.map("newton", false);
-  fem::NewtonParams& n = d.dynamics.newton;
-  n.residual_tolerance = newton.number("residual_tolerance", n.residual_tolerance, greater_than(0.0));
-  n.increment_tolerance = newton.number("increment_tolerance", n.increment_tolerance, greater_than(0.0));
-  n.max_iterations = static_cast<int>(newton.integer("max_iterations", n.max_iterations, 1));
-  n.reuse_factor = newton.boolean("reuse_factor", n.reuse_factor);
-  newton.finish();
+  read_newton(top, d.dynamics.newton);
 
   MapReader coupling = top.map("coupling", false);
   coupling::CouplingParams& cp = d.coupling;

@@ -179,6 +179,15 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
   }
 }
 
+void read_newton(MapReader& top, fem::NewtonParams& n) {
+  MapReader newton = top.map("newton", false);
+  n.residual_tolerance = newton.number("residual_tolerance", n.residual_tolerance, greater_than(0.0));
+  n.increment_tolerance = newton.number("increment_tolerance", n.increment_tolerance, greater_than(0.0));
+  n.max_iterations = static_cast<int>(newton.integer("max_iterations", n.max_iterations, 1));
+  n.reuse_factor = newton.boolean("reuse_factor", n.reuse_factor);
+  newton.finish();
+}
+
 StructureCaseConfig read_structure_case(const YAML::Node& root, const std::string& base_dir) {
   StructureCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
@@ -193,13 +202,7 @@ StructureCaseConfig read_structure_case(const YAML::Node& root, const std::strin
   config.dynamics.rho_inf = time.number("rho_inf", 0.8, in_range(0.0, 1.0));
   time.finish();
 
-  MapReader newton = top.map("newton", false);
-  fem::NewtonParams& n = config.dynamics.newton;
-  n.residual_tolerance = newton.number("residual_tolerance", n.residual_tolerance, greater_than(0.0));
-  n.increment_tolerance = newton.number("increment_tolerance", n.increment_tolerance, greater_than(0.0));
-  n.max_iterations = static_cast<int>(newton.integer("max_iterations", n.max_iterations, 1));
-  n.reuse_factor = newton.boolean("reuse_factor", n.reuse_factor);
-  newton.finish();
+  read_newton(top, config.dynamics.newton);
 
   MapReader output = top.map("output", false);
   config.snapshot_interval = output.number("snapshot_interval", config.duration / 20.0, at_least(0.0));

@@ -28,6 +28,9 @@ struct StructureCaseConfig {
 /// structure-only and damper cases alike. `base_dir` resolves relative file names.
 void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config);
 
+/// Reads the optional `newton:` map into n (defaults: n's values).
+void read_newton(MapReader& top, fem::NewtonParams& n);
+
 /// Reads and validates a whole structure-only case.
 StructureCaseConfig read_structure_case(const YAML::Node& root, const std::string& base_dir);
 

@@ -1,0 +1,133 @@
+// Cost of the coupled step on the paper's beam (MODEL.md section 5: 20 x 20 x 132 mm, 18 x 18 x 110 mm cavity,
+// h = 1 mm, dt = 2.5 us) filled with a packing, against its parts measured in the same run:
+//   A: the powder alone, in the cavity's six walls as DEM plane walls (DemSystem::step);
+//   B: the empty structure alone under the same load (StructuralDynamics::advance);
+//   C: the coupled step (CoupledSystem::step), Taylor predictor, epsilon 1e-3.
+// The three run in interleaved rounds (so that the shared machine's noise hits them alike), each starting
+// with the paper's load ramp; the overhead is median(C) - median(A) - median(B).
+//
+// Usage: bench_coupled_step PACKING.csv [rounds=5] [steps_per_round=20] [threads=2]
+// PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <vector>
+
+#include "coupling/coupled_system.hpp"
+#include "dem/dem_system.hpp"
+#include "fem/dynamics.hpp"
+#include "fem/mesh.hpp"
+#include "fem/structure.hpp"
+#include "io/dem_config.hpp"
+#include "scenario/dem_case.hpp"
+#include "scenario/jammed_box.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+template <typename F>
+void time_steps(int n, std::vector<double>& out, F&& step) {
+  for (int k = 0; k < n; ++k) {
+    const auto t0 = Clock::now();
+    step();
+    out.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace pdamp;
+  if (argc < 2) {
+    fmt::print(stderr, "usage: bench_coupled_step PACKING.csv [rounds=5] [steps_per_round=20] [threads=2]\n");
+    return 2;
+  }
+  const int rounds = argc > 2 ? std::atoi(argv[2]) : 5;
+  const int per_round = argc > 3 ? std::atoi(argv[3]) : 20;
+  const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
+  omp_set_num_threads(threads);
+  try {
+    std::vector<dem::ParticleInit> particles = io::read_particle_csv(argv[1]);
+    const Vec3 cavity_lo{0.001, 0.001, 0.002}, cavity_hi{0.019, 0.019, 0.112};
+    double r_min = 1.0, phi = 0.0;
+    for (auto& p : particles) {
+      p.position += cavity_lo;
+      r_min = std::min(r_min, p.radius);
+      phi += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+    }
+    phi /= 0.018 * 0.018 * 0.110;
+
+    dem::DemParams dp;
+    dp.law.normal_stiffness = 5642.0;
+    dp.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
+    dp.law.damping_factor = dem::damping_factor_from_restitution(0.4);
+    dp.law.friction = 0.4;
+    dp.density = 8000.0;
+    dp.gravity = {0, 0, -9.81};
+    dp.dt = 2.5e-6;
+    dp.skin = 0.2 * r_min;
+    dp.n_threads = threads;
+    auto store = [&] {
+      dem::ParticleStore s;
+      for (const auto& p : particles) s.add(p, dp.density);
+      return s;
+    };
+
+    fem::StructureParams sp = fem::paper_beam_params();
+    sp.gravity = {0, 0, -9.81};
+    const fem::StructuralModel model(fem::make_box_mesh(fem::BoxMeshParams{}), sp);
+    fem::DynamicsParams dyn;
+
+    // A: powder alone.
+    dem::DemSystem powder_alone(dp, store(), scenario::box_walls(cavity_lo, cavity_hi));
+    // B: structure alone.
+    fem::StructuralDynamics structure_alone(model, dyn);
+    // C: coupled.
+    fem::StructuralDynamics structure(model, dyn);
+    dem::DemSystem powder(dp, store(), {});
+    coupling::CoupledSystem coupled(powder, structure, coupling::make_interface(model.mesh(), model.mesh().face_set("cavity")),
+                                    coupling::CouplingParams{});
+    fmt::print("paper beam: {} free DOFs, {} interface DOFs; {} particles, phi {:.4f}; {} threads\n",
+               model.n_free_dofs(), coupled.faces().surface().n_dofs(), particles.size(), phi, threads);
+
+    std::vector<double> a, b, c;
+    for (int k = 0; k < 10; ++k) {  // warm-up
+      powder_alone.step();
+      structure_alone.advance();
+      coupled.step();
+    }
+    coupled.reset_statistics();
+    structure.reset_statistics();
+    for (int r = 0; r < rounds; ++r) {
+      time_steps(per_round, a, [&] { powder_alone.step(); });
+      time_steps(per_round, b, [&] { structure_alone.advance(); });
+      time_steps(per_round, c, [&] { coupled.step(); });
+    }
+    const double ma = median(a), mb = median(b), mc = median(c);
+    const coupling::CouplingStatistics& s = coupled.statistics();
+    const double n = static_cast<double>(s.n_steps);
+    fmt::print("median ms per step over {} steps each: powder alone {:.2f}, structure alone {:.2f}, sum {:.2f}; "
+               "coupled {:.2f}\n",
+               a.size(), 1e3 * ma, 1e3 * mb, 1e3 * (ma + mb), 1e3 * mc);
+    fmt::print("overhead of the coupled step: {:.2f} ms ({:+.1f} % of the sum); coupled / sum = {:.3f}\n",
+               1e3 * (mc - ma - mb), 100.0 * (mc - ma - mb) / (ma + mb), mc / (ma + mb));
+    fmt::print("coupled, per step: {:.3f} coupling iterations, {:.3f} Newton iterations; particles {:.2f} ms, "
+               "faces {:.2f} ms, structure {:.2f} ms; {} face contacts at the end\n",
+               s.mean_iterations(), structure.statistics().n_iterations / n, 1e3 * s.particle_seconds / n,
+               1e3 * s.face_seconds / n, 1e3 * s.structure_seconds / n, coupled.faces().n_touching());
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "bench_coupled_step: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

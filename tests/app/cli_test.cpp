@@ -14,7 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
+
 namespace {
+
+using namespace pdamp::testing_cli;
 
 namespace fs = std::filesystem;
 
@@ -58,58 +62,13 @@ std::string with_negative_friction() {
   return text;
 }
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string quoted(const std::string& text) {
-  return "'" + text + "'";
-}
-
-/// Debian's interpreter carries python3-meshio (scripts/setup.sh); a python3 first on PATH may not.
-std::string python() {
-  return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-}
-
-class Cli : public testing::Test {
+class Cli : public ScratchTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pdamp_cli_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-    std::ofstream(dir_ / "good.yaml") << kGoodCase;
-    std::ofstream(dir_ / "bad.yaml") << with_negative_friction();
+    ScratchTest::SetUp();
+    write("good.yaml", kGoodCase);
+    write("bad.yaml", with_negative_friction());
   }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);  // kept for inspection when a test fails
-  }
-
-  /// Runs `command` (a shell command line) in the scratch folder, capturing stdout and stderr.
-  CommandResult shell(const std::string& command) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string line = "cd " + quoted(dir_.string()) + " && " + command + " >" + quoted(out.string()) +
-                             " 2>" + quoted(err.string());
-    const int status = std::system(line.c_str());
-    CommandResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-  CommandResult pdamp(const std::string& arguments) const {
-    return shell(quoted(PDAMP_BINARY) + " " + arguments + " </dev/null");
-  }
-
-  fs::path dir_;
 };
 
 std::string first_line(const std::string& text) {

@@ -17,7 +17,11 @@
 #include <string>
 #include <vector>
 
+#include "cli_support.hpp"
+
 namespace {
+
+using namespace pdamp::testing_cli;
 
 namespace fs = std::filesystem;
 
@@ -64,20 +68,6 @@ walls:
 output: {series_interval: 2.5e-5, snapshot_interval: 0}
 )";
 
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string quoted(const std::string& text) {
-  return "'" + text + "'";
-}
-
 using Row = std::map<std::string, std::string>;
 
 /// A CSV file with a header line as rows keyed by column name (no quoted fields needed here).
@@ -108,37 +98,15 @@ bool has_matplotlib() {
   return std::system((python + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) == 0;
 }
 
-class StudyCli : public testing::Test {
+class StudyCli : public ScratchTest {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pdamp_study_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
+    ScratchTest::SetUp();
     fs::create_directories(dir_ / "cases");
-    std::ofstream(dir_ / "cases" / "beam.yaml") << kBeam;
-    std::ofstream(dir_ / "cases" / "ramp.csv") << kRamp;
-    std::ofstream(dir_ / "cases" / "powder.yaml") << kPowder;
-    std::ofstream(dir_ / "loads.yaml") << kLoadStudy;
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);  // kept for inspection when a test fails
-  }
-
-  void write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
-
-  /// Runs pdamp in the scratch folder, capturing stdout and stderr.
-  CommandResult pdamp(const std::string& arguments) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string line = "cd " + quoted(dir_.string()) + " && " + quoted(PDAMP_BINARY) + " " + arguments +
-                             " </dev/null >" + quoted(out.string()) + " 2>" + quoted(err.string());
-    const int status = std::system(line.c_str());
-    CommandResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
+    write("cases/beam.yaml", kBeam);
+    write("cases/ramp.csv", kRamp);
+    write("cases/powder.yaml", kPowder);
+    write("loads.yaml", kLoadStudy);
   }
 
   /// Expects `study` to be refused with exit code 2, a message holding every one of `expected`, and no
@@ -151,8 +119,6 @@ class StudyCli : public testing::Test {
     for (const std::string& text : expected) EXPECT_NE(r.err.find(text), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "bad_out")) << "a refused study must not create its output folder";
   }
-
-  fs::path dir_;
 };
 
 std::string replaced(std::string text, const std::string& from, const std::string& to) {

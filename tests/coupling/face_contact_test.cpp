@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "coupling/face_contact.hpp"
@@ -192,6 +193,41 @@ TEST(FaceContact, WallVelocityIsInterpolatedAtTheContactPoint) {
   const double damping = dem::normal_damping(make_law(0.0), p.mass[0]);
   EXPECT_NEAR(field.particle_force()[0].z, kStiffness * overlap + damping * speed * 1.63,
               1e-9 * kStiffness * overlap);
+}
+
+}  // namespace
+}  // namespace pdamp::coupling
+
+namespace pdamp::coupling {
+namespace {
+
+TEST(FaceContact, AdhesionPullOffForceIsFourPiGammaR) {
+  // A particle pressed onto the faces, then pulled away slowly across a face edge region: the largest
+  // pulling force is the DMT pull-off force of a sphere on a wall, 4 pi gamma r (r_eff = r for walls).
+  const fem::Mesh mesh = block_mesh();
+  FaceContactParams params;
+  params.law = make_law(0.4);
+  params.law.surface_energy = 0.085;
+  params.law.adhesion_distance = 1e-6;
+  params.dt = kDt;
+  params.margin = 1e-4;
+  FaceContactField field(make_interface(mesh, mesh.face_set("z_max")), params);
+  const double r = 0.4e-3;
+  const std::vector<Vec3> steps(field.surface().n_nodes(), Vec3{});
+  const double speed = 1e-3;  // m/s, slow: the dashpot's share is negligible
+  double largest_pull = 0.0;
+  bool released = false;
+  for (int k = 0; k < 6000; ++k) {
+    const double z = 0.001 + r - 2e-6 + speed * kDt * k;  // from 2 um overlap to 13 um apart
+    dem::ParticleStore p = one_particle({0.002, 0.0021, z}, r, {0, 0, speed});
+    field.evaluate(p, field.surface().reference, steps, kDt);
+    field.commit();
+    largest_pull = std::max(largest_pull, -field.particle_force()[0].z);
+    if (z - 0.001 - r > 1.5e-6) released = released || field.particle_force()[0] == Vec3{};
+  }
+  const double pull_off = 4.0 * std::numbers::pi * 0.085 * r;
+  EXPECT_NEAR(largest_pull, pull_off, 0.01 * pull_off);
+  EXPECT_TRUE(released);  // snapped off beyond the adhesion distance
 }
 
 }  // namespace

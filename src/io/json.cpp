@@ -70,6 +70,18 @@ JsonObject& JsonObject::set(const std::string& key, const std::vector<double>& v
   kinds_.push_back(0);
   return *this;
 }
+JsonObject& JsonObject::set(const std::string& key, const std::vector<std::string>& values) {
+  std::string list = "[";
+  for (std::size_t k = 0; k < values.size(); ++k) list += (k ? ", " : "") + json_quote(values[k]);
+  entries_.emplace_back(key, list + "]");
+  kinds_.push_back(0);
+  return *this;
+}
+JsonObject& JsonObject::set(const std::string& key, const std::vector<JsonObject>& values) {
+  arrays_.emplace_back(key, values);
+  kinds_.push_back(2);
+  return *this;
+}
 JsonObject& JsonObject::set_null(const std::string& key) {
   entries_.emplace_back(key, "null");
   kinds_.push_back(0);
@@ -85,11 +97,19 @@ std::string JsonObject::render(int indent, int depth) const {
   const std::string pad(static_cast<std::size_t>(indent * (depth + 1)), ' ');
   const std::string close_pad(static_cast<std::size_t>(indent * depth), ' ');
   std::string out = "{\n";
-  std::size_t scalar = 0, child = 0;
+  std::size_t scalar = 0, child = 0, array = 0;
   for (std::size_t k = 0; k < kinds_.size(); ++k) {
     if (kinds_[k] == 0) {
       out += pad + json_quote(entries_[scalar].first) + ": " + entries_[scalar].second;
       ++scalar;
+    } else if (kinds_[k] == 2) {
+      const auto& [key, items] = arrays_[array++];
+      out += pad + json_quote(key) + ": [";
+      for (std::size_t i = 0; i < items.size(); ++i) {
+        out += (i ? ",\n" : "\n") + pad + std::string(static_cast<std::size_t>(indent), ' ');
+        out += items[i].flat() ? items[i].render_inline() : items[i].render(indent, depth + 2);
+      }
+      out += items.empty() ? "]" : "\n" + pad + "]";
     } else {
       out +=
           pad + json_quote(children_[child].first) + ": " + children_[child].second.render(indent, depth + 1);
@@ -98,6 +118,17 @@ std::string JsonObject::render(int indent, int depth) const {
     out += k + 1 < kinds_.size() ? ",\n" : "\n";
   }
   return out + close_pad + "}";
+}
+
+bool JsonObject::flat() const {
+  return children_.empty() && arrays_.empty();
+}
+
+std::string JsonObject::render_inline() const {
+  std::string out = "{";
+  for (std::size_t k = 0; k < entries_.size(); ++k)
+    out += (k ? ", " : "") + json_quote(entries_[k].first) + ": " + entries_[k].second;
+  return out + "}";
 }
 
 std::string JsonObject::dump(int indent) const {

@@ -20,15 +20,21 @@ class JsonObject {
   JsonObject& set(const std::string& key, const char* value) { return set(key, std::string(value)); }
   JsonObject& set(const std::string& key, const JsonObject& value);
   JsonObject& set(const std::string& key, const std::vector<double>& values);
+  JsonObject& set(const std::string& key, const std::vector<std::string>& values);
+  /// An array of objects; objects holding only scalars are written one per line.
+  JsonObject& set(const std::string& key, const std::vector<JsonObject>& values);
   JsonObject& set_null(const std::string& key);
 
   std::string dump(int indent = 2) const;
 
  private:
   std::string render(int indent, int depth) const;
+  bool flat() const;  ///< scalars only
+  std::string render_inline() const;
   std::vector<std::pair<std::string, std::string>> entries_;  // key, rendered value (objects rendered lazily)
   std::vector<std::pair<std::string, JsonObject>> children_;
-  std::vector<int> kinds_;  // 0 scalar (entries_), 1 object (children_)
+  std::vector<std::pair<std::string, std::vector<JsonObject>>> arrays_;
+  std::vector<int> kinds_;  // 0 scalar (entries_), 1 object (children_), 2 array of objects (arrays_)
 };
 
 std::string json_quote(const std::string& text);

@@ -23,7 +23,7 @@ std::size_t checked_start_index(std::span<const double> t, std::span<const doubl
   // A start given as a multiple of dt may differ from the stored times in the last digits.
   const double tolerance = 1e-6 * (t.back() - t.front()) / static_cast<double>(t.size() - 1);
   PDAMP_REQUIRE(start_time <= t.back() - tolerance,
-                "start time {} s is not before the last sample (t = {} s)", start_time, t.back());
+                "start time {} s is not before the last sample (t = {:.9g} s)", start_time, t.back());
   return static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), start_time - tolerance) - t.begin());
 }
 
@@ -224,7 +224,7 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   result.start_time = t[checked_start_index(t, x, options.start_time)];
   for (const Extremum& e : result.extrema) (e.is_minimum ? result.n_minima : result.n_maxima) += 1;
   PDAMP_REQUIRE(result.n_minima >= 2,
-                "{} after t = {} s, zeta_1 needs 2: the signal is too short or does not oscillate",
+                "{} after t = {:.9g} s, zeta_1 needs 2: the signal is too short or does not oscillate",
                 count_of_minima(result.n_minima), result.start_time);
 
   if (options.equilibrium_method == EquilibriumMethod::kGiven) {
@@ -247,13 +247,13 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   if (a.size() >= 3) {
     result.zeta_2 = damping_ratio_from_decrement(log_decrement(a[1], a[2], 1));
   } else {
-    result.notes.push_back(
-        fmt::format("zeta_2: needs 3 local minima after t = {} s, found {}", result.start_time, a.size()));
+    result.notes.push_back(fmt::format("zeta_2: needs 3 local minima after t = {:.9g} s, found {}",
+                                       result.start_time, a.size()));
   }
   if (a.size() >= 6) {
     result.zeta_bar_5 = damping_ratio_from_decrement(log_decrement(a[0], a[5], 5));
   } else {
-    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {} s, found {}",
+    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {:.9g} s, found {}",
                                        result.start_time, a.size()));
   }
 

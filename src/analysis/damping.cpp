@@ -76,6 +76,19 @@ double difference_roughness(std::span<const Extremum> extrema, double equilibriu
   return std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();
 }
 
+/// Centred moving average over 2 h + 1 samples, for the samples i with [i - h, i + h] inside [first, n);
+/// the others keep their value (and are not used).
+std::vector<double> moving_average(std::span<const double> x, std::size_t first, std::size_t h) {
+  std::vector<double> out(x.begin(), x.end());
+  const double reference = x[first];  // sums of small differences keep tiny amplitudes about a large offset
+  for (std::size_t i = first + h; i + h < x.size(); ++i) {
+    double sum = 0.0;
+    for (std::size_t j = i - h; j <= i + h; ++j) sum += x[j] - reference;
+    out[i] = reference + sum / static_cast<double>(2 * h + 1);
+  }
+  return out;
+}
+
 std::string count_of_minima(std::size_t n) {
   return fmt::format("{} local {}", n, n == 1 ? "minimum" : "minima");
 }
@@ -219,9 +232,44 @@ double fit_equilibrium(std::span<const Extremum> extrema, int difference_order) 
 
 DampingResult analyse_decay(std::span<const double> t, std::span<const double> x,
                             const DecayOptions& options) {
+  const std::size_t first = checked_start_index(t, x, options.start_time);
+  PDAMP_REQUIRE(options.smoothing_fraction >= 0.0 && options.smoothing_fraction <= 0.5,
+                "decay analysis: smoothing fraction {}, must be in [0, 0.5]", options.smoothing_fraction);
+  const std::size_t n = t.size();
   DampingResult result;
+  result.start_time = t[first];
   result.extrema = find_extrema(t, x, options);
-  result.start_time = t[checked_start_index(t, x, options.start_time)];
+
+  // Higher modes and contact chatter move the extrema of the fundamental (2 % of the second bending mode
+  // moves them by 2 %). Two centred moving averages of a sixth of the period (a triangle of a third) damp
+  // the second cantilever mode (6.3 f) 500-fold, and change a decaying sinusoid only by a constant factor and
+  // phase: ratios of amplitudes, zero crossings and the equilibrium stay as they are.
+  std::vector<double> smoothed;
+  std::span<const double> signal = x;
+  if (options.smoothing_fraction > 0.0 && result.extrema.size() >= 3) {
+    const double period = 2.0 * (result.extrema.back().t - result.extrema.front().t) /
+                          static_cast<double>(result.extrema.size() - 1);
+    const double dt = (t.back() - t[first]) / static_cast<double>(n - 1 - first);
+    bool uniform = true;
+    for (std::size_t i = first; i + 1 < n; ++i)
+      uniform = uniform && std::abs(t[i + 1] - t[i] - dt) <= 1e-3 * dt;
+    const long half = std::lround(0.5 * (options.smoothing_fraction * period / dt - 1.0));
+    if (!uniform) {
+      result.notes.push_back("smoothing: not applied, the sampling is not uniform");
+    } else if (half >= 1 && first + 4 * static_cast<std::size_t>(half) + 3 <= n) {
+      const auto h = static_cast<std::size_t>(half);
+      smoothed = moving_average(moving_average(x, first, h), first + h, h);
+      const std::size_t lo = first + 2 * h, hi = n - 2 * h;  // where both windows hold samples after start
+      DecayOptions inner = options;
+      inner.start_time = kNotAvailable;
+      result.extrema =
+          find_extrema(t.subspan(lo, hi - lo), std::span<const double>(smoothed).subspan(lo, hi - lo), inner);
+      for (Extremum& e : result.extrema) e.sample += lo;
+      result.smoothing_samples = 2 * h + 1;
+      signal = smoothed;
+    }
+  }
+
   for (const Extremum& e : result.extrema) (e.is_minimum ? result.n_minima : result.n_maxima) += 1;
   PDAMP_REQUIRE(result.n_minima >= 2,
                 "{} after t = {:.9g} s, zeta_1 needs 2: the signal is too short or does not oscillate",
@@ -239,35 +287,19 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     PDAMP_REQUIRE(e.is_minimum ? e.x < x_eq : e.x > x_eq,
                   "decay analysis: the {} at t = {} s (x = {} m) is not {} the equilibrium {} m",
                   e.is_minimum ? "minimum" : "maximum", e.t, e.x, e.is_minimum ? "below" : "above", x_eq);
-    if (e.is_minimum) result.minima_amplitudes.push_back(x_eq - e.x);
   }
 
-  const std::vector<double>& a = result.minima_amplitudes;
-  result.zeta_1 = damping_ratio_from_decrement(log_decrement(a[0], a[1], 1));
-  if (a.size() >= 3) {
-    result.zeta_2 = damping_ratio_from_decrement(log_decrement(a[1], a[2], 1));
-  } else {
-    result.notes.push_back(fmt::format("zeta_2: needs 3 local minima after t = {:.9g} s, found {}",
-                                       result.start_time, a.size()));
-  }
-  if (a.size() >= 6) {
-    result.zeta_bar_5 = damping_ratio_from_decrement(log_decrement(a[0], a[5], 5));
-  } else {
-    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {:.9g} s, found {}",
-                                       result.start_time, a.size()));
-  }
-
+  const std::vector<Extremum>& ex = result.extrema;
   // Damped frequency from the crossings of x_eq between consecutive extrema (the release transient before the
   // first extremum and the tail after the last are left out). Noise may cross several times; their mean is
   // the crossing. An even number of half periods pairs up- with down-crossings, so that an error of x_eq,
   // which moves the two kinds of crossing in opposite directions, cancels.
   std::vector<std::pair<std::size_t, double>> crossings;  // half-period index, time
-  const std::vector<Extremum>& ex = result.extrema;
   for (std::size_t k = 0; k + 1 < ex.size(); ++k) {
     double sum = 0.0;
     int count = 0;
     for (std::size_t i = ex[k].sample; i < ex[k + 1].sample; ++i) {
-      const double y0 = x[i] - x_eq, y1 = x[i + 1] - x_eq;
+      const double y0 = signal[i] - x_eq, y1 = signal[i + 1] - x_eq;
       if ((y0 < 0.0) != (y1 < 0.0)) {
         sum += t[i] + (t[i + 1] - t[i]) * y0 / (y0 - y1);
         ++count;
@@ -294,6 +326,34 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     if (e.is_minimum) minima_times.push_back(e.t);
   result.frequency_from_minima_hz =
       static_cast<double>(minima_times.size() - 1) / (minima_times.back() - minima_times.front());
+
+  // The smoothing scales the fundamental by G = (sin(pi f N dt) / (N sin(pi f dt)))^2 (N samples per moving
+  // average); amplitudes are scaled back to the signal's.
+  if (result.smoothing_samples > 1 && std::isfinite(result.frequency_hz)) {
+    const double dt = (t.back() - t[first]) / static_cast<double>(n - 1 - first);
+    const double samples = static_cast<double>(result.smoothing_samples);
+    const double ratio = std::sin(std::numbers::pi * result.frequency_hz * samples * dt) /
+                         (samples * std::sin(std::numbers::pi * result.frequency_hz * dt));
+    if (ratio > 0.1) result.smoothing_gain = ratio * ratio;
+    for (Extremum& e : result.extrema) e.x = x_eq + (e.x - x_eq) / result.smoothing_gain;
+  }
+  for (const Extremum& e : result.extrema)
+    if (e.is_minimum) result.minima_amplitudes.push_back(x_eq - e.x);
+
+  const std::vector<double>& a = result.minima_amplitudes;
+  result.zeta_1 = damping_ratio_from_decrement(log_decrement(a[0], a[1], 1));
+  if (a.size() >= 3) {
+    result.zeta_2 = damping_ratio_from_decrement(log_decrement(a[1], a[2], 1));
+  } else {
+    result.notes.push_back(fmt::format("zeta_2: needs 3 local minima after t = {:.9g} s, found {}",
+                                       result.start_time, a.size()));
+  }
+  if (a.size() >= 6) {
+    result.zeta_bar_5 = damping_ratio_from_decrement(log_decrement(a[0], a[5], 5));
+  } else {
+    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {:.9g} s, found {}",
+                                       result.start_time, a.size()));
+  }
 
   // One damping ratio per full cycle, on the minima side and on the maxima side.
   for (std::size_t k = 0; k + 2 < ex.size(); ++k) {

@@ -27,6 +27,9 @@ struct DecayOptions {
   double reversal_fraction = 0.1;
   /// Absolute noise floor of reversals, as a fraction of the peak-to-peak range of x after start_time.
   double noise_floor_fraction = 1e-6;
+  /// analyse_decay smooths the signal before it looks for extrema: two centred moving averages, each over
+  /// this fraction of the period (estimated from the raw extrema); 0: no smoothing. find_extrema does not.
+  double smoothing_fraction = 1.0 / 6.0;
   /// Extrema are refined by a least-squares parabola through the 2 h + 1 samples around the extreme sample
   /// (h = 1: the parabola through 3 samples). A larger h averages noise.
   int vertex_half_window = 1;
@@ -67,7 +70,9 @@ struct DampingResult {
   double frequency_from_minima_hz = kNotAvailable;  ///< from the spacing of the first and last minima
   std::size_t n_half_periods = 0;  ///< half periods between the zero crossings used for frequency_hz
   std::vector<CycleDamping> zeta_of_amplitude;  ///< per cycle, in time order, minima and maxima interleaved
-  std::vector<std::string> notes;               ///< why a value is NaN
+  std::size_t smoothing_samples = 1;            ///< samples per moving average (1: not smoothed)
+  double smoothing_gain = 1.0;     ///< gain of the smoothing at frequency_hz, divided out of the amplitudes
+  std::vector<std::string> notes;  ///< why a value is NaN
 };
 
 /// delta = (1/n) ln(a_start / a_end) for amplitudes n periods apart [-].
@@ -90,8 +95,10 @@ std::vector<Extremum> find_extrema(std::span<const double> t, std::span<const do
 /// or when no level lies between all minima and all maxima.
 double fit_equilibrium(std::span<const Extremum> extrema, int difference_order = 2);
 
-/// The whole analysis of MODEL.md section 6. Throws pdamp::Error for an unusable series or fewer than 2
-/// minima after the start; with 2 to 5 minima the values that need more are NaN and `notes` says why.
+/// The whole analysis of MODEL.md section 6: extrema of the smoothed signal
+/// (DecayOptions::smoothing_fraction) after the start, x_eq, ratios, frequency, per-cycle ratios. Throws
+/// pdamp::Error for an unusable series or fewer than 2 minima after the start; with 2 to 5 minima the values
+/// that need more are NaN and `notes` says why.
 DampingResult analyse_decay(std::span<const double> t, std::span<const double> x,
                             const DecayOptions& options = {});
 

@@ -28,6 +28,7 @@ void add_damping_json(JsonObject& out, const analysis::DampingResult& result) {
       .set("start_s", result.start_time)
       .set("n_minima", result.n_minima)
       .set("n_maxima", result.n_maxima)
+      .set("smoothing_samples", result.smoothing_samples)
       .set("extrema", extrema)
       .set("zeta_of_amplitude", cycles)
       .set("notes", result.notes);

@@ -7,8 +7,8 @@ namespace pdamp::io {
 
 /// Appends to `out`: zeta_1, zeta_2, zeta_bar_5 (null when not available, with the reason in notes),
 /// frequency_hz, frequency_from_minima_hz, n_half_periods, equilibrium_m, start_s, n_minima, n_maxima,
-/// extrema [{t_s, x_m, kind: "min" | "max"}], zeta_of_amplitude [{t_s, amplitude_m, zeta, side: "min" |
-/// "max"}] and notes [strings].
+/// smoothing_samples, extrema [{t_s, x_m, kind: "min" | "max"}], zeta_of_amplitude [{t_s, amplitude_m, zeta,
+/// side: "min" | "max"}] and notes [strings].
 void add_damping_json(JsonObject& out, const analysis::DampingResult& result);
 
 /// Appends frequency_empty_hz, frequency_shift_hz and frequency_shift_relative.

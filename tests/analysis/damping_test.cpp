@@ -145,6 +145,39 @@ TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
   EXPECT_NEAR(r.frequency_hz, damped_hz(zeta), 1e-3 * damped_hz(zeta));
 }
 
+// The free decay of the FEM beam carries its second bending mode (6.27 times the fundamental) at 2 % of the
+// amplitude, which moves the extrema by 2 % and the per-cycle ratios by +-0.005. The default smoothing must
+// remove it; without smoothing the error is that large (so the test can fail).
+TEST(DecayAnalysis, SmoothingRemovesTheSecondBendingMode) {
+  const double zeta = 0.02, w = 2.0 * kPi * kNaturalHz, w2 = 6.27 * w;
+  Series s = viscous_decay(zeta, 0.0, 8.0 / kNaturalHz);
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    s.x[i] += 0.02 * kAmplitude * std::exp(-0.005 * w2 * s.t[i]) * std::cos(w2 * s.t[i] + 0.4);
+  const DampingResult smoothed = analyse_decay(s.t, s.x);
+  EXPECT_GT(smoothed.smoothing_samples, 50u);  // about a sixth of the 623 samples per period
+  double worst_smoothed = 0.0;
+  for (const CycleDamping& c : smoothed.zeta_of_amplitude)
+    worst_smoothed = std::max(worst_smoothed, std::abs(c.zeta - zeta));
+  EXPECT_LT(worst_smoothed, 1e-4);
+  EXPECT_NEAR(smoothed.zeta_1, zeta, 1e-4);
+  EXPECT_NEAR(smoothed.zeta_bar_5, zeta, 1e-4);
+  EXPECT_NEAR(smoothed.frequency_hz, damped_hz(zeta), 1e-4 * damped_hz(zeta));
+  // The gain of the smoothing is divided out: amplitudes are those of the fundamental.
+  EXPECT_NEAR(smoothed.minima_amplitudes[0], kAmplitude * std::exp(-zeta * w * smoothed.extrema[0].t),
+              2e-3 * kAmplitude);
+
+  DecayOptions raw;
+  raw.smoothing_fraction = 0.0;
+  const DampingResult unsmoothed = analyse_decay(s.t, s.x, raw);
+  EXPECT_EQ(unsmoothed.smoothing_samples, 1u);
+  double worst_raw = 0.0;
+  for (const CycleDamping& c : unsmoothed.zeta_of_amplitude)
+    worst_raw = std::max(worst_raw, std::abs(c.zeta - zeta));
+  EXPECT_GT(worst_raw, 1e-3);
+  RecordProperty("worst_cycle_zeta_error_smoothed", scientific(worst_smoothed));
+  RecordProperty("worst_cycle_zeta_error_unsmoothed", scientific(worst_raw));
+}
+
 // A Coulomb-like decay, linear in time: A(t) = A0 (1 - c t). Each cycle's ratio is then
 // zeta(ln(A(t1)/A(t2))) and grows as the amplitude falls; the per-cycle values must follow it.
 TEST(DecayAnalysis, PerCycleDampingOfLinearDecayRisesAsAmplitudeFalls) {
@@ -192,7 +225,8 @@ TEST(DecayAnalysis, GivenEquilibriumIsUsedAsIs) {
 }
 
 TEST(DecayAnalysis, FewerThanSixMinimaGiveNanWithReason) {
-  const Series s = viscous_decay(0.05, 0.0, 3.7 / kNaturalHz);  // minima at 0.5, 1.5, 2.5, 3.5 periods
+  // Minima at 0.5, 1.5, 2.5, 3.5 periods; the smoothing loses the last sixth of a period.
+  const Series s = viscous_decay(0.05, 0.0, 3.9 / kNaturalHz);
   const DampingResult r = analyse_decay(s.t, s.x);
   EXPECT_EQ(r.n_minima, 4u);
   EXPECT_NEAR(r.zeta_1, 0.05, 1e-4);

@@ -110,7 +110,13 @@ analysis::DampingResult analyse_monitor(const std::string& file, const AnalyzeOp
 
 int analyze(const AnalyzeOptions& o) {
   const Monitor monitor = read_monitor(o.monitor, o.component, o.from);
-  const analysis::DampingResult result = analyse_monitor(o.monitor, o, monitor);
+  analysis::DampingResult result = analyse_monitor(o.monitor, o, monitor);
+  if (monitor.start_from == "first sample") {
+    result.notes.push_back(
+        "start: no release time found (no load curve in a config.resolved.yaml beside the file); analysed "
+        "from "
+        "the first sample, pass --from to start at the release");
+  }
   PDAMP_REQUIRE(
       o.partial || result.n_minima >= 6,
       "{}: {}: {} local minima after t = {:.9g} s, zeta_bar_5 needs 6 (run longer, or --partial to print "

@@ -242,8 +242,8 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
 
   // Higher modes and contact chatter move the extrema of the fundamental (2 % of the second bending mode
   // moves them by 2 %). Two centred moving averages of a sixth of the period (a triangle of a third) damp
-  // the second cantilever mode (6.3 f) 500-fold, and change a decaying sinusoid only by a constant factor and
-  // phase: ratios of amplitudes, zero crossings and the equilibrium stay as they are.
+  // the second cantilever mode (6.3 f) about 800-fold, and change a decaying sinusoid only by a constant
+  // factor and phase: ratios of amplitudes, zero crossings and the equilibrium stay as they are.
   std::vector<double> smoothed;
   std::span<const double> signal = x;
   if (options.smoothing_fraction > 0.0 && result.extrema.size() >= 3) {

@@ -1,7 +1,6 @@
 #include "analysis/damping.hpp"
 
 #include <algorithm>
-#include <array>
 #include <numbers>
 
 #include "core/error.hpp"

@@ -37,6 +37,10 @@ std::optional<double> release_time_beside(const std::filesystem::path& monitor) 
   const YAML::Node root = io::load_yaml_file(config.string());
   std::optional<double> release;
   try {
+    // Runs of this version write the release time; older files only their load curves.
+    const YAML::Node derived = root["derived"];
+    if (derived && derived["release_time"] && derived["release_time"].as<double>() > 0.0)
+      return derived["release_time"].as<double>();
     for (const YAML::Node& loads :
          {root["loads"], root["structure"] ? root["structure"]["loads"] : YAML::Node()}) {
       if (!loads || !loads.IsSequence()) continue;

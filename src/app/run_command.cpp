@@ -14,6 +14,8 @@
 #include "io/config_reader.hpp"
 #include "io/damper_config.hpp"
 #include "io/damper_output.hpp"
+#include "io/damping_json.hpp"
+#include "analysis/damping.hpp"
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
@@ -260,7 +262,28 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("energy", ledger_json(e))
         .set("closure_relative_to_dissipated",
              e.dissipated_total() > 0.0 ? std::abs(e.closure()) / e.dissipated_total() : 0.0);
+    // The damping of the free decay after the release (MODEL.md section 6), as `pdamp analyze` reports it.
+    std::vector<double> x(result.monitor_displacement.size());
+    for (std::size_t k = 0; k < x.size(); ++k) x[k] = result.monitor_displacement[k][component];
+    io::JsonObject damping;
+    double zeta_1 = NAN, zeta_2 = NAN, zeta_bar_5 = NAN, frequency = NAN;
+    try {
+      analysis::DecayOptions decay;
+      decay.start_time = config.analysis_from;
+      const analysis::DampingResult d = analysis::analyse_decay(result.time, x, decay);
+      io::add_damping_json(damping, d);
+      zeta_1 = d.zeta_1, zeta_2 = d.zeta_2, zeta_bar_5 = d.zeta_bar_5, frequency = d.frequency_hz;
+    } catch (const Error& e) {
+      damping.set("notes", std::vector<std::string>{fmt::format("no damping analysis: {}", e.what())});
+    }
+    summary.set("zeta_1", zeta_1)
+        .set("zeta_2", zeta_2)
+        .set("zeta_bar_5", zeta_bar_5)
+        .set("frequency_hz", frequency)
+        .set("damping", damping);
     if (!options.quiet) {
+      fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n", zeta_1,
+                 zeta_2, zeta_bar_5, frequency);
       fmt::print("pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
                  result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
       fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);

@@ -18,26 +18,6 @@ Vec3 orientation_gravity(const std::string& orientation, double g) {
   fail("unknown orientation '{}'", orientation);
 }
 
-namespace {
-
-/// The time at which the last load drops to zero for good, or 0 if the loads never end.
-double release_time_of(const fem::StructureParams& structure) {
-  double release = 0.0;
-  for (const fem::SurfaceLoad& load : structure.surface_loads) {
-    const auto& points = load.curve.points;
-    if (points.empty() || points.back().second != 0.0) continue;
-    // The last time the curve is non-zero, or the time of the drop.
-    for (std::size_t k = points.size(); k-- > 0;) {
-      if (points[k].second != 0.0) {
-        release = std::max(release, k + 1 < points.size() ? points[k + 1].first : points[k].first);
-        break;
-      }
-    }
-  }
-  return release;
-}
-
-}  // namespace
 
 DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir) {
   DamperCaseConfig config;
@@ -150,7 +130,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   d.powder.skin = neighbour.number("skin", 0.2 * r_min, greater_than(0.0));
   neighbour.finish();
 
-  config.release_time = release_time_of(d.structure);
+  config.release_time = release_time(d.structure);
   MapReader analysis = top.map("analysis", false);
   config.component = analysis.choice("component", "ux", {"ux", "uy", "uz"});
   config.analysis_from = analysis.number("from", config.release_time, at_least(0.0));

@@ -179,6 +179,21 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
   }
 }
 
+double release_time(const fem::StructureParams& structure) {
+  double release = 0.0;
+  for (const fem::SurfaceLoad& load : structure.surface_loads) {
+    const auto& points = load.curve.points;
+    if (points.empty() || points.back().second != 0.0) continue;
+    for (std::size_t k = points.size(); k-- > 0;) {  // the last non-zero point, and the drop after it
+      if (points[k].second != 0.0) {
+        release = std::max(release, k + 1 < points.size() ? points[k + 1].first : points[k].first);
+        break;
+      }
+    }
+  }
+  return release;
+}
+
 void read_newton(MapReader& top, fem::NewtonParams& n) {
   MapReader newton = top.map("newton", false);
   n.residual_tolerance = newton.number("residual_tolerance", n.residual_tolerance, greater_than(0.0));
@@ -214,6 +229,7 @@ StructureCaseConfig read_structure_case(const YAML::Node& root, const std::strin
   derived["n_nodes"] = config.mesh.n_nodes();
   derived["n_elements"] = config.mesh.n_elements();
   derived["n_steps"] = scenario::step_count(config.duration, config.dynamics.dt);
+  derived["release_time"] = release_time(config.structure);
   return config;
 }
 

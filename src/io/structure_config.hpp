@@ -28,6 +28,11 @@ struct StructureCaseConfig {
 /// structure-only and damper cases alike. `base_dir` resolves relative file names.
 void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config);
 
+/// When the last load is released: the time its curve drops to zero for good (after its last non-zero
+/// point), the latest over all loads; 0 when no load ends. Written to config.resolved.yaml as
+/// derived.release_time; the damping analysis starts there.
+double release_time(const fem::StructureParams& structure);
+
 /// Reads the optional `newton:` map into n (defaults: n's values).
 void read_newton(MapReader& top, fem::NewtonParams& n);
 

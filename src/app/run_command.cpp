@@ -207,7 +207,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
 
   io::JsonObject summary;
   summary.set("kind", "damper").set("case", options.case_file).set("threads", threads);
-  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+  const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     io::ProgressLine progress("pdamp run", options.quiet);
     io::DamperOutput output(out_dir.string(), &progress);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output);
@@ -287,9 +287,21 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
       fmt::print("pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
                  result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
       fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
-      fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
   });
+  if (code != 0) return code;
+  // The decay plot reads the finished summary.json.
+  const std::filesystem::path plot = out_dir / "decay.png";
+  std::string arguments = fmt::format("'{}' '{}' '{}'", (out_dir / "monitor.csv").string(),
+                                      (out_dir / "summary.json").string(), plot.string());
+  if (!config.measured_file.empty()) arguments += fmt::format(" '{}'", config.measured_file);
+  const bool plotted =
+      options.plot && io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_decay.py", arguments);
+  if (!options.quiet) {
+    if (plotted) fmt::print("pdamp run: decay plot {}\n", plot.string());
+    fmt::print("pdamp run: results in {}\n", out_dir.string());
+  }
+  return 0;
 }
 
 int run_case(const RunOptions& options) {

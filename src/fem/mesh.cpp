@@ -61,6 +61,29 @@ void add_node_set_from_faces(Mesh& mesh, const std::string& name) {
   mesh.node_sets[name] = std::move(ids);
 }
 
+std::size_t add_region_set(Mesh& mesh, const std::string& name, const std::vector<std::string>& from, Vec3 lo,
+                           Vec3 hi) {
+  PDAMP_REQUIRE(!mesh.face_sets.count(name) && !mesh.node_sets.count(name),
+                "set '{}' exists already in the mesh", name);
+  const double tol = 1e-9 * std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z, 1e-3});
+  auto inside = [&](const Vec3& x) {
+    for (int c = 0; c < 3; ++c)
+      if (x[c] < lo[c] - tol || x[c] > hi[c] + tol) return false;
+    return true;
+  };
+  std::vector<Quad4Face> faces;
+  for (const std::string& source : from) {
+    for (const Quad4Face& f : mesh.face_set(source)) {
+      bool all = true;
+      for (std::int32_t node : f.nodes) all = all && inside(mesh.nodes[node]);
+      if (all) faces.push_back(f);
+    }
+  }
+  mesh.face_sets[name] = std::move(faces);
+  add_node_set_from_faces(mesh, name);
+  return mesh.face_sets[name].size();
+}
+
 Mesh make_box_mesh(const BoxMeshParams& params) {
   const double h = params.element_size;
   PDAMP_REQUIRE(h > 0.0, "mesh.element_size: {}, must be > 0", h);

@@ -80,6 +80,12 @@ struct MeshChecks {
 /// (and 8 corners); throws pdamp::Error naming the element (index and node ids) or the nodes.
 void validate_mesh(const Mesh& mesh, const MeshChecks& checks = {});
 
+/// Adds face set and node set `name`: the faces of the face sets `from` whose four nodes lie in the box
+/// [lo, hi] (tolerance 1e-9 of its size), and their nodes; e.g. the part of the outer surface held by a vice,
+/// or the patch an impulse hammer strikes. Returns the number of faces; throws if `name` exists.
+std::size_t add_region_set(Mesh& mesh, const std::string& name, const std::vector<std::string>& from, Vec3 lo,
+                           Vec3 hi);
+
 /// Adds (or replaces) node set `name` with the nodes of face set `name`.
 void add_node_set_from_faces(Mesh& mesh, const std::string& name);
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "io/dem_config.hpp"
 #include "io/structure_config.hpp"
@@ -142,6 +143,13 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   MapReader output = top.map("output", false);
   d.series_interval = output.number("series_interval", std::max(d.dynamics.dt, d.duration / 1000.0), greater_than(0.0));
   d.snapshot_interval = output.number("snapshot_interval", d.duration / 20.0, at_least(0.0));
+  if (output.has("measured")) {
+    std::filesystem::path measured = output.text("measured");
+    if (measured.is_relative()) measured = std::filesystem::path(base_dir) / measured;
+    if (!std::filesystem::exists(measured))
+      output.fail("measured", fmt::format("'{}': no such file", measured.string()));
+    config.measured_file = measured.string();
+  }
   output.finish();
   config.threads = static_cast<int>(top.integer("threads", 1, 1));
   top.finish();

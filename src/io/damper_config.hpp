@@ -20,6 +20,7 @@ struct DamperCaseConfig {
   std::string component = "ux";  ///< the monitor component analysed
   double analysis_from = 0.0;  ///< s: the analysis starts here (default: the release time)
   Vec3 cavity_lo, cavity_hi;   ///< bounding box of the interface faces
+  std::string measured_file;   ///< a measured decay (CSV t,u) overlaid on the decay plot; empty: none
 };
 
 /// Gravity of the named orientation (MODEL.md section 5; the beam's axis is z, the load pushes along +x):

@@ -111,6 +111,32 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
   }
   mesh.finish();
 
+  // User sets: parts of face sets inside a box, e.g. a vice's grip or a hammer's patch.
+  for (MapReader& set : top.map_list("sets")) {
+    const std::string name = set.text("name");
+    std::vector<std::string> from;
+    const YAML::Node node = set.node()["from"];
+    if (!node || !node.IsSequence() || node.size() == 0) set.fail("from", "expected a list of face set names");
+    for (const YAML::Node& item : node) {
+      const std::string source = item.as<std::string>();
+      if (!config.mesh.face_sets.count(source)) {
+        std::vector<std::string> names;
+        for (const auto& [n, faces] : config.mesh.face_sets) names.push_back(n);
+        set.fail("from", fmt::format("'{}' is not a face set of the mesh; available: {}", source, fmt::join(names, ", ")));
+      }
+      from.push_back(source);
+    }
+    set.allow("from");
+    MapReader region = set.map("region");
+    const Vec3 lo = region.vec3("min"), hi = region.vec3("max");
+    region.finish();
+    set.finish();
+    if (config.mesh.face_sets.count(name) || config.mesh.node_sets.count(name))
+      set.fail("name", fmt::format("'{}' is a set of the mesh already", name));
+    const std::size_t n = fem::add_region_set(config.mesh, name, from, lo, hi);
+    if (n == 0) set.fail("region", fmt::format("holds no face of {}", fmt::join(from, ", ")));
+  }
+
   // Material.
   MapReader material = top.map("material", false);
   config.structure.material.density = material.number("density", 8000.0, greater_than(0.0));

@@ -208,6 +208,15 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
   io::JsonObject summary;
   summary.set("kind", "damper").set("case", options.case_file).set("threads", threads);
   const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+    if (config.prepare) {
+      io::ProgressLine preparing("pdamp run: packing", options.quiet);
+      const std::filesystem::path cache = std::filesystem::absolute(out_dir).parent_path() / "packings";
+      io::ensure_packing(config, cache.string(), threads, &preparing);
+      io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
+      if (!options.quiet)
+        fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
+                   config.damper.particles.size(), config.packing_density);
+    }
     io::ProgressLine progress("pdamp run", options.quiet);
     io::DamperOutput output(out_dir.string(), &progress);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output);
@@ -240,7 +249,8 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("reason", "")
         .set("orientation", config.orientation)
         .set("n_particles", result.n_particles)
-        .set("phi", config.resolved["derived"]["phi_bounding_box"].as<double>())
+        .set("phi", config.packing_density)
+        .set("packing", config.packing_source)
         .set("max_overlap_m", result.initial_max_overlap)
         .set("max_overlap_end_m", result.max_overlap)
         .set("n_free_dofs", result.n_free_dofs)
@@ -340,9 +350,15 @@ int check_case(const std::string& file) {
       return io::read_damper_case(root, std::filesystem::path(file).parent_path().string());
     });
     const YAML::Node derived = config.resolved["derived"];
-    fmt::print("{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} steps\n",
-               file, config.damper.particles.size(), derived["phi_bounding_box"].as<double>(),
-               config.damper.mesh.n_elements(), derived["n_steps"].as<std::int64_t>());
+    if (config.prepare) {
+      fmt::print("{}: valid damper case, packing prepared at run time (phi {:.4f}), {} elements, {} steps\n", file,
+                 config.packing_density, config.damper.mesh.n_elements(), derived["n_steps"].as<std::int64_t>());
+    } else {
+      fmt::print("{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} "
+                 "steps\n",
+                 file, config.damper.particles.size(), config.packing_density, config.damper.mesh.n_elements(),
+                 derived["n_steps"].as<std::int64_t>());
+    }
     return 0;
   }
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));

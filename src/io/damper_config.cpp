@@ -6,7 +6,11 @@
 #include <cmath>
 #include <filesystem>
 
+#include <unistd.h>
+
 #include "io/dem_config.hpp"
+#include "io/packing_config.hpp"
+#include "io/packing_files.hpp"
 #include "io/structure_config.hpp"
 #include "scenario/dem_case.hpp"
 
@@ -19,6 +23,78 @@ Vec3 orientation_gravity(const std::string& orientation, double g) {
   fail("unknown orientation '{}'", orientation);
 }
 
+
+void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift, const DamperCaseConfig& config,
+                     const std::string& key) {
+  for (dem::ParticleInit& p : particles) {
+    p.position += shift;
+    for (int c = 0; c < 3; ++c) {
+      const double below = config.cavity_lo[c] - (p.position[c] - p.radius);
+      const double above = (p.position[c] + p.radius) - config.cavity_hi[c];
+      if (std::max(below, above) > config.wall_overlap_limit * p.radius) {
+        fail("{}: particle {} at ({:.6g}, {:.6g}, {:.6g}) m, radius {:.6g} m, reaches {:.3g} m beyond the cavity "
+             "[{:.6g}, {:.6g}] along {} (limit packing.max_wall_overlap {} of its radius)",
+             key, p.id, p.position.x, p.position.y, p.position.z, p.radius, std::max(below, above),
+             config.cavity_lo[c], config.cavity_hi[c], "xyz"[c], config.wall_overlap_limit);
+      }
+    }
+  }
+}
+
+namespace {
+
+/// FNV-1a over the text of the packing's resolved keys, without those that do not change the packing.
+std::string packing_key(const YAML::Node& resolved) {
+  YAML::Node key = YAML::Clone(resolved);
+  key.remove("threads");
+  key.remove("derived");
+  YAML::Emitter out;
+  out << key;
+  std::uint64_t hash = 1469598103934665603ull;
+  for (const char c : std::string(out.c_str())) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  return fmt::format("{:016x}", hash);
+}
+
+class PackingProgress : public scenario::PackingObserver {
+ public:
+  explicit PackingProgress(ProgressLine* line) : line_(line) {}
+  void on_progress(const scenario::Progress& progress) override {
+    if (line_) line_->update(progress);
+  }
+
+ private:
+  ProgressLine* line_;
+};
+
+}  // namespace
+
+void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads, ProgressLine* progress) {
+  if (!config.prepare) return;
+  const std::filesystem::path file = std::filesystem::path(cache_dir) / ("packing_" + packing_key(config.packing_resolved) + ".csv");
+  scenario::PreparedPacking packing;
+  if (std::filesystem::exists(file)) {
+    packing = read_packing_file(file.string());
+  } else {
+    scenario::PackingParams params = config.packing_params;
+    params.params.n_threads = threads;
+    PackingProgress observer(progress);
+    packing = scenario::prepare_packing(params, observer);
+    if (progress) progress->finish();
+    std::filesystem::create_directories(file.parent_path());
+    // Written under a temporary name and renamed: a study's parallel variants never read half a file.
+    const std::filesystem::path partial = file.string() + fmt::format(".{}.part", ::getpid());
+    write_packing_file(partial.string(), packing);
+    std::filesystem::rename(partial, file);
+  }
+  config.damper.particles = packing.particles;
+  place_in_cavity(config.damper.particles, config.cavity_lo, config, "packing.prepare");
+  config.packing_density = packing.packing_density;
+  config.packing_max_overlap = packing.max_overlap;
+  config.packing_source = file.string();
+  config.resolved["derived"]["n_particles"] = config.damper.particles.size();
+  config.resolved["derived"]["packing_density"] = packing.packing_density;
+  config.resolved["derived"]["packing_file"] = file.string();
+}
 
 DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir) {
   DamperCaseConfig config;
@@ -65,31 +141,67 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
 
   // The packing, placed into the cavity.
   MapReader packing = top.map("packing");
-  d.particles = read_particle_source(packing, base_dir);
-  const bool from_file = packing.has("file");
-  const std::string place = packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});
-  if (place == "cavity") {
-    // File positions are relative to the packing box's lower corner, which goes to the cavity's.
-    for (dem::ParticleInit& p : d.particles) p.position += config.cavity_lo;
-  }
-  const double wall_overlap = packing.number("max_wall_overlap", 0.1, at_least(0.0));
-  for (const dem::ParticleInit& p : d.particles) {
-    for (int c = 0; c < 3; ++c) {
-      const double below = config.cavity_lo[c] - (p.position[c] - p.radius);
-      const double above = (p.position[c] + p.radius) - config.cavity_hi[c];
-      if (std::max(below, above) > wall_overlap * p.radius) {
-        packing.fail(from_file ? "file" : "list",
-                     fmt::format("particle {} at ({:.6g}, {:.6g}, {:.6g}) m, radius {:.6g} m, reaches {:.3g} m "
-                                 "beyond the cavity [{:.6g}, {:.6g}] along {} (limit max_wall_overlap {} of its "
-                                 "radius)",
-                                 p.id, p.position.x, p.position.y, p.position.z, p.radius, std::max(below, above),
-                                 config.cavity_lo[c], config.cavity_hi[c], "xyz"[c], wall_overlap));
-      }
+  config.wall_overlap_limit = packing.number("max_wall_overlap", 0.1, at_least(0.0));
+  double r_min = 0.0, r_max = 0.0;
+  if (packing.has("prepare")) {
+    // A `kind: packing` case inline; its powder is the damper's unless it sets keys of its own.
+    if (packing.has("file") || packing.has("list") || packing.has("generate"))
+      packing.fail("prepare", "give either prepare or one of file, list, generate");
+    const YAML::Node given = packing.node()["prepare"];
+    if (!given.IsMap()) packing.fail("prepare", "expected a map of packing keys (docs/prepare.md)");
+    YAML::Node spec = YAML::Clone(given);
+    spec["kind"] = "packing";
+    YAML::Node merged = root["powder"] ? YAML::Clone(root["powder"]) : YAML::Node(YAML::NodeType::Map);
+    if (merged.IsMap()) merged.remove("wall_friction");
+    if (spec["powder"] && spec["powder"].IsMap()) {
+      for (const auto& item : spec["powder"]) merged[item.first.as<std::string>()] = item.second;
     }
+    spec["powder"] = merged;
+    PackingConfig packing_config;
+    try {
+      packing_config = read_packing_case(spec);
+    } catch (const Error& e) {
+      throw Error(fmt::format("packing.prepare: {}", e.what()));
+    }
+    config.prepare = true;
+    config.packing_params = packing_config.params;
+    config.packing_resolved = packing_config.resolved;
+    config.resolved["packing"]["prepare"] = packing_config.resolved;
+    packing.allow("prepare");
+    packing.allow("file");
+    packing.allow("list");
+    packing.allow("generate");
+    packing.allow("place");
+    packing.allow("max_initial_overlap");
+    const dem::SizeDistribution& dist = config.packing_params.distribution;
+    r_min = dist.sigma > 0.0 ? dist.r_min : 0.5 * dist.d50;
+    r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
+    config.packing_density = config.packing_params.packing_density;
+    config.packing_source = "prepare";
+    const Vec3 size = config.cavity_hi - config.cavity_lo;
+    const Vec3& box = config.packing_params.cavity_size;
+    for (int c = 0; c < 3; ++c) {
+      if (std::abs(box[c] - size[c]) > 1e-9 + 1e-6 * size[c])
+        packing.fail("prepare", fmt::format("prepares a {} x {} x {} m box, but the cavity ({}) is {} x {} x {} m; "
+                                            "set prepare.cavity.size", box.x, box.y, box.z, d.interface_set, size.x,
+                                            size.y, size.z));
+    }
+  } else {
+    d.particles = read_particle_source(packing, base_dir);
+    const bool from_file = packing.has("file");
+    const std::string place = packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});
+    packing.allow("prepare");
+    config.packing_source = from_file ? packing.text("file") : (packing.has("list") ? "list" : "generate");
+    place_in_cavity(d.particles, place == "cavity" ? config.cavity_lo : Vec3{}, config,
+                    packing.path_of(from_file ? "file" : (packing.has("list") ? "list" : "generate")));
+    r_min = d.particles.front().radius, r_max = r_min;
+    for (const auto& p : d.particles) r_min = std::min(r_min, p.radius), r_max = std::max(r_max, p.radius);
+    double volume = 0.0;
+    for (const auto& p : d.particles) volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+    const Vec3 size = config.cavity_hi - config.cavity_lo;
+    config.packing_density = volume / (size.x * size.y * size.z);
   }
   packing.finish();
-  double r_min = d.particles.front().radius, r_max = r_min;
-  for (const auto& p : d.particles) r_min = std::min(r_min, p.radius), r_max = std::max(r_max, p.radius);
 
   MapReader powder = top.map("powder");
   d.powder.law = read_contact_law(powder, r_max, d.powder.density);
@@ -155,7 +267,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   top.finish();
 
   YAML::Node derived = config.resolved["derived"];
-  derived["n_particles"] = d.particles.size();
+  if (!config.prepare) derived["n_particles"] = d.particles.size();
   derived["n_nodes"] = d.mesh.n_nodes();
   derived["n_elements"] = d.mesh.n_elements();
   derived["normal_stiffness"] = d.powder.law.normal_stiffness;
@@ -166,10 +278,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   derived["release_time"] = config.release_time;
   derived["cavity_min"] = std::vector<double>{config.cavity_lo.x, config.cavity_lo.y, config.cavity_lo.z};
   derived["cavity_max"] = std::vector<double>{config.cavity_hi.x, config.cavity_hi.y, config.cavity_hi.z};
-  double volume = 0.0;
-  for (const auto& p : d.particles) volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
-  const Vec3 size = config.cavity_hi - config.cavity_lo;
-  derived["phi_bounding_box"] = volume / (size.x * size.y * size.z);
+  derived["packing_density"] = config.packing_density;
   derived["n_steps"] = scenario::step_count(d.duration, d.dynamics.dt);
   return config;
 }

@@ -87,6 +87,14 @@ bool DemSystem::list_is_stale() const {
   return stale != 0;
 }
 
+void DemSystem::set_wall_motion(std::size_t w, WallMotion motion) {
+  PDAMP_REQUIRE(w < walls_.size(), "set_wall_motion: wall {} of {}", w, walls_.size());
+  const Vec3 jump = motion.displacement(time_) - walls_[w].motion.displacement(time_);
+  PDAMP_REQUIRE(norm(jump) <= 1e-12, "set_wall_motion: wall '{}' would jump by {:.3g} m at t = {} s",
+                walls_[w].name, norm(jump), time_);
+  walls_[w].motion = std::move(motion);
+}
+
 Index DemSystem::index_of(std::uint64_t id) const {
   const auto& ids = particles_.id;
   return static_cast<Index>(std::find(ids.begin(), ids.end(), id) - ids.begin());

@@ -43,6 +43,10 @@ class DemSystem {
   const ParticleStore& particles() const { return particles_; }
   const std::vector<PlaneWall>& walls() const { return walls_; }
   void set_n_threads(int n) { params_.n_threads = n; }
+  /// Replaces wall w's prescribed motion from the current step on, e.g. a compression plate that starts once
+  /// the powder has settled. The wall must not jump: the new motion's displacement at the current time must
+  /// equal the old one (checked to 1e-12 m).
+  void set_wall_motion(std::size_t w, WallMotion motion);
   /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests).
   void use_batch_kernel(bool on) { use_batch_kernel_ = on; }
 

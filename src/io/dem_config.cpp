@@ -189,7 +189,12 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw Error(fmt::format("{}: cannot open particle file", file));
   std::string line;
-  if (!std::getline(in, line)) throw Error(fmt::format("{}: empty particle file", file));
+  int line_number = 0;
+  // Leading '#' lines are comments, e.g. the metadata block of a packing file from pdamp prepare.
+  do {
+    if (!std::getline(in, line)) throw Error(fmt::format("{}: empty particle file", file));
+    ++line_number;
+  } while (line.empty() || line[0] == '#');
   std::map<std::string, int> column;
   {
     std::stringstream header(line);
@@ -202,12 +207,12 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
   }
   for (const char* required : {"x", "y", "z", "r"}) {
     if (!column.count(required)) {
-      throw Error(fmt::format("{}:1: header lacks column '{}' (needs x,y,z,r; optional id,vx,vy,vz,wx,wy,wz)",
-                              file, required));
+      throw Error(
+          fmt::format("{}:{}: header lacks column '{}' (needs x,y,z,r; optional id,vx,vy,vz,wx,wy,wz)", file,
+                      line_number, required));
     }
   }
   std::vector<dem::ParticleInit> out;
-  int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty() || line[0] == '#') continue;

@@ -26,7 +26,7 @@ dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& densit
 DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir);
 
 /// Reads particles from a CSV file with a header naming at least x, y, z, r (optional: id, vx, vy, vz, wx,
-/// wy, wz). Errors name the file and line.
+/// wy, wz); lines starting with '#' are comments, before the header too. Errors name the file and line.
 std::vector<dem::ParticleInit> read_particle_csv(const std::string& file);
 
 }  // namespace pdamp::io

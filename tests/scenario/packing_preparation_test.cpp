@@ -1,0 +1,195 @@
+// Packing preparation (MODEL.md section 5, step 1; docs/prepare.md): the volume of spheres cut by planes
+// against closed forms, the particle count that meets a target volume, and end to end on a small cavity of
+// large particles: the target packing density is met, every particle lies inside the box, and targets out of
+// reach fail with a message that says why.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "core/error.hpp"
+#include "dem/contact_law.hpp"
+#include "scenario/dem_case.hpp"
+#include "scenario/packing_preparation.hpp"
+
+namespace {
+
+using namespace pdamp;
+using scenario::sphere_volume_in_box;
+using scenario::sphere_volume_in_slab;
+
+constexpr double kPi = std::numbers::pi;
+
+double cap(double r, double h) {
+  return kPi * h * h * (3.0 * r - h) / 3.0;
+}
+
+TEST(SphereVolume, SlabIntegralMatchesSphereHalfAndCapFormulas) {
+  const double r = 0.7e-3, z = 2.0e-3;
+  const double whole = 4.0 / 3.0 * kPi * r * r * r;
+  EXPECT_NEAR(sphere_volume_in_slab(z, r, -1.0, 1.0), whole, 1e-15 * whole);
+  EXPECT_NEAR(sphere_volume_in_slab(z, r, z, 1.0), 0.5 * whole, 1e-12 * whole);
+  const double h = 0.2e-3;  // a cap of height h above the plane z + r - h
+  EXPECT_NEAR(sphere_volume_in_slab(z, r, z + r - h, 1.0), cap(r, h), 1e-12 * whole);
+  EXPECT_NEAR(sphere_volume_in_slab(z, r, 0.0, z + r - h), whole - cap(r, h), 1e-12 * whole);
+  EXPECT_EQ(sphere_volume_in_slab(z, r, z + r, 1.0), 0.0);
+  // Slices add up to the sphere.
+  double sum = 0.0;
+  for (int k = 0; k < 7; ++k)
+    sum += sphere_volume_in_slab(z, r, z - r + k * (2 * r / 7), z - r + (k + 1) * (2 * r / 7));
+  EXPECT_NEAR(sum, whole, 1e-12 * whole);
+}
+
+TEST(SphereVolume, BoxRemovesTheCapsBeyondItsFaces) {
+  const double r = 1.0e-3, whole = 4.0 / 3.0 * kPi * r * r * r;
+  const Vec3 lo{0, 0, 0}, hi{0.01, 0.01, 0.01};
+  EXPECT_NEAR(sphere_volume_in_box({0.005, 0.005, 0.005}, r, lo, hi), whole, 1e-15);
+  // Overlapping one face by 20 um, then two faces at an edge (the caps do not intersect).
+  const double d = 20e-6;
+  EXPECT_NEAR(sphere_volume_in_box({r - d, 0.005, 0.005}, r, lo, hi), whole - cap(r, d), 1e-12 * whole);
+  EXPECT_NEAR(sphere_volume_in_box({r - d, 0.005, 0.01 - r + d}, r, lo, hi), whole - 2.0 * cap(r, d),
+              1e-12 * whole);
+  EXPECT_EQ(sphere_volume_in_box({-2 * r, 0.005, 0.005}, r, lo, hi), 0.0);
+}
+
+TEST(BedSurface, HeightIsTheMeanOfTheColumnsHighestTops) {
+  // A 2 x 2 mm cross-section in 1 mm columns: tops at 1, 2, 3 and 4 mm (one column holds two spheres).
+  const std::vector<Vec3> x = {{0.5e-3, 0.5e-3, 0.5e-3},
+                               {1.5e-3, 0.5e-3, 1.5e-3},
+                               {0.5e-3, 1.5e-3, 2.5e-3},
+                               {1.5e-3, 1.5e-3, 3.5e-3},
+                               {1.5e-3, 1.5e-3, 0.5e-3}};
+  const std::vector<double> r(5, 0.5e-3);
+  EXPECT_NEAR(scenario::bed_surface_height(x, r, 2e-3, 2e-3, 1e-3), 2.5e-3, 1e-15);
+}
+
+TEST(RadiiForVolume, VolumesAddUpToTheTargetWithinTheCutOffs) {
+  const dem::SizeDistribution d{1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
+  for (double target : {1.0e-7, 3.3e-7, 2.0e-5}) {
+    const std::vector<double> radii = scenario::radii_for_volume(d, 7, target);
+    double volume = 0.0;
+    for (double r : radii) {
+      volume += 4.0 / 3.0 * kPi * r * r * r;
+      EXPECT_GE(r, d.r_min);
+      EXPECT_LE(r, d.r_max);
+    }
+    EXPECT_NEAR(volume, target, 1e-12 * target);
+  }
+  // 2e-5 m^3 of the paper's powder: the truncated distribution's mean volume is about 0.60 mm^3.
+  EXPECT_NEAR(static_cast<double>(scenario::radii_for_volume(d, 7, 2.0e-5).size()), 2.0e-5 / 0.604e-9, 500.0);
+  // Monodisperse: the nearest whole count.
+  const dem::SizeDistribution mono{1.0e-3, 0.0, 0.5e-3, 0.5e-3};
+  const double v = 4.0 / 3.0 * kPi * 0.125e-9;
+  EXPECT_EQ(scenario::radii_for_volume(mono, 1, 10.4 * v).size(), 10u);
+  EXPECT_EQ(scenario::radii_for_volume(mono, 1, 10.6 * v).size(), 11u);
+}
+
+/// A small, fast case: the paper's powder scaled to D50 = 2 mm (k_N and dt scale with it) in a 14 mm cube,
+/// about 330 particles. The narrow cavity (7 particles across) settles loosely and jams early: at
+/// preparation friction 0.4 between about 0.54 and 0.565, at 0.1 between 0.555 and 0.59.
+scenario::PackingParams small_case(double phi, double preparation_friction = 0.4) {
+  scenario::PackingParams p;
+  const double s = 2.0;
+  p.distribution = {1.0e-3 * s, 0.2707, 0.353414e-3 * s, 0.707385e-3 * s};
+  p.params.density = 8000.0;
+  p.params.law.normal_stiffness =
+      dem::stiffness_from_penetration_rule(0.055, 0.3464, p.distribution.r_max, 8000.0, 0.0);
+  p.params.law.tangential_stiffness =
+      dem::tangential_stiffness_from_poisson(p.params.law.normal_stiffness, 0.27);
+  p.params.law.damping_factor = dem::damping_factor_from_restitution(0.4);
+  p.params.law.friction = preparation_friction;
+  p.params.dt = scenario::default_time_step(p.params.law, 8000.0, p.distribution.r_min);
+  p.params.skin = 0.2 * p.distribution.r_min;
+  p.params.n_threads = 1;  // a few hundred particles: threads would only add synchronisation
+  p.profile_slices = 4;
+  p.cavity_size = {0.014, 0.014, 0.014};
+  p.packing_density = phi;
+  return p;
+}
+
+struct Recorder : scenario::PackingObserver {
+  std::vector<scenario::PackingPhase> phases;
+  void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem&) override { phases.push_back(phase); }
+};
+
+struct Target {
+  double packing_density, preparation_friction;
+};
+void PrintTo(const Target& t, std::ostream* os) {
+  *os << "phi " << t.packing_density << ", preparation friction " << t.preparation_friction;
+}
+
+class PackingTarget : public testing::TestWithParam<Target> {};
+
+TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllParticlesInTheBox) {
+  const double target = GetParam().packing_density;
+  const scenario::PackingParams params = small_case(target, GetParam().preparation_friction);
+  Recorder recorder;
+  const scenario::PreparedPacking packing = scenario::prepare_packing(params, recorder);
+  ASSERT_EQ(recorder.phases.size(), 3u);
+
+  // Phi measured afresh from the particles: their volume inside the box (caps cut) / box volume.
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (const auto& q : packing.particles) {
+    x.push_back(q.position);
+    r.push_back(q.radius);
+  }
+  const Vec3 size = params.cavity_size;
+  const double phi = scenario::packing_density_in_box(x, r, Vec3{}, size);
+  EXPECT_NEAR(phi, target, 1e-3);
+  EXPECT_NEAR(packing.packing_density, phi, 1e-12);
+  EXPECT_LT(packing.settled_packing_density, target) << "the plate must have compressed the bed";
+
+  // Every sphere lies inside the box up to the largest contact overlap, which is small.
+  const double tolerance = packing.max_overlap + 1e-12;
+  EXPECT_LT(packing.max_overlap, 0.05 * params.distribution.d50);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(x[i][k] - r[i], -tolerance) << "particle " << packing.particles[i].id << " axis " << k;
+      EXPECT_LE(x[i][k] + r[i], size[k] + tolerance)
+          << "particle " << packing.particles[i].id << " axis " << k;
+    }
+  }
+  // The plate carries the bed, which fills the cavity up to the top: no clearance under the plate, whose
+  // wall layer is about as dense as the floor's.
+  EXPECT_GT(packing.top_pressure, 0.0);
+  ASSERT_EQ(packing.density_profile.size(), 4u);
+  EXPECT_GT(packing.density_profile.back(), 0.9 * packing.density_profile.front())
+      << "profile " << packing.density_profile[0] << " " << packing.density_profile[1] << " "
+      << packing.density_profile[2] << " " << packing.density_profile[3];
+}
+
+// 0.55 with the powder's friction; 0.58 is beyond its jamming point and needs a lower preparation friction.
+INSTANTIATE_TEST_SUITE_P(TwoTargets, PackingTarget, testing::Values(Target{0.55, 0.4}, Target{0.58, 0.1}));
+
+TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
+  Recorder recorder;
+  try {
+    scenario::prepare_packing(small_case(0.70), recorder);
+    FAIL() << "Phi = 0.70 must be out of reach";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("packing_density 0.7 is out of reach"), std::string::npos) << message;
+    EXPECT_NE(message.find("preparation.max_overlap"), std::string::npos) << message;
+    EXPECT_NE(message.find("lower preparation.friction"), std::string::npos) << message;
+  }
+  EXPECT_EQ(recorder.phases.size(), 1u) << "it settles, then fails while compressing";
+}
+
+TEST(PackingPreparation, DensityBelowTheSettledBedFailsNamingTheSettledDensity) {
+  Recorder recorder;
+  try {
+    scenario::prepare_packing(small_case(0.45), recorder);
+    FAIL() << "Phi = 0.45 is below what settling reaches";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("packing_density 0.45: below the density the bed settles into"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("preparation.surface_energy"), std::string::npos) << message;
+  }
+}
+
+}  // namespace

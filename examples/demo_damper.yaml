@@ -23,6 +23,7 @@ packing:
     packing_density: 0.58
     seed: 1
     cavity: {size: [0.020, 0.020, 0.112]}
+    preparation: {friction: 0.2}   # only 7 particles across: with the powder's 0.4 the bed jams below 58 %
     powder:
       distribution: {d50: 3.0e-3, sigma: 0.2707, r_min: 1.060242e-3, r_max: 2.122155e-3}
 output: {snapshot_interval: 1.5e-3}

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   pdamp::app::add_check_command(app, action);
   pdamp::app::add_modes_command(app, action);
   pdamp::app::add_bench_command(app, action);
+  pdamp::app::add_prepare_command(app, action);
   pdamp::app::add_study_command(app, action);
   pdamp::app::add_analyze_commands(app, action);
   try {

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -208,10 +209,16 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
   io::JsonObject summary;
   summary.set("kind", "damper").set("case", options.case_file).set("threads", threads);
   const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+    double packing_seconds = 0.0;
     if (config.prepare) {
       io::ProgressLine preparing("pdamp run: packing", options.quiet);
-      const std::filesystem::path cache = std::filesystem::absolute(out_dir).parent_path() / "packings";
+      // Packings are cached beside the run's folder, or where $PDAMP_PACKING_CACHE says (shared by studies).
+      const char* shared = std::getenv("PDAMP_PACKING_CACHE");
+      const std::filesystem::path cache =
+          shared && *shared ? std::filesystem::path(shared) : std::filesystem::absolute(out_dir).parent_path() / "packings";
+      const auto t0 = std::chrono::steady_clock::now();
       io::ensure_packing(config, cache.string(), threads, &preparing);
+      packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
       if (!options.quiet)
         fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
@@ -267,6 +274,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("coupling", coupling)
         .set("wall_s", result.wall_seconds)
         .set("setup_s", result.setup_seconds)
+        .set("packing_s", packing_seconds)
         .set("ms_per_step", 1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
         .set("peak_rss_mb", peak_rss_mb())
         .set("energy", ledger_json(e))

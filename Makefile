@@ -3,7 +3,7 @@
 #   make test  the same set-up, then every test through CTest
 BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
-DEMO ?= examples/demo_dem.yaml
+DEMO ?= examples/demo_damper.yaml
 DEMO_OUT ?= results/demo
 
 .PHONY: all setup configure build run test bench clean

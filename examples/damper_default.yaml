@@ -28,5 +28,9 @@ packing:
     seed: 1
     powder:
       distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
+    # The bed settles with the real powder's adhesion (gamma_0 = 85 mJ/m^2, its 0.06 mJ/m^2 scaled with the size
+    # squared, MODEL.md section 7): without it the dropped bed settles at Phi = 0.595, denser than the target.
+    # The damper itself runs with the powder above (surface_energy 0).
+    preparation: {surface_energy: 0.085}
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

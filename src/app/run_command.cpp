@@ -16,6 +16,7 @@
 #include "io/damper_config.hpp"
 #include "io/damper_output.hpp"
 #include "io/damping_json.hpp"
+#include "io/packing_config.hpp"
 #include "analysis/damping.hpp"
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
@@ -331,6 +332,11 @@ int run_case(const RunOptions& options) {
   if (kind == "dem") return run_dem(root, options, out_dir);
   if (kind == "structure") return run_structure(root, options, out_dir);
   if (kind == "damper") return run_damper(root, options, out_dir);
+  if (kind == "packing")
+    throw Error(fmt::format("{}: a packing case; prepare it with pdamp prepare {} --out packing.csv",
+                            options.case_file, options.case_file));
+  if (kind == "study")
+    throw Error(fmt::format("{}: a study; run it with pdamp study {}", options.case_file, options.case_file));
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
 }
 
@@ -353,6 +359,15 @@ int check_case(const std::string& file) {
                config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
     return 0;
   }
+  if (kind == "packing") {
+    const io::PackingConfig config = read_or_name_file(file, [&] { return io::read_packing_case(root); });
+    fmt::print("{}: valid packing case, packing density {} in a {} x {} x {} m box (pdamp prepare)\n", file,
+               config.params.packing_density, config.params.cavity_size.x, config.params.cavity_size.y,
+               config.params.cavity_size.z);
+    return 0;
+  }
+  if (kind == "study")
+    throw Error(fmt::format("{}: a study; check it with pdamp study {} --dry-run", file, file));
   if (kind == "damper") {
     const io::DamperCaseConfig config = read_or_name_file(file, [&] {
       return io::read_damper_case(root, std::filesystem::path(file).parent_path().string());

@@ -276,7 +276,7 @@ std::string case_kind(const YAML::Node& root, const std::string& file) {
   YAML::Node resolved;
   MapReader top(root, "", resolved);
   try {
-    return top.choice("kind", "", {"dem", "structure", "damper"});
+    return top.choice("kind", "", {"dem", "structure", "damper", "packing", "study"});
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", file, e.what()));
   }

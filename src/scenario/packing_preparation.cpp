@@ -216,8 +216,19 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
 
   double mass = 0.0;
   for (double m : system.particles().mass) mass += m;
-  const double energy_scale = mass * p.gravity * dist.d50;  // lifting every particle by one D50
-  auto at_rest = [&]() { return kinetic_energy(system.particles()) < p.kinetic_energy_ratio * energy_scale; };
+  const double weight = mass * p.gravity;
+  const double energy_scale = weight * dist.d50;  // lifting every particle by one D50
+  // At rest: little kinetic energy and, for the packing that is written, the walls carry the weight. The
+  // kinetic energy alone is not enough there: an elastic oscillation of the whole bed between floor and plate
+  // passes through zero velocity twice a period, with its largest force imbalance just then. The imbalance is
+  // measured against the forces that hold the bed, weight plus plate force.
+  auto at_rest = [&](bool in_equilibrium) {
+    if (kinetic_energy(system.particles()) >= p.kinetic_energy_ratio * energy_scale) return false;
+    if (!in_equilibrium) return true;
+    double carried = 0.0;
+    for (std::size_t w = 0; w < system.walls().size(); ++w) carried -= system.wall_force(w).z;
+    return std::abs(carried - weight) < p.force_balance * (weight + std::abs(system.wall_force(kPlate).z));
+  };
   auto steps_for = [dt](double duration) { return static_cast<std::int64_t>(std::ceil(duration / dt)); };
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
@@ -237,7 +248,7 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   const double compress_guess = 0.05 * size.z / p.compression_speed;
   while (true) {
     run.step(remaining_plan(1.5 * fall_time - system.time(), compress_guess));
-    if (system.step_count() % kCheckEvery == 0 && system.time() >= fall_time && at_rest()) break;
+    if (system.step_count() % kCheckEvery == 0 && system.time() >= fall_time && at_rest(false)) break;
   }
   out.settle_time = system.time();
   observer.on_phase_end(PackingPhase::settled, system);
@@ -292,7 +303,7 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   const double t1 = system.time();
   while (true) {
     run.step(steps_for(std::max(relax_min - (system.time() - t1), 0.0)) + kCheckEvery);
-    if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest()) break;
+    if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest(true)) break;
   }
   out.relaxation_time = system.time() - t1;
   observer.on_phase_end(PackingPhase::relaxed, system);

@@ -58,12 +58,14 @@ struct PackingParams {
   std::uint64_t seed = 1;
   double wall_friction = 0.0;          ///< container walls, floor and plate
   double random_velocity = 0.05;       ///< uniform [-a, a] per axis at the start, breaks the lattice [m/s]
-  double kinetic_energy_ratio = 1e-5;  ///< at rest when E_kin < ratio * sum(m_i) g D50
-  double compression_speed = 0.05;     ///< plate speed [m/s]
-  double min_relaxation_time = 0.0;    ///< at least this long at the fixed plate [s]; 0: 50 contact times
-  double max_overlap = 0.05;           ///< largest overlap allowed while compressing, / D50
-  double max_time = 2.0;               ///< simulated time limit of the whole preparation [s]
-  int profile_slices = 10;             ///< slices of the density profile along the cavity's length
+  double kinetic_energy_ratio = 1e-5;  ///< at rest when E_kin < ratio * sum(m_i) g D50 ...
+  double force_balance = 0.01;  ///< ... and, at the end, the walls carry the weight to this fraction of
+                                ///< weight plus plate force
+  double compression_speed = 0.05;   ///< plate speed [m/s]
+  double min_relaxation_time = 0.0;  ///< at least this long at the fixed plate [s]; 0: 50 contact times
+  double max_overlap = 0.05;         ///< largest overlap allowed while compressing, / D50
+  double max_time = 2.0;             ///< simulated time limit of the whole preparation [s]
+  int profile_slices = 10;           ///< slices of the density profile along the cavity's length
 };
 
 /// A prepared packing: the particles in the cavity-sized box [0, box_size], at rest, and what describes it.

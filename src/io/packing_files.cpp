@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "io/dem_config.hpp"
+#include "io/json.hpp"
 
 namespace pdamp::io {
 
@@ -78,6 +79,155 @@ void write_lammps_benchmark(const std::string& folder, const scenario::JammedBox
   in << fmt::format("fix wz all wall/gran hooke/history {} zplane {:.17g} {:.17g}\n", law, box.lo.z,
                     box.hi.z);
   in << fmt::format("timestep {:.10g}\nthermo 1000\nrun 50\nrun {}\n", params.dt, steps);
+}
+
+namespace {
+
+void flow_map(YAML::Emitter& e, const std::string& key,
+              const std::vector<std::pair<std::string, double>>& entries) {
+  e << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap;
+  for (const auto& [name, value] : entries) e << YAML::Key << name << YAML::Value << value;
+  e << YAML::EndMap;
+}
+
+}  // namespace
+
+void write_packing_file(const std::string& path, const scenario::PreparedPacking& packing) {
+  const scenario::PackingParams& p = packing.params;
+  const dem::ContactLaw& law = p.params.law;
+  YAML::Emitter e;
+  e.SetDoublePrecision(10);
+  e << YAML::BeginMap;
+  e << YAML::Key << "format" << YAML::Value << "pdamp packing 1";
+  e << YAML::Key << "positions" << YAML::Value
+    << "metres, relative to the box's lower corner; the box is [0, box_size], particles at rest";
+  e << YAML::Key << "box_size" << YAML::Value << YAML::Flow
+    << std::vector<double>{packing.box_size.x, packing.box_size.y, packing.box_size.z};
+  e << YAML::Key << "n_particles" << YAML::Value << packing.particles.size();
+  e << YAML::Key << "packing_density" << YAML::Value << packing.packing_density;
+  e << YAML::Key << "target_packing_density" << YAML::Value << p.packing_density;
+  e << YAML::Key << "max_overlap" << YAML::Value << packing.max_overlap;
+  e << YAML::Key << "max_overlap_pair" << YAML::Value << packing.max_overlap_pair;
+  e << YAML::Key << "settled_packing_density" << YAML::Value << packing.settled_packing_density;
+  e << YAML::Key << "density_profile" << YAML::Value << YAML::Flow << packing.density_profile;
+  e << YAML::Key << "top_pressure" << YAML::Value << packing.top_pressure;
+  e << YAML::Key << "bottom_pressure" << YAML::Value << packing.bottom_pressure;
+  e << YAML::Key << "mean_coordination" << YAML::Value << packing.mean_coordination;
+  e << YAML::Key << "seed" << YAML::Value << p.seed;
+  flow_map(e, "distribution",
+           {{"d50", p.distribution.d50},
+            {"sigma", p.distribution.sigma},
+            {"r_min", p.distribution.r_min},
+            {"r_max", p.distribution.r_max}});
+  e << YAML::Key << "density" << YAML::Value << p.params.density;
+  flow_map(e, "contact",
+           {{"normal_stiffness", law.normal_stiffness},
+            {"tangential_stiffness", law.tangential_stiffness},
+            {"damping_factor", law.damping_factor},
+            {"restitution", p.restitution},
+            {"friction", p.powder_friction},
+            {"poisson", p.poisson},
+            {"surface_energy", p.powder_surface_energy},
+            {"adhesion_distance", law.adhesion_distance},
+            {"rolling_friction", law.rolling_friction}});
+  flow_map(e, "preparation",
+           {{"friction", law.friction},
+            {"surface_energy", law.surface_energy},
+            {"side_wall_friction", p.wall_friction},
+            {"gravity", p.gravity},
+            {"dt", p.params.dt},
+            {"compression_speed", p.compression_speed},
+            {"container_height", packing.container_height},
+            {"settled_height", packing.settled_height},
+            {"settle_time", packing.settle_time},
+            {"compression_time", packing.compression_time},
+            {"relaxation_time", packing.relaxation_time}});
+  e << YAML::EndMap;
+
+  std::string text;
+  std::string header(e.c_str());
+  std::size_t start = 0;
+  while (start < header.size()) {
+    const std::size_t end = std::min(header.find('\n', start), header.size());
+    text += "# " + header.substr(start, end - start) + "\n";
+    start = end + 1;
+  }
+  text += "id,x,y,z,r\n";
+  for (const dem::ParticleInit& q : packing.particles) {
+    text += fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g}\n", q.id, q.position.x, q.position.y,
+                        q.position.z, q.radius);
+  }
+  write_text_file(path, text);
+}
+
+scenario::PreparedPacking read_packing_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(fmt::format("{}: cannot open packing file", path));
+  std::string header, line;
+  while (std::getline(in, line) && !line.empty() && line[0] == '#')
+    header += line.substr(line.size() > 1 ? 2 : 1) + "\n";
+  YAML::Node meta;
+  try {
+    meta = YAML::Load(header);
+  } catch (const YAML::Exception& e) {
+    throw Error(fmt::format("{}: the '#' header is not valid YAML: {}", path, e.what()));
+  }
+  if (!meta.IsMap() || !meta["format"] || meta["format"].as<std::string>() != "pdamp packing 1") {
+    throw Error(fmt::format("{}: not a pdamp packing file (no '# format: pdamp packing 1' line)", path));
+  }
+  scenario::PreparedPacking packing;
+  try {
+    auto number = [&meta](const char* key) { return meta[key].as<double>(); };
+    for (int k = 0; k < 3; ++k) packing.box_size[k] = meta["box_size"][k].as<double>();
+    packing.packing_density = number("packing_density");
+    packing.max_overlap = number("max_overlap");
+    packing.max_overlap_pair = number("max_overlap_pair");
+    packing.settled_packing_density = number("settled_packing_density");
+    packing.density_profile = meta["density_profile"].as<std::vector<double>>();
+    packing.top_pressure = number("top_pressure");
+    packing.bottom_pressure = number("bottom_pressure");
+    packing.mean_coordination = number("mean_coordination");
+    scenario::PackingParams& p = packing.params;
+    p.cavity_size = packing.box_size;
+    p.packing_density = number("target_packing_density");
+    p.seed = meta["seed"].as<std::uint64_t>();
+    const YAML::Node d = meta["distribution"];
+    p.distribution = {d["d50"].as<double>(), d["sigma"].as<double>(), d["r_min"].as<double>(),
+                      d["r_max"].as<double>()};
+    p.params.density = number("density");
+    const YAML::Node c = meta["contact"];
+    dem::ContactLaw& law = p.params.law;
+    law.normal_stiffness = c["normal_stiffness"].as<double>();
+    law.tangential_stiffness = c["tangential_stiffness"].as<double>();
+    law.damping_factor = c["damping_factor"].as<double>();
+    p.powder_surface_energy = c["surface_energy"].as<double>();
+    law.adhesion_distance = c["adhesion_distance"].as<double>();
+    law.rolling_friction = c["rolling_friction"].as<double>();
+    p.restitution = c["restitution"].as<double>();
+    p.powder_friction = c["friction"].as<double>();
+    p.poisson = c["poisson"].as<double>();
+    const YAML::Node prep = meta["preparation"];
+    law.friction = prep["friction"].as<double>();
+    law.surface_energy = prep["surface_energy"].as<double>();
+    p.wall_friction = prep["side_wall_friction"].as<double>();
+    p.gravity = prep["gravity"].as<double>();
+    p.params.dt = prep["dt"].as<double>();
+    p.compression_speed = prep["compression_speed"].as<double>();
+    packing.container_height = prep["container_height"].as<double>();
+    packing.settled_height = prep["settled_height"].as<double>();
+    packing.settle_time = prep["settle_time"].as<double>();
+    packing.compression_time = prep["compression_time"].as<double>();
+    packing.relaxation_time = prep["relaxation_time"].as<double>();
+  } catch (const YAML::Exception& e) {
+    throw Error(fmt::format("{}: incomplete packing header: {}", path, e.what()));
+  }
+  packing.particles = read_particle_csv(path);
+  const std::size_t expected = meta["n_particles"].as<std::size_t>();
+  if (packing.particles.size() != expected) {
+    throw Error(
+        fmt::format("{}: {} particles, the header says {}", path, packing.particles.size(), expected));
+  }
+  return packing;
 }
 
 }  // namespace pdamp::io

@@ -1,11 +1,12 @@
 #pragma once
 // Files of a prepared jammed packing (packing.csv with id,x,y,z,r and packing_box.yaml with the box and its
 // statistics), and the same problem as a LAMMPS data file and input script (packing.data, in.bench) for
-// bench/compare_lammps.sh.
+// bench/compare_lammps.sh. Also the packing file of `pdamp prepare` (docs/prepare.md).
 #include <string>
 
 #include "dem/dem_system.hpp"
 #include "scenario/jammed_box.hpp"
+#include "scenario/packing_preparation.hpp"
 
 namespace pdamp::io {
 
@@ -18,5 +19,14 @@ scenario::JammedBox read_packing(const std::string& folder);
 /// warm-up.
 void write_lammps_benchmark(const std::string& folder, const scenario::JammedBox& box,
                             const dem::DemParams& params, int steps);
+
+/// The packing file of `pdamp prepare`: a block of `# key: value` lines (YAML once the '# ' is stripped: the
+/// box, achieved and target Phi, overlaps, seed, distribution, contact law, preparation), then a CSV table
+/// `id,x,y,z,r` with positions relative to the box's lower corner [m]. read_particle_csv (and so `particles:
+/// file:` of a powder case) reads the table as it is.
+void write_packing_file(const std::string& path, const scenario::PreparedPacking& packing);
+
+/// Reads a packing file back: the particles and the metadata its header holds. Errors name the file.
+scenario::PreparedPacking read_packing_file(const std::string& path);
 
 }  // namespace pdamp::io

@@ -1,0 +1,171 @@
+#include "io/packing_config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "dem/contact_law.hpp"
+#include "io/dem_config.hpp"
+#include "scenario/dem_case.hpp"
+
+namespace pdamp::io {
+namespace {
+
+// The paper's size distribution (MODEL.md section 5); r_min and r_max scale with D50.
+constexpr double kPaperD50 = 1.0e-3;
+constexpr double kPaperSigma = 0.2707;
+constexpr double kPaperRMin = 0.353414e-3;
+constexpr double kPaperRMax = 0.707385e-3;
+
+dem::SizeDistribution read_distribution(MapReader r) {
+  dem::SizeDistribution d;
+  d.d50 = r.number("d50", kPaperD50, greater_than(0.0));
+  d.sigma = r.number("sigma", kPaperSigma, at_least(0.0));
+  if (d.sigma > 0.0) {
+    const double scale = d.d50 / kPaperD50;
+    d.r_min = r.number("r_min", kPaperRMin * scale, greater_than(0.0));
+    d.r_max = r.number("r_max", kPaperRMax * scale, greater_than(0.0));
+    if (d.r_min >= d.r_max) r.fail("r_min", fmt::format("{}, must be < r_max ({})", d.r_min, d.r_max));
+    if (2.0 * d.r_min > d.d50 || 2.0 * d.r_max < d.d50) {
+      r.fail("d50", fmt::format("{}, must lie between 2 r_min ({}) and 2 r_max ({})", d.d50, 2.0 * d.r_min,
+                                2.0 * d.r_max));
+    }
+  } else {
+    d.r_min = d.r_max = 0.5 * d.d50;
+    r.allow("r_min");
+    r.allow("r_max");
+  }
+  r.finish();
+  return d;
+}
+
+/// The powder mapping with the paper's values filled in where a key is absent: `kind: dem` cases must give
+/// restitution, friction and the stiffness, a packing defaults to the paper's powder.
+YAML::Node powder_with_defaults(const YAML::Node& given) {
+  YAML::Node powder = given && given.IsMap() ? YAML::Clone(given) : YAML::Node(YAML::NodeType::Map);
+  auto absent = [&powder](const char* key) { return !powder[key] || powder[key].IsNull(); };
+  if (absent("restitution")) powder["restitution"] = 0.4;
+  if (absent("friction")) powder["friction"] = 0.4;
+  if (absent("stiffness") && absent("stiffness_rule")) {
+    YAML::Node rule(YAML::NodeType::Map);
+    rule["penetration"] = kPaperPenetration;
+    rule["max_velocity"] = paper_max_velocity();
+    powder["stiffness_rule"] = rule;
+  }
+  return powder;
+}
+
+}  // namespace
+
+double paper_max_velocity() {
+  // k_N = 8 pi rho V_max^2 r_max / c_g^2 solved for V_max.
+  const double k_n = 5642.0, rho = 8000.0;
+  return std::sqrt(k_n * kPaperPenetration * kPaperPenetration / (8.0 * std::numbers::pi * rho * kPaperRMax));
+}
+
+PackingConfig read_packing_case(const YAML::Node& root) {
+  PackingConfig config;
+  config.resolved = YAML::Node(YAML::NodeType::Map);
+  MapReader top(root, "", config.resolved);
+  const std::string kind = top.text("kind");
+  if (kind != "packing") top.fail("kind", fmt::format("'{}', pdamp prepare needs kind: packing", kind));
+  scenario::PackingParams& p = config.params;
+
+  p.packing_density = top.number("packing_density", greater_than(0.0));
+  // Above the densest packing of equal spheres (pi / sqrt 18 = 0.7405) no sphere packing exists; random
+  // packings jam near 0.64, which the run detects from the overlaps.
+  if (p.packing_density >= 0.74) {
+    top.fail("packing_density", fmt::format("{}, must be < 0.74 (no sphere packing is denser than 0.7405; "
+                                            "random packings jam near 0.64)",
+                                            p.packing_density));
+  }
+  p.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0));
+  config.threads = static_cast<int>(top.integer("threads", 1, 1));
+  p.gravity = top.number("gravity", 9.81, greater_than(0.0));
+
+  MapReader cavity = top.map("cavity", false);
+  p.cavity_size = cavity.vec3("size", {0.018, 0.018, 0.110});
+  for (int k = 0; k < 3; ++k) {
+    if (!(p.cavity_size[k] > 0.0)) {
+      cavity.fail("size", fmt::format("[{}, {}, {}], every extent must be > 0", p.cavity_size.x,
+                                      p.cavity_size.y, p.cavity_size.z));
+    }
+  }
+  cavity.finish();
+
+  top.allow("powder");
+  if (root["powder"] && !root["powder"].IsNull() && !root["powder"].IsMap()) {
+    top.fail("powder", "expected a mapping of keys to values");
+  }
+  MapReader powder(powder_with_defaults(root["powder"]), "powder", config.resolved["powder"]);
+  p.distribution = read_distribution(powder.map("distribution", false));
+  const double r_max = p.distribution.r_max, r_min = p.distribution.r_min;
+  for (int k = 0; k < 3; ++k) {
+    if (p.cavity_size[k] < 2.0 * r_max) {
+      cavity.fail("size", fmt::format("[{}, {}, {}], every extent must hold the largest particle (2 r_max = "
+                                      "{} m)",
+                                      p.cavity_size.x, p.cavity_size.y, p.cavity_size.z, 2.0 * r_max));
+    }
+  }
+  p.params.law = read_contact_law(powder, r_max, p.params.density);
+  p.powder_friction = p.params.law.friction;
+  p.powder_surface_energy = p.params.law.surface_energy;
+  p.restitution = powder.node()["restitution"].as<double>();
+  p.poisson = powder.node()["poisson"] ? powder.node()["poisson"].as<double>() : 0.27;
+  powder.finish();
+
+  const double t_contact = scenario::shortest_contact_time(p.params.law, p.params.density, r_min);
+  MapReader time = top.map("time", false);
+  p.params.dt = time.number("dt", scenario::default_time_step(p.params.law, p.params.density, r_min),
+                            greater_than(0.0));
+  if (p.params.dt > t_contact / 5.0) {
+    time.fail("dt",
+              fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
+                          "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
+                          p.params.dt, t_contact / 5.0, r_min, t_contact));
+  }
+  p.max_time = time.number("max_duration", 2.0, greater_than(0.0));
+  time.finish();
+
+  MapReader neighbour = top.map("neighbour", false);
+  p.params.skin = neighbour.number("skin", 0.2 * r_min, greater_than(0.0));
+  neighbour.finish();
+
+  MapReader prep = top.map("preparation", false);
+  p.params.law.friction = prep.number("friction", p.powder_friction, at_least(0.0));
+  p.params.law.surface_energy = prep.number("surface_energy", p.powder_surface_energy, at_least(0.0));
+  if (p.params.law.surface_energy > 0.0 && p.params.law.adhesion_distance == 0.0) {
+    p.params.law.adhesion_distance = 0.02 * r_max;  // the powder's default range (docs/dem.md)
+  }
+  p.wall_friction = prep.number("side_wall_friction", 0.0, at_least(0.0));
+  p.random_velocity = prep.number("random_velocity", 0.05, at_least(0.0));
+  p.kinetic_energy_ratio = prep.number("rest_kinetic_energy", 1e-5, greater_than(0.0));
+  p.force_balance = prep.number("rest_force_balance", 0.01, greater_than(0.0));
+  p.compression_speed = prep.number("compression_speed", 0.05, greater_than(0.0));
+  p.min_relaxation_time = prep.number("min_relaxation_time", 50.0 * t_contact, at_least(0.0));
+  p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
+  p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
+  p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));
+  prep.finish();
+  top.finish();
+
+  // What the run will do, for config.resolved and `pdamp prepare --check`.
+  const double box_volume = p.cavity_size.x * p.cavity_size.y * p.cavity_size.z;
+  const std::size_t n_particles =
+      scenario::radii_for_volume(p.distribution, p.seed, p.packing_density * box_volume).size();
+  const double pitch = 2.0 * r_max;
+  const double per_layer = std::floor(p.cavity_size.x / pitch) * std::floor(p.cavity_size.y / pitch);
+  YAML::Node derived = config.resolved["derived"];
+  derived["n_particles"] = n_particles;
+  derived["particle_volume"] = p.packing_density * box_volume;
+  derived["grid_height"] = std::ceil(static_cast<double>(n_particles) / per_layer) * pitch;
+  derived["normal_stiffness"] = p.params.law.normal_stiffness;
+  derived["tangential_stiffness"] = p.params.law.tangential_stiffness;
+  derived["damping_factor"] = p.params.law.damping_factor;
+  derived["shortest_contact_time"] = t_contact;
+  derived["steps_per_shortest_contact"] = t_contact / p.params.dt;
+  return config;
+}
+
+}  // namespace pdamp::io

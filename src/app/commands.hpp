@@ -13,6 +13,7 @@ void add_run_command(CLI::App& app, Action& action);
 void add_check_command(CLI::App& app, Action& action);
 void add_modes_command(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);
+void add_prepare_command(CLI::App& app, Action& action);
 
 /// Exit codes: 0 success, 1 the run failed, 2 bad input or usage.
 inline constexpr int kExitRunFailed = 1;

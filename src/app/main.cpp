@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   pdamp::app::add_check_command(app, action);
   pdamp::app::add_modes_command(app, action);
   pdamp::app::add_bench_command(app, action);
+  pdamp::app::add_prepare_command(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,161 @@
+// `pdamp prepare` end to end: the real binary (PDAMP_BINARY) on a small cavity of large particles. A good
+// case writes the packing file (readable by pdamp run as a particle file), its summary and resolved case; a
+// density above jamming fails with exit code 1 and the reason; a malformed case is refused with exit code 2
+// before anything is written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The paper's powder scaled to D50 = 2 mm in a 14 mm cube: about 320 particles, a few seconds. (This narrow
+// cavity settles to about 0.54 and jams near 0.565 with the powder's friction.)
+const std::string kSmallCase = R"(kind: packing
+packing_density: 0.55
+threads: 1
+cavity: {size: [0.014, 0.014, 0.014]}
+powder:
+  distribution: {d50: 2.0e-3}
+)";
+
+std::string with_density(const std::string& value) {
+  std::string text = kSmallCase;
+  text.replace(text.find("0.55"), 4, value);
+  return text;
+}
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string quoted(const std::string& text) {
+  return "'" + text + "'";
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+class PrepareCli : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("pdamp_prepare_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  CommandResult pdamp(const std::string& arguments) const {
+    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
+    const std::string line = "cd " + quoted(dir_.string()) + " && " + quoted(PDAMP_BINARY) + " " + arguments +
+                             " </dev/null >" + quoted(out.string()) + " 2>" + quoted(err.string());
+    const int status = std::system(line.c_str());
+    CommandResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = read_file(out);
+    r.err = read_file(err);
+    return r;
+  }
+  fs::path dir_;
+};
+
+/// The value of `# key: value` in a packing file's header.
+double header_number(const std::string& text, const std::string& key) {
+  const std::size_t at = text.find("# " + key + ": ");
+  if (at == std::string::npos) return -1.0;
+  return std::stod(text.substr(at + key.size() + 4));
+}
+
+TEST_F(PrepareCli, WritesPackingFileAtTargetDensityThatPdampRunLoads) {
+  std::ofstream(dir_ / "small.yaml") << kSmallCase;
+  const CommandResult r = pdamp("prepare small.yaml --out out/small.csv --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out, "") << "--quiet prints nothing";
+  for (const char* name : {"small.csv", "small.summary.json", "small.resolved.yaml"}) {
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / name)) << name;
+  }
+  const std::string packing = read_file(dir_ / "out" / "small.csv");
+  EXPECT_EQ(packing.rfind("# format: pdamp packing 1\n", 0), 0u) << packing.substr(0, 200);
+  EXPECT_NEAR(header_number(packing, "packing_density"), 0.55, 1e-3);
+  EXPECT_GT(header_number(packing, "n_particles"), 300.0);
+  EXPECT_NE(packing.find("\nid,x,y,z,r\n"), std::string::npos);
+  const std::string summary = read_file(dir_ / "out" / "small.summary.json");
+  EXPECT_NE(summary.find("\"status\": \"ok\""), std::string::npos) << summary;
+
+  // A powder case takes the file as it is: the particles in a closed box of the cavity's size.
+  std::ofstream(dir_ / "settle.yaml") << R"(kind: dem
+time: {dt: 5.0e-6, duration: 1.0e-4}
+powder: {stiffness: 11284, restitution: 0.4, friction: 0.4}
+particles: {file: out/small.csv, max_initial_overlap: 0.05}
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+  - {name: top, point: [0, 0, 0.014], normal: [0, 0, -1]}
+  - {name: x_min, point: [0, 0, 0], normal: [1, 0, 0]}
+  - {name: x_max, point: [0.014, 0, 0], normal: [-1, 0, 0]}
+  - {name: y_min, point: [0, 0, 0], normal: [0, 1, 0]}
+  - {name: y_max, point: [0, 0.014, 0], normal: [0, -1, 0]}
+)";
+  const CommandResult check = pdamp("check settle.yaml");
+  EXPECT_EQ(check.exit_code, 0) << check.err;
+  EXPECT_NE(
+      check.out.find("valid powder case, " +
+                     std::to_string(static_cast<int>(header_number(packing, "n_particles"))) + " particles"),
+      std::string::npos)
+      << check.out;
+}
+
+TEST_F(PrepareCli, DensityAboveJammingExitsOneWithTheReason) {
+  std::ofstream(dir_ / "dense.yaml") << with_density("0.70");
+  const CommandResult r = pdamp("prepare dense.yaml --out dense.csv --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("pdamp prepare: failed: packing_density 0.7 is out of reach"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "dense.csv")) << "no packing file for a failed preparation";
+  EXPECT_NE(read_file(dir_ / "dense.summary.json").find("\"status\": \"failed\""), std::string::npos);
+}
+
+TEST_F(PrepareCli, MalformedCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
+  std::ofstream(dir_ / "bad.yaml") << kSmallCase << "  friction: -0.1\n";
+  const CommandResult r = pdamp("prepare bad.yaml --out out/bad.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml: powder.friction: -0.1, must be >= 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+
+  std::ofstream(dir_ / "typo.yaml") << kSmallCase << "preparation: {compresion_speed: 0.1}\n";
+  const CommandResult typo = pdamp("prepare typo.yaml --out out/typo.csv");
+  EXPECT_EQ(typo.exit_code, 2);
+  EXPECT_NE(typo.err.find("typo.yaml: preparation.compresion_speed: unknown key; allowed here:"),
+            std::string::npos)
+      << typo.err;
+  std::ofstream(dir_ / "dense.yaml") << with_density("0.9");
+  EXPECT_EQ(pdamp("prepare dense.yaml").exit_code, 2);
+  EXPECT_EQ(pdamp("prepare no_such.yaml").exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "results"));
+}
+
+TEST_F(PrepareCli, CheckPrintsThePlanWithoutRunning) {
+  std::ofstream(dir_ / "small.yaml") << kSmallCase;
+  const CommandResult r = pdamp("prepare small.yaml --check");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("small.yaml: valid packing case, "), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "results"));
+  const CommandResult help = pdamp("prepare --help");
+  EXPECT_EQ(help.exit_code, 0);
+  for (const char* option : {"--out", "--threads", "--quiet", "--check"}) {
+    EXPECT_NE(help.out.find(option), std::string::npos) << option << " missing from\n" << help.out;
+  }
+}
+
+}  // namespace

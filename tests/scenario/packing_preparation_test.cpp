@@ -153,9 +153,15 @@ TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllP
           << "particle " << packing.particles[i].id << " axis " << k;
     }
   }
+  // At rest: the floor carries the plate's force plus the weight (the side walls are frictionless).
+  double mass = 0.0;
+  for (double radius : r) mass += 4.0 / 3.0 * kPi * radius * radius * radius * params.params.density;
+  const double weight_pressure = mass * params.gravity / (size.x * size.y);
+  EXPECT_NEAR(packing.bottom_pressure - packing.top_pressure, weight_pressure,
+              params.force_balance * (weight_pressure + packing.top_pressure));
   // The plate carries the bed, which fills the cavity up to the top: no clearance under the plate, whose
   // wall layer is about as dense as the floor's.
-  EXPECT_GT(packing.top_pressure, 0.0);
+  EXPECT_GT(packing.top_pressure, weight_pressure);
   ASSERT_EQ(packing.density_profile.size(), 4u);
   EXPECT_GT(packing.density_profile.back(), 0.9 * packing.density_profile.front())
       << "profile " << packing.density_profile[0] << " " << packing.density_profile[1] << " "

@@ -143,6 +143,7 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.kinetic_energy_ratio = prep.number("rest_kinetic_energy", 1e-5, greater_than(0.0));
   p.force_balance = prep.number("rest_force_balance", 0.01, greater_than(0.0));
   p.compression_speed = prep.number("compression_speed", 0.05, greater_than(0.0));
+  p.deceleration_time = prep.number("deceleration_time", 0.02, at_least(0.0));
   p.min_relaxation_time = prep.number("min_relaxation_time", 50.0 * t_contact, at_least(0.0));
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));

@@ -147,6 +147,30 @@ std::vector<double> radii_for_volume(const dem::SizeDistribution& distribution, 
   }
 }
 
+dem::WallMotion compression_motion(double t0, double dt, double z_start, double z_approach, double z_end,
+                                   double speed, double deceleration_time) {
+  const double travel = z_approach - z_end;
+  const double t_dec = std::min(deceleration_time, 2.0 * travel / speed);
+  const double cruise_time = (travel - 0.5 * speed * t_dec) / speed;
+  auto at = [z_start](double z) { return Vec3{0.0, 0.0, z - z_start}; };
+  dem::WallMotion m;
+  m.kind = dem::WallMotion::Kind::displacement_table;
+  m.times = {t0, t0 + dt};
+  m.displacements = {Vec3{}, at(z_approach)};
+  if (cruise_time > 0.0) {
+    m.times.push_back(t0 + dt + cruise_time);
+    m.displacements.push_back(at(z_approach - speed * cruise_time));
+  }
+  constexpr int kRampSegments = 20;
+  for (int k = 1; t_dec > 0.0 && k <= kRampSegments; ++k) {
+    const double tau = t_dec * k / kRampSegments;
+    m.times.push_back(t0 + dt + cruise_time + tau);
+    m.displacements.push_back(at(z_approach - speed * cruise_time - speed * (tau - 0.5 * tau * tau / t_dec)));
+  }
+  m.displacements.back() = at(z_end);  // exactly, whatever the round-off
+  return m;
+}
+
 double default_time_step(const dem::ContactLaw& law, double density, double r_min) {
   return shortest_contact_time(law, density, r_min) / 15.0;
 }
@@ -267,18 +291,16 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   }
 
   // 2. Compression: the plate moves down to just above the highest particle within one step (nothing touches
-  // it yet), then at the compression speed to the cavity's length.
+  // it yet), then at the compression speed to the cavity's length, slowing down at the end.
   double highest = 0.0;
   for (dem::Index i = 0; i < system.particles().size(); ++i) {
     highest = std::max(highest, system.particles().position[i].z + system.particles().radius[i]);
   }
   const double approach = highest + 0.01 * r_min;
   const double t0 = system.time();
-  const double travel_time = (approach - size.z) / p.compression_speed;
-  dem::WallMotion plate;
-  plate.kind = dem::WallMotion::Kind::displacement_table;
-  plate.times = {t0, t0 + dt, t0 + dt + travel_time};
-  plate.displacements = {Vec3{}, Vec3{0, 0, approach - plate_start}, Vec3{0, 0, size.z - plate_start}};
+  const dem::WallMotion plate =
+      compression_motion(t0, dt, plate_start, approach, size.z, p.compression_speed, p.deceleration_time);
+  const double travel_time = plate.times.back() - t0 - dt;
   system.set_wall_motion(kPlate, plate);
   const double overlap_limit = p.max_overlap * dist.d50;
   const std::int64_t compression_steps = steps_for(dt + travel_time);

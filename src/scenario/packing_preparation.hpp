@@ -18,6 +18,7 @@
 #include "core/vec3.hpp"
 #include "dem/dem_system.hpp"
 #include "dem/particle_generation.hpp"
+#include "dem/plane_wall.hpp"
 #include "scenario/observer.hpp"
 
 namespace pdamp::scenario {
@@ -59,9 +60,10 @@ struct PackingParams {
   double wall_friction = 0.0;          ///< container walls, floor and plate
   double random_velocity = 0.05;       ///< uniform [-a, a] per axis at the start, breaks the lattice [m/s]
   double kinetic_energy_ratio = 1e-5;  ///< at rest when E_kin < ratio * sum(m_i) g D50 ...
-  double force_balance = 0.01;  ///< ... and, at the end, the walls carry the weight to this fraction of
-                                ///< weight plus plate force
+  double force_balance = 0.01;       ///< ... and, at the end, the walls carry the weight to this fraction of
+                                     ///< weight plus plate force
   double compression_speed = 0.05;   ///< plate speed [m/s]
+  double deceleration_time = 0.02;   ///< the plate slows down to rest over this time [s]
   double min_relaxation_time = 0.0;  ///< at least this long at the fixed plate [s]; 0: 50 contact times
   double max_overlap = 0.05;         ///< largest overlap allowed while compressing, / D50
   double max_time = 2.0;             ///< simulated time limit of the whole preparation [s]
@@ -107,6 +109,14 @@ PreparedPacking prepare_packing(const PackingParams& params, PackingObserver& ob
 /// is adjusted within [r_min, r_max] to meet the volume (exact unless the distribution is monodisperse).
 std::vector<double> radii_for_volume(const dem::SizeDistribution& distribution, std::uint64_t seed,
                                      double volume);
+
+/// The plate's motion, a displacement table from t0 for a plate at height z_start with its normal along -z:
+/// within one step dt down to z_approach (just above the bed, nothing touches it yet), then down at `speed`,
+/// slowing down linearly to rest at z_end over the last `deceleration_time` (shortened if the travel is too
+/// short). A plate that stops at once rings the compressed bed between floor and plate, a mode that is only
+/// weakly damped: each wall contact's dashpot is sized for one particle's mass, the mode moves the whole bed.
+dem::WallMotion compression_motion(double t0, double dt, double z_start, double z_approach, double z_end,
+                                   double speed, double deceleration_time);
 
 /// The default time step: the shortest contact (a head-on impact of two particles of the smallest radius,
 /// shortest_contact_time()) in 15 steps, as the paper's dt = 2.5 us does for D50 = 1 mm.

@@ -86,6 +86,30 @@ TEST(RadiiForVolume, VolumesAddUpToTheTargetWithinTheCutOffs) {
   EXPECT_EQ(scenario::radii_for_volume(mono, 1, 10.6 * v).size(), 11u);
 }
 
+TEST(CompressionMotion, PlateReachesTheCavityLengthAtRestWithoutExceedingItsSpeed) {
+  // Plate at 0.3 m, bed top at 0.12 m, cavity 0.11 m, 0.05 m/s, 20 ms deceleration: 0.2 s at full speed, then
+  // 0.5 mm of linear ramp-down.
+  const double t0 = 0.4, dt = 1e-6, v = 0.05, t_dec = 0.02;
+  const dem::WallMotion m = scenario::compression_motion(t0, dt, 0.3, 0.12, 0.11, v, t_dec);
+  EXPECT_EQ(m.displacement(t0), Vec3{});
+  EXPECT_NEAR(m.displacement(t0 + dt).z, 0.12 - 0.3, 1e-15) << "the jump to just above the bed";
+  const double t_end = t0 + dt + (0.01 - 0.5 * v * t_dec) / v + t_dec;
+  EXPECT_NEAR(m.times.back(), t_end, 1e-12);
+  EXPECT_EQ(m.displacement(t_end + 1.0).z, 0.11 - 0.3) << "held exactly at the cavity's length";
+  // The speed, by finite differences after the jump: v until the ramp, then falling linearly to zero.
+  const double h = 1e-4;
+  for (double t = t0 + 2 * dt; t + h <= t_end; t += h) {
+    const double speed = (m.displacement(t).z - m.displacement(t + h).z) / h;
+    EXPECT_LE(speed, v * (1 + 1e-9)) << "t = " << t;
+    const double ramp_left = t_end - (t + 0.5 * h);
+    if (ramp_left < t_dec) EXPECT_NEAR(speed, v * ramp_left / t_dec, 0.06 * v) << "t = " << t;
+  }
+  // A short travel: the whole of it is the ramp, from v down.
+  const dem::WallMotion short_travel = scenario::compression_motion(0.0, dt, 0.3, 0.1102, 0.11, v, t_dec);
+  EXPECT_NEAR(short_travel.times.back(), dt + 2 * 0.0002 / v, 1e-12);
+  EXPECT_EQ(short_travel.displacements.back().z, 0.11 - 0.3);
+}
+
 /// A small, fast case: the paper's powder scaled to D50 = 2 mm (k_N and dt scale with it) in a 14 mm cube,
 /// about 330 particles. The narrow cavity (7 particles across) settles loosely and jams early: at
 /// preparation friction 0.4 between about 0.54 and 0.565, at 0.1 between 0.555 and 0.59.

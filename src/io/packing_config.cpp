@@ -111,8 +111,9 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.params.law = read_contact_law(powder, r_max, p.params.density);
   p.powder_friction = p.params.law.friction;
   p.powder_surface_energy = p.params.law.surface_energy;
-  p.restitution = powder.node()["restitution"].as<double>();
-  p.poisson = powder.node()["poisson"] ? powder.node()["poisson"].as<double>() : 0.27;
+  // The law keeps only the derived coefficients; the values as read are in the resolved tree.
+  p.restitution = config.resolved["powder"]["restitution"].as<double>();
+  p.poisson = config.resolved["powder"]["poisson"].as<double>();
   powder.finish();
 
   const double t_contact = scenario::shortest_contact_time(p.params.law, p.params.density, r_min);

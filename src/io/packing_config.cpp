@@ -111,8 +111,9 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.params.law = read_contact_law(powder, r_max, p.params.density);
   p.powder_friction = p.params.law.friction;
   p.powder_surface_energy = p.params.law.surface_energy;
-  p.restitution = powder.node()["restitution"].as<double>();
-  p.poisson = powder.node()["poisson"] ? powder.node()["poisson"].as<double>() : 0.27;
+  // The law keeps only the derived coefficients; the values as read are in the resolved tree.
+  p.restitution = config.resolved["powder"]["restitution"].as<double>();
+  p.poisson = config.resolved["powder"]["poisson"].as<double>();
   powder.finish();
 
   const double t_contact = scenario::shortest_contact_time(p.params.law, p.params.density, r_min);
@@ -143,6 +144,7 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.kinetic_energy_ratio = prep.number("rest_kinetic_energy", 1e-5, greater_than(0.0));
   p.force_balance = prep.number("rest_force_balance", 0.01, greater_than(0.0));
   p.compression_speed = prep.number("compression_speed", 0.05, greater_than(0.0));
+  p.deceleration_time = prep.number("deceleration_time", 0.02, at_least(0.0));
   p.min_relaxation_time = prep.number("min_relaxation_time", 50.0 * t_contact, at_least(0.0));
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));

@@ -6,14 +6,19 @@
 // The three run in interleaved rounds (so that the shared machine's noise hits them alike), each starting
 // with the paper's load ramp; the overhead is median(C) - median(A) - median(B).
 //
-// Usage: bench_coupled_step PACKING.csv [rounds=5] [steps_per_round=20] [threads=2]
+// Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2]
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
+// jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression without
+// gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in 30 ms,
+// then 10 ms of rest (like the DEM benchmark's jammed box); about 32,000 particles at PHI = 0.58.
 #include <fmt/format.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "coupling/coupled_system.hpp"
@@ -24,6 +29,7 @@
 #include "io/dem_config.hpp"
 #include "scenario/dem_case.hpp"
 #include "scenario/jammed_box.hpp"
+#include "scenario/packing_preparation.hpp"
 
 namespace {
 
@@ -44,6 +50,72 @@ void time_steps(int n, std::vector<double>& out, F&& step) {
   }
 }
 
+/// The paper's powder at packing density phi in the box [0, size], compressed isotropically (see the header).
+std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::Vec3 size, int threads) {
+  using namespace pdamp;
+  dem::SizeDistribution dist{1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
+  const std::vector<double> radii = scenario::radii_for_volume(dist, 1, phi * size.x * size.y * size.z);
+  // A lattice of pitch 2 r_max in a box of the cavity's proportions holding every particle.
+  const double pitch = 2.0 * dist.r_max;
+  double scale = std::cbrt(static_cast<double>(radii.size()) * pitch * pitch * pitch / (size.x * size.y * size.z));
+  std::vector<dem::ParticleInit> particles;
+  for (;; scale *= 1.02) {
+    const int nx = static_cast<int>(scale * size.x / pitch), ny = static_cast<int>(scale * size.y / pitch),
+              nz = static_cast<int>(scale * size.z / pitch);
+    if (static_cast<std::size_t>(nx) * ny * nz < radii.size()) continue;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.05, 0.05);
+    for (std::size_t k = 0; k < radii.size(); ++k) {
+      const std::size_t i = k % nx, j = (k / nx) % ny, l = k / (static_cast<std::size_t>(nx) * ny);
+      dem::ParticleInit p;
+      p.id = k;
+      p.radius = radii[k];
+      p.position = Vec3{(i + 0.5) * pitch, (j + 0.5) * pitch, (l + 0.5) * pitch};
+      p.velocity = {jitter(rng), jitter(rng), jitter(rng)};
+      particles.push_back(p);
+    }
+    break;
+  }
+  Vec3 hi0{};
+  for (const auto& p : particles)
+    for (int c = 0; c < 3; ++c) hi0[c] = std::max(hi0[c], p.position[c] + 0.5 * pitch);
+  const Vec3 lo0{0, 0, 0};
+  const Vec3 centre = 0.5 * (lo0 + hi0);
+  const Vec3 lo = centre - 0.5 * size, hi = centre + 0.5 * size;
+  std::vector<dem::PlaneWall> walls = scenario::box_walls(lo0, hi0);
+  for (dem::PlaneWall& w : walls) {
+    const Vec3 target = dot(w.normal, Vec3{1, 1, 1}) > 0 ? lo : hi;
+    w.motion.kind = dem::WallMotion::Kind::displacement_table;
+    w.motion.times = {0.0, 0.03};
+    w.motion.displacements = {Vec3{}, dot(target - w.point, w.normal) * w.normal};
+  }
+  dem::DemParams dp;
+  dp.law.normal_stiffness = 5642.0;
+  dp.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
+  dp.law.damping_factor = dem::damping_factor_from_restitution(0.4);
+  dp.law.friction = 0.4;
+  dp.density = 8000.0;
+  dp.dt = 2.5e-6;
+  dp.skin = 0.2 * dist.r_min;
+  dp.n_threads = threads;
+  dem::ParticleStore store;
+  for (const auto& p : particles) store.add(p, dp.density);
+  dem::DemSystem system(dp, std::move(store), walls);
+  const auto t0 = Clock::now();
+  for (int k = 0; k < 16000; ++k) system.step();
+  std::vector<dem::ParticleInit> out;
+  for (dem::Index i = 0; i < system.particles().size(); ++i) {
+    dem::ParticleInit p;
+    p.id = system.particles().id[i];
+    p.radius = system.particles().radius[i];
+    p.position = system.particles().position[i] - lo;
+    out.push_back(p);  // at rest
+  }
+  fmt::print("jammed packing: {} particles at phi {:.4f} in {:.0f} s, largest overlap {:.3g} m\n", out.size(), phi,
+             std::chrono::duration<double>(Clock::now() - t0).count(), system.max_overlap());
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -57,8 +129,14 @@ int main(int argc, char** argv) {
   const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
   omp_set_num_threads(threads);
   try {
-    std::vector<dem::ParticleInit> particles = io::read_particle_csv(argv[1]);
     const Vec3 cavity_lo{0.001, 0.001, 0.002}, cavity_hi{0.019, 0.019, 0.112};
+    const std::string source = argv[1];
+    std::vector<dem::ParticleInit> particles;
+    if (source.rfind("jammed:", 0) == 0) {
+      particles = jammed_cavity_packing(std::atof(source.c_str() + 7), cavity_hi - cavity_lo, threads);
+    } else {
+      particles = io::read_particle_csv(source);
+    }
     double r_min = 1.0, phi = 0.0;
     for (auto& p : particles) {
       p.position += cavity_lo;

@@ -10,4 +10,4 @@
 kind: packing
 packing_density: 0.58
 preparation:
-  surface_energy: 0.17   # J/m^2, adhesion while the bed settles and is compressed
+  surface_energy: 0.34   # J/m^2 (4 gamma_0), adhesion while the bed settles and is compressed

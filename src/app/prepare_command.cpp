@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "app/commands.hpp"
@@ -44,6 +45,7 @@ class PrepareObserver : public scenario::PackingObserver {
     progress_.finish();
     fmt::print("pdamp prepare: {} at t = {:.4f} s (step {}), largest overlap {:.3g} m\n", name, system.time(),
                system.step_count(), system.max_overlap());
+    std::fflush(stdout);  // phases show up in a log file as they happen
   }
 
  private:
@@ -111,6 +113,7 @@ int prepare(const PrepareOptions& o) {
     fmt::print("pdamp prepare: {} particles for packing density {} in a {} x {} x {} m cavity\n",
                derived["n_particles"].as<std::size_t>(), config.params.packing_density,
                config.params.cavity_size.x, config.params.cavity_size.y, config.params.cavity_size.z);
+    std::fflush(stdout);
   }
   scenario::PreparedPacking packing;
   try {

@@ -271,7 +271,7 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   };
   const double compress_guess = 0.05 * size.z / p.compression_speed;
   while (true) {
-    run.step(remaining_plan(1.5 * fall_time - system.time(), compress_guess));
+    run.step(remaining_plan(std::max(1.5 * fall_time, 2.0 * system.time()) - system.time(), compress_guess));
     if (system.step_count() % kCheckEvery == 0 && system.time() >= fall_time && at_rest(false)) break;
   }
   out.settle_time = system.time();
@@ -324,7 +324,9 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   // 3. Relaxation at the fixed plate, until the bed is at rest again.
   const double t1 = system.time();
   while (true) {
-    run.step(steps_for(std::max(relax_min - (system.time() - t1), 0.0)) + kCheckEvery);
+    // An open-ended phase: expect it to last as long again as it has so far, for the ETA.
+    const double relaxed_so_far = system.time() - t1;
+    run.step(steps_for(std::max(relax_min - relaxed_so_far, relaxed_so_far)) + kCheckEvery);
     if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest(true)) break;
   }
   out.relaxation_time = system.time() - t1;

@@ -128,11 +128,12 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
             {"friction", p.powder_friction},
             {"poisson", p.poisson},
             {"surface_energy", p.powder_surface_energy},
-            {"adhesion_distance", law.adhesion_distance},
+            {"adhesion_distance", p.powder_surface_energy > 0.0 ? law.adhesion_distance : 0.0},
             {"rolling_friction", law.rolling_friction}});
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},
+            {"adhesion_distance", law.adhesion_distance},
             {"side_wall_friction", p.wall_friction},
             {"gravity", p.gravity},
             {"dt", p.params.dt},
@@ -201,7 +202,7 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     law.tangential_stiffness = c["tangential_stiffness"].as<double>();
     law.damping_factor = c["damping_factor"].as<double>();
     p.powder_surface_energy = c["surface_energy"].as<double>();
-    law.adhesion_distance = c["adhesion_distance"].as<double>();
+
     law.rolling_friction = c["rolling_friction"].as<double>();
     p.restitution = c["restitution"].as<double>();
     p.powder_friction = c["friction"].as<double>();
@@ -209,6 +210,7 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     const YAML::Node prep = meta["preparation"];
     law.friction = prep["friction"].as<double>();
     law.surface_energy = prep["surface_energy"].as<double>();
+    law.adhesion_distance = prep["adhesion_distance"].as<double>();
     p.wall_friction = prep["side_wall_friction"].as<double>();
     p.gravity = prep["gravity"].as<double>();
     p.params.dt = prep["dt"].as<double>();

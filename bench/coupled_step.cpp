@@ -1,5 +1,5 @@
-// Cost of the coupled step on the paper's beam (MODEL.md section 5: 20 x 20 x 132 mm, 18 x 18 x 110 mm cavity,
-// h = 1 mm, dt = 2.5 us) filled with a packing, against its parts measured in the same run:
+// Cost of the coupled step on the paper's beam (MODEL.md section 5: 20 x 20 x 132 mm, 18 x 18 x 110 mm
+// cavity, h = 1 mm, dt = 2.5 us) filled with a packing, against its parts measured in the same run:
 //   A: the powder alone, in the cavity's six walls as DEM plane walls (DemSystem::step);
 //   B: the empty structure alone under the same load (StructuralDynamics::advance);
 //   C: the coupled step (CoupledSystem::step), Taylor predictor, epsilon 1e-3.
@@ -8,9 +8,9 @@
 //
 // Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2]
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
-// jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression without
-// gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in 30 ms,
-// then 10 ms of rest (like the DEM benchmark's jammed box); about 32,000 particles at PHI = 0.58.
+// jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression
+// without gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in
+// 30 ms, then 10 ms of rest (like the DEM benchmark's jammed box); about 32,000 particles at PHI = 0.58.
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -57,7 +57,8 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
   const std::vector<double> radii = scenario::radii_for_volume(dist, 1, phi * size.x * size.y * size.z);
   // A lattice of pitch 2 r_max in a box of the cavity's proportions holding every particle.
   const double pitch = 2.0 * dist.r_max;
-  double scale = std::cbrt(static_cast<double>(radii.size()) * pitch * pitch * pitch / (size.x * size.y * size.z));
+  double scale =
+      std::cbrt(static_cast<double>(radii.size()) * pitch * pitch * pitch / (size.x * size.y * size.z));
   std::vector<dem::ParticleInit> particles;
   for (;; scale *= 1.02) {
     const int nx = static_cast<int>(scale * size.x / pitch), ny = static_cast<int>(scale * size.y / pitch),
@@ -111,8 +112,8 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
     p.position = system.particles().position[i] - lo;
     out.push_back(p);  // at rest
   }
-  fmt::print("jammed packing: {} particles at phi {:.4f} in {:.0f} s, largest overlap {:.3g} m\n", out.size(), phi,
-             std::chrono::duration<double>(Clock::now() - t0).count(), system.max_overlap());
+  fmt::print("jammed packing: {} particles at phi {:.4f} in {:.0f} s, largest overlap {:.3g} m\n", out.size(),
+             phi, std::chrono::duration<double>(Clock::now() - t0).count(), system.max_overlap());
   return out;
 }
 
@@ -173,7 +174,8 @@ int main(int argc, char** argv) {
     // C: coupled.
     fem::StructuralDynamics structure(model, dyn);
     dem::DemSystem powder(dp, store(), {});
-    coupling::CoupledSystem coupled(powder, structure, coupling::make_interface(model.mesh(), model.mesh().face_set("cavity")),
+    coupling::CoupledSystem coupled(powder, structure,
+                                    coupling::make_interface(model.mesh(), model.mesh().face_set("cavity")),
                                     coupling::CouplingParams{});
     fmt::print("paper beam: {} free DOFs, {} interface DOFs; {} particles, phi {:.4f}; {} threads\n",
                model.n_free_dofs(), coupled.faces().surface().n_dofs(), particles.size(), phi, threads);
@@ -194,15 +196,17 @@ int main(int argc, char** argv) {
     const double ma = median(a), mb = median(b), mc = median(c);
     const coupling::CouplingStatistics& s = coupled.statistics();
     const double n = static_cast<double>(s.n_steps);
-    fmt::print("median ms per step over {} steps each: powder alone {:.2f}, structure alone {:.2f}, sum {:.2f}; "
-               "coupled {:.2f}\n",
-               a.size(), 1e3 * ma, 1e3 * mb, 1e3 * (ma + mb), 1e3 * mc);
+    fmt::print(
+        "median ms per step over {} steps each: powder alone {:.2f}, structure alone {:.2f}, sum {:.2f}; "
+        "coupled {:.2f}\n",
+        a.size(), 1e3 * ma, 1e3 * mb, 1e3 * (ma + mb), 1e3 * mc);
     fmt::print("overhead of the coupled step: {:.2f} ms ({:+.1f} % of the sum); coupled / sum = {:.3f}\n",
                1e3 * (mc - ma - mb), 100.0 * (mc - ma - mb) / (ma + mb), mc / (ma + mb));
-    fmt::print("coupled, per step: {:.3f} coupling iterations, {:.3f} Newton iterations; particles {:.2f} ms, "
-               "faces {:.2f} ms, structure {:.2f} ms; {} face contacts at the end\n",
-               s.mean_iterations(), structure.statistics().n_iterations / n, 1e3 * s.particle_seconds / n,
-               1e3 * s.face_seconds / n, 1e3 * s.structure_seconds / n, coupled.faces().n_touching());
+    fmt::print(
+        "coupled, per step: {:.3f} coupling iterations, {:.3f} Newton iterations; particles {:.2f} ms, "
+        "faces {:.2f} ms, structure {:.2f} ms; {} face contacts at the end\n",
+        s.mean_iterations(), structure.statistics().n_iterations / n, 1e3 * s.particle_seconds / n,
+        1e3 * s.face_seconds / n, 1e3 * s.structure_seconds / n, coupled.faces().n_touching());
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_coupled_step: {}\n", e.what());
     return 1;

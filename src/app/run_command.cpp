@@ -9,6 +9,7 @@
 #include <fstream>
 #include <functional>
 
+#include "analysis/damping.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "fem/modes.hpp"
@@ -16,11 +17,10 @@
 #include "io/damper_config.hpp"
 #include "io/damper_output.hpp"
 #include "io/damping_json.hpp"
-#include "io/packing_config.hpp"
-#include "analysis/damping.hpp"
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
+#include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
 #include "io/structure_config.hpp"
@@ -215,8 +215,9 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
       io::ProgressLine preparing("pdamp run: packing", options.quiet);
       // Packings are cached beside the run's folder, or where $PDAMP_PACKING_CACHE says (shared by studies).
       const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-      const std::filesystem::path cache =
-          shared && *shared ? std::filesystem::path(shared) : std::filesystem::absolute(out_dir).parent_path() / "packings";
+      const std::filesystem::path cache = shared && *shared
+                                              ? std::filesystem::path(shared)
+                                              : std::filesystem::absolute(out_dir).parent_path() / "packings";
       const auto t0 = std::chrono::steady_clock::now();
       io::ensure_packing(config, cache.string(), threads, &preparing);
       packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -276,7 +277,8 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("wall_s", result.wall_seconds)
         .set("setup_s", result.setup_seconds)
         .set("packing_s", packing_seconds)
-        .set("ms_per_step", 1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
+        .set("ms_per_step",
+             1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
         .set("peak_rss_mb", peak_rss_mb())
         .set("energy", ledger_json(e))
         .set("closure_relative_to_dissipated",
@@ -301,10 +303,11 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("frequency_hz", frequency)
         .set("damping", damping);
     if (!options.quiet) {
-      fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n", zeta_1,
-                 zeta_2, zeta_bar_5, frequency);
-      fmt::print("pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
-                 result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
+      fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n",
+                 zeta_1, zeta_2, zeta_bar_5, frequency);
+      fmt::print(
+          "pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
+          result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
       fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
     }
   });
@@ -315,7 +318,8 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
                                       (out_dir / "summary.json").string(), plot.string());
   if (!config.measured_file.empty()) arguments += fmt::format(" '{}'", config.measured_file);
   const bool plotted =
-      options.plot && io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_decay.py", arguments);
+      options.plot &&
+      io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_decay.py", arguments);
   if (!options.quiet) {
     if (plotted) fmt::print("pdamp run: decay plot {}\n", plot.string());
     fmt::print("pdamp run: results in {}\n", out_dir.string());
@@ -369,18 +373,19 @@ int check_case(const std::string& file) {
   if (kind == "study")
     throw Error(fmt::format("{}: a study; check it with pdamp study {} --dry-run", file, file));
   if (kind == "damper") {
-    const io::DamperCaseConfig config = read_or_name_file(file, [&] {
-      return io::read_damper_case(root, std::filesystem::path(file).parent_path().string());
-    });
+    const io::DamperCaseConfig config = read_or_name_file(
+        file, [&] { return io::read_damper_case(root, std::filesystem::path(file).parent_path().string()); });
     const YAML::Node derived = config.resolved["derived"];
     if (config.prepare) {
-      fmt::print("{}: valid damper case, packing prepared at run time (phi {:.4f}), {} elements, {} steps\n", file,
-                 config.packing_density, config.damper.mesh.n_elements(), derived["n_steps"].as<std::int64_t>());
-    } else {
-      fmt::print("{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} "
-                 "steps\n",
-                 file, config.damper.particles.size(), config.packing_density, config.damper.mesh.n_elements(),
+      fmt::print("{}: valid damper case, packing prepared at run time (phi {:.4f}), {} elements, {} steps\n",
+                 file, config.packing_density, config.damper.mesh.n_elements(),
                  derived["n_steps"].as<std::int64_t>());
+    } else {
+      fmt::print(
+          "{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} "
+          "steps\n",
+          file, config.damper.particles.size(), config.packing_density, config.damper.mesh.n_elements(),
+          derived["n_steps"].as<std::int64_t>());
     }
     return 0;
   }

@@ -32,12 +32,14 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
       params_(params),
       faces_(std::move(interface), face_params(powder, face_friction)) {
   PDAMP_REQUIRE(params_.tolerance > 0.0, "coupling.tolerance: {}, must be > 0", params_.tolerance);
-  PDAMP_REQUIRE(params_.max_iterations >= 1, "coupling.max_iterations: {}, must be >= 1", params_.max_iterations);
+  PDAMP_REQUIRE(params_.max_iterations >= 1, "coupling.max_iterations: {}, must be >= 1",
+                params_.max_iterations);
   PDAMP_REQUIRE(params_.relaxation_factor > 0.0 && params_.relaxation_factor <= 1.0,
                 "coupling.relaxation_factor: {}, must be in (0, 1]", params_.relaxation_factor);
   const double dt_powder = powder_.params().dt, dt_structure = structure_.params().dt;
   PDAMP_REQUIRE(std::abs(dt_powder - dt_structure) <= 1e-12 * dt_structure,
-                "coupling: the powder's time step {} differs from the structure's {}", dt_powder, dt_structure);
+                "coupling: the powder's time step {} differs from the structure's {}", dt_powder,
+                dt_structure);
   const std::size_t n_full = static_cast<std::size_t>(structure_.model().n_full_dofs());
   interface_force_.assign(n_full, 0.0);
   trial_force_.assign(n_full, 0.0);
@@ -146,7 +148,8 @@ const CouplingStepReport& CoupledSystem::step() {
     if (params_.relaxation == Relaxation::kNone) {
       omega = 1.0;
     } else if (params_.relaxation == Relaxation::kAitken && k > 1) {
-      // omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2 (Irons-Tuck, as in Kuettler & Wall).
+      // omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2 (Irons-Tuck, as in Kuettler &
+      // Wall).
       double num = 0.0, den = 0.0;
       for (std::size_t q = 0; q < n; ++q) {
         const double dr = residual_[q] - residual_before_[q];
@@ -160,10 +163,11 @@ const CouplingStepReport& CoupledSystem::step() {
   }
   if (!converged) {
     if (!params_.continue_at_max) {
-      fail("coupling did not converge at step {} (t = {:.9g} s): criterion {:.6g} m/s after {} iterations, "
-           "epsilon {:.6g} (raise coupling.max_iterations, use relaxation, or set coupling.on_max_iterations: "
-           "continue)",
-           powder_.step_count(), powder_.time(), report_.criterion, report_.iterations, params_.tolerance);
+      fail(
+          "coupling did not converge at step {} (t = {:.9g} s): criterion {:.6g} m/s after {} iterations, "
+          "epsilon {:.6g} (raise coupling.max_iterations, use relaxation, or set coupling.on_max_iterations: "
+          "continue)",
+          powder_.step_count(), powder_.time(), report_.criterion, report_.iterations, params_.tolerance);
     }
     report_.at_cap = true;
   }
@@ -188,7 +192,8 @@ const CouplingStepReport& CoupledSystem::step() {
   for (std::size_t k = 0; k < nodes.size(); ++k)
     for (int c = 0; c < 3; ++c) {
       const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-      work += 0.5 * (interface_force_[dof] + trial_force_[dof]) * (now.displacement[dof] - d_start_[3 * k + c]);
+      work +=
+          0.5 * (interface_force_[dof] + trial_force_[dof]) * (now.displacement[dof] - d_start_[3 * k + c]);
     }
   interface_energy_.work_on_structure += work;
   interface_energy_.work_on_particles += faces_.wall_work();

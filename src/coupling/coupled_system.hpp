@@ -52,8 +52,8 @@ struct CouplingParams {
 /// What one coupled step did.
 struct CouplingStepReport {
   int iterations = 0;
-  double criterion = 0.0;  ///< the last |r|_2 / (dt sqrt(n_dof_ps)) [m/s]
-  bool at_cap = false;     ///< accepted at the iteration cap (continue_at_max)
+  double criterion = 0.0;         ///< the last |r|_2 / (dt sqrt(n_dof_ps)) [m/s]
+  bool at_cap = false;            ///< accepted at the iteration cap (continue_at_max)
   int structural_iterations = 0;  ///< Newton iterations over all coupling iterations
 };
 

@@ -51,7 +51,8 @@ void FaceContactField::prepare_slots(const dem::ParticleStore& particles) {
     const std::uint64_t max_id = slot_ids_.back();
     if (max_id < 4 * static_cast<std::uint64_t>(n) + 1024) {
       id_to_slot_.assign(max_id + 1, UINT32_MAX);
-      for (std::size_t s = 0; s < slot_ids_.size(); ++s) id_to_slot_[slot_ids_[s]] = static_cast<std::uint32_t>(s);
+      for (std::size_t s = 0; s < slot_ids_.size(); ++s)
+        id_to_slot_[slot_ids_[s]] = static_cast<std::uint32_t>(s);
     }
     committed_.assign(n * kMaxFaceContacts, FaceContact{});
     trial_.assign(n * kMaxFaceContacts, FaceContact{});
@@ -63,7 +64,8 @@ void FaceContactField::prepare_slots(const dem::ParticleStore& particles) {
     const double range = params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0;
     search_radius_max_ = 1.5 * r_max + range + params_.margin;
   }
-  PDAMP_REQUIRE(n == slot_ids_.size(), "coupling: the particle count changed from {} to {}", slot_ids_.size(), n);
+  PDAMP_REQUIRE(n == slot_ids_.size(), "coupling: the particle count changed from {} to {}", slot_ids_.size(),
+                n);
   index_slot_.resize(n);
   for (dem::Index i = 0; i < n; ++i) {
     const std::uint32_t s = slot_of(particles.id[i]);
@@ -111,8 +113,10 @@ void FaceContactField::build_grid(std::span<const Vec3> node_position) {
   const std::int64_t n_cells = g.dims[0] * g.dims[1] * g.dims[2];
   PDAMP_REQUIRE(n_cells < (std::int64_t{1} << 31), "coupling: face grid of {} cells is too large", n_cells);
   auto range_of = [&](const std::array<Vec3, 2>& box, int c) {
-    const std::int64_t a = std::clamp<std::int64_t>(std::floor((box[0][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
-    const std::int64_t b = std::clamp<std::int64_t>(std::floor((box[1][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+    const std::int64_t a =
+        std::clamp<std::int64_t>(std::floor((box[0][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+    const std::int64_t b =
+        std::clamp<std::int64_t>(std::floor((box[1][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
     return std::pair{a, b};
   };
   g.offsets.assign(n_cells + 1, 0);
@@ -179,8 +183,8 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
   const dem::ContactLaw& law = params_.law;
   const double r = particles.radius[i];
   const double range = kAdhesion ? law.adhesion_distance : 0.0;
-  const double reach = r + range;            // the interaction sphere
-  const double search = reach + 0.5 * r;     // candidates, also to see contacts end
+  const double reach = r + range;         // the interaction sphere
+  const double search = reach + 0.5 * r;  // candidates, also to see contacts end
   constexpr int kMaxCandidates = 32;
   Candidate candidates[kMaxCandidates];
   int n_candidates = 0;
@@ -200,9 +204,10 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
     if (n_candidates < kMaxCandidates) {
       candidates[n_candidates++] = cand;
     } else {  // keep the closest
-      auto far = std::max_element(candidates, candidates + n_candidates, [](const Candidate& a, const Candidate& b) {
-        return a.projection.distance2 < b.projection.distance2;
-      });
+      auto far =
+          std::max_element(candidates, candidates + n_candidates, [](const Candidate& a, const Candidate& b) {
+            return a.projection.distance2 < b.projection.distance2;
+          });
       if (cand.projection.distance2 < far->projection.distance2) *far = cand;
     }
   }
@@ -312,7 +317,8 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
 void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
                                 std::span<const Vec3> node_step, double history_dt) {
   PDAMP_REQUIRE(node_position.size() == surface_.n_nodes() && node_step.size() == surface_.n_nodes(),
-                "coupling: {} interface node positions for {} nodes", node_position.size(), surface_.n_nodes());
+                "coupling: {} interface node positions for {} nodes", node_position.size(),
+                surface_.n_nodes());
   prepare_slots(particles);
   if (grid_is_stale(node_position)) build_grid(node_position);
   const dem::Index n = particles.size();
@@ -375,8 +381,8 @@ dem::ContactEnergy FaceContactField::committed_energy(const dem::ParticleStore& 
   const bool rolling = params_.law.has_rolling();
   for (dem::Index i = 0; i < particles.size(); ++i) {
     for (const FaceContact& c : contacts_of(particles, i)) {
-      const dem::ContactEnergy e = dem::contact_energy(c.history.gap, particles.radius[i], params_.law, c.history,
-                                                       rolling ? &c.rolling : nullptr);
+      const dem::ContactEnergy e = dem::contact_energy(c.history.gap, particles.radius[i], params_.law,
+                                                       c.history, rolling ? &c.rolling : nullptr);
       total.normal_spring += e.normal_spring;
       total.tangential_spring += e.tangential_spring;
       total.rolling_spring += e.rolling_spring;
@@ -396,7 +402,8 @@ std::vector<int> FaceContactField::contact_counts(const dem::ParticleStore& part
 std::size_t FaceContactField::n_touching() const {
   std::size_t count = 0;
   for (std::size_t s = 0; s < committed_count_.size(); ++s)
-    for (int k = 0; k < committed_count_[s]; ++k) count += committed_[s * kMaxFaceContacts + k].history.gap <= 0.0;
+    for (int k = 0; k < committed_count_[s]; ++k)
+      count += committed_[s * kMaxFaceContacts + k].history.gap <= 0.0;
   return count;
 }
 

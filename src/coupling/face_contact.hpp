@@ -2,9 +2,9 @@
 // Contacts between particles and the structure's cavity faces (MODEL.md section 4): bilinear quads in their
 // current configuration, found through a grid over the faces, the closest point by projection on each
 // candidate, duplicates at edges and corners removed, and the powder's contact law (walls: r_j = 0,
-// m_eff = m_i, r_eff = r_i, as for plane walls) evaluated with the wall's velocity interpolated at the contact
-// point. The force on the particle is returned per particle; the opposite force is distributed to the face's
-// nodes with the shape functions, f_j += N_j(xi) f.
+// m_eff = m_i, r_eff = r_i, as for plane walls) evaluated with the wall's velocity interpolated at the
+// contact point. The force on the particle is returned per particle; the opposite force is distributed to the
+// face's nodes with the shape functions, f_j += N_j(xi) f.
 //
 // Iterations and histories: evaluate() always starts from the committed contact histories and writes trial
 // histories beside them, so it can be called any number of times within a step (every coupling iteration)
@@ -58,9 +58,9 @@ struct FaceContact {
 };
 
 struct FaceContactParams {
-  dem::ContactLaw law;    ///< the powder's law (wall friction may differ: law.friction)
-  double dt = 0.0;        ///< s
-  double margin = 0.0;    ///< grid margin [m]: the grid is rebuilt when a node moved margin/2 since
+  dem::ContactLaw law;  ///< the powder's law (wall friction may differ: law.friction)
+  double dt = 0.0;      ///< s
+  double margin = 0.0;  ///< grid margin [m]: the grid is rebuilt when a node moved margin/2 since
   int n_threads = 1;
 };
 

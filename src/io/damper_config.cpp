@@ -23,19 +23,20 @@ Vec3 orientation_gravity(const std::string& orientation, double g) {
   fail("unknown orientation '{}'", orientation);
 }
 
-
-void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift, const DamperCaseConfig& config,
-                     const std::string& key) {
+void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift,
+                     const DamperCaseConfig& config, const std::string& key) {
   for (dem::ParticleInit& p : particles) {
     p.position += shift;
     for (int c = 0; c < 3; ++c) {
       const double below = config.cavity_lo[c] - (p.position[c] - p.radius);
       const double above = (p.position[c] + p.radius) - config.cavity_hi[c];
       if (std::max(below, above) > config.wall_overlap_limit * p.radius) {
-        fail("{}: particle {} at ({:.6g}, {:.6g}, {:.6g}) m, radius {:.6g} m, reaches {:.3g} m beyond the cavity "
-             "[{:.6g}, {:.6g}] along {} (limit packing.max_wall_overlap {} of its radius)",
-             key, p.id, p.position.x, p.position.y, p.position.z, p.radius, std::max(below, above),
-             config.cavity_lo[c], config.cavity_hi[c], "xyz"[c], config.wall_overlap_limit);
+        fail(
+            "{}: particle {} at ({:.6g}, {:.6g}, {:.6g}) m, radius {:.6g} m, reaches {:.3g} m beyond the "
+            "cavity "
+            "[{:.6g}, {:.6g}] along {} (limit packing.max_wall_overlap {} of its radius)",
+            key, p.id, p.position.x, p.position.y, p.position.z, p.radius, std::max(below, above),
+            config.cavity_lo[c], config.cavity_hi[c], "xyz"[c], config.wall_overlap_limit);
       }
     }
   }
@@ -51,7 +52,8 @@ std::string packing_key(const YAML::Node& resolved) {
   YAML::Emitter out;
   out << key;
   std::uint64_t hash = 1469598103934665603ull;
-  for (const char c : std::string(out.c_str())) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  for (const char c : std::string(out.c_str()))
+    hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
   return fmt::format("{:016x}", hash);
 }
 
@@ -68,9 +70,11 @@ class PackingProgress : public scenario::PackingObserver {
 
 }  // namespace
 
-void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads, ProgressLine* progress) {
+void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads,
+                    ProgressLine* progress) {
   if (!config.prepare) return;
-  const std::filesystem::path file = std::filesystem::path(cache_dir) / ("packing_" + packing_key(config.packing_resolved) + ".csv");
+  const std::filesystem::path file =
+      std::filesystem::path(cache_dir) / ("packing_" + packing_key(config.packing_resolved) + ".csv");
   scenario::PreparedPacking packing;
   if (std::filesystem::exists(file)) {
     packing = read_packing_file(file.string());
@@ -120,7 +124,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   } else {
     config.orientation = top.choice("orientation", "upright", {"upright", "upside_down", "horizontal"});
     d.structure.gravity = orientation_gravity(config.orientation);
-    config.resolved["gravity"] = std::vector<double>{d.structure.gravity.x, d.structure.gravity.y, d.structure.gravity.z};
+    config.resolved["gravity"] =
+        std::vector<double>{d.structure.gravity.x, d.structure.gravity.y, d.structure.gravity.z};
   }
   d.interface_set = top.text("interface", "cavity");
   if (!d.mesh.face_sets.count(d.interface_set)) {
@@ -182,14 +187,16 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     const Vec3& box = config.packing_params.cavity_size;
     for (int c = 0; c < 3; ++c) {
       if (std::abs(box[c] - size[c]) > 1e-9 + 1e-6 * size[c])
-        packing.fail("prepare", fmt::format("prepares a {} x {} x {} m box, but the cavity ({}) is {} x {} x {} m; "
-                                            "set prepare.cavity.size", box.x, box.y, box.z, d.interface_set, size.x,
-                                            size.y, size.z));
+        packing.fail("prepare",
+                     fmt::format("prepares a {} x {} x {} m box, but the cavity ({}) is {} x {} x {} m; "
+                                 "set prepare.cavity.size",
+                                 box.x, box.y, box.z, d.interface_set, size.x, size.y, size.z));
     }
   } else {
     d.particles = read_particle_source(packing, base_dir);
     const bool from_file = packing.has("file");
-    const std::string place = packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});
+    const std::string place =
+        packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});
     packing.allow("prepare");
     config.packing_source = from_file ? packing.text("file") : (packing.has("list") ? "list" : "generate");
     place_in_cavity(d.particles, place == "cavity" ? config.cavity_lo : Vec3{}, config,
@@ -253,7 +260,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   analysis.finish();
 
   MapReader output = top.map("output", false);
-  d.series_interval = output.number("series_interval", std::max(d.dynamics.dt, d.duration / 1000.0), greater_than(0.0));
+  d.series_interval =
+      output.number("series_interval", std::max(d.dynamics.dt, d.duration / 1000.0), greater_than(0.0));
   d.snapshot_interval = output.number("snapshot_interval", d.duration / 20.0, at_least(0.0));
   if (output.has("measured")) {
     std::filesystem::path measured = output.text("measured");

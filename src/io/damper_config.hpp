@@ -17,12 +17,12 @@ struct DamperCaseConfig {
   scenario::DamperCase damper;
   YAML::Node resolved;
   int threads = 1;
-  std::string orientation;     ///< upright, upside_down, horizontal, or custom (gravity given)
-  double release_time = 0.0;   ///< s: when the last load drops to zero (the start of the damping analysis)
+  std::string orientation;       ///< upright, upside_down, horizontal, or custom (gravity given)
+  double release_time = 0.0;     ///< s: when the last load drops to zero (the start of the damping analysis)
   std::string component = "ux";  ///< the monitor component analysed
-  double analysis_from = 0.0;  ///< s: the analysis starts here (default: the release time)
-  Vec3 cavity_lo, cavity_hi;   ///< bounding box of the interface faces
-  std::string measured_file;   ///< a measured decay (CSV t,u) overlaid on the decay plot; empty: none
+  double analysis_from = 0.0;    ///< s: the analysis starts here (default: the release time)
+  Vec3 cavity_lo, cavity_hi;     ///< bounding box of the interface faces
+  std::string measured_file;     ///< a measured decay (CSV t,u) overlaid on the decay plot; empty: none
   double wall_overlap_limit = 0.1;  ///< packing.max_wall_overlap, fraction of the radius
   // The packing: read now (file, list, generate), or prepared at run time (prepare).
   bool prepare = false;
@@ -33,15 +33,16 @@ struct DamperCaseConfig {
   std::string packing_source;              ///< file path, cache path, or "list" / "generate"
 };
 
-/// Puts the particles of a packing into the cavity: shifts them by `shift` and checks that none reaches beyond
-/// the cavity's bounding box by more than `limit` of its radius (pdamp::Error naming `key`).
-void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift, const DamperCaseConfig& config,
-                     const std::string& key);
+/// Puts the particles of a packing into the cavity: shifts them by `shift` and checks that none reaches
+/// beyond the cavity's bounding box by more than `limit` of its radius (pdamp::Error naming `key`).
+void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift,
+                     const DamperCaseConfig& config, const std::string& key);
 
-/// With packing.prepare: reads the packing from the cache folder if it was prepared before with the same keys,
-/// else prepares it (progress on `progress`) and stores it there; then places it into the cavity. Without
-/// prepare, does nothing.
-void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads, ProgressLine* progress);
+/// With packing.prepare: reads the packing from the cache folder if it was prepared before with the same
+/// keys, else prepares it (progress on `progress`) and stores it there; then places it into the cavity.
+/// Without prepare, does nothing.
+void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads,
+                    ProgressLine* progress);
 
 /// Gravity of the named orientation (MODEL.md section 5; the beam's axis is z, the load pushes along +x):
 /// upright (clamp at the bottom) -z, upside_down (clamp at the top) +z, horizontal -y (beam horizontal, load

@@ -13,9 +13,9 @@ const std::vector<std::string>& damper_energy_columns() {
   static const std::vector<std::string> columns = [] {
     std::vector<std::string> c;
     for (const std::string& name : energy_columns()) c.push_back("powder_" + name);
-    for (const char* name : {"structure_kinetic", "structure_strain", "structure_external_work",
-                             "interface_work_on_structure", "interface_work_on_particles",
-                             "structure_numerical_dissipation", "total_closure"})
+    for (const char* name :
+         {"structure_kinetic", "structure_strain", "structure_external_work", "interface_work_on_structure",
+          "interface_work_on_particles", "structure_numerical_dissipation", "total_closure"})
       c.push_back(name);
     return c;
   }();
@@ -23,7 +23,9 @@ const std::vector<std::string>& damper_energy_columns() {
 }
 
 DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress)
-    : directory_(directory), progress_(progress), pvd_((std::filesystem::path(directory) / "damper.pvd").string()) {
+    : directory_(directory),
+      progress_(progress),
+      pvd_((std::filesystem::path(directory) / "damper.pvd").string()) {
   const std::filesystem::path dir(directory);
   monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(),
                                          std::vector<std::string>{"t", "ux", "uy", "uz"});
@@ -40,8 +42,8 @@ void DamperOutput::on_step(const scenario::DamperView& view) {
   const Vec3 u = s.node_displacement(view.monitor_node);
   monitor_->row({s.time, u.x, u.y, u.z});
   const coupling::CouplingStepReport& r = view.system.report();
-  coupling_->row({s.time, static_cast<double>(r.iterations), r.criterion,
-                  static_cast<double>(r.structural_iterations)});
+  coupling_->row(
+      {s.time, static_cast<double>(r.iterations), r.criterion, static_cast<double>(r.structural_iterations)});
 }
 
 void DamperOutput::on_series(const scenario::DamperView& view) {
@@ -54,8 +56,8 @@ void DamperOutput::on_series(const scenario::DamperView& view) {
   // numerical dissipation): the powder's closure less the mismatch of the interface work seen from the two
   // sides (the structure's own balance holds by the definition of its numerical dissipation).
   const double total_closure = powder.closure() - (w.work_on_particles + w.work_on_structure);
-  for (double v : {s.kinetic_energy, s.strain_energy, s.external_work, w.work_on_structure, w.work_on_particles,
-                   numerical, total_closure})
+  for (double v : {s.kinetic_energy, s.strain_energy, s.external_work, w.work_on_structure,
+                   w.work_on_particles, numerical, total_closure})
     row.push_back(v);
   energy_->row(row);
 }
@@ -64,7 +66,8 @@ void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
   const std::filesystem::path dir(directory_);
   const std::string particles = fmt::format("particles_{:05d}.vtu", index);
   const std::string mesh = fmt::format("mesh_{:05d}.vtu", index);
-  write_particle_vtu((dir / particles).string(), view.system.powder().particles(), view.system.contact_counts());
+  write_particle_vtu((dir / particles).string(), view.system.powder().particles(),
+                     view.system.contact_counts());
   const fem::StructureState& s = view.system.structure().state();
   write_mesh_vtu((dir / mesh).string(), view.model.mesh(), s.displacement, s.velocity);
   pvd_.add(s.time, particles, 0);

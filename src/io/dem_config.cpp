@@ -282,9 +282,10 @@ std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const 
 void check_time_step(MapReader& time, double dt, const dem::ContactLaw& law, double density, double r_min) {
   const double t_contact = scenario::shortest_contact_time(law, density, r_min);
   if (dt > t_contact / 5.0) {
-    time.fail("dt", fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
-                                "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
-                                dt, t_contact / 5.0, r_min, t_contact));
+    time.fail("dt",
+              fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "
+                          "lasts {:.4g} s and needs at least 5 steps (10 to 50 are usual)",
+                          dt, t_contact / 5.0, r_min, t_contact));
   }
 }
 

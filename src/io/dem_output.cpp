@@ -97,7 +97,8 @@ void write_particle_vtu(const std::string& path, const dem::DemSystem& system) {
   write_particle_vtu(path, system.particles(), system.contact_counts());
 }
 
-void write_particle_vtu(const std::string& path, const dem::ParticleStore& p, const std::vector<int>& counts) {
+void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
+                        const std::vector<int>& counts) {
   const std::size_t n = p.size();
   VtuField radius{"radius", 1, p.radius};
   VtuField velocity{"velocity", 3, {}}, spin{"angular_velocity", 3, {}}, contacts{"contact_count", 1, {}},

@@ -116,13 +116,15 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     const std::string name = set.text("name");
     std::vector<std::string> from;
     const YAML::Node node = set.node()["from"];
-    if (!node || !node.IsSequence() || node.size() == 0) set.fail("from", "expected a list of face set names");
+    if (!node || !node.IsSequence() || node.size() == 0)
+      set.fail("from", "expected a list of face set names");
     for (const YAML::Node& item : node) {
       const std::string source = item.as<std::string>();
       if (!config.mesh.face_sets.count(source)) {
         std::vector<std::string> names;
         for (const auto& [n, faces] : config.mesh.face_sets) names.push_back(n);
-        set.fail("from", fmt::format("'{}' is not a face set of the mesh; available: {}", source, fmt::join(names, ", ")));
+        set.fail("from", fmt::format("'{}' is not a face set of the mesh; available: {}", source,
+                                     fmt::join(names, ", ")));
       }
       from.push_back(source);
     }

@@ -16,9 +16,9 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   store.reserve(damper.particles.size());
   for (const dem::ParticleInit& p : damper.particles) store.add(p, damper.powder.density);
   dem::DemSystem powder(damper.powder, std::move(store), {});
-  coupling::CoupledSystem system(powder, structure,
-                                 coupling::make_interface(model.mesh(), model.mesh().face_set(damper.interface_set)),
-                                 damper.coupling, damper.face_friction);
+  coupling::CoupledSystem system(
+      powder, structure, coupling::make_interface(model.mesh(), model.mesh().face_set(damper.interface_set)),
+      damper.coupling, damper.face_friction);
   const std::int32_t monitor = model.mesh().single_node(damper.monitor);
   const DamperView view{system, model, monitor};
 

@@ -23,9 +23,9 @@ struct DamperCase {
   std::string interface_set = "cavity";  ///< face set of the walls the powder touches
   double face_friction = -1.0;           ///< particle-wall friction; < 0: the powder's
   coupling::CouplingParams coupling;
-  double duration = 0.0;           ///< s
-  double series_interval = 0.0;    ///< s between energy rows; monitor.csv has every step
-  double snapshot_interval = 0.0;  ///< s between VTU snapshots; 0: first and last only
+  double duration = 0.0;            ///< s
+  double series_interval = 0.0;     ///< s between energy rows; monitor.csv has every step
+  double snapshot_interval = 0.0;   ///< s between VTU snapshots; 0: first and last only
   std::string monitor = "monitor";  ///< one-node set whose displacement is recorded
 };
 
@@ -41,8 +41,8 @@ struct DamperView {
 class DamperObserver {
  public:
   virtual ~DamperObserver() = default;
-  virtual void on_step(const DamperView& view) {}              ///< t = 0 and every step
-  virtual void on_series(const DamperView& view) {}            ///< t = 0 and every series interval
+  virtual void on_step(const DamperView& view) {}                 ///< t = 0 and every step
+  virtual void on_series(const DamperView& view) {}               ///< t = 0 and every series interval
   virtual void on_snapshot(const DamperView& view, int index) {}  ///< t = 0, every snapshot interval, the end
   virtual void on_progress(const Progress& progress) {}
 };

@@ -38,8 +38,8 @@ class ScratchTest : public testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("pdamp_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->test_suite_name()) + "_" +
-            testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("pdamp_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->test_suite_name()) +
+            "_" + testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -71,8 +71,8 @@ print("ok")
   const CommandResult check = shell(python() + " check.py");
   EXPECT_EQ(check.exit_code, 0) << check.err << read_file(dir_ / "out/summary.json");
   // One collection: particles (part 0) and mesh (part 1) at every snapshot time, each readable by meshio.
-  const CommandResult pvd =
-      shell(python() + " " + quoted(std::string(PDAMP_SOURCE_DIR) + "/tests/app/check_vtu.py") + " out/damper.pvd");
+  const CommandResult pvd = shell(
+      python() + " " + quoted(std::string(PDAMP_SOURCE_DIR) + "/tests/app/check_vtu.py") + " out/damper.pvd");
   ASSERT_EQ(pvd.exit_code, 0) << pvd.err;
   std::istringstream lines(pvd.out);
   std::string word, file;
@@ -97,14 +97,17 @@ TEST_F(DamperCli, BadInputIsRefusedWithTheKeyAndValue) {
     std::string from, to, expected;
   };
   const BadCase cases[] = {
-      {"min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]", "min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.0195]",
-       "beyond the cavity"},
+      {"min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]",
+       "min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.0195]", "beyond the cavity"},
       {"kind: damper", "kind: damper\ninterface: walls", "interface: 'walls' is not a face set of the mesh"},
-      {"kind: damper", "kind: damper\norientation: upright\ngravity: [0, 0, -9.81]", "gravity: give either orientation or gravity"},
+      {"kind: damper", "kind: damper\norientation: upright\ngravity: [0, 0, -9.81]",
+       "gravity: give either orientation or gravity"},
       {"kind: damper", "kind: damper\norientation: sideways", "orientation"},
       {"time: {dt: 2.5e-6", "time: {dt: 2.5e-4", "time.dt"},
-      {"powder: {density: 8000,", "coupling: {tolerance: -1}\npowder: {density: 8000,", "coupling.tolerance: -1"},
-      {"powder: {density: 8000,", "coupling: {relaxation: magic}\npowder: {density: 8000,", "coupling.relaxation"},
+      {"powder: {density: 8000,", "coupling: {tolerance: -1}\npowder: {density: 8000,",
+       "coupling.tolerance: -1"},
+      {"powder: {density: 8000,", "coupling: {relaxation: magic}\npowder: {density: 8000,",
+       "coupling.relaxation"},
   };
   for (const BadCase& c : cases) {
     write("bad.yaml", replaced(kDamper, c.from, c.to));

@@ -66,8 +66,8 @@ struct Coupled {
     }
     structure = std::make_unique<fem::StructuralDynamics>(*model, dyn);
     powder = std::make_unique<dem::DemSystem>(dp, store_of(particles), std::vector<dem::PlaneWall>{});
-    system = std::make_unique<CoupledSystem>(*powder, *structure,
-                                             make_interface(model->mesh(), model->mesh().face_set(interface_set)), cp);
+    system = std::make_unique<CoupledSystem>(
+        *powder, *structure, make_interface(model->mesh(), model->mesh().face_set(interface_set)), cp);
   }
   const dem::ParticleStore& particles() const { return powder->particles(); }
 };
@@ -109,10 +109,10 @@ TEST(Coupling, ParticleRestingOnAPlateBalancesItsWeightAndBendsItLikeTheStaticLo
 }
 
 TEST(Coupling, FilledCavityAtRestCarriesThePowdersWeight) {
-  // A clamped 6 x 6 x 8 mm box with a 4 x 4 x 6 mm cavity; 3 x 3 columns of 3 particles standing on its floor.
-  const fem::Mesh mesh = fem::make_box_mesh(
-      fem::BoxMeshParams{{0.006, 0.006, 0.008}, {fem::BoxCavity{{0.001, 0.001, 0.001}, {0.004, 0.004, 0.006}}},
-                         0.001});
+  // A clamped 6 x 6 x 8 mm box with a 4 x 4 x 6 mm cavity; 3 x 3 columns of 3 particles standing on its
+  // floor.
+  const fem::Mesh mesh = fem::make_box_mesh(fem::BoxMeshParams{
+      {0.006, 0.006, 0.008}, {fem::BoxCavity{{0.001, 0.001, 0.001}, {0.004, 0.004, 0.006}}}, 0.001});
   fem::StructureParams sp;
   sp.rayleigh.stiffness = 2e-6;
   sp.rayleigh.mass = 2e3;
@@ -122,7 +122,8 @@ TEST(Coupling, FilledCavityAtRestCarriesThePowdersWeight) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k)
-        particles.push_back(particle(id++, {0.0017 + 0.0013 * i, 0.0017 + 0.0013 * j, 0.001 + r + 2 * r * k}, r));
+        particles.push_back(
+            particle(id++, {0.0017 + 0.0013 * i, 0.0017 + 0.0013 * j, 0.001 + r + 2 * r * k}, r));
   Coupled c(mesh, sp, "cavity", powder_params(0.4, 0.4, {0, 0, -9.81}), particles);
   for (int k = 0; k < 8000; ++k) c.system->step();
   double weight = 0.0;
@@ -140,7 +141,8 @@ double coupled_rebound(double youngs_modulus, double density, double v0) {
   sp.material.youngs_modulus = youngs_modulus;
   sp.material.density = density;
   const double r = 0.5e-3;
-  Coupled c(mesh, sp, "z_max", powder_params(0.4, 0.4, {}), {particle(1, {0.0021, 0.0019, 0.002 + r + 1e-7}, r, {0, 0, -v0})});
+  Coupled c(mesh, sp, "z_max", powder_params(0.4, 0.4, {}),
+            {particle(1, {0.0021, 0.0019, 0.002 + r + 1e-7}, r, {0, 0, -v0})});
   for (int k = 0; k < 600; ++k) c.system->step();
   return c.particles().velocity[0].z;
 }
@@ -151,8 +153,8 @@ double plane_wall_rebound(double v0) {
   wall.name = "floor";
   wall.point = {0, 0, 0.002};
   wall.normal = {0, 0, 1};
-  dem::DemSystem dem(powder_params(0.4, 0.4, {}), store_of({particle(1, {0.0021, 0.0019, 0.002 + r + 1e-7}, r, {0, 0, -v0})}),
-                     {wall});
+  dem::DemSystem dem(powder_params(0.4, 0.4, {}),
+                     store_of({particle(1, {0.0021, 0.0019, 0.002 + r + 1e-7}, r, {0, 0, -v0})}), {wall});
   for (int k = 0; k < 600; ++k) dem.step();
   return dem.particles().velocity[0].z;
 }
@@ -173,8 +175,8 @@ double free_block_momentum_error(double rho_inf) {
   fem::StructureParams sp;
   sp.dirichlet.clear();
   const double r = 0.5e-3, v0 = 1.0;
-  Coupled c(mesh, sp, "z_max", powder_params(0.4, 0.4, {}), {particle(1, {0.0016, 0.0014, 0.002 + r + 1e-7}, r, {0, 0, -v0})},
-            {}, rho_inf);
+  Coupled c(mesh, sp, "z_max", powder_params(0.4, 0.4, {}),
+            {particle(1, {0.0016, 0.0014, 0.002 + r + 1e-7}, r, {0, 0, -v0})}, {}, rho_inf);
   auto momentum = [&c]() {
     const auto& v = c.structure->state().velocity;
     std::vector<double> mv(v.size());
@@ -248,14 +250,16 @@ RunResult run_filled_box(const CouplingParams& cp, int steps) {
     run.monitor.push_back(c.structure->state().node_displacement(monitor).x);
   }
   run.positions.resize(c.particles().size());
-  for (dem::Index i = 0; i < c.particles().size(); ++i) run.positions[c.particles().id[i]] = c.particles().position[i];
+  for (dem::Index i = 0; i < c.particles().size(); ++i)
+    run.positions[c.particles().id[i]] = c.particles().position[i];
   run.displacement = c.structure->state().displacement;
   run.statistics = c.system->statistics();
   const auto& st = c.structure->statistics();
-  std::printf("timing: particles %.3f s, faces %.3f s, structure %.3f s (factorise %.3f s, %lld factorisations, "
-              "%lld Newton iterations)\n",
-              run.statistics.particle_seconds, run.statistics.face_seconds, run.statistics.structure_seconds,
-              st.factorize_seconds, (long long)st.n_factorizations, (long long)st.n_iterations);
+  std::printf(
+      "timing: particles %.3f s, faces %.3f s, structure %.3f s (factorise %.3f s, %lld factorisations, "
+      "%lld Newton iterations)\n",
+      run.statistics.particle_seconds, run.statistics.face_seconds, run.statistics.structure_seconds,
+      st.factorize_seconds, (long long)st.n_factorizations, (long long)st.n_iterations);
   run.ledger = c.system->powder_energy();
   run.interface = c.system->interface_energy();
   return run;
@@ -273,9 +277,10 @@ TEST(Coupling, TighterToleranceChangesTheMonitorHistoryByLessThanAThousandth) {
   }
   EXPECT_GT(amplitude, 1e-8);
   EXPECT_LT(worst, 1e-3 * amplitude);
-  std::printf("epsilon 1e-3: %.3f iterations/step (max %d); 1e-5: %.3f (max %d); history deviation %.3e of %.3e m\n",
-              a.statistics.mean_iterations(), a.statistics.max_iterations, b.statistics.mean_iterations(),
-              b.statistics.max_iterations, worst / amplitude, amplitude);
+  std::printf(
+      "epsilon 1e-3: %.3f iterations/step (max %d); 1e-5: %.3f (max %d); history deviation %.3e of %.3e m\n",
+      a.statistics.mean_iterations(), a.statistics.max_iterations, b.statistics.mean_iterations(),
+      b.statistics.max_iterations, worst / amplitude, amplitude);
 }
 
 TEST(Coupling, ReevaluatingOnlyTheFacesEqualsRestartingTheWholeParticleStep) {
@@ -287,15 +292,17 @@ TEST(Coupling, ReevaluatingOnlyTheFacesEqualsRestartingTheWholeParticleStep) {
   EXPECT_GT(a.statistics.mean_iterations(), 2.0);
   EXPECT_EQ(a.statistics.n_iterations, b.statistics.n_iterations);
   double worst_x = 0.0, worst_d = 0.0, scale_d = 0.0;
-  for (std::size_t k = 0; k < a.positions.size(); ++k) worst_x = std::max(worst_x, norm(a.positions[k] - b.positions[k]));
+  for (std::size_t k = 0; k < a.positions.size(); ++k)
+    worst_x = std::max(worst_x, norm(a.positions[k] - b.positions[k]));
   for (std::size_t k = 0; k < a.displacement.size(); ++k) {
     worst_d = std::max(worst_d, std::abs(a.displacement[k] - b.displacement[k]));
     scale_d = std::max(scale_d, std::abs(a.displacement[k]));
   }
   EXPECT_LT(worst_x, 1e-15);
   EXPECT_LE(worst_d, 1e-14 * scale_d);
-  std::printf("shortcut vs full: %.2f iterations/step, position difference %.2e m, displacement %.2e of %.2e m\n",
-              a.statistics.mean_iterations(), worst_x, worst_d, scale_d);
+  std::printf(
+      "shortcut vs full: %.2f iterations/step, position difference %.2e m, displacement %.2e of %.2e m\n",
+      a.statistics.mean_iterations(), worst_x, worst_d, scale_d);
 }
 
 TEST(Coupling, InterfaceWorkBalancesAndThePowderLedgerCloses) {
@@ -306,9 +313,10 @@ TEST(Coupling, InterfaceWorkBalancesAndThePowderLedgerCloses) {
   EXPECT_GT(std::abs(on_particles), 0.0);
   EXPECT_LT(std::abs(on_particles + on_structure), 1e-4 * std::abs(on_particles));
   EXPECT_LT(std::abs(run.ledger.closure()), 1e-4 * dissipated);
-  std::printf("interface work on particles %.6e J, on structure %.6e J (sum %.3e); powder dissipated %.6e J, "
-              "closure %.3e J\n",
-              on_particles, on_structure, on_particles + on_structure, dissipated, run.ledger.closure());
+  std::printf(
+      "interface work on particles %.6e J, on structure %.6e J (sum %.3e); powder dissipated %.6e J, "
+      "closure %.3e J\n",
+      on_particles, on_structure, on_particles + on_structure, dissipated, run.ledger.closure());
 }
 
 }  // namespace

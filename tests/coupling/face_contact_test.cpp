@@ -48,7 +48,8 @@ dem::ParticleStore one_particle(Vec3 x, double r, Vec3 v = {}) {
 TEST(QuadProjection, MatchesDenseSamplingOnAWarpedQuad) {
   // A non-planar, non-parallelogram quad; the closest point against a dense sampling of the patch refined
   // locally.
-  const std::array<Vec3, 4> x{Vec3{0, 0, 0}, Vec3{1.2, -0.1, 0.2}, Vec3{1.0, 1.1, -0.15}, Vec3{-0.1, 0.9, 0.1}};
+  const std::array<Vec3, 4> x{Vec3{0, 0, 0}, Vec3{1.2, -0.1, 0.2}, Vec3{1.0, 1.1, -0.15},
+                              Vec3{-0.1, 0.9, 0.1}};
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-0.8, 2.0);
   int interior = 0, boundary = 0;
@@ -137,9 +138,8 @@ TEST(FaceContact, NodeForcesAreEqualAndOppositeWithTheShapeFunctions) {
 
 TEST(FaceContact, ConcaveCornerKeepsOneContactPerWall) {
   // A particle in the lower corner of a cavity touches the floor and two side walls.
-  const fem::Mesh mesh = fem::make_box_mesh(
-      fem::BoxMeshParams{{0.006, 0.006, 0.006}, {fem::BoxCavity{{0.001, 0.001, 0.001}, {0.004, 0.004, 0.004}}},
-                         0.001});
+  const fem::Mesh mesh = fem::make_box_mesh(fem::BoxMeshParams{
+      {0.006, 0.006, 0.006}, {fem::BoxCavity{{0.001, 0.001, 0.001}, {0.004, 0.004, 0.004}}}, 0.001});
   FaceContactField field = make_field(mesh, "cavity", 0.0);
   const double r = 0.5e-3, d1 = 1e-6, d2 = 2e-6, d3 = 3e-6;
   dem::ParticleStore p = one_particle({0.001 + r - d1, 0.001 + r - d2, 0.001 + r - d3}, r);
@@ -188,7 +188,8 @@ TEST(FaceContact, WallVelocityIsInterpolatedAtTheContactPoint) {
   const auto& surface = field.surface();
   std::vector<Vec3> steps(surface.n_nodes());
   // Node velocity varying linearly in x: v_z = speed * x / 1 mm, so at the contact point 1.63 speed.
-  for (std::size_t k = 0; k < surface.n_nodes(); ++k) steps[k] = {0, 0, speed * kDt * surface.reference[k].x / 0.001};
+  for (std::size_t k = 0; k < surface.n_nodes(); ++k)
+    steps[k] = {0, 0, speed * kDt * surface.reference[k].x / 0.001};
   field.evaluate(p, surface.reference, steps, kDt);
   const double damping = dem::normal_damping(make_law(0.0), p.mass[0]);
   EXPECT_NEAR(field.particle_force()[0].z, kStiffness * overlap + damping * speed * 1.63,

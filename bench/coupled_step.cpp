@@ -90,14 +90,8 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
     w.motion.times = {0.0, 0.03};
     w.motion.displacements = {Vec3{}, dot(target - w.point, w.normal) * w.normal};
   }
-  dem::DemParams dp;
-  dp.law.normal_stiffness = 5642.0;
-  dp.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
-  dp.law.damping_factor = dem::damping_factor_from_restitution(0.4);
-  dp.law.friction = 0.4;
-  dp.density = 8000.0;
-  dp.dt = 2.5e-6;
-  dp.skin = 0.2 * dist.r_min;
+  dem::DemParams dp = scenario::paper_powder_params();
+  dp.gravity = {};  // compressed without gravity
   dp.n_threads = threads;
   dem::ParticleStore store;
   for (const auto& p : particles) store.add(p, dp.density);
@@ -146,14 +140,7 @@ int main(int argc, char** argv) {
     }
     phi /= 0.018 * 0.018 * 0.110;
 
-    dem::DemParams dp;
-    dp.law.normal_stiffness = 5642.0;
-    dp.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
-    dp.law.damping_factor = dem::damping_factor_from_restitution(0.4);
-    dp.law.friction = 0.4;
-    dp.density = 8000.0;
-    dp.gravity = {0, 0, -9.81};
-    dp.dt = 2.5e-6;
+    dem::DemParams dp = scenario::paper_powder_params();
     dp.skin = 0.2 * r_min;
     dp.n_threads = threads;
     auto store = [&] {

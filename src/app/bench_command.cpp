@@ -13,6 +13,7 @@
 #include "dem/contact_law.hpp"
 #include "io/json.hpp"
 #include "io/packing_files.hpp"
+#include "scenario/dem_case.hpp"
 #include "scenario/jammed_box.hpp"
 
 namespace pdamp::app {
@@ -29,20 +30,6 @@ struct BenchOptions {
   bool reference_kernel = false;
 };
 
-/// The paper's powder (MODEL.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, dt 2.5 us.
-dem::DemParams paper_powder() {
-  dem::DemParams params;
-  params.law.normal_stiffness = 5642.0;
-  params.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
-  params.law.damping_factor = dem::damping_factor_from_restitution(0.4);
-  params.law.friction = 0.4;
-  params.density = 8000.0;
-  params.dt = 2.5e-6;
-  params.skin = 0.2 * 0.353414e-3;
-  params.gravity = {0, 0, -9.81};
-  return params;
-}
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -51,7 +38,7 @@ double median(std::vector<double> v) {
 int run_bench_dem(const BenchOptions& o) {
   const std::filesystem::path dir(o.out_dir);
   std::filesystem::create_directories(dir);
-  const dem::DemParams params = paper_powder();
+  const dem::DemParams params = scenario::paper_powder_params();
   scenario::JammedBox box;
   const bool have_packing =
       std::filesystem::exists(dir / "packing.csv") && std::filesystem::exists(dir / "packing_box.yaml");

@@ -190,14 +190,11 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
   int n_candidates = 0;
   for (std::uint32_t k = begin; k < end; ++k) {
     const std::int32_t f = static_cast<std::int32_t>(g.faces[k]);
+    // Cheap rejection by the face's bounding sphere.
+    const double limit = search + face_bound_[f];
+    if (norm2(xp - face_centre_[f]) > limit * limit) continue;
     const auto& nodes = surface_.faces[f];
     const std::array<Vec3, 4> corners{x[nodes[0]], x[nodes[1]], x[nodes[2]], x[nodes[3]]};
-    // Cheap rejection by the face's bounding sphere.
-    const Vec3 centre = 0.25 * (corners[0] + corners[1] + corners[2] + corners[3]);
-    double bound2 = 0.0;
-    for (const Vec3& p : corners) bound2 = std::max(bound2, norm2(p - centre));
-    const double limit = search + std::sqrt(bound2);
-    if (norm2(xp - centre) > limit * limit) continue;
     const QuadProjection q = project_on_quad(corners, xp);
     if (q.distance2 >= search * search) continue;
     Candidate cand{f, q};
@@ -321,6 +318,19 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
                 surface_.n_nodes());
   prepare_slots(particles);
   if (grid_is_stale(node_position)) build_grid(node_position);
+  // Each face's bounding sphere at these positions, once per evaluation rather than once per particle.
+  const std::size_t n_faces = surface_.faces.size();
+  face_centre_.resize(n_faces);
+  face_bound_.resize(n_faces);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    const auto& nodes = surface_.faces[f];
+    const Vec3 centre = 0.25 * (node_position[nodes[0]] + node_position[nodes[1]] + node_position[nodes[2]] +
+                                node_position[nodes[3]]);
+    double bound2 = 0.0;
+    for (std::int32_t node : nodes) bound2 = std::max(bound2, norm2(node_position[node] - centre));
+    face_centre_[f] = centre;
+    face_bound_[f] = std::sqrt(bound2);
+  }
   const dem::Index n = particles.size();
   const bool adhesion = params_.law.has_adhesion(), rolling = params_.law.has_rolling();
 #pragma omp parallel for schedule(dynamic, 512) num_threads(params_.n_threads)

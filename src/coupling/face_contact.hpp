@@ -98,7 +98,6 @@ class FaceContactField {
 
   const InterfaceSurface& surface() const { return surface_; }
   std::int64_t n_grid_builds() const { return n_grid_builds_; }
-  std::size_t n_candidate_checks() const { return n_candidate_checks_; }
 
  private:
   struct Grid {
@@ -121,8 +120,9 @@ class FaceContactField {
   double search_radius_max_ = 0.0;  ///< largest r + adhesion distance + margin seen
   Grid grid_;
   std::vector<Vec3> grid_positions_;
+  std::vector<Vec3> face_centre_;   // per face, at the last evaluation
+  std::vector<double> face_bound_;  // radius of its bounding sphere
   std::int64_t n_grid_builds_ = 0;
-  std::size_t n_candidate_checks_ = 0;
 
   // Per particle (slot by id): committed and trial contacts.
   std::vector<std::uint32_t> id_to_slot_;

@@ -113,7 +113,6 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     top.fail("gravity", "give either orientation or gravity, not both");
   const bool gravity_given = top.has("gravity");
   StructureCaseConfig structure;
-  structure.resolved = config.resolved;
   read_structure(top, base_dir, structure);
   d.mesh = std::move(structure.mesh);
   d.structure = structure.structure;

@@ -13,6 +13,19 @@ std::int64_t step_count(double duration, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(duration / dt)));
 }
 
+dem::DemParams paper_powder_params() {
+  dem::DemParams params;
+  params.law.normal_stiffness = 5642.0;
+  params.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
+  params.law.damping_factor = dem::damping_factor_from_restitution(0.4);
+  params.law.friction = 0.4;
+  params.density = 8000.0;
+  params.dt = 2.5e-6;
+  params.skin = 0.2 * 0.353414e-3;
+  params.gravity = {0, 0, -9.81};
+  return params;
+}
+
 double shortest_contact_time(const dem::ContactLaw& law, double density, double r_min) {
   const double m = 4.0 / 3.0 * std::numbers::pi * density * r_min * r_min * r_min;
   // Critical damping (e = 0) has no finite zero crossing in this form; use the undamped half period then.

@@ -13,25 +13,13 @@
 #include <numbers>
 #include <string>
 
+#include "cli_support.hpp"
+
 namespace {
 
+using namespace pdamp::testing_cli;
+
 namespace fs = std::filesystem;
-
-struct Command {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Command run(const std::string& arguments) {
-  Command result;
-  const std::string command = std::string(PDAMP_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof buffer, pipe)) result.output += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
 
 /// The number after "key": in the JSON text; NaN when absent or null.
 double number_after(const std::string& json, const std::string& key) {
@@ -85,7 +73,7 @@ class AnalyzeCli : public ::testing::Test {
 };
 
 TEST_F(AnalyzeCli, RecoversDampingAndFrequencyFromTheReleaseOn) {
-  const Command c = run("analyze " + monitor());
+  const MergedCommand c = run_merged("analyze " + monitor());
   ASSERT_EQ(c.status, 0) << c.output;
   EXPECT_NE(c.output.find("\"start_from\": \"release in config.resolved.yaml\""), std::string::npos)
       << c.output;
@@ -102,7 +90,7 @@ TEST_F(AnalyzeCli, RecoversDampingAndFrequencyFromTheReleaseOn) {
 }
 
 TEST_F(AnalyzeCli, FrequencyShiftAgainstTheEmptyStructure) {
-  const Command c = run("analyze " + monitor() + " --empty " + monitor("empty"));
+  const MergedCommand c = run_merged("analyze " + monitor() + " --empty " + monitor("empty"));
   ASSERT_EQ(c.status, 0) << c.output;
   const double damper_hz = 600.0 * std::sqrt(1.0 - 0.03 * 0.03),
                empty_hz = 642.0 * std::sqrt(1.0 - 0.002 * 0.002);
@@ -113,7 +101,7 @@ TEST_F(AnalyzeCli, FrequencyShiftAgainstTheEmptyStructure) {
 
 TEST_F(AnalyzeCli, ComponentAndStartTimeAreOptions) {
   // uz decays with zeta = 0.1; from 8 ms on, the ramp and the first part of the decay are left out.
-  const Command c = run("analyze " + monitor() + " --component uz --from 0.008");
+  const MergedCommand c = run_merged("analyze " + monitor() + " --component uz --from 0.008");
   ASSERT_EQ(c.status, 0) << c.output;
   EXPECT_NE(c.output.find("\"start_from\": \"--from\""), std::string::npos);
   EXPECT_NEAR(number_after(c.output, "start_s"), 0.008, 1e-9);
@@ -138,7 +126,7 @@ TEST_F(AnalyzeCli, BadInputIsRefusedNamingTheThingAndValue) {
            Case{"analyze " + m + " --component uy",
                 m + ": uy: 0 local minima after t = 0.006 s, zeta_1 needs 2"},
        }) {
-    const Command c = run(bad.arguments);
+    const MergedCommand c = run_merged(bad.arguments);
     EXPECT_EQ(c.status, 2) << bad.arguments << "\n" << c.output;
     EXPECT_NE(c.output.find("pdamp: error: " + bad.message), std::string::npos) << bad.arguments << "\n"
                                                                                 << c.output;
@@ -146,7 +134,7 @@ TEST_F(AnalyzeCli, BadInputIsRefusedNamingTheThingAndValue) {
 }
 
 TEST_F(AnalyzeCli, PartialPrintsNullForWhatNeedsMoreMinima) {
-  const Command c = run("analyze " + monitor() + " --from 0.0195 --partial");
+  const MergedCommand c = run_merged("analyze " + monitor() + " --from 0.0195 --partial");
   ASSERT_EQ(c.status, 0) << c.output;
   EXPECT_NEAR(number_after(c.output, "zeta_1"), 0.03, 1e-4);
   EXPECT_NE(c.output.find("\"zeta_bar_5\": null"), std::string::npos) << c.output;
@@ -155,25 +143,26 @@ TEST_F(AnalyzeCli, PartialPrintsNullForWhatNeedsMoreMinima) {
 
 TEST(AnalyticCli, PrintsTheModelWorkAndDampingRatio) {
   // Shear: W = 0.11 * 0.4 * 2 * tan(0.001) J; four strokes a cycle; zeta = 4 W / (4 pi U).
-  const Command shear =
-      run("analytic --model shear --mu 0.4 --normal-force 2 --length 0.11 --phi 0.001 --strain-energy 1e-3");
+  const MergedCommand shear = run_merged(
+      "analytic --model shear --mu 0.4 --normal-force 2 --length 0.11 --phi 0.001 --strain-energy 1e-3");
   ASSERT_EQ(shear.status, 0) << shear.output;
   const double work = 0.11 * 0.4 * 2.0 * std::tan(0.001);
   EXPECT_NEAR(number_after(shear.output, "dissipated_work_j"), work, 1e-9 * work);
   EXPECT_NEAR(number_after(shear.output, "dissipated_work_per_cycle_j"), 4.0 * work, 1e-9 * work);
   EXPECT_NEAR(number_after(shear.output, "zeta"), work / (kPi * 1e-3), 1e-9);
   // Bending: W = (b/4) tan(phi) mu F_N,x.
-  const Command bending =
-      run("analytic --model bending --mu 0.4 --normal-force 2 --length 0.11 --width 0.018 --phi 0.001");
+  const MergedCommand bending = run_merged(
+      "analytic --model bending --mu 0.4 --normal-force 2 --length 0.11 --width 0.018 --phi 0.001");
   ASSERT_EQ(bending.status, 0) << bending.output;
   EXPECT_NEAR(number_after(bending.output, "dissipated_work_j"), 0.018 / 4.0 * std::tan(0.001) * 0.8, 1e-15);
   EXPECT_TRUE(std::isnan(number_after(bending.output, "zeta")));  // no --strain-energy
 
-  const Command no_width =
-      run("analytic --model bending --mu 0.4 --normal-force 2 --length 0.11 --phi 0.001");
+  const MergedCommand no_width =
+      run_merged("analytic --model bending --mu 0.4 --normal-force 2 --length 0.11 --phi 0.001");
   EXPECT_EQ(no_width.status, 2);
   EXPECT_NE(no_width.output.find("pdamp: error: --width: required by the bending model"), std::string::npos);
-  const Command negative = run("analytic --model shear --mu -0.1 --normal-force 2 --length 0.11 --phi 0.001");
+  const MergedCommand negative =
+      run_merged("analytic --model shear --mu -0.1 --normal-force 2 --length 0.11 --phi 0.001");
   EXPECT_EQ(negative.status, 2);
   EXPECT_NE(negative.output.find("pdamp: error: --mu: -0.1, must be >= 0"), std::string::npos)
       << negative.output;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -31,6 +32,22 @@ inline std::string quoted(const std::string& text) {
 /// Debian's interpreter carries python3-meshio (scripts/setup.sh); a python3 first on PATH may not.
 inline std::string python() {
   return fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
+/// Runs the binary with `arguments` from the current folder, stdout and stderr merged.
+struct MergedCommand {
+  int status = -1;
+  std::string output;
+};
+inline MergedCommand run_merged(const std::string& arguments) {
+  MergedCommand result;
+  const std::string command = std::string(PDAMP_BINARY) + " " + arguments + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  char buffer[4096];
+  while (pipe && fgets(buffer, sizeof buffer, pipe)) result.output += buffer;
+  const int status = pipe ? pclose(pipe) : -1;
+  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
 }
 
 /// A fixture with a fresh scratch folder named after the test, kept when the test fails.

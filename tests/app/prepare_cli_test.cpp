@@ -12,7 +12,11 @@
 #include <sstream>
 #include <string>
 
+#include "cli_support.hpp"
+
 namespace {
+
+using namespace pdamp::testing_cli;
 
 namespace fs = std::filesystem;
 
@@ -32,44 +36,7 @@ std::string with_density(const std::string& value) {
   return text;
 }
 
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string quoted(const std::string& text) {
-  return "'" + text + "'";
-}
-
-struct CommandResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-class PrepareCli : public testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("pdamp_prepare_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  CommandResult pdamp(const std::string& arguments) const {
-    const fs::path out = dir_ / ".stdout", err = dir_ / ".stderr";
-    const std::string line = "cd " + quoted(dir_.string()) + " && " + quoted(PDAMP_BINARY) + " " + arguments +
-                             " </dev/null >" + quoted(out.string()) + " 2>" + quoted(err.string());
-    const int status = std::system(line.c_str());
-    CommandResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    return r;
-  }
-  fs::path dir_;
-};
+class PrepareCli : public ScratchTest {};
 
 /// The value of `# key: value` in a packing file's header.
 double header_number(const std::string& text, const std::string& key) {

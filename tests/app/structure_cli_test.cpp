@@ -9,9 +9,13 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+
 #include <vector>
+#include "cli_support.hpp"
 
 namespace {
+
+using namespace pdamp::testing_cli;
 
 namespace fs = std::filesystem;
 
@@ -27,22 +31,6 @@ loads:
 monitor: monitor
 output: {snapshot_interval: 1.0e-3}
 )";
-
-struct Command {
-  int status = -1;
-  std::string output;
-};
-
-Command run(const std::string& arguments) {
-  Command result;
-  const std::string command = std::string(PDAMP_BINARY) + " " + arguments + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && fgets(buffer, sizeof buffer, pipe)) result.output += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  result.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path);
@@ -63,7 +51,8 @@ class StructureCli : public ::testing::Test {
 
 TEST_F(StructureCli, FreeVibrationInMonitorMatchesModesAndOutputIsComplete) {
   const fs::path out = dir_ / "out";
-  const Command ran = run("run " + (dir_ / "beam.yaml").string() + " --out " + out.string() + " --quiet");
+  const MergedCommand ran =
+      run_merged("run " + (dir_ / "beam.yaml").string() + " --out " + out.string() + " --quiet");
   ASSERT_EQ(ran.status, 0) << ran.output;
   for (const char* file :
        {"config.resolved.yaml", "summary.json", "monitor.csv", "energy.csv", "mesh.pvd", "mesh_00000.vtu"}) {
@@ -99,7 +88,7 @@ TEST_F(StructureCli, FreeVibrationInMonitorMatchesModesAndOutputIsComplete) {
   ASSERT_GE(crossings.size(), 7u);
   const double measured = 0.5 * (crossings.size() - 1) / (crossings.back() - crossings.front());
 
-  const Command modes = run("modes " + (dir_ / "beam.yaml").string() + " --count 2");
+  const MergedCommand modes = run_merged("modes " + (dir_ / "beam.yaml").string() + " --count 2");
   ASSERT_EQ(modes.status, 0) << modes.output;
   const std::size_t at = modes.output.find("\n1,");
   ASSERT_NE(at, std::string::npos) << modes.output;
@@ -111,7 +100,8 @@ TEST_F(StructureCli, UnknownFaceSetIsRefusedWithTheAvailableSets) {
   std::string text = kCase;
   text.replace(text.find("face_set: load"), 14, "face_set: side");
   std::ofstream(dir_ / "bad.yaml") << text;
-  const Command ran = run("run " + (dir_ / "bad.yaml").string() + " --out " + (dir_ / "bad_out").string());
+  const MergedCommand ran =
+      run_merged("run " + (dir_ / "bad.yaml").string() + " --out " + (dir_ / "bad_out").string());
   EXPECT_EQ(ran.status, 2);
   EXPECT_NE(ran.output.find("loads[0].face_set: 'side' is not a face set of the mesh; available:"),
             std::string::npos)

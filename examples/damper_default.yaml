@@ -28,10 +28,11 @@ packing:
     seed: 1
     powder:
       distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
-    # The bed settles with the cohesion of the real powder (gamma_0 = 85 mJ/m^2 is its 0.06 mJ/m^2 scaled with the
-    # size squared, MODEL.md section 7), here 3 gamma_0: the dropped 110 mm bed settles at Phi = 0.595 without
-    # adhesion and at 0.583 with 2 gamma_0 (measured, docs/prepare.md), both above the target. The damper itself
-    # runs with the powder above (surface_energy 0).
-    preparation: {surface_energy: 0.255}
+    # The bed settles with the cohesion of the real powder, 4 gamma_0 (gamma_0 = 85 mJ/m^2 is its 0.06 mJ/m^2
+    # scaled with the size squared, MODEL.md section 7): the dropped 110 mm bed settles at Phi = 0.595 without
+    # adhesion and at 0.583 with 2 gamma_0, both above the target; with 4 gamma_0 it settles at 0.5775 and is
+    # compressed to 0.58 (measured, docs/prepare.md, examples/packing_default.yaml). The damper itself runs with
+    # the powder above (surface_energy 0).
+    preparation: {surface_energy: 0.34}
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

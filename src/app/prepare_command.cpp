@@ -39,6 +39,7 @@ class PrepareObserver : public scenario::PackingObserver {
   void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
     const char* name = phase == scenario::PackingPhase::settled      ? "settled"
                        : phase == scenario::PackingPhase::compressed ? "compressed"
+                       : phase == scenario::PackingPhase::filled     ? "filled"
                                                                      : "relaxed";
     if (!vtu_stem_.empty()) io::write_particle_vtu(fmt::format("{}_{}.vtu", vtu_stem_, name), system);
     if (quiet_) return;
@@ -71,6 +72,7 @@ io::JsonObject packing_json(const scenario::PreparedPacking& r) {
       .set("settle_time_s", r.settle_time)
       .set("compression_time_s", r.compression_time)
       .set("relaxation_time_s", r.relaxation_time)
+      .set("method", r.params.method == scenario::PackingMethod::fill ? "fill" : "settle")
       .set("n_steps", r.n_steps)
       .set("wall_s", r.wall_seconds);
   return j;

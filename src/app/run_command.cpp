@@ -377,9 +377,11 @@ int check_case(const std::string& file) {
         file, [&] { return io::read_damper_case(root, std::filesystem::path(file).parent_path().string()); });
     const YAML::Node derived = config.resolved["derived"];
     if (config.prepare) {
-      fmt::print("{}: valid damper case, packing prepared at run time (phi {:.4f}), {} elements, {} steps\n",
-                 file, config.packing_density, config.damper.mesh.n_elements(),
-                 derived["n_steps"].as<std::int64_t>());
+      fmt::print(
+          "{}: valid damper case, packing prepared at run time (phi {:.4f}) as {} in the packing cache, {} "
+          "elements, {} steps\n",
+          file, config.packing_density, io::packing_cache_name(config), config.damper.mesh.n_elements(),
+          derived["n_steps"].as<std::int64_t>());
     } else {
       fmt::print(
           "{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} "

@@ -70,11 +70,14 @@ class PackingProgress : public scenario::PackingObserver {
 
 }  // namespace
 
+std::string packing_cache_name(const DamperCaseConfig& config) {
+  return "packing_" + packing_key(config.packing_resolved) + ".csv";
+}
+
 void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads,
                     ProgressLine* progress) {
   if (!config.prepare) return;
-  const std::filesystem::path file =
-      std::filesystem::path(cache_dir) / ("packing_" + packing_key(config.packing_resolved) + ".csv");
+  const std::filesystem::path file = std::filesystem::path(cache_dir) / packing_cache_name(config);
   scenario::PreparedPacking packing;
   if (std::filesystem::exists(file)) {
     packing = read_packing_file(file.string());

@@ -38,6 +38,10 @@ struct DamperCaseConfig {
 void place_in_cavity(std::vector<dem::ParticleInit>& particles, const Vec3& shift,
                      const DamperCaseConfig& config, const std::string& key);
 
+/// The file name of the prepared packing in a cache folder, "packing_<key>.csv", the key a hash of the
+/// packing's resolved keys (those that change the packing).
+std::string packing_cache_name(const DamperCaseConfig& config);
+
 /// With packing.prepare: reads the packing from the cache folder if it was prepared before with the same
 /// keys, else prepares it (progress on `progress`) and stores it there; then places it into the cavity.
 /// Without prepare, does nothing.

@@ -134,6 +134,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   neighbour.finish();
 
   MapReader prep = top.map("preparation", false);
+  p.method = prep.choice("method", "settle", {"settle", "fill"}) == "fill" ? scenario::PackingMethod::fill
+                                                                           : scenario::PackingMethod::settle;
   p.params.law.friction = prep.number("friction", p.powder_friction, at_least(0.0));
   p.params.law.surface_energy = prep.number("surface_energy", p.powder_surface_energy, at_least(0.0));
   if (p.params.law.surface_energy > 0.0 && p.params.law.adhesion_distance == 0.0) {
@@ -149,6 +151,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
   p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));
+  p.fill_time = prep.number("fill_time", 0.05, greater_than(0.0));
+  p.gas_velocity = prep.number("gas_velocity", 0.2, greater_than(0.0));
   prep.finish();
   top.finish();
 
@@ -161,7 +165,13 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   YAML::Node derived = config.resolved["derived"];
   derived["n_particles"] = n_particles;
   derived["particle_volume"] = p.packing_density * box_volume;
-  derived["grid_height"] = std::ceil(static_cast<double>(n_particles) / per_layer) * pitch;
+  if (p.method == scenario::PackingMethod::fill) {
+    const double expansion = scenario::fill_expansion(p.cavity_size, pitch, n_particles);
+    derived["fill_expansion"] = expansion;
+    derived["grid_height"] = expansion * p.cavity_size.z;
+  } else {
+    derived["grid_height"] = std::ceil(static_cast<double>(n_particles) / per_layer) * pitch;
+  }
   derived["normal_stiffness"] = p.params.law.normal_stiffness;
   derived["tangential_stiffness"] = p.params.law.tangential_stiffness;
   derived["damping_factor"] = p.params.law.damping_factor;

@@ -130,6 +130,8 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
             {"surface_energy", p.powder_surface_energy},
             {"adhesion_distance", p.powder_surface_energy > 0.0 ? law.adhesion_distance : 0.0},
             {"rolling_friction", law.rolling_friction}});
+  e << YAML::Key << "method" << YAML::Value
+    << (p.method == scenario::PackingMethod::fill ? "fill" : "settle");
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},
@@ -142,7 +144,10 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
             {"settled_height", packing.settled_height},
             {"settle_time", packing.settle_time},
             {"compression_time", packing.compression_time},
-            {"relaxation_time", packing.relaxation_time}});
+            {"relaxation_time", packing.relaxation_time},
+            {"fill_expansion", packing.fill_expansion},
+            {"fill_time", p.method == scenario::PackingMethod::fill ? p.fill_time : 0.0},
+            {"gas_velocity", p.method == scenario::PackingMethod::fill ? p.gas_velocity : 0.0}});
   e << YAML::EndMap;
 
   std::string text;
@@ -220,6 +225,12 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     packing.settle_time = prep["settle_time"].as<double>();
     packing.compression_time = prep["compression_time"].as<double>();
     packing.relaxation_time = prep["relaxation_time"].as<double>();
+    // Written since the gas fill exists; older files were all made by settling.
+    p.method = meta["method"] && meta["method"].as<std::string>() == "fill" ? scenario::PackingMethod::fill
+                                                                            : scenario::PackingMethod::settle;
+    if (prep["fill_expansion"]) packing.fill_expansion = prep["fill_expansion"].as<double>();
+    if (prep["fill_time"]) p.fill_time = prep["fill_time"].as<double>();
+    if (prep["gas_velocity"]) p.gas_velocity = prep["gas_velocity"].as<double>();
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: incomplete packing header: {}", path, e.what()));
   }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <random>
 
 #include "core/error.hpp"
 #include "scenario/dem_case.hpp"
+#include "scenario/jammed_box.hpp"
 
 namespace pdamp::scenario {
 namespace {
@@ -54,11 +56,14 @@ class PhaseRunner {
       : system_(system), observer_(observer), max_time_(max_time), start_(clock::now()) {}
 
   /// One step; `remaining_estimate` is the number of steps still expected, for the progress line's ETA.
-  void step(std::int64_t remaining_estimate) {
+  /// `extra_forces`, if given, adds forces between the engine's begin_step() and finish_step().
+  void step(std::int64_t remaining_estimate, const std::function<void()>& extra_forces = {}) {
     if (system_.time() + 0.5 * system_.params().dt > max_time_) {
       fail("the preparation did not finish within time.max_duration = {} s of simulated time", max_time_);
     }
-    system_.step();
+    system_.begin_step();
+    if (extra_forces) extra_forces();
+    system_.finish_step();
     const std::int64_t s = system_.step_count();
     if (s % 200 == 0) {
       observer_.on_progress(
@@ -74,6 +79,54 @@ class PhaseRunner {
   double max_time_;
   clock::time_point start_;
 };
+
+constexpr std::size_t kFloor = 4, kPlate = 5;  // wall indices of the container: four sides, floor, plate
+
+/// The extraction (both methods): the particles of the box [0, cavity_size] between floor, plate and side
+/// walls, at rest, and what describes them; then the check of the target's tolerance.
+void extract_packing(const dem::DemSystem& system, const PackingParams& p, const PhaseRunner& run,
+                     PreparedPacking& out) {
+  const Vec3 size = p.cavity_size;
+  const double area = size.x * size.y;
+  const dem::SizeDistribution& dist = p.distribution;
+  const double r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
+  const double box_volume = area * size.z;
+  const dem::ParticleStore& s = system.particles();
+  out.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+  out.max_overlap = system.max_overlap();
+  const PairContacts pairs = pair_contacts(system);
+  out.max_overlap_pair = pairs.max_overlap;
+  out.mean_coordination = 2.0 * static_cast<double>(pairs.n_touching) / static_cast<double>(s.size());
+  out.top_pressure = std::abs(system.wall_force(kPlate).z) / area;
+  out.bottom_pressure = std::abs(system.wall_force(kFloor).z) / area;
+  const int n_slices = std::max(1, p.profile_slices);
+  const double slice = size.z / n_slices;
+  out.density_profile.assign(n_slices, 0.0);
+  for (dem::Index i = 0; i < s.size(); ++i) {
+    for (int k = 0; k < n_slices; ++k) {
+      out.density_profile[k] +=
+          sphere_volume_in_slab(s.position[i].z, s.radius[i], k * slice, (k + 1) * slice);
+    }
+  }
+  for (double& phi : out.density_profile) phi /= area * slice;
+  for (dem::Index i = 0; i < s.size(); ++i) {
+    const Vec3& x = s.position[i];
+    PDAMP_REQUIRE(x.x > 0.0 && x.x < size.x && x.y > 0.0 && x.y < size.y && x.z > 0.0 && x.z < size.z,
+                  "packing: particle {} at [{}, {}, {}] left the container", s.id[i], x.x, x.y, x.z);
+    out.particles.push_back(dem::ParticleInit{s.id[i], x, {}, {}, s.radius[i], false});
+  }
+  std::sort(out.particles.begin(), out.particles.end(),
+            [](const dem::ParticleInit& a, const dem::ParticleInit& b) { return a.id < b.id; });
+  out.n_steps = system.step_count();
+  out.wall_seconds = run.seconds();
+  if (std::abs(out.packing_density - p.packing_density) > p.tolerance) {
+    fail(
+        "packing_density {}: reached {:.5f}, outside the tolerance {} (a monodisperse powder fills the "
+        "cavity "
+        "only in steps of one particle's volume, {:.3g} of it)",
+        p.packing_density, out.packing_density, p.tolerance, sphere_volume(r_max) / box_volume);
+  }
+}
 
 }  // namespace
 
@@ -175,7 +228,143 @@ double default_time_step(const dem::ContactLaw& law, double density, double r_mi
   return shortest_contact_time(law, density, r_min) / 15.0;
 }
 
+double fill_expansion(const Vec3& cavity_size, double pitch, std::size_t count) {
+  auto cells = [&](double s) {
+    double n = 1.0;
+    for (int k = 0; k < 3; ++k) n *= std::floor(s * cavity_size[k] / pitch);
+    return n;
+  };
+  double s = 1.0;
+  while (cells(s) < static_cast<double>(count)) s *= 1.001;
+  return s;
+}
+
+namespace {
+
+/// The gas fill (PackingMethod::fill, docs/prepare.md): the particles, at random cells of a grid in the
+/// cavity scaled up by fill_expansion(), are frictionless, elastic and without gravity, while the box shrinks
+/// linearly to the cavity over fill_time. The gas moves with a uniform converging flow,
+/// u(x, t) = (x - c) L'(t) / L(t) about the centre c (L the box's size), plus random velocities: the walls
+/// move with the particles next to them and the density stays uniform whatever the speed (walls alone moving
+/// in would sweep the particles into dense layers at the faces). Compression heats a dense gas strongly (the
+/// work p dV of a pressure that grows steeply with the density), so a thermostat holds the velocities
+/// relative to the flow at their initial mean square: a drag -m (v - u) / tau, with 1 / tau = (T / T_0 - 1) /
+/// t_T while the gas is hotter than at the start (Berendsen's weak coupling, t_T = 20 shortest contact
+/// times). The random motion mixes the gas and makes the arrangement random. At the end the particles are put
+/// at rest.
+PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) {
+  const dem::SizeDistribution& dist = p.distribution;
+  const double r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
+  const double r_min = dist.sigma > 0.0 ? dist.r_min : 0.5 * dist.d50;
+  const Vec3 size = p.cavity_size;
+  const double pitch = 2.0 * r_max;
+  const std::vector<double> radii =
+      radii_for_volume(dist, p.seed, p.packing_density * size.x * size.y * size.z);
+  PDAMP_REQUIRE(p.gas_velocity > 0.0 && p.fill_time > 0.0,
+                "packing: the gas fill needs gas_velocity {} and "
+                "fill_time {} > 0",
+                p.gas_velocity, p.fill_time);
+  const double expansion = fill_expansion(size, pitch, radii.size());
+  const Vec3 centre = 0.5 * size;
+  const Vec3 lo0 = centre - 0.5 * expansion * size, hi0 = centre + 0.5 * expansion * size;
+  std::size_t n[3];
+  for (int k = 0; k < 3; ++k) n[k] = static_cast<std::size_t>(std::floor(expansion * size[k] / pitch));
+  Vec3 offset;
+  for (int k = 0; k < 3; ++k)
+    offset[k] = lo0[k] + 0.5 * (expansion * size[k] - static_cast<double>(n[k]) * pitch);
+
+  // Cells chosen at random, so that a partly filled grid has no empty layer at one end.
+  std::mt19937_64 engine(p.seed ^ 0x9e3779b97f4a7c15ull);
+  std::vector<std::size_t> cells(n[0] * n[1] * n[2]);
+  for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
+  std::shuffle(cells.begin(), cells.end(), engine);
+  auto symmetric = [&engine](double a) {
+    return a * (2.0 * static_cast<double>(engine() >> 11) * 0x1.0p-53 - 1.0);
+  };
+  // The flow's rate L'(t) / L(t): the box's size is L(t) = L_cavity (s - (s - 1) t / fill_time).
+  auto flow_rate = [&](double t) {
+    return -(expansion - 1.0) / (expansion * p.fill_time - (expansion - 1.0) * std::min(t, p.fill_time));
+  };
+  dem::ParticleStore store;
+  store.reserve(radii.size());
+  for (std::size_t c = 0; c < radii.size(); ++c) {
+    const std::size_t cell = cells[c];
+    const std::size_t index[3] = {cell % n[0], (cell / n[0]) % n[1], cell / (n[0] * n[1])};
+    const double free = r_max - radii[c];
+    dem::ParticleInit q;
+    q.id = c;
+    q.radius = radii[c];
+    for (int k = 0; k < 3; ++k)
+      q.position[k] = offset[k] + (static_cast<double>(index[k]) + 0.5) * pitch + symmetric(free);
+    q.velocity = flow_rate(0.0) * (q.position - centre) +
+                 Vec3{symmetric(p.gas_velocity), symmetric(p.gas_velocity), symmetric(p.gas_velocity)};
+    store.add(q, p.params.density);
+  }
+
+  // The gas: the contact stiffness of the powder, no damping, friction or adhesion, no gravity. The box's
+  // walls move linearly to the cavity's faces.
+  dem::DemParams params = p.params;
+  params.gravity = {};
+  params.law.damping_factor = 0.0;
+  params.law.friction = 0.0;
+  params.law.surface_energy = 0.0;
+  params.law.rolling_friction = 0.0;
+  std::vector<dem::PlaneWall> walls = box_walls(lo0, hi0);
+  for (dem::PlaneWall& w : walls) {
+    const Vec3 target = dot(w.normal, Vec3{1, 1, 1}) > 0 ? Vec3{} : size;
+    w.motion.kind = dem::WallMotion::Kind::displacement_table;
+    w.motion.times = {0.0, p.fill_time};
+    w.motion.displacements = {Vec3{}, dot(target - w.point, w.normal) * w.normal};
+  }
+  dem::DemSystem system(params, std::move(store), std::move(walls));
+  const double dt = params.dt;
+  const auto n_steps = static_cast<std::int64_t>(std::ceil(p.fill_time / dt));
+  const double overlap_limit = p.max_overlap * dist.d50;
+  // The thermostat, on the half-step velocities at the new positions.
+  const double t_contact = shortest_contact_time(params.law, params.density, r_min);
+  const double coupling_time = 20.0 * t_contact;
+  const double target = p.gas_velocity * p.gas_velocity;  // mean square of the initial random velocities
+  auto thermostat = [&] {
+    const dem::ParticleStore& q = system.particles();
+    const double rate = flow_rate(system.time() - 0.5 * dt);
+    double sum = 0.0;
+    for (dem::Index i = 0; i < q.size(); ++i) sum += norm2(q.velocity[i] - rate * (q.position[i] - centre));
+    const double ratio = sum / static_cast<double>(q.size()) / target;
+    if (!(ratio > 1.0)) return;
+    const double drag = (ratio - 1.0) / coupling_time;
+    for (dem::Index i = 0; i < q.size(); ++i) {
+      system.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
+    }
+  };
+  PhaseRunner run(system, observer, p.max_time);
+  for (std::int64_t s = 1; s <= n_steps; ++s) {
+    run.step(n_steps - s, thermostat);
+    if (s % 50 != 0 && s != n_steps) continue;
+    const double overlap = system.max_overlap();
+    if (overlap > overlap_limit) {
+      fail(
+          "packing_density {} is out of reach of the gas fill: at t = {:.4g} s of {} s the largest overlap "
+          "is "
+          "{:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50 (the gas jams; a longer "
+          "preparation.fill_time compresses it more gently)",
+          p.packing_density, system.time(), p.fill_time, overlap, overlap / dist.d50, p.max_overlap);
+    }
+  }
+  observer.on_phase_end(PackingPhase::filled, system);
+  PreparedPacking out;
+  out.params = p;
+  out.box_size = size;
+  out.container_height = expansion * size.z;
+  out.fill_expansion = expansion;
+  out.compression_time = system.time();
+  extract_packing(system, p, run, out);
+  return out;
+}
+
+}  // namespace
+
 PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observer) {
+  if (p.method == PackingMethod::fill) return fill_packing(p, observer);
   const dem::SizeDistribution& dist = p.distribution;
   const bool poly = dist.sigma > 0.0;
   const double r_min = poly ? dist.r_min : 0.5 * dist.d50;
@@ -231,7 +420,6 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
       {"floor", {0, 0, 0}, {0, 0, 1}, {}, -1.0},
       {"plate", {0, 0, plate_start}, {0, 0, -1}, {}, p.wall_friction},
   };
-  constexpr std::size_t kFloor = 4, kPlate = 5;
   dem::DemParams params = p.params;
   params.gravity = {0.0, 0.0, -p.gravity};
   dem::DemSystem system(params, std::move(store), std::move(walls));
@@ -285,7 +473,9 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
     fail(
         "packing_density {}: below the density the bed settles into, {:.4f} (its surface lies at {:.4g} m, "
         "below the cavity length {:.4g} m). A looser bed settles with adhesion, preparation.surface_energy "
-        "(now {} J/m^2), or a higher preparation.friction (now {}; little effect above 1); docs/prepare.md",
+        "(now {} J/m^2), or a higher preparation.friction (now {}; little effect above 1); or fill the "
+        "cavity "
+        "uniformly at the target with preparation.method: fill; docs/prepare.md",
         p.packing_density, out.settled_packing_density, out.settled_height, size.z, params.law.surface_energy,
         params.law.friction);
   }
@@ -332,42 +522,7 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   out.relaxation_time = system.time() - t1;
   observer.on_phase_end(PackingPhase::relaxed, system);
 
-  // The extraction box is the cavity [0, size]: the bed between floor, plate and side walls.
-  const dem::ParticleStore& s = system.particles();
-  out.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
-  out.max_overlap = system.max_overlap();
-  const PairContacts pairs = pair_contacts(system);
-  out.max_overlap_pair = pairs.max_overlap;
-  out.mean_coordination = 2.0 * static_cast<double>(pairs.n_touching) / static_cast<double>(s.size());
-  out.top_pressure = std::abs(system.wall_force(kPlate).z) / area;
-  out.bottom_pressure = std::abs(system.wall_force(kFloor).z) / area;
-  const int n_slices = std::max(1, p.profile_slices);
-  const double slice = size.z / n_slices;
-  out.density_profile.assign(n_slices, 0.0);
-  for (dem::Index i = 0; i < s.size(); ++i) {
-    for (int k = 0; k < n_slices; ++k) {
-      out.density_profile[k] +=
-          sphere_volume_in_slab(s.position[i].z, s.radius[i], k * slice, (k + 1) * slice);
-    }
-  }
-  for (double& phi : out.density_profile) phi /= area * slice;
-  for (dem::Index i = 0; i < s.size(); ++i) {
-    const Vec3& x = s.position[i];
-    PDAMP_REQUIRE(x.x > 0.0 && x.x < size.x && x.y > 0.0 && x.y < size.y && x.z > 0.0 && x.z < size.z,
-                  "packing: particle {} at [{}, {}, {}] left the container", s.id[i], x.x, x.y, x.z);
-    out.particles.push_back(dem::ParticleInit{s.id[i], x, {}, {}, s.radius[i], false});
-  }
-  std::sort(out.particles.begin(), out.particles.end(),
-            [](const dem::ParticleInit& a, const dem::ParticleInit& b) { return a.id < b.id; });
-  out.n_steps = system.step_count();
-  out.wall_seconds = run.seconds();
-  if (std::abs(out.packing_density - p.packing_density) > p.tolerance) {
-    fail(
-        "packing_density {}: reached {:.5f}, outside the tolerance {} (a monodisperse powder fills the "
-        "cavity "
-        "only in steps of one particle's volume, {:.3g} of it)",
-        p.packing_density, out.packing_density, p.tolerance, sphere_volume(r_max) / box_volume);
-  }
+  extract_packing(system, p, run, out);
   return out;
 }
 

@@ -43,7 +43,14 @@ double packing_density_in_box(const std::vector<Vec3>& centres, const std::vecto
 double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<double>& radii, double size_x,
                           double size_y, double cell);
 
+/// How the bed is made (docs/prepare.md). `settle`: MODEL.md's procedure, the grid settles under gravity and
+/// a plate compresses it to the cavity. `fill`: for targets below the density the bed settles into, a gas of
+/// the particles, frictionless and elastic, without gravity, is compressed affinely (box and positions
+/// together) into the cavity and put at rest: a uniform random arrangement at the target density.
+enum class PackingMethod { settle, fill };
+
 struct PackingParams {
+  PackingMethod method = PackingMethod::settle;
   dem::SizeDistribution distribution;
   /// Contact law of the preparation (the powder's, with the preparation's friction and surface energy),
   /// density, dt, skin, threads. Gravity acts along -z with magnitude `gravity`; params.gravity is ignored.
@@ -68,6 +75,8 @@ struct PackingParams {
   double max_overlap = 0.05;         ///< largest overlap allowed while compressing, / D50
   double max_time = 2.0;             ///< simulated time limit of the whole preparation [s]
   int profile_slices = 10;           ///< slices of the density profile along the cavity's length
+  double fill_time = 0.05;           ///< fill: duration of the affine compression [s]
+  double gas_velocity = 0.2;         ///< fill: initial velocities uniform in [-a, a] per axis [m/s]
 };
 
 /// A prepared packing: the particles in the cavity-sized box [0, box_size], at rest, and what describes it.
@@ -89,11 +98,12 @@ struct PreparedPacking {
   double compression_time = 0.0;
   double relaxation_time = 0.0;
   double container_height = 0.0;  ///< height of the initial grid [m]
+  double fill_expansion = 0.0;    ///< fill: the initial box / the cavity, per axis (0 for settle)
   std::int64_t n_steps = 0;
   double wall_seconds = 0.0;
 };
 
-enum class PackingPhase { settled, compressed, relaxed };
+enum class PackingPhase { settled, compressed, relaxed, filled };
 
 /// Progress every few hundred steps (DemObserver::on_progress) and the end of each phase.
 class PackingObserver : public DemObserver {
@@ -101,9 +111,13 @@ class PackingObserver : public DemObserver {
   virtual void on_phase_end(PackingPhase phase, const dem::DemSystem& system) {}
 };
 
-/// Prepares the packing (docs/prepare.md). Throws pdamp::Error when the target cannot be reached: below the
-/// settled density, overlaps beyond the limit while compressing, or out of time.
+/// Prepares the packing by params.method (docs/prepare.md). Throws pdamp::Error when the target cannot be
+/// reached: below the settled density, overlaps beyond the limit while compressing, or out of time.
 PreparedPacking prepare_packing(const PackingParams& params, PackingObserver& observer);
+
+/// The gas fill's starting box: the smallest factor s >= 1 such that a grid of pitch `pitch` in the cavity
+/// scaled by s about its centre has at least `count` cells.
+double fill_expansion(const Vec3& cavity_size, double pitch, std::size_t count);
 
 /// Radii whose volumes add up to Phi x cavity volume, drawn from the distribution in order; the last radius
 /// is adjusted within [r_min, r_max] to meet the volume (exact unless the distribution is monodisperse).

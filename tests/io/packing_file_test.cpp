@@ -77,6 +77,8 @@ TEST(PackingCase, MalformedCasesNameKeyValueAndExpectation) {
        "hold the largest particle"},
       {base + "time: {dt: 1e-3}\n", "time.dt: 0.001, must be <= "},
       {base + "preparation: {compression_speed: 0}\n", "preparation.compression_speed: 0, must be > 0"},
+      {base + "preparation: {method: pour}\n", "preparation.method: 'pour', expected one of: settle, fill"},
+      {base + "preparation: {method: fill, fill_time: 0}\n", "preparation.fill_time: 0, must be > 0"},
       {base + "preparation: {speed: 0.1}\n",
        "preparation.speed: unknown key; allowed here: compression_speed"},
       {base + "gravty: 9.81\n", "gravty: unknown key; allowed here:"},
@@ -121,6 +123,17 @@ TEST(PackingFile, RoundTripsParticlesAndMetadataAndReadsAsParticleCsv) {
   EXPECT_DOUBLE_EQ(back.params.restitution, 0.4);
   EXPECT_DOUBLE_EQ(back.params.params.law.friction, 0.4);
   EXPECT_EQ(back.density_profile, packing.density_profile);
+  EXPECT_EQ(back.params.method, scenario::PackingMethod::settle);
+
+  // A gas-filled packing says so, with its expansion and fill time.
+  packing.params.method = scenario::PackingMethod::fill;
+  packing.params.fill_time = 0.03;
+  packing.fill_expansion = 1.31;
+  io::write_packing_file(file.string(), packing);
+  const scenario::PreparedPacking filled = io::read_packing_file(file.string());
+  EXPECT_EQ(filled.params.method, scenario::PackingMethod::fill);
+  EXPECT_DOUBLE_EQ(filled.params.fill_time, 0.03);
+  EXPECT_DOUBLE_EQ(filled.fill_expansion, 1.31);
 
   // The powder case's CSV reader skips the '#' block and reads the table.
   const std::vector<dem::ParticleInit> csv = io::read_particle_csv(file.string());

@@ -102,7 +102,9 @@ TEST(CompressionMotion, PlateReachesTheCavityLengthAtRestWithoutExceedingItsSpee
     const double speed = (m.displacement(t).z - m.displacement(t + h).z) / h;
     EXPECT_LE(speed, v * (1 + 1e-9)) << "t = " << t;
     const double ramp_left = t_end - (t + 0.5 * h);
-    if (ramp_left < t_dec) EXPECT_NEAR(speed, v * ramp_left / t_dec, 0.06 * v) << "t = " << t;
+    if (ramp_left < t_dec) {
+      EXPECT_NEAR(speed, v * ramp_left / t_dec, 0.06 * v) << "t = " << t;
+    }
   }
   // A short travel: the whole of it is the ramp, from v down.
   const dem::WallMotion short_travel = scenario::compression_motion(0.0, dt, 0.3, 0.1102, 0.11, v, t_dec);
@@ -219,6 +221,104 @@ TEST(PackingPreparation, DensityBelowTheSettledBedFailsNamingTheSettledDensity) 
     EXPECT_NE(message.find("packing_density 0.45: below the density the bed settles into"), std::string::npos)
         << message;
     EXPECT_NE(message.find("preparation.surface_energy"), std::string::npos) << message;
+    EXPECT_NE(message.find("preparation.method: fill"), std::string::npos) << message;
+  }
+}
+
+/// Mean over unit vectors of their largest |component|: 1 for the axes of a cubic lattice; for directions
+/// uniform on the sphere, 0.8312 (by quadrature of the density of max |u_i|, and by sampling).
+double mean_largest_component(const std::vector<Vec3>& directions) {
+  double sum = 0.0;
+  for (const Vec3& u : directions) sum += std::max({std::abs(u.x), std::abs(u.y), std::abs(u.z)}) / norm(u);
+  return sum / static_cast<double>(directions.size());
+}
+
+/// Uniform along the length: the inner slices (7 mm, 3.5 D50) hold the target within 0.03; the end slices are
+/// poorer by the wall layer (no sphere centre within r of the wall) but hold more than 0.85 of it.
+void expect_uniform(const scenario::PreparedPacking& packing, double target) {
+  ASSERT_EQ(packing.density_profile.size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    const double phi = packing.density_profile[k];
+    if (k == 1 || k == 2) {
+      EXPECT_NEAR(phi, target, 0.03) << "slice " << k;
+    } else {
+      EXPECT_GT(phi, 0.85 * target) << "slice " << k;
+    }
+  }
+}
+
+// The gas fill, for targets below the settled density: 0.45 in a 14 x 14 x 28 mm box of the D50 = 2 mm
+// powder (the settling of small_case reaches only 0.537 in the cube, and refuses 0.45 above).
+TEST(GasFill, ReachesALooseTargetUniformlyWithRandomlyOrientedNeighbours) {
+  scenario::PackingParams params = small_case(0.45);
+  params.cavity_size = {0.014, 0.014, 0.028};
+  params.method = scenario::PackingMethod::fill;
+  Recorder recorder;
+  const scenario::PreparedPacking packing = scenario::prepare_packing(params, recorder);
+  ASSERT_EQ(recorder.phases.size(), 1u);
+  EXPECT_EQ(recorder.phases[0], scenario::PackingPhase::filled);
+  EXPECT_GT(packing.fill_expansion, 1.2) << "the gas starts in a larger box";
+
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (const auto& q : packing.particles) {
+    x.push_back(q.position);
+    r.push_back(q.radius);
+    EXPECT_EQ(q.velocity, Vec3{}) << "put at rest";
+  }
+  const Vec3 size = params.cavity_size;
+  EXPECT_NEAR(scenario::packing_density_in_box(x, r, Vec3{}, size), 0.45, 1e-3);
+  // A thermostatted gas at 0.2 m/s: its collisions overlap by less than 2 % of D50.
+  EXPECT_LT(packing.max_overlap, 0.02 * params.distribution.d50);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(x[i][k] - r[i], -packing.max_overlap - 1e-12) << "particle " << i << " axis " << k;
+      EXPECT_LE(x[i][k] + r[i], size[k] + packing.max_overlap + 1e-12) << "particle " << i << " axis " << k;
+    }
+  }
+  expect_uniform(packing, 0.45);
+  // A random arrangement, not the starting grid: the directions to the nearest neighbours are isotropic.
+  std::vector<Vec3> nearest;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    double best = 1e9;
+    Vec3 direction;
+    for (std::size_t j = 0; j < x.size(); ++j) {
+      const double gap = norm(x[j] - x[i]) - r[i] - r[j];
+      if (j != i && gap < best) {
+        best = gap;
+        direction = x[j] - x[i];
+      }
+    }
+    nearest.push_back(direction);
+  }
+  EXPECT_NEAR(mean_largest_component(nearest), 0.8312, 0.03);
+}
+
+// A fast fill: the end walls move in at 0.4 m/s, twice the gas's random speed. Walls alone would sweep the
+// particles into dense layers at the faces; moving with the converging flow, the gas stays uniform.
+TEST(GasFill, FastFillStaysUniform) {
+  scenario::PackingParams params = small_case(0.45);
+  params.cavity_size = {0.014, 0.014, 0.028};
+  params.method = scenario::PackingMethod::fill;
+  params.fill_time = 0.01;
+  Recorder recorder;
+  const scenario::PreparedPacking packing = scenario::prepare_packing(params, recorder);
+  EXPECT_NEAR(packing.packing_density, 0.45, 1e-3);
+  expect_uniform(packing, 0.45);
+}
+
+TEST(GasFill, DensityAboveJammingFailsNamingTheOverlapLimit) {
+  scenario::PackingParams params = small_case(0.72);
+  params.method = scenario::PackingMethod::fill;
+  Recorder recorder;
+  try {
+    scenario::prepare_packing(params, recorder);
+    FAIL() << "Phi = 0.72 must be out of reach";
+  } catch (const Error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("packing_density 0.72 is out of reach of the gas fill"), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("preparation.max_overlap"), std::string::npos) << message;
   }
 }
 

@@ -2,6 +2,7 @@
 // (monitor, coupling and energy series, one ParaView collection holding particles and mesh at the same times,
 // a summary with the coupling statistics), the coupled energy balance closes, and bad input is refused with
 // the key and value.
+#include <cstdio>
 #include <sstream>
 #include <string>
 
@@ -90,6 +91,27 @@ print("ok")
   }
   EXPECT_EQ(particles_sets, 3);
   EXPECT_EQ(mesh_sets, 3);
+
+  // scripts/powder_column.py: the grid of 16 layers of 1 mm spheres fills the cavity from floor to lid at the
+  // start, so both gaps are zero to the grid's round-off, and one line per particle snapshot.
+  const CommandResult column =
+      shell(python() + " " + quoted(std::string(PDAMP_SOURCE_DIR) + "/scripts/powder_column.py") +
+            " out --cavity 0.002 0.018");
+  ASSERT_EQ(column.exit_code, 0) << column.err;
+  std::istringstream rows(column.out);
+  std::string header, first;
+  std::getline(rows, header);
+  EXPECT_EQ(header, "t,bottom,top,gap_floor,gap_lid");
+  std::getline(rows, first);
+  double t0 = 1.0, bottom = 0.0, top = 0.0, gap_floor = 1.0, gap_lid = 1.0;
+  ASSERT_EQ(std::sscanf(first.c_str(), "%lf,%lf,%lf,%lf,%lf", &t0, &bottom, &top, &gap_floor, &gap_lid), 5)
+      << first;
+  EXPECT_EQ(t0, 0.0);
+  EXPECT_NEAR(gap_floor, 0.0, 1e-9);
+  EXPECT_NEAR(gap_lid, 0.0, 1e-9);
+  int n_rows = 1;
+  for (std::string line; std::getline(rows, line);) n_rows += !line.empty();
+  EXPECT_EQ(n_rows, 3);
 }
 
 TEST_F(DamperCli, BadInputIsRefusedWithTheKeyAndValue) {

@@ -215,7 +215,9 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     const YAML::Node prep = meta["preparation"];
     law.friction = prep["friction"].as<double>();
     law.surface_energy = prep["surface_energy"].as<double>();
-    law.adhesion_distance = prep["adhesion_distance"].as<double>();
+    // Files written before the preparation's own adhesion range was recorded hold only the powder's.
+    law.adhesion_distance = prep["adhesion_distance"] ? prep["adhesion_distance"].as<double>()
+                                                      : c["adhesion_distance"].as<double>();
     p.wall_friction = prep["side_wall_friction"].as<double>();
     p.gravity = prep["gravity"].as<double>();
     p.params.dt = prep["dt"].as<double>();

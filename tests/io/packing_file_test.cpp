@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "core/error.hpp"
@@ -134,6 +135,26 @@ TEST(PackingFile, RoundTripsParticlesAndMetadataAndReadsAsParticleCsv) {
   EXPECT_EQ(filled.params.method, scenario::PackingMethod::fill);
   EXPECT_DOUBLE_EQ(filled.params.fill_time, 0.03);
   EXPECT_DOUBLE_EQ(filled.fill_expansion, 1.31);
+
+  // Files of the first format version lack the preparation's adhesion_distance: the powder's is taken.
+  {
+    std::ifstream in(file);
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string header = text.str();
+    const std::string key = "adhesion_distance: ";
+    const std::size_t line = header.find("# preparation:");
+    ASSERT_NE(line, std::string::npos);
+    const std::size_t at = header.find(key, line);
+    ASSERT_NE(at, std::string::npos);
+    header.erase(at, header.find(", ", at) + 2 - at);
+    const std::filesystem::path old_file = file.string() + ".v0.csv";
+    std::ofstream(old_file) << header;
+    const scenario::PreparedPacking old = io::read_packing_file(old_file.string());
+    EXPECT_EQ(old.particles.size(), 2u);
+    EXPECT_DOUBLE_EQ(old.params.params.law.adhesion_distance, packing.params.params.law.adhesion_distance);
+    std::filesystem::remove(old_file);
+  }
 
   // The powder case's CSV reader skips the '#' block and reads the table.
   const std::vector<dem::ParticleInit> csv = io::read_particle_csv(file.string());

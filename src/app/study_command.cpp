@@ -207,8 +207,10 @@ int run_study(const StudyOptions& options) {
     fs::create_directories(folder);
     io::write_text_file((folder / "case.yaml").string(), variant.case_text);
     ChildProcess run;
-    run.argv = {executable, "run",       (folder / "case.yaml").string(), "--out", folder.string(),
-                "--quiet",  "--threads", std::to_string(threads)};
+    // Not --quiet: without a terminal the progress line prints every 10 s, so run.log shows how far a
+    // long variant has come (and how its packing is being prepared).
+    run.argv = {executable,      "run",       (folder / "case.yaml").string(), "--out",
+                folder.string(), "--threads", std::to_string(threads)};
     if (!options.plot) run.argv.push_back("--no-plot");
     run.log_file = (folder / "run.log").string();
     runs.push_back(std::move(run));

@@ -147,6 +147,11 @@ TEST_F(StudyCli, TableHasOneRowPerVariantAndPeakTipDisplacementIsLinearInLoad) {
     EXPECT_EQ(row.at("loads[0].pressure"), pressures[k]);
     EXPECT_EQ(row.at("material.youngs_modulus"), moduli[k]);
     EXPECT_EQ(row.at("status"), "ok") << row.at("label");
+    // The variant's log holds what pdamp run says (it runs without --quiet, so a long one shows progress).
+    EXPECT_NE(
+        read_file(dir_ / "out" / "variants" / row.at("label") / "run.log").find("pdamp run: results in"),
+        std::string::npos)
+        << row.at("label");
     EXPECT_EQ(row.at("n_elements"), "80");
     EXPECT_NEAR(std::stod(row.at("mass_kg")), 8000 * 0.004 * 0.004 * 0.040, 1e-12);
     EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "variants" / row.at("label") / "monitor.csv"));

@@ -53,8 +53,7 @@ double RadiusSampler::operator()() {
 
 std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
   RadiusSampler sample(params.distribution, params.seed);
-  const double r_max =
-      params.distribution.sigma > 0.0 ? params.distribution.r_max : 0.5 * params.distribution.d50;
+  const double r_max = params.distribution.largest_radius();
   const Vec3 lo = params.region_min, hi = params.region_max;
   for (int k = 0; k < 3; ++k) {
     PDAMP_REQUIRE(hi[k] - lo[k] >= 2.0 * r_max,

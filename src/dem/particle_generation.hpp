@@ -18,6 +18,10 @@ struct SizeDistribution {
   double sigma = 0.0;  ///< shape, the standard deviation of ln D [-]; 0 gives monodisperse D50
   double r_min = 0.0;  ///< smallest radius [m]
   double r_max = 0.0;  ///< largest radius [m]
+
+  /// The smallest and largest radius drawn: the cut-offs, or D50 / 2 for a monodisperse powder (sigma 0).
+  double smallest_radius() const { return sigma > 0.0 ? r_min : 0.5 * d50; }
+  double largest_radius() const { return sigma > 0.0 ? r_max : 0.5 * d50; }
 };
 
 /// Draws radii by inverse transform: u uniform on (F(2 r_min), F(2 r_max)), D = exp(ln D50 + sigma

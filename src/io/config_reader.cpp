@@ -282,6 +282,11 @@ std::string case_kind(const YAML::Node& root, const std::string& file) {
   }
 }
 
+void expect_kind(MapReader& top, const std::string& wanted, const std::string& what) {
+  const std::string kind = top.choice("kind", "", {"dem", "structure", "damper"});
+  if (kind != wanted) top.fail("kind", fmt::format("'{}' is not {}", kind, what));
+}
+
 void write_yaml_file(const std::string& path, const YAML::Node& tree) {
   YAML::Emitter emitter;
   emitter.SetDoublePrecision(12);

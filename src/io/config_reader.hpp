@@ -73,8 +73,12 @@ class MapReader {
 /// Loads a YAML file; syntax errors name the file, line and column.
 YAML::Node load_yaml_file(const std::string& file);
 
-/// The case's `kind` (dem, structure or damper); an error names the file.
+/// The case's `kind` (dem, structure, damper, packing or study); an error names the file.
 std::string case_kind(const YAML::Node& root, const std::string& file);
+
+/// Reads `kind` of a case run by `pdamp run` (dem, structure or damper) and fails unless it is `wanted`:
+/// "kind: 'dem' is not <what>", e.g. what = "a damper case".
+void expect_kind(MapReader& top, const std::string& wanted, const std::string& what);
 
 /// Writes a tree as YAML with 12 significant digits (config.resolved.yaml).
 void write_yaml_file(const std::string& path, const YAML::Node& tree);

@@ -107,8 +107,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   DamperCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
-  const std::string kind = top.choice("kind", "", {"dem", "structure", "damper"});
-  if (kind != "damper") top.fail("kind", fmt::format("'{}' is not a damper case", kind));
+  expect_kind(top, "damper", "a damper case");
   scenario::DamperCase& d = config.damper;
 
   // The structure.
@@ -181,8 +180,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     packing.allow("place");
     packing.allow("max_initial_overlap");
     const dem::SizeDistribution& dist = config.packing_params.distribution;
-    r_min = dist.sigma > 0.0 ? dist.r_min : 0.5 * dist.d50;
-    r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
+    r_min = dist.smallest_radius();
+    r_max = dist.largest_radius();
     config.packing_density = config.packing_params.packing_density;
     config.packing_source = "prepare";
     const Vec3 size = config.cavity_hi - config.cavity_lo;

@@ -293,8 +293,7 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   DemCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
-  const std::string kind = top.choice("kind", "", {"dem", "structure", "damper"});
-  if (kind != "dem") top.fail("kind", fmt::format("'{}' is not a powder-only case", kind));
+  expect_kind(top, "dem", "a powder-only case");
   scenario::DemCase& c = config.dem_case;
 
   // Particles first: the stiffness rule and the time-step check need their sizes.

@@ -235,8 +235,7 @@ StructureCaseConfig read_structure_case(const YAML::Node& root, const std::strin
   StructureCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
-  const std::string kind = top.choice("kind", "", {"dem", "structure", "damper"});
-  if (kind != "structure") top.fail("kind", fmt::format("'{}' is not a structure-only case", kind));
+  expect_kind(top, "structure", "a structure-only case");
   read_structure(top, base_dir, config);
 
   MapReader time = top.map("time");

@@ -21,7 +21,7 @@ std::vector<dem::PlaneWall> box_walls(Vec3 lo, Vec3 hi) {
 }
 
 JammedBox make_jammed_box(const JammedBoxParams& p, const std::function<void(double)>& progress) {
-  const double r_max = p.distribution.sigma > 0.0 ? p.distribution.r_max : 0.5 * p.distribution.d50;
+  const double r_max = p.distribution.largest_radius();
   const double pitch = 2.0 * r_max;
   const auto side_count = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(p.count))));
   dem::GenerationParams gen;

@@ -20,6 +20,28 @@ double sphere_volume(double r) {
   return 4.0 / 3.0 * kPi * r * r * r;
 }
 
+/// The preparation's random numbers, from one engine seeded by the case's seed: uniform in [-a, a].
+class Jitter {
+ public:
+  explicit Jitter(std::uint64_t seed) : engine_(seed ^ 0x9e3779b97f4a7c15ull) {}
+  double operator()(double a) { return a * (2.0 * static_cast<double>(engine_() >> 11) * 0x1.0p-53 - 1.0); }
+  Vec3 vector(double a) { return {(*this)(a), (*this)(a), (*this)(a)}; }  // x, y, z drawn in this order
+  std::mt19937_64& engine() { return engine_; }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+/// A sphere of radius r in grid cell `index` (pitch 2 r_max, cells from `corner`), shifted at random inside
+/// the cell so that it stays in it: spheres in different cells never overlap.
+Vec3 in_cell(const Vec3& corner, const std::size_t index[3], double pitch, double r_max, double r,
+             Jitter& jitter) {
+  Vec3 x;
+  for (int k = 0; k < 3; ++k)
+    x[k] = corner[k] + (static_cast<double>(index[k]) + 0.5) * pitch + jitter(r_max - r);
+  return x;
+}
+
 /// Translational kinetic energy of the particles [J]. The spin is left out on purpose: a rattler spinning
 /// about the normal of its only contact, or against frictionless walls, keeps its spin for ever (point
 /// contacts do not resist spin about the normal) without changing the packing.
@@ -89,7 +111,7 @@ void extract_packing(const dem::DemSystem& system, const PackingParams& p, const
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
   const dem::SizeDistribution& dist = p.distribution;
-  const double r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
+  const double r_max = dist.largest_radius();
   const double box_volume = area * size.z;
   const dem::ParticleStore& s = system.particles();
   out.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
@@ -172,9 +194,8 @@ double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<do
 std::vector<double> radii_for_volume(const dem::SizeDistribution& distribution, std::uint64_t seed,
                                      double volume) {
   dem::RadiusSampler sample(distribution, seed);
-  const bool poly = distribution.sigma > 0.0;
-  const double r_min = poly ? distribution.r_min : 0.5 * distribution.d50;
-  const double r_max = poly ? distribution.r_max : 0.5 * distribution.d50;
+  const double r_min = distribution.smallest_radius();
+  const double r_max = distribution.largest_radius();
   std::vector<double> radii;
   double total = 0.0;
   while (true) {
@@ -254,16 +275,15 @@ namespace {
 /// at rest.
 PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) {
   const dem::SizeDistribution& dist = p.distribution;
-  const double r_max = dist.sigma > 0.0 ? dist.r_max : 0.5 * dist.d50;
-  const double r_min = dist.sigma > 0.0 ? dist.r_min : 0.5 * dist.d50;
+  const double r_max = dist.largest_radius();
+  const double r_min = dist.smallest_radius();
   const Vec3 size = p.cavity_size;
   const double pitch = 2.0 * r_max;
   const std::vector<double> radii =
       radii_for_volume(dist, p.seed, p.packing_density * size.x * size.y * size.z);
   PDAMP_REQUIRE(p.gas_velocity > 0.0 && p.fill_time > 0.0,
-                "packing: the gas fill needs gas_velocity {} and "
-                "fill_time {} > 0",
-                p.gas_velocity, p.fill_time);
+                "packing: the gas fill needs gas_velocity {} and fill_time {} > 0", p.gas_velocity,
+                p.fill_time);
   const double expansion = fill_expansion(size, pitch, radii.size());
   const Vec3 centre = 0.5 * size;
   const Vec3 lo0 = centre - 0.5 * expansion * size, hi0 = centre + 0.5 * expansion * size;
@@ -274,13 +294,10 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
     offset[k] = lo0[k] + 0.5 * (expansion * size[k] - static_cast<double>(n[k]) * pitch);
 
   // Cells chosen at random, so that a partly filled grid has no empty layer at one end.
-  std::mt19937_64 engine(p.seed ^ 0x9e3779b97f4a7c15ull);
+  Jitter jitter(p.seed);
   std::vector<std::size_t> cells(n[0] * n[1] * n[2]);
   for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
-  std::shuffle(cells.begin(), cells.end(), engine);
-  auto symmetric = [&engine](double a) {
-    return a * (2.0 * static_cast<double>(engine() >> 11) * 0x1.0p-53 - 1.0);
-  };
+  std::shuffle(cells.begin(), cells.end(), jitter.engine());
   // The flow's rate L'(t) / L(t): the box's size is L(t) = L_cavity (s - (s - 1) t / fill_time).
   auto flow_rate = [&](double t) {
     return -(expansion - 1.0) / (expansion * p.fill_time - (expansion - 1.0) * std::min(t, p.fill_time));
@@ -290,14 +307,11 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
   for (std::size_t c = 0; c < radii.size(); ++c) {
     const std::size_t cell = cells[c];
     const std::size_t index[3] = {cell % n[0], (cell / n[0]) % n[1], cell / (n[0] * n[1])};
-    const double free = r_max - radii[c];
     dem::ParticleInit q;
     q.id = c;
     q.radius = radii[c];
-    for (int k = 0; k < 3; ++k)
-      q.position[k] = offset[k] + (static_cast<double>(index[k]) + 0.5) * pitch + symmetric(free);
-    q.velocity = flow_rate(0.0) * (q.position - centre) +
-                 Vec3{symmetric(p.gas_velocity), symmetric(p.gas_velocity), symmetric(p.gas_velocity)};
+    q.position = in_cell(offset, index, pitch, r_max, radii[c], jitter);
+    q.velocity = flow_rate(0.0) * (q.position - centre) + jitter.vector(p.gas_velocity);
     store.add(q, p.params.density);
   }
 
@@ -364,11 +378,9 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
 }  // namespace
 
 PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observer) {
-  if (p.method == PackingMethod::fill) return fill_packing(p, observer);
   const dem::SizeDistribution& dist = p.distribution;
-  const bool poly = dist.sigma > 0.0;
-  const double r_min = poly ? dist.r_min : 0.5 * dist.d50;
-  const double r_max = poly ? dist.r_max : 0.5 * dist.d50;
+  const double r_min = dist.smallest_radius();
+  const double r_max = dist.largest_radius();
   const Vec3 size = p.cavity_size;
   const double pitch = 2.0 * r_max;
   PDAMP_REQUIRE(size.x >= pitch && size.y >= pitch && size.z >= pitch,
@@ -376,6 +388,7 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
                 size.y, size.z, pitch);
   PDAMP_REQUIRE(p.packing_density > 0.0 && p.packing_density < 1.0, "packing: density {} outside (0, 1)",
                 p.packing_density);
+  if (p.method == PackingMethod::fill) return fill_packing(p, observer);
   PDAMP_REQUIRE(p.gravity > 0.0, "packing: gravity {} must be > 0 to settle the bed", p.gravity);
   const double area = size.x * size.y;
   const double box_volume = area * size.z;
@@ -388,24 +401,18 @@ PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observe
   const auto nx = static_cast<std::size_t>(std::floor(size.x / pitch));
   const auto ny = static_cast<std::size_t>(std::floor(size.y / pitch));
   const std::size_t n_layers = (radii.size() + nx * ny - 1) / (nx * ny);
-  const double offset_x = 0.5 * (size.x - static_cast<double>(nx) * pitch);
-  const double offset_y = 0.5 * (size.y - static_cast<double>(ny) * pitch);
-  std::mt19937_64 engine(p.seed ^ 0x9e3779b97f4a7c15ull);
-  auto symmetric = [&engine](double a) {
-    return a * (2.0 * static_cast<double>(engine() >> 11) * 0x1.0p-53 - 1.0);
-  };
+  const Vec3 corner{0.5 * (size.x - static_cast<double>(nx) * pitch),
+                    0.5 * (size.y - static_cast<double>(ny) * pitch), 0.0};
+  Jitter jitter(p.seed);
   dem::ParticleStore store;
   store.reserve(radii.size());
   for (std::size_t c = 0; c < radii.size(); ++c) {
-    const std::size_t ix = c % nx, iy = (c / nx) % ny, iz = c / (nx * ny);
-    const double free = r_max - radii[c];
+    const std::size_t index[3] = {c % nx, (c / nx) % ny, c / (nx * ny)};
     dem::ParticleInit q;
     q.id = c;
     q.radius = radii[c];
-    q.position = {offset_x + (static_cast<double>(ix) + 0.5) * pitch + symmetric(free),
-                  offset_y + (static_cast<double>(iy) + 0.5) * pitch + symmetric(free),
-                  (static_cast<double>(iz) + 0.5) * pitch + symmetric(free)};
-    q.velocity = {symmetric(p.random_velocity), symmetric(p.random_velocity), symmetric(p.random_velocity)};
+    q.position = in_cell(corner, index, pitch, r_max, radii[c], jitter);
+    q.velocity = jitter.vector(p.random_velocity);
     store.add(q, p.params.density);
   }
   const double grid_height = static_cast<double>(n_layers) * pitch;

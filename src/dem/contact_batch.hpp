@@ -1,83 +1,110 @@
 #pragma once
 // The particle-particle contact law of evaluate_contact (contact_law.hpp) for the default combination (no
-// adhesion, no rolling resistance), evaluated for kBatchLanes pairs at once on structure-of-arrays lanes so
-// that the compiler turns it into SIMD code. The branches of the scalar kernel (open/closed, stick/slip,
-// empty history) become selects. evaluate_contact stays the reference; tests/dem check that the two agree.
+// adhesion, no rolling resistance), evaluated for kPairLanes consecutive pairs of the neighbour list at once,
+// so that the compiler turns it into SIMD code. The particle state is gathered by index, the pair histories
+// are loaded and stored as whole columns (pair_history.hpp). Every pair of the list goes through the kernel,
+// touching or not: the branches of the scalar kernel (open/closed, stick/slip, empty history) become selects,
+// and a pair that is apart now and was apart before comes out with exactly zero force, zero history and zero
+// dissipation. evaluate_contact stays the reference; tests/dem check that the two agree.
 #include <cmath>
 #include <cstdint>
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+#include <immintrin.h>
+#define PDAMP_PAIR_KERNEL_AVX512 1
+#endif
 
 #include "dem/contact_law.hpp"
+#include "dem/particles.hpp"
 
 namespace pdamp::dem {
 
-inline constexpr int kBatchLanes = 8;
+inline constexpr int kPairLanes = 8;
 
-/// Inputs and outputs of up to kBatchLanes pairs, one lane each. Unused lanes must hold harmless values
-/// (ContactBatch::clear_lane).
-struct alignas(64) ContactBatch {
-  // Geometry and kinematics: d = x_j - x_i, the touching distance r_i + r_j, the radii, the relative velocity
-  // of the centres v_i - v_j, and both spins.
-  double dx[kBatchLanes], dy[kBatchLanes], dz[kBatchLanes];
-  double touch[kBatchLanes], r_i[kBatchLanes], r_j[kBatchLanes];
-  double vx[kBatchLanes], vy[kBatchLanes], vz[kBatchLanes];
-  double wix[kBatchLanes], wiy[kBatchLanes], wiz[kBatchLanes];
-  double wjx[kBatchLanes], wjy[kBatchLanes], wjz[kBatchLanes];
-  double damping[kBatchLanes];
-  // History in (and out): g_T, f_CT, P, g_N; `active` as 1.0 / 0.0.
-  double gtx[kBatchLanes], gty[kBatchLanes], gtz[kBatchLanes];
-  double ftx[kBatchLanes], fty[kBatchLanes], ftz[kBatchLanes];
-  double repulsion[kBatchLanes], gap[kBatchLanes], active[kBatchLanes];
-  // Outputs: force on i, torques on i and j, touching flag, dissipation.
-  double fx[kBatchLanes], fy[kBatchLanes], fz[kBatchLanes];
-  double tix[kBatchLanes], tiy[kBatchLanes], tiz[kBatchLanes];
-  double tjx[kBatchLanes], tjy[kBatchLanes], tjz[kBatchLanes];
-  double touching[kBatchLanes];
-  double dissipated_normal[kBatchLanes], dissipated_friction[kBatchLanes];
-  // Where each lane goes.
-  std::uint32_t pair[kBatchLanes];
-  std::uint32_t i[kBatchLanes], j[kBatchLanes];
-  int n = 0;
-
-  void clear_lane(int l) {
-    dx[l] = 1.0, dy[l] = dz[l] = 0.0;
-    touch[l] = r_i[l] = r_j[l] = 0.5;
-    vx[l] = vy[l] = vz[l] = wix[l] = wiy[l] = wiz[l] = wjx[l] = wjy[l] = wjz[l] = 0.0;
-    damping[l] = 0.0;
-    gtx[l] = gty[l] = gtz[l] = ftx[l] = fty[l] = ftz[l] = 0.0;
-    repulsion[l] = gap[l] = active[l] = 0.0;
-  }
+/// Read-only particle state as flat arrays: x, v and omega hold three entries per particle.
+struct ParticleArrays {
+  const double* x = nullptr;
+  const double* v = nullptr;  ///< half-step velocities during a step
+  const double* w = nullptr;
+  const double* r = nullptr;
 };
 
-/// Evaluates every lane of the batch: the same formulas as evaluate_contact<false, false, kLedger>, with the
-/// gap of the previous step taken from the history for active pairs and from x - dt v otherwise.
+/// kPairLanes consecutive pairs: pointers to the first pair's entries. The history columns are read and
+/// written.
+struct PairChunk {
+  const Index* owner = nullptr;    ///< i of each pair (the row)
+  const Index* partner = nullptr;  ///< j > i
+  const double* damping = nullptr;
+  double *gtx = nullptr, *gty = nullptr, *gtz = nullptr;
+  double *ftx = nullptr, *fty = nullptr, *ftz = nullptr;
+  double *repulsion = nullptr, *gap = nullptr;
+  std::uint32_t* touching = nullptr;
+};
+
+/// What each pair of a chunk does: force on i (j receives the opposite), torques on i and j, dissipation.
+struct alignas(64) ChunkResult {
+  double fx[kPairLanes], fy[kPairLanes], fz[kPairLanes];
+  double tix[kPairLanes], tiy[kPairLanes], tiz[kPairLanes];
+  double tjx[kPairLanes], tjy[kPairLanes], tjz[kPairLanes];
+  double dissipated_normal[kPairLanes], dissipated_friction[kPairLanes];
+};
+
+/// Evaluates the kPairLanes pairs of the chunk (portable form, vectorised by the compiler): the formulas of evaluate_contact<false, false, kLedger>, with
+/// the gap of the previous step taken from the history for pairs touching at the last step and from
+/// x - dt v otherwise.
 template <bool kLedger>
-inline void evaluate_batch(ContactBatch& b, const ContactLaw& law, double dt) {
+inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
+                                         double dt, ChunkResult& out) {
   const double k_n = law.normal_stiffness, k_t = law.tangential_stiffness, mu = law.friction;
   const double inverse_k_t = 1.0 / k_t;
+  const double* const x = p.x;
+  const double* const v = p.v;
+  const double* const w = p.w;
+  const double* const r = p.r;
+  // Local copies of the column pointers: the stores through them could otherwise alias the struct.
+  const Index* const owner = c.owner;
+  const Index* const partner = c.partner;
+  const double* const damping = c.damping;
+  double* const hgx = c.gtx;
+  double* const hgy = c.gty;
+  double* const hgz = c.gtz;
+  double* const hfx = c.ftx;
+  double* const hfy = c.fty;
+  double* const hfz = c.ftz;
+  double* const hrep = c.repulsion;
+  double* const hgap = c.gap;
+  std::uint32_t* const htouch = c.touching;
 #pragma omp simd
-  for (int l = 0; l < kBatchLanes; ++l) {
-    const double dist = std::sqrt(b.dx[l] * b.dx[l] + b.dy[l] * b.dy[l] + b.dz[l] * b.dz[l]);
+  for (int l = 0; l < kPairLanes; ++l) {
+    const Index a = owner[l], b = partner[l];
+    const Index a3 = 3 * a, b3 = 3 * b;
+    const double dx = x[b3] - x[a3], dy = x[b3 + 1] - x[a3 + 1], dz = x[b3 + 2] - x[a3 + 2];
+    const double r_i = r[a], r_j = r[b];
+    const double touch = r_i + r_j;
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inverse = 1.0 / dist;
-    const double nx = inverse * b.dx[l], ny = inverse * b.dy[l], nz = inverse * b.dz[l];
-    const double g = dist - b.touch[l];
-    const double lever_i = b.r_i[l] + 0.5 * g, lever_j = b.r_j[l] + 0.5 * g;
+    const double nx = inverse * dx, ny = inverse * dy, nz = inverse * dz;
+    const double g = dist - touch;
+    const double lever_i = r_i + 0.5 * g, lever_j = r_j + 0.5 * g;
     // v_rel = v_i - v_j + omega_i x lever_i n + omega_j x lever_j n
     const double ax = lever_i * nx, ay = lever_i * ny, az = lever_i * nz;
     const double bx = lever_j * nx, by = lever_j * ny, bz = lever_j * nz;
-    const double vrx = b.vx[l] + (b.wiy[l] * az - b.wiz[l] * ay) + (b.wjy[l] * bz - b.wjz[l] * by);
-    const double vry = b.vy[l] + (b.wiz[l] * ax - b.wix[l] * az) + (b.wjz[l] * bx - b.wjx[l] * bz);
-    const double vrz = b.vz[l] + (b.wix[l] * ay - b.wiy[l] * ax) + (b.wjx[l] * by - b.wjy[l] * bx);
+    const double vx = v[a3] - v[b3], vy = v[a3 + 1] - v[b3 + 1], vz = v[a3 + 2] - v[b3 + 2];
+    const double wix = w[a3], wiy = w[a3 + 1], wiz = w[a3 + 2];
+    const double wjx = w[b3], wjy = w[b3 + 1], wjz = w[b3 + 2];
+    const double vrx = vx + (wiy * az - wiz * ay) + (wjy * bz - wjz * by);
+    const double vry = vy + (wiz * ax - wix * az) + (wjz * bx - wjx * bz);
+    const double vrz = vz + (wix * ay - wiy * ax) + (wjx * by - wjy * bx);
     const double v_n = vrx * nx + vry * ny + vrz * nz;
     const double vtx = vrx - v_n * nx, vty = vry - v_n * ny, vtz = vrz - v_n * nz;
     const bool touching = g <= 0.0;
-    const double d = b.damping[l];
+    const double d = damping[l];
 
     // Normal law with the tension cut-off.
     const double spring_dashpot = k_n * g - d * v_n;
     const double repulsion = (touching && spring_dashpot < 0.0) ? -spring_dashpot : 0.0;
 
     // Tangential history: rotate into the tangent plane keeping its length, advance, Coulomb limit.
-    const double hx = b.gtx[l], hy = b.gty[l], hz = b.gtz[l];
+    const double hx = hgx[l], hy = hgy[l], hz = hgz[l];
     const double length2 = hx * hx + hy * hy + hz * hz;
     const double h_n = hx * nx + hy * ny + hz * nz;
     const double px = hx - h_n * nx, py = hy - h_n * ny, pz = hz - h_n * nz;
@@ -101,25 +128,159 @@ inline void evaluate_batch(ContactBatch& b, const ContactLaw& law, double dt) {
     const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
 
     if constexpr (kLedger) {
-      const double ox = b.dx[l] - dt * -b.vx[l], oy = b.dy[l] - dt * -b.vy[l], oz = b.dz[l] - dt * -b.vz[l];
-      const double gap_before =
-          b.active[l] != 0.0 ? b.gap[l] : std::sqrt(ox * ox + oy * oy + oz * oz) - b.touch[l];
+      const bool active = htouch[l] != 0;
+      const double ox = dx + dt * vx, oy = dy + dt * vy, oz = dz + dt * vz;
+      const double gap_before = active ? hgap[l] : std::sqrt(ox * ox + oy * oy + oz * oz) - touch;
       const double overlap = g < 0.0 ? g : 0.0, overlap_before = gap_before < 0.0 ? gap_before : 0.0;
-      b.dissipated_normal[l] = -0.5 * (b.repulsion[l] + repulsion) * (g - gap_before) -
-                               0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
-      b.dissipated_friction[l] =
-          -0.5 * dt * ((b.ftx[l] + fx) * vrx + (b.fty[l] + fy) * vry + (b.ftz[l] + fz) * vrz) -
+      out.dissipated_normal[l] = -0.5 * (hrep[l] + repulsion) * (g - gap_before) -
+                                 0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
+      out.dissipated_friction[l] =
+          -0.5 * dt * ((hfx[l] + fx) * vrx + (hfy[l] + fy) * vry + (hfz[l] + fz) * vrz) -
           0.5 * k_t * ((gx * gx + gy * gy + gz * gz) - length2);
     }
-    b.fx[l] = fx - repulsion * nx, b.fy[l] = fy - repulsion * ny, b.fz[l] = fz - repulsion * nz;
-    b.tix[l] = lever_i * cx, b.tiy[l] = lever_i * cy, b.tiz[l] = lever_i * cz;
-    b.tjx[l] = lever_j * cx, b.tjy[l] = lever_j * cy, b.tjz[l] = lever_j * cz;
-    b.gtx[l] = gx, b.gty[l] = gy, b.gtz[l] = gz;
-    b.ftx[l] = fx, b.fty[l] = fy, b.ftz[l] = fz;
-    b.repulsion[l] = repulsion;
-    b.gap[l] = g;
-    b.touching[l] = touching ? 1.0 : 0.0;
+    out.fx[l] = fx - repulsion * nx, out.fy[l] = fy - repulsion * ny, out.fz[l] = fz - repulsion * nz;
+    out.tix[l] = lever_i * cx, out.tiy[l] = lever_i * cy, out.tiz[l] = lever_i * cz;
+    out.tjx[l] = lever_j * cx, out.tjy[l] = lever_j * cy, out.tjz[l] = lever_j * cz;
+    hgx[l] = gx, hgy[l] = gy, hgz[l] = gz;
+    hfx[l] = fx, hfy[l] = fy, hfz[l] = fz;
+    hrep[l] = repulsion;
+    hgap[l] = g;
+    htouch[l] = touching ? 1 : 0;
   }
+}
+
+#if PDAMP_PAIR_KERNEL_AVX512
+/// The same kernel written with AVX-512 intrinsics: the eight lanes are one register, and the particle state
+/// is fetched with hardware gathers. (GCC 12 does not vectorise the portable loop with gathers for this
+/// processor, and spills its two-register form heavily.) tests/dem check that the two forms agree.
+template <bool kLedger>
+inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
+                                       double dt, ChunkResult& out) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
+  const __m512d k_n = _mm512_set1_pd(law.normal_stiffness), k_t = _mm512_set1_pd(law.tangential_stiffness);
+  const __m512d mu = _mm512_set1_pd(law.friction), step = _mm512_set1_pd(dt);
+  const __m512d inverse_k_t = _mm512_set1_pd(1.0 / law.tangential_stiffness);
+  const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.owner));
+  const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.partner));
+  const __m256i a3 = _mm256_add_epi32(_mm256_add_epi32(ia, ia), ia);
+  const __m256i b3 = _mm256_add_epi32(_mm256_add_epi32(ib, ib), ib);
+  auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
+  auto mul = [](__m512d u, __m512d w) { return _mm512_mul_pd(u, w); };
+  auto add = [](__m512d u, __m512d w) { return _mm512_add_pd(u, w); };
+  auto sub = [](__m512d u, __m512d w) { return _mm512_sub_pd(u, w); };
+  auto fma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmadd_pd(u, w, s); };   // u w + s
+  auto fms = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmsub_pd(u, w, s); };   // u w - s
+  auto fnma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fnmadd_pd(u, w, s); };  // s - u w
+  auto dot3 = [&](__m512d ux, __m512d uy, __m512d uz, __m512d wx, __m512d wy, __m512d wz) {
+    return fma(ux, wx, fma(uy, wy, mul(uz, wz)));
+  };
+
+  const __m512d dx = sub(gather(p.x, b3), gather(p.x, a3));
+  const __m512d dy = sub(gather(p.x + 1, b3), gather(p.x + 1, a3));
+  const __m512d dz = sub(gather(p.x + 2, b3), gather(p.x + 2, a3));
+  const __m512d r_i = gather(p.r, ia), r_j = gather(p.r, ib);
+  const __m512d touch = add(r_i, r_j);
+  const __m512d dist = _mm512_sqrt_pd(dot3(dx, dy, dz, dx, dy, dz));
+  const __m512d inverse = _mm512_div_pd(one, dist);
+  const __m512d nx = mul(inverse, dx), ny = mul(inverse, dy), nz = mul(inverse, dz);
+  const __m512d g = sub(dist, touch);
+  const __m512d lever_i = fma(half, g, r_i), lever_j = fma(half, g, r_j);
+  const __m512d ax = mul(lever_i, nx), ay = mul(lever_i, ny), az = mul(lever_i, nz);
+  const __m512d bx = mul(lever_j, nx), by = mul(lever_j, ny), bz = mul(lever_j, nz);
+  const __m512d vx = sub(gather(p.v, a3), gather(p.v, b3));
+  const __m512d vy = sub(gather(p.v + 1, a3), gather(p.v + 1, b3));
+  const __m512d vz = sub(gather(p.v + 2, a3), gather(p.v + 2, b3));
+  const __m512d wix = gather(p.w, a3), wiy = gather(p.w + 1, a3), wiz = gather(p.w + 2, a3);
+  const __m512d wjx = gather(p.w, b3), wjy = gather(p.w + 1, b3), wjz = gather(p.w + 2, b3);
+  // v_rel = v_i - v_j + omega_i x lever_i n + omega_j x lever_j n
+  const __m512d vrx = add(add(vx, fms(wiy, az, mul(wiz, ay))), fms(wjy, bz, mul(wjz, by)));
+  const __m512d vry = add(add(vy, fms(wiz, ax, mul(wix, az))), fms(wjz, bx, mul(wjx, bz)));
+  const __m512d vrz = add(add(vz, fms(wix, ay, mul(wiy, ax))), fms(wjx, by, mul(wjy, bx)));
+  const __m512d v_n = dot3(vrx, vry, vrz, nx, ny, nz);
+  const __m512d vtx = fnma(v_n, nx, vrx), vty = fnma(v_n, ny, vry), vtz = fnma(v_n, nz, vrz);
+  const __mmask8 touching = _mm512_cmp_pd_mask(g, zero, _CMP_LE_OQ);
+  const __m512d d = _mm512_loadu_pd(c.damping);
+
+  // Normal law with the tension cut-off.
+  const __m512d spring_dashpot = fms(k_n, g, mul(d, v_n));
+  const __mmask8 pushing = touching & _mm512_cmp_pd_mask(spring_dashpot, zero, _CMP_LT_OQ);
+  const __m512d repulsion = _mm512_maskz_sub_pd(pushing, zero, spring_dashpot);
+
+  // Tangential history: rotate into the tangent plane keeping its length, advance, Coulomb limit.
+  const __m512d hx = _mm512_loadu_pd(c.gtx), hy = _mm512_loadu_pd(c.gty), hz = _mm512_loadu_pd(c.gtz);
+  const __m512d length2 = dot3(hx, hy, hz, hx, hy, hz);
+  const __m512d h_n = dot3(hx, hy, hz, nx, ny, nz);
+  const __m512d px = fnma(h_n, nx, hx), py = fnma(h_n, ny, hy), pz = fnma(h_n, nz, hz);
+  const __m512d projected2 = dot3(px, py, pz, px, py, pz);
+  const __mmask8 has_history = _mm512_cmp_pd_mask(projected2, zero, _CMP_GT_OQ);
+  const __m512d scale =
+      _mm512_maskz_sqrt_pd(has_history, _mm512_div_pd(length2, _mm512_mask_mov_pd(one, has_history, projected2)));
+  __m512d gx = fma(scale, px, mul(step, vtx)), gy = fma(scale, py, mul(step, vty)),
+          gz = fma(scale, pz, mul(step, vtz));
+  __m512d fx = _mm512_sub_pd(zero, fma(k_t, gx, mul(d, vtx)));
+  __m512d fy = _mm512_sub_pd(zero, fma(k_t, gy, mul(d, vty)));
+  __m512d fz = _mm512_sub_pd(zero, fma(k_t, gz, mul(d, vtz)));
+  const __m512d force2 = dot3(fx, fy, fz, fx, fy, fz);
+  const __m512d bound = mul(mu, repulsion);
+  const __mmask8 slip = _mm512_cmp_pd_mask(force2, mul(bound, bound), _CMP_GT_OQ);
+  const __mmask8 positive = _mm512_cmp_pd_mask(force2, zero, _CMP_GT_OQ);
+  const __m512d limit =
+      _mm512_mask_div_pd(one, slip, bound, _mm512_sqrt_pd(_mm512_mask_mov_pd(one, positive, force2)));
+  fx = mul(fx, limit), fy = mul(fy, limit), fz = mul(fz, limit);
+  gx = _mm512_mask_mul_pd(gx, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vtx, fx));
+  gy = _mm512_mask_mul_pd(gy, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vty, fy));
+  gz = _mm512_mask_mul_pd(gz, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vtz, fz));
+  gx = _mm512_maskz_mov_pd(touching, gx), gy = _mm512_maskz_mov_pd(touching, gy),
+  gz = _mm512_maskz_mov_pd(touching, gz);
+  fx = _mm512_maskz_mov_pd(touching, fx), fy = _mm512_maskz_mov_pd(touching, fy),
+  fz = _mm512_maskz_mov_pd(touching, fz);
+  const __m512d cx = fms(ny, fz, mul(nz, fy)), cy = fms(nz, fx, mul(nx, fz)), cz = fms(nx, fy, mul(ny, fx));
+
+  if constexpr (kLedger) {
+    const __mmask8 active =
+        _mm256_cmpneq_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.touching)),
+                                 _mm256_setzero_si256());
+    const __m512d ox = fma(step, vx, dx), oy = fma(step, vy, dy), oz = fma(step, vz, dz);
+    const __m512d gap_before = _mm512_mask_mov_pd(sub(_mm512_sqrt_pd(dot3(ox, oy, oz, ox, oy, oz)), touch),
+                                                  active, _mm512_loadu_pd(c.gap));
+    const __m512d overlap = _mm512_min_pd(g, zero), overlap_before = _mm512_min_pd(gap_before, zero);
+    const __m512d mean_repulsion = mul(half, add(_mm512_loadu_pd(c.repulsion), repulsion));
+    const __m512d stored_normal = mul(mul(half, k_n), fms(overlap, overlap, mul(overlap_before, overlap_before)));
+    _mm512_store_pd(out.dissipated_normal,
+                    sub(_mm512_sub_pd(zero, mul(mean_repulsion, sub(g, gap_before))), stored_normal));
+    const __m512d work = dot3(add(_mm512_loadu_pd(c.ftx), fx), add(_mm512_loadu_pd(c.fty), fy),
+                              add(_mm512_loadu_pd(c.ftz), fz), vrx, vry, vrz);
+    const __m512d stored_tangential = mul(mul(half, k_t), sub(dot3(gx, gy, gz, gx, gy, gz), length2));
+    _mm512_store_pd(out.dissipated_friction, sub(_mm512_sub_pd(zero, mul(mul(half, step), work)), stored_tangential));
+  }
+  _mm512_store_pd(out.fx, fnma(repulsion, nx, fx));
+  _mm512_store_pd(out.fy, fnma(repulsion, ny, fy));
+  _mm512_store_pd(out.fz, fnma(repulsion, nz, fz));
+  _mm512_store_pd(out.tix, mul(lever_i, cx));
+  _mm512_store_pd(out.tiy, mul(lever_i, cy));
+  _mm512_store_pd(out.tiz, mul(lever_i, cz));
+  _mm512_store_pd(out.tjx, mul(lever_j, cx));
+  _mm512_store_pd(out.tjy, mul(lever_j, cy));
+  _mm512_store_pd(out.tjz, mul(lever_j, cz));
+  _mm512_storeu_pd(c.gtx, gx), _mm512_storeu_pd(c.gty, gy), _mm512_storeu_pd(c.gtz, gz);
+  _mm512_storeu_pd(c.ftx, fx), _mm512_storeu_pd(c.fty, fy), _mm512_storeu_pd(c.ftz, fz);
+  _mm512_storeu_pd(c.repulsion, repulsion);
+  _mm512_storeu_pd(c.gap, g);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.touching), _mm256_maskz_mov_epi32(touching, _mm256_set1_epi32(1)));
+  return touching;
+}
+#endif
+
+/// The kernel the engine uses: the AVX-512 form where the build has it, the portable form otherwise.
+/// Returns the touching lanes as a bit mask (bit l for lane l); the other lanes have zero force and torque.
+template <bool kLedger>
+inline unsigned evaluate_pair_chunk(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
+                                    double dt, ChunkResult& out) {
+#if PDAMP_PAIR_KERNEL_AVX512
+  return evaluate_pair_chunk_avx512<kLedger>(p, c, law, dt, out);
+#else
+  return evaluate_pair_chunk_portable<kLedger>(p, c, law, dt, out);
+#endif
 }
 
 }  // namespace pdamp::dem

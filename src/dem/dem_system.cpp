@@ -1,6 +1,7 @@
 #include "dem/dem_system.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "core/error.hpp"
@@ -106,7 +107,7 @@ void DemSystem::rebuild_neighbour_list() {
     std::vector<RollingHistory> roll(wall_rolling_.size());
     for (Index k = 0; k < n; ++k) {
       for (std::size_t w = 0; w < n_walls; ++w) {
-        const std::size_t from = sorted.order[k] * n_walls + w, to = k * n_walls + w;
+        const std::size_t from = w * n + sorted.order[k], to = w * n + k;
         history[to] = wall_history_[from];
         active[to] = wall_active_[from];
         if (rolling) roll[to] = wall_rolling_[from];
@@ -118,7 +119,7 @@ void DemSystem::rebuild_neighbour_list() {
   }
 
   PairList old_pairs = std::move(pairs_);
-  std::vector<ContactHistory> old_history = std::move(pair_history_);
+  PairHistoryColumns old_history = std::move(pair_history_);
   std::vector<RollingHistory> old_rolling = std::move(pair_rolling_);
   build_pair_list(particles_.position, particles_.radius, margin, params_.n_threads, pairs_);
   position_at_build_ = particles_.position;
@@ -126,8 +127,8 @@ void DemSystem::rebuild_neighbour_list() {
 
   // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the
   // pair; when the reordering swapped the pair's roles, the history is mirrored.
-  pair_history_.assign(pairs_.n_pairs(), ContactHistory{});
-  pair_active_.assign(pairs_.n_pairs(), 0);
+  pair_history_.assign(pairs_.n_pairs());
+  pair_owner_.resize(pairs_.n_pairs());
   pair_damping_.resize(pairs_.n_pairs());
   wall_damping_.resize(n);
   const auto& m = particles_.mass;
@@ -136,6 +137,7 @@ void DemSystem::rebuild_neighbour_list() {
     wall_damping_[a] = normal_damping(params_.law, m[a]);
     for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
       const Index b = pairs_.partners[k];
+      pair_owner_[k] = a;
       pair_damping_[k] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
     }
   }
@@ -151,9 +153,10 @@ void DemSystem::rebuild_neighbour_list() {
         const auto found = std::lower_bound(begin, end, partner);
         if (found == end || *found != partner) continue;
         const std::size_t k_old = static_cast<std::size_t>(found - old_pairs.partners.begin());
+        if (!old_history.active(k_old)) continue;  // nothing to carry: the new history is already clear
         const bool same_roles = old_a < old_b;
-        pair_history_[k] = same_roles ? old_history[k_old] : mirrored(old_history[k_old]);
-        pair_active_[k] = pair_history_[k].active();
+        const ContactHistory h = old_history.get(k_old);
+        pair_history_.set(k, same_roles ? h : mirrored(h));
         if (rolling) pair_rolling_[k] = same_roles ? old_rolling[k_old] : mirrored(old_rolling[k_old]);
       }
     }
@@ -162,9 +165,78 @@ void DemSystem::rebuild_neighbour_list() {
   for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
 }
 
+template <bool kLedger>
+void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) {
+  auto& p = particles_;
+  SlabSums& sums = slab_sums_[slab];
+  const ParticleArrays arrays{&p.position.data()->x, &p.velocity.data()->x, &p.angular_velocity.data()->x,
+                              p.radius.data()};
+  PairHistoryColumns& h = pair_history_;
+  ChunkResult out;
+  // Adds the first n lanes of a chunk starting at pair k0 to the particles, in pair order: the dissipation of
+  // every lane (a pair that separated during the step dissipates too), the forces of the touching lanes.
+  auto scatter = [&](std::uint32_t k0, int n, unsigned touching) {
+    if constexpr (kLedger) {
+      for (int l = 0; l < n; ++l) {
+        sums.dissipated.normal += out.dissipated_normal[l];
+        sums.dissipated.friction += out.dissipated_friction[l];
+      }
+    }
+    touching &= (1u << n) - 1u;
+    while (touching != 0) {
+      const int l = std::countr_zero(touching);
+      touching &= touching - 1u;
+      const Index a = pair_owner_[k0 + l], b = pairs_.partners[k0 + l];
+      const Vec3 f{out.fx[l], out.fy[l], out.fz[l]};
+      p.force[a] += f;
+      p.force[b] -= f;
+      p.torque[a] += Vec3{out.tix[l], out.tiy[l], out.tiz[l]};
+      p.torque[b] += Vec3{out.tjx[l], out.tjy[l], out.tjz[l]};
+    }
+  };
+  auto chunk_at = [&](std::uint32_t k) {
+    return PairChunk{&pair_owner_[k], &pairs_.partners[k], &pair_damping_[k], &h.gtx[k], &h.gty[k], &h.gtz[k],
+                     &h.ftx[k],       &h.fty[k],           &h.ftz[k],         &h.repulsion[k], &h.gap[k],
+                     &h.touching[k]};
+  };
+  const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]], end = pairs_.offsets[slab_offsets_[slab + 1]];
+  std::uint32_t k0 = begin;
+  for (; k0 + kPairLanes <= end; k0 += kPairLanes) {
+    scatter(k0, kPairLanes, evaluate_pair_chunk<kLedger>(arrays, chunk_at(k0), params_.law, history_dt, out));
+  }
+  if (k0 < end) {
+    // The last, partial chunk goes through a local copy padded with repeats of its first pair, so that the
+    // kernel never touches the next slab's pairs (another thread's).
+    const int n = static_cast<int>(end - k0);
+    struct alignas(64) Tail {
+      Index owner[kPairLanes], partner[kPairLanes];
+      double damping[kPairLanes], gtx[kPairLanes], gty[kPairLanes], gtz[kPairLanes], ftx[kPairLanes],
+          fty[kPairLanes], ftz[kPairLanes], repulsion[kPairLanes], gap[kPairLanes];
+      std::uint32_t touching[kPairLanes];
+    } t;
+    for (int l = 0; l < kPairLanes; ++l) {
+      const std::uint32_t k = k0 + (l < n ? l : 0);
+      t.owner[l] = pair_owner_[k], t.partner[l] = pairs_.partners[k], t.damping[l] = pair_damping_[k];
+      t.gtx[l] = h.gtx[k], t.gty[l] = h.gty[k], t.gtz[l] = h.gtz[k];
+      t.ftx[l] = h.ftx[k], t.fty[l] = h.fty[k], t.ftz[l] = h.ftz[k];
+      t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k], t.touching[l] = h.touching[k];
+    }
+    const unsigned touching = evaluate_pair_chunk<kLedger>(arrays,
+                                 PairChunk{t.owner, t.partner, t.damping, t.gtx, t.gty, t.gtz, t.ftx, t.fty,
+                                           t.ftz, t.repulsion, t.gap, t.touching},
+                                 params_.law, history_dt, out);
+    for (int l = 0; l < n; ++l) {
+      const std::uint32_t k = k0 + l;
+      h.gtx[k] = t.gtx[l], h.gty[k] = t.gty[l], h.gtz[k] = t.gtz[l];
+      h.ftx[k] = t.ftx[l], h.fty[k] = t.fty[l], h.ftz[k] = t.ftz[l];
+      h.repulsion[k] = t.repulsion[l], h.gap[k] = t.gap[l], h.touching[k] = t.touching[l];
+    }
+    scatter(k0, n, touching);
+  }
+}
+
 template <bool kAdhesion, bool kRolling, bool kLedger>
-void DemSystem::compute_slab(std::size_t slab, double history_dt) {
-  const std::size_t n_walls = walls_.size();
+void DemSystem::compute_slab_pairs_reference(std::size_t slab, double history_dt) {
   const ContactLaw& law = params_.law;
   const double dt = params_.dt;
   auto& p = particles_;
@@ -174,152 +246,141 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
   const auto& r = p.radius;
   const auto& kinematic = p.kinematic;
   SlabSums& sums = slab_sums_[slab];
-  sums.reset();
   RollingHistory* no_rolling = nullptr;
-
-  // The default law without driven particles goes through the SIMD batch kernel; every other combination
-  // through the scalar reference kernel.
-  const bool batched = !kAdhesion && !kRolling && !has_kinematic_ && use_batch_kernel_;
-  ContactBatch batch;
-  auto flush = [&]() {
-    for (int l = batch.n; l < kBatchLanes; ++l) batch.clear_lane(l);
-    evaluate_batch<kLedger>(batch, law, history_dt);
-    for (int l = 0; l < batch.n; ++l) {
-      const std::uint32_t k = batch.pair[l];
-      const Index a = batch.i[l], b = batch.j[l];
-      ContactHistory& h = pair_history_[k];
-      h.tangential = {batch.gtx[l], batch.gty[l], batch.gtz[l]};
-      h.tangential_force = {batch.ftx[l], batch.fty[l], batch.ftz[l]};
-      h.repulsion = batch.repulsion[l];
-      h.gap = batch.gap[l];
-      h.touching = batch.touching[l] != 0.0;
-      pair_active_[k] = h.touching;
-      const Vec3 f{batch.fx[l], batch.fy[l], batch.fz[l]};
-      p.force[a] += f;
-      p.force[b] -= f;
-      p.torque[a] += Vec3{batch.tix[l], batch.tiy[l], batch.tiz[l]};
-      p.torque[b] += Vec3{batch.tjx[l], batch.tjy[l], batch.tjz[l]};
-      if constexpr (kLedger) {
-        sums.dissipated.normal += batch.dissipated_normal[l];
-        sums.dissipated.friction += batch.dissipated_friction[l];
-      }
-    }
-    batch.n = 0;
-  };
-
   for (Index i = slab_offsets_[slab]; i < slab_offsets_[slab + 1]; ++i) {
     const Vec3 xi = x[i], vi = v[i], wi = w[i];
     const double ri = r[i];
     Vec3 f_i, t_i;
-    if (batched) {
-      for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-        const Index j = pairs_.partners[k];
-        const Vec3 d = x[j] - xi;
-        const double touch = ri + r[j];
-        // Branch-free compaction: every pair is written to the next lane, which is kept only for contacts.
-        const bool keep = norm2(d) <= touch * touch || pair_active_[k];
-        const int l = batch.n;
-        batch.n += keep ? 1 : 0;
-        const ContactHistory& h = pair_history_[k];
-        batch.pair[l] = k, batch.i[l] = i, batch.j[l] = j;
-        batch.dx[l] = d.x, batch.dy[l] = d.y, batch.dz[l] = d.z;
-        batch.touch[l] = touch, batch.r_i[l] = ri, batch.r_j[l] = r[j];
-        const Vec3 dv = vi - v[j];
-        batch.vx[l] = dv.x, batch.vy[l] = dv.y, batch.vz[l] = dv.z;
-        batch.wix[l] = wi.x, batch.wiy[l] = wi.y, batch.wiz[l] = wi.z;
-        batch.wjx[l] = w[j].x, batch.wjy[l] = w[j].y, batch.wjz[l] = w[j].z;
-        batch.damping[l] = pair_damping_[k];
-        batch.gtx[l] = h.tangential.x, batch.gty[l] = h.tangential.y, batch.gtz[l] = h.tangential.z;
-        batch.ftx[l] = h.tangential_force.x, batch.fty[l] = h.tangential_force.y,
-        batch.ftz[l] = h.tangential_force.z;
-        batch.repulsion[l] = h.repulsion, batch.gap[l] = h.gap, batch.active[l] = pair_active_[k] ? 1.0 : 0.0;
-        if (batch.n == kBatchLanes) flush();
-      }
-    } else {
-      for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
-        const Index j = pairs_.partners[k];
-        const Vec3 d = x[j] - xi;
-        const double dist2 = norm2(d);
-        const double touch = ri + r[j];
-        // Apart now and at the last step: nothing to do, the history is already clear.
-        if (dist2 > touch * touch && !pair_active_[k]) continue;
-        ContactHistory& history = pair_history_[k];
-        const double dist = std::sqrt(dist2);
-        ContactGeometry geo;
-        geo.normal = (1.0 / dist) * d;
-        geo.gap = dist - touch;
-        geo.lever_i = ri + 0.5 * geo.gap;
-        geo.lever_j = r[j] + 0.5 * geo.gap;
-        geo.relative_velocity =
-            vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
-        geo.relative_spin = wi - w[j];
-        geo.damping = pair_damping_[k];
-        geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
-        double gap_before = geo.gap;
-        if constexpr (kLedger) {
-          gap_before = pair_active_[k] ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
-        }
-        const bool driven = kLedger && (kinematic[i] | kinematic[j]);
-        const Vec3 force_before =
-            driven ? force_before_step(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
-        const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
-            geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
-        pair_active_[k] = history.active();
-        f_i += result.force_on_i;
-        t_i += result.torque_on_i;
-        p.force[j] -= result.force_on_i;
-        p.torque[j] += result.torque_on_j;
-        if constexpr (kLedger) {
-          sums.add(result.dissipated);
-          // A driven particle is a boundary: what the contact does on it is supplied by its driver.
-          if (driven) {
-            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
-            if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
-            if (kinematic[j])
-              sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
-          }
-        }
-      }
-    }
-    for (std::size_t k = 0; k < n_walls; ++k) {
-      const std::size_t slot = i * n_walls + k;
-      const Vec3& wall_normal = wall_normal_[k];
-      const double gap = dot(xi - wall_point_[k], wall_normal) - ri;
-      if (gap > 0.0 && !wall_active_[slot]) continue;
-      ContactHistory& history = wall_history_[slot];
+    for (std::uint32_t k = pairs_.offsets[i]; k < pairs_.offsets[i + 1]; ++k) {
+      const Index j = pairs_.partners[k];
+      const Vec3 d = x[j] - xi;
+      const double dist2 = norm2(d);
+      const double touch = ri + r[j];
+      // Apart now and at the last step: nothing to do, the history is already clear.
+      const bool active = pair_history_.active(k);
+      if (dist2 > touch * touch && !active) continue;
+      ContactHistory history = pair_history_.get(k);
+      const double dist = std::sqrt(dist2);
       ContactGeometry geo;
-      geo.normal = -wall_normal;
-      geo.gap = gap;
-      geo.lever_i = ri + 0.5 * gap;
-      geo.lever_j = 0.5 * gap;
-      geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
-      geo.relative_spin = wi;
-      geo.damping = wall_damping_[i];
-      geo.effective_radius = ri;
-      const double gap_before =
-          wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], wall_normal);
-      const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
+      geo.normal = (1.0 / dist) * d;
+      geo.gap = dist - touch;
+      geo.lever_i = ri + 0.5 * geo.gap;
+      geo.lever_j = r[j] + 0.5 * geo.gap;
+      geo.relative_velocity =
+          vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
+      geo.relative_spin = wi - w[j];
+      geo.damping = pair_damping_[k];
+      geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
+      double gap_before = geo.gap;
+      if constexpr (kLedger) gap_before = active ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
+      const bool driven = kLedger && (kinematic[i] | kinematic[j]);
       const Vec3 force_before =
-          moving ? force_before_step(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
+          driven ? force_before_step(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
-          geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
-      wall_active_[slot] = history.active();
+          geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
+      pair_history_.set(k, history);
       f_i += result.force_on_i;
       t_i += result.torque_on_i;
-      sums.wall_force[k] -= result.force_on_i;
+      p.force[j] -= result.force_on_i;
+      p.torque[j] += result.torque_on_j;
       if constexpr (kLedger) {
         sums.add(result.dissipated);
-        if (moving) {
+        // A driven particle is a boundary: what the contact does on it is supplied by its driver.
+        if (driven) {
           const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
-          sums.wall_work += dot(mean_force, wall_step_[k]);
-          if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
+          if (kinematic[i]) sums.wall_work -= dt * dot(mean_force, vi) + dt * dot(result.torque_on_i, wi);
+          if (kinematic[j]) sums.wall_work += dt * dot(mean_force, v[j]) - dt * dot(result.torque_on_j, w[j]);
         }
       }
     }
     p.force[i] += f_i;
     p.torque[i] += t_i;
   }
-  if (batch.n > 0) flush();
+}
+
+template <bool kAdhesion, bool kRolling, bool kLedger>
+void DemSystem::compute_slab_walls(std::size_t slab, double history_dt) {
+  const std::size_t n_walls = walls_.size();
+  const Index n = particles_.size();
+  const double dt = params_.dt;
+  auto& p = particles_;
+  const double* const x = &p.position.data()->x;
+  const double* const r = p.radius.data();
+  const auto& v = p.velocity;
+  const auto& w = p.angular_velocity;
+  const auto& kinematic = p.kinematic;
+  SlabSums& sums = slab_sums_[slab];
+  RollingHistory* no_rolling = nullptr;
+  const Index begin = slab_offsets_[slab], end = slab_offsets_[slab + 1];
+  constexpr Index kBlock = 64;
+  alignas(64) std::uint8_t near[kBlock];
+  // Wall by wall: a vectorised screen of a block of particles, then the contact law for the few that touch
+  // the wall or did at the last step.
+  for (std::size_t k = 0; k < n_walls; ++k) {
+    const Vec3 point = wall_point_[k], normal = wall_normal_[k];
+    const std::uint8_t* const active = &wall_active_[k * n];
+    // The screen keeps a margin of 1e-9 r for rounding: the exact test below decides.
+    for (Index i0 = begin; i0 < end; i0 += kBlock) {
+      const Index m = std::min(kBlock, end - i0);
+#pragma omp simd
+      for (Index l = 0; l < m; ++l) {
+        const Index i3 = 3 * (i0 + l);
+        const double gap = (x[i3] - point.x) * normal.x + (x[i3 + 1] - point.y) * normal.y +
+                           (x[i3 + 2] - point.z) * normal.z - r[i0 + l];
+        near[l] = (gap <= 1e-9 * r[i0 + l]) | active[i0 + l];
+      }
+      for (Index l = 0; l < m; ++l) {
+        if (!near[l]) continue;
+        const Index i = i0 + l;
+        const std::size_t slot = k * n + i;
+        const Vec3 xi = p.position[i], vi = v[i], wi = w[i];
+        const double ri = r[i];
+        const double gap = dot(xi - point, normal) - ri;
+        if (gap > 0.0 && !wall_active_[slot]) continue;
+        ContactHistory& history = wall_history_[slot];
+        ContactGeometry geo;
+        geo.normal = -normal;
+        geo.gap = gap;
+        geo.lever_i = ri + 0.5 * gap;
+        geo.lever_j = 0.5 * gap;
+        geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
+        geo.relative_spin = wi;
+        geo.damping = wall_damping_[i];
+        geo.effective_radius = ri;
+        const double gap_before = wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], normal);
+        const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
+        const Vec3 force_before =
+            moving ? force_before_step(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
+        const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
+            geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
+        wall_active_[slot] = history.active();
+        p.force[i] += result.force_on_i;
+        p.torque[i] += result.torque_on_i;
+        sums.wall_force[k] -= result.force_on_i;
+        if constexpr (kLedger) {
+          sums.add(result.dissipated);
+          if (moving) {
+            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
+            sums.wall_work += dot(mean_force, wall_step_[k]);
+            if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
+          }
+        }
+      }
+    }
+  }
+}
+
+template <bool kAdhesion, bool kRolling, bool kLedger>
+void DemSystem::compute_slab(std::size_t slab, double history_dt) {
+  slab_sums_[slab].reset();
+  // The default law without driven particles goes through the SIMD kernel; every other combination through
+  // the scalar reference kernel.
+  if (!kAdhesion && !kRolling && !has_kinematic_ && use_batch_kernel_) {
+    compute_slab_pairs_batched<kLedger>(slab, history_dt);
+  } else {
+    compute_slab_pairs_reference<kAdhesion, kRolling, kLedger>(slab, history_dt);
+  }
+  compute_slab_walls<kAdhesion, kRolling, kLedger>(slab, history_dt);
 }
 
 template <bool kAdhesion, bool kRolling, bool kLedger>
@@ -426,11 +487,11 @@ EnergyLedger DemSystem::energy() const {
       const Index j = pairs_.partners[k];
       const double touch = p.radius[i] + p.radius[j];
       const double gap = norm(p.position[j] - p.position[i]) - touch;
-      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law, pair_history_[k],
+      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law, pair_history_.get(k),
                          rolling ? &pair_rolling_[k] : nullptr));
     }
     for (std::size_t k = 0; k < n_walls; ++k) {
-      const std::size_t slot = i * n_walls + k;
+      const std::size_t slot = k * n + i;
       const double gap = dot(p.position[i] - walls_[k].point_at(time_), walls_[k].normal) - p.radius[i];
       add(contact_energy(gap, p.radius[i], wall_laws_[k], wall_history_[slot],
                          rolling ? &wall_rolling_[slot] : nullptr));

@@ -15,6 +15,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/energy_ledger.hpp"
 #include "dem/neighbour_search.hpp"
+#include "dem/pair_history.hpp"
 #include "dem/particles.hpp"
 #include "dem/plane_wall.hpp"
 
@@ -116,6 +117,14 @@ class DemSystem {
   void compute_forces(double history_dt);
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab(std::size_t slab, double history_dt);
+  /// The slab's pairs through the SIMD kernel (default law, no driven particles).
+  template <bool kLedger>
+  void compute_slab_pairs_batched(std::size_t slab, double history_dt);
+  /// The slab's pairs through the scalar reference kernel.
+  template <bool kAdhesion, bool kRolling, bool kLedger>
+  void compute_slab_pairs_reference(std::size_t slab, double history_dt);
+  template <bool kAdhesion, bool kRolling, bool kLedger>
+  void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
   bool list_is_stale() const;
 
@@ -136,14 +145,14 @@ class DemSystem {
   std::vector<std::uint32_t> slab_offsets_;
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
-  std::vector<ContactHistory> pair_history_;
-  std::vector<std::uint8_t>
-      pair_active_;  ///< touching or engaged at the last step: a compact copy for the fast path
+  std::vector<Index> pair_owner_;  ///< i of each pair (the row of the CSR list)
+  PairHistoryColumns pair_history_;
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
   std::vector<double> pair_damping_;          ///< d_N of each pair, from its m_eff
   std::vector<double> wall_damping_;          ///< d_N of each particle against a wall (m_eff = m_i)
 
-  // Particle-wall contacts, [i * n_walls + w]; permuted with the particles.
+  // Particle-wall contacts, [w * n_particles + i] (wall-major, so that a wall screens its particles in one
+  // sweep); permuted with the particles.
   std::vector<ContactHistory> wall_history_;
   std::vector<std::uint8_t> wall_active_;
   std::vector<RollingHistory> wall_rolling_;

@@ -48,12 +48,12 @@ struct alignas(64) ChunkResult {
   double dissipated_normal[kPairLanes], dissipated_friction[kPairLanes];
 };
 
-/// Evaluates the kPairLanes pairs of the chunk (portable form, vectorised by the compiler): the formulas of evaluate_contact<false, false, kLedger>, with
-/// the gap of the previous step taken from the history for pairs touching at the last step and from
-/// x - dt v otherwise.
+/// Evaluates the kPairLanes pairs of the chunk (portable form, vectorised by the compiler): the formulas of
+/// evaluate_contact<false, false, kLedger>, with the gap of the previous step taken from the history for
+/// pairs touching at the last step and from x - dt v otherwise.
 template <bool kLedger>
-inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
-                                         double dt, ChunkResult& out) {
+inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const PairChunk& c,
+                                             const ContactLaw& law, double dt, ChunkResult& out) {
   const double k_n = law.normal_stiffness, k_t = law.tangential_stiffness, mu = law.friction;
   const double inverse_k_t = 1.0 / k_t;
   const double* const x = p.x;
@@ -147,15 +147,22 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
     hgap[l] = g;
     htouch[l] = touching ? 1 : 0;
   }
+  unsigned mask = 0;
+  for (int l = 0; l < kPairLanes; ++l) mask |= (htouch[l] != 0 ? 1u : 0u) << l;
+  return mask;
 }
 
 #if PDAMP_PAIR_KERNEL_AVX512
+// GCC 12 reports the intrinsics' own placeholder vectors (_mm512_undefined_pd) as maybe uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 /// The same kernel written with AVX-512 intrinsics: the eight lanes are one register, and the particle state
 /// is fetched with hardware gathers. (GCC 12 does not vectorise the portable loop with gathers for this
 /// processor, and spills its two-register form heavily.) tests/dem check that the two forms agree.
 template <bool kLedger>
 inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
-                                       double dt, ChunkResult& out) {
+                                           double dt, ChunkResult& out) {
   const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
   const __m512d k_n = _mm512_set1_pd(law.normal_stiffness), k_t = _mm512_set1_pd(law.tangential_stiffness);
   const __m512d mu = _mm512_set1_pd(law.friction), step = _mm512_set1_pd(dt);
@@ -168,8 +175,8 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   auto mul = [](__m512d u, __m512d w) { return _mm512_mul_pd(u, w); };
   auto add = [](__m512d u, __m512d w) { return _mm512_add_pd(u, w); };
   auto sub = [](__m512d u, __m512d w) { return _mm512_sub_pd(u, w); };
-  auto fma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmadd_pd(u, w, s); };   // u w + s
-  auto fms = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmsub_pd(u, w, s); };   // u w - s
+  auto fma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmadd_pd(u, w, s); };    // u w + s
+  auto fms = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmsub_pd(u, w, s); };    // u w - s
   auto fnma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fnmadd_pd(u, w, s); };  // s - u w
   auto dot3 = [&](__m512d ux, __m512d uy, __m512d uz, __m512d wx, __m512d wy, __m512d wz) {
     return fma(ux, wx, fma(uy, wy, mul(uz, wz)));
@@ -213,8 +220,8 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   const __m512d px = fnma(h_n, nx, hx), py = fnma(h_n, ny, hy), pz = fnma(h_n, nz, hz);
   const __m512d projected2 = dot3(px, py, pz, px, py, pz);
   const __mmask8 has_history = _mm512_cmp_pd_mask(projected2, zero, _CMP_GT_OQ);
-  const __m512d scale =
-      _mm512_maskz_sqrt_pd(has_history, _mm512_div_pd(length2, _mm512_mask_mov_pd(one, has_history, projected2)));
+  const __m512d scale = _mm512_maskz_sqrt_pd(
+      has_history, _mm512_div_pd(length2, _mm512_mask_mov_pd(one, has_history, projected2)));
   __m512d gx = fma(scale, px, mul(step, vtx)), gy = fma(scale, py, mul(step, vty)),
           gz = fma(scale, pz, mul(step, vtz));
   __m512d fx = _mm512_sub_pd(zero, fma(k_t, gx, mul(d, vtx)));
@@ -237,21 +244,22 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   const __m512d cx = fms(ny, fz, mul(nz, fy)), cy = fms(nz, fx, mul(nx, fz)), cz = fms(nx, fy, mul(ny, fx));
 
   if constexpr (kLedger) {
-    const __mmask8 active =
-        _mm256_cmpneq_epi32_mask(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.touching)),
-                                 _mm256_setzero_si256());
+    const __mmask8 active = _mm256_cmpneq_epi32_mask(
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.touching)), _mm256_setzero_si256());
     const __m512d ox = fma(step, vx, dx), oy = fma(step, vy, dy), oz = fma(step, vz, dz);
     const __m512d gap_before = _mm512_mask_mov_pd(sub(_mm512_sqrt_pd(dot3(ox, oy, oz, ox, oy, oz)), touch),
                                                   active, _mm512_loadu_pd(c.gap));
     const __m512d overlap = _mm512_min_pd(g, zero), overlap_before = _mm512_min_pd(gap_before, zero);
     const __m512d mean_repulsion = mul(half, add(_mm512_loadu_pd(c.repulsion), repulsion));
-    const __m512d stored_normal = mul(mul(half, k_n), fms(overlap, overlap, mul(overlap_before, overlap_before)));
+    const __m512d stored_normal =
+        mul(mul(half, k_n), fms(overlap, overlap, mul(overlap_before, overlap_before)));
     _mm512_store_pd(out.dissipated_normal,
                     sub(_mm512_sub_pd(zero, mul(mean_repulsion, sub(g, gap_before))), stored_normal));
     const __m512d work = dot3(add(_mm512_loadu_pd(c.ftx), fx), add(_mm512_loadu_pd(c.fty), fy),
                               add(_mm512_loadu_pd(c.ftz), fz), vrx, vry, vrz);
     const __m512d stored_tangential = mul(mul(half, k_t), sub(dot3(gx, gy, gz, gx, gy, gz), length2));
-    _mm512_store_pd(out.dissipated_friction, sub(_mm512_sub_pd(zero, mul(mul(half, step), work)), stored_tangential));
+    _mm512_store_pd(out.dissipated_friction,
+                    sub(_mm512_sub_pd(zero, mul(mul(half, step), work)), stored_tangential));
   }
   _mm512_store_pd(out.fx, fnma(repulsion, nx, fx));
   _mm512_store_pd(out.fy, fnma(repulsion, ny, fy));
@@ -266,9 +274,11 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   _mm512_storeu_pd(c.ftx, fx), _mm512_storeu_pd(c.fty, fy), _mm512_storeu_pd(c.ftz, fz);
   _mm512_storeu_pd(c.repulsion, repulsion);
   _mm512_storeu_pd(c.gap, g);
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.touching), _mm256_maskz_mov_epi32(touching, _mm256_set1_epi32(1)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.touching),
+                      _mm256_maskz_mov_epi32(touching, _mm256_set1_epi32(1)));
   return touching;
 }
+#pragma GCC diagnostic pop
 #endif
 
 /// The kernel the engine uses: the AVX-512 form where the build has it, the portable form otherwise.

@@ -257,3 +257,129 @@ TEST(BatchKernel, AgreesWithScalarReferenceKernel) {
 
 }  // namespace
 }  // namespace pdamp::dem
+
+#include <limits>
+#include <random>
+
+#include "dem/contact_batch.hpp"
+
+namespace pdamp::dem {
+namespace {
+
+/// Random chunks of pairs in every regime (apart, new contact, sticking, sliding, separating, a history
+/// tilted out of the tangent plane), evaluated by a chunk kernel and lane by lane by evaluate_contact.
+template <typename Kernel>
+void expect_chunk_kernel_matches_reference(Kernel kernel) {
+  std::mt19937_64 rng(2024);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  const ContactLaw law = testing::make_law(0.4, 0.4);
+  const double dt = 2.5e-6;
+  constexpr int kParticles = 2 * kPairLanes;
+  std::vector<double> x(3 * kParticles), v(3 * kParticles), w(3 * kParticles), r(kParticles);
+  int regimes[4] = {0, 0, 0, 0};  // apart, sticking, sliding, separated during the step
+  for (int trial = 0; trial < 400; ++trial) {
+    alignas(64) Index owner[kPairLanes], partner[kPairLanes];
+    alignas(64) double damping[kPairLanes], gtx[kPairLanes], gty[kPairLanes], gtz[kPairLanes];
+    alignas(64) double ftx[kPairLanes], fty[kPairLanes], ftz[kPairLanes], repulsion[kPairLanes],
+        gap[kPairLanes];
+    alignas(64) std::uint32_t touching[kPairLanes];
+    std::vector<ContactHistory> before(kPairLanes);
+    for (int l = 0; l < kPairLanes; ++l) {
+      const int a = 2 * l, b = 2 * l + 1;
+      owner[l] = static_cast<Index>(a), partner[l] = static_cast<Index>(b);
+      r[a] = 0.5e-3 * (1.0 + 0.4 * uniform(rng)), r[b] = 0.5e-3 * (1.0 + 0.4 * uniform(rng));
+      Vec3 n{uniform(rng), uniform(rng), uniform(rng)};
+      n = (1.0 / norm(n)) * n;
+      const double g = 2e-5 * uniform(rng);  // overlaps up to 2 % of D50, or apart
+      for (int c = 0; c < 3; ++c) {
+        x[3 * a + c] = 1e-3 * uniform(rng);
+        x[3 * b + c] = x[3 * a + c] + (r[a] + r[b] + g) * n[c];
+        v[3 * a + c] = 0.05 * uniform(rng), v[3 * b + c] = 0.05 * uniform(rng);
+        w[3 * a + c] = 50.0 * uniform(rng), w[3 * b + c] = 50.0 * uniform(rng);
+      }
+      damping[l] = normal_damping(law, 0.5 * 4.0e-6);
+      ContactHistory h;
+      if (uniform(rng) > -0.4) {  // was in contact at the last step
+        h.touching = 1;
+        h.gap = g + 1e-7 * uniform(rng);
+        h.repulsion = 0.1 * (1.0 + uniform(rng));
+        const double scale = uniform(rng) > 0.0 ? 1e-5 : 1e-8;  // large ones slide
+        h.tangential = {scale * uniform(rng), scale * uniform(rng), scale * uniform(rng)};
+        h.tangential_force = {0.01 * uniform(rng), 0.01 * uniform(rng), 0.01 * uniform(rng)};
+      }
+      before[l] = h;
+      gtx[l] = h.tangential.x, gty[l] = h.tangential.y, gtz[l] = h.tangential.z;
+      ftx[l] = h.tangential_force.x, fty[l] = h.tangential_force.y, ftz[l] = h.tangential_force.z;
+      repulsion[l] = h.repulsion, gap[l] = h.gap, touching[l] = h.touching;
+    }
+    const ParticleArrays arrays{x.data(), v.data(), w.data(), r.data()};
+    ChunkResult out;
+    const unsigned mask = kernel(
+        arrays, PairChunk{owner, partner, damping, gtx, gty, gtz, ftx, fty, ftz, repulsion, gap, touching},
+        law, dt, out);
+    for (int l = 0; l < kPairLanes; ++l) {
+      const Index a = owner[l], b = partner[l];
+      const Vec3 xa{x[3 * a], x[3 * a + 1], x[3 * a + 2]}, xb{x[3 * b], x[3 * b + 1], x[3 * b + 2]};
+      const Vec3 va{v[3 * a], v[3 * a + 1], v[3 * a + 2]}, vb{v[3 * b], v[3 * b + 1], v[3 * b + 2]};
+      const Vec3 wa{w[3 * a], w[3 * a + 1], w[3 * a + 2]}, wb{w[3 * b], w[3 * b + 1], w[3 * b + 2]};
+      const Vec3 d = xb - xa;
+      const double dist = norm(d), touch = r[a] + r[b];
+      ContactGeometry geo;
+      geo.normal = (1.0 / dist) * d;
+      geo.gap = dist - touch;
+      geo.lever_i = r[a] + 0.5 * geo.gap;
+      geo.lever_j = r[b] + 0.5 * geo.gap;
+      geo.relative_velocity =
+          va - vb + cross(wa, geo.lever_i * geo.normal) + cross(wb, geo.lever_j * geo.normal);
+      geo.relative_spin = wa - wb;
+      geo.damping = damping[l];
+      ContactHistory h = before[l];
+      const double gap_before = h.touching ? h.gap : norm(d - dt * (vb - va)) - touch;
+      const ContactResult ref = evaluate_contact<false, false, true>(geo, law, h, nullptr, gap_before, dt);
+      const bool touches = geo.gap <= 0.0;
+      ASSERT_EQ(((mask >> l) & 1u) != 0, touches) << "lane " << l;
+      ASSERT_EQ(touching[l] != 0, touches);
+      if (!touches) ++regimes[before[l].touching ? 3 : 0];
+      if (touches) ++regimes[norm(h.tangential_force) < 0.999 * law.friction * h.repulsion ? 1 : 2];
+      auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };
+      const double f_scale = 1e-12 + norm(ref.force_on_i), t_scale = 1e-15 + norm(ref.torque_on_i);
+      EXPECT_TRUE(near(out.fx[l], ref.force_on_i.x, f_scale) && near(out.fy[l], ref.force_on_i.y, f_scale) &&
+                  near(out.fz[l], ref.force_on_i.z, f_scale))
+          << "force, lane " << l;
+      EXPECT_TRUE(near(out.tix[l], ref.torque_on_i.x, t_scale) &&
+                  near(out.tjz[l], ref.torque_on_j.z, t_scale));
+      const double g_scale = 1e-20 + norm(h.tangential);
+      EXPECT_TRUE(near(gtx[l], h.tangential.x, g_scale) && near(gty[l], h.tangential.y, g_scale) &&
+                  near(gtz[l], h.tangential.z, g_scale))
+          << "tangential history, lane " << l;
+      EXPECT_TRUE(near(repulsion[l], h.repulsion, 1e-12 + h.repulsion));
+      // The normal dissipation is a small difference of the stored energies k g^2 / 2 before and after: its
+      // rounding is set by the rounding of the gaps, which are computed from distances of order r_i + r_j.
+      const double e_scale = 1e-18 + std::abs(ref.dissipated.normal) + std::abs(ref.dissipated.friction);
+      const double gap_rounding = 16.0 * std::numeric_limits<double>::epsilon() * touch;
+      const double normal_rounding = (law.normal_stiffness * (std::abs(geo.gap) + std::abs(gap_before)) +
+                                      before[l].repulsion + h.repulsion) *
+                                     gap_rounding;
+      EXPECT_LE(std::abs(out.dissipated_normal[l] - ref.dissipated.normal), 1e-11 * e_scale + normal_rounding)
+          << "lane " << l;
+      EXPECT_TRUE(near(out.dissipated_friction[l], ref.dissipated.friction, e_scale)) << "lane " << l;
+    }
+  }
+  // Every regime was exercised.
+  for (int k = 0; k < 4; ++k) EXPECT_GT(regimes[k], 50) << "regime " << k;
+}
+
+TEST(PairChunkKernel, PortableFormMatchesReferenceLawLaneByLane) {
+  expect_chunk_kernel_matches_reference(evaluate_pair_chunk_portable<true>);
+}
+
+TEST(PairChunkKernel, Avx512FormMatchesReferenceLawLaneByLane) {
+#if PDAMP_PAIR_KERNEL_AVX512
+  expect_chunk_kernel_matches_reference(evaluate_pair_chunk_avx512<true>);
+#else
+  GTEST_SKIP() << "built without AVX-512";
+#endif
+}
+
+}  // namespace
+}  // namespace pdamp::dem

@@ -195,7 +195,10 @@ TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllP
 }
 
 // 0.55 with the powder's friction; 0.58 is beyond its jamming point and needs a lower preparation friction.
-INSTANTIATE_TEST_SUITE_P(TwoTargets, PackingTarget, testing::Values(Target{0.55, 0.4}, Target{0.58, 0.1}));
+// Frictionless, not 0.1: at 0.1 this small bed jams anywhere between 0.555 and 0.59, so whether 0.58 is
+// reached depends on the realisation, down to the rounding of the force sums (seeds 1 to 5: 3 of 5 reach
+// it), while frictionless compression reached it for all five seeds and 0.05 for the four tried.
+INSTANTIATE_TEST_SUITE_P(TwoTargets, PackingTarget, testing::Values(Target{0.55, 0.4}, Target{0.58, 0.0}));
 
 TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
   Recorder recorder;

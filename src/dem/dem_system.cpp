@@ -70,6 +70,10 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
 bool DemSystem::list_is_stale() const {
   const Index n = particles_.size();
   const double limit2 = 0.25 * params_.skin * params_.skin;
+  for (std::size_t k = 0; k < walls_.size(); ++k) {
+    const double shift = dot(walls_[k].point_at(time_) - wall_point_at_build_[k], walls_[k].normal);
+    if (shift * shift > limit2) return true;
+  }
   int stale = 0;
 #pragma omp parallel for reduction(| : stale) num_threads(params_.n_threads) schedule(static)
   for (Index i = 0; i < n; ++i) {
@@ -163,6 +167,23 @@ void DemSystem::rebuild_neighbour_list() {
   }
   slab_sums_.resize(n_slabs());
   for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
+
+  // Wall neighbour lists, slab by slab in particle order.
+  const std::size_t slabs = n_slabs();
+  wall_point_at_build_.resize(n_walls);
+  wall_list_offsets_.assign(n_walls * slabs + 1, 0);
+  wall_list_.clear();
+  for (std::size_t k = 0; k < n_walls; ++k) {
+    const Vec3 point = walls_[k].point_at(time_), normal = walls_[k].normal;
+    wall_point_at_build_[k] = point;
+    for (std::size_t s = 0; s < slabs; ++s) {
+      for (Index i = slab_offsets_[s]; i < slab_offsets_[s + 1]; ++i) {
+        if (dot(particles_.position[i] - point, normal) - particles_.radius[i] <= margin)
+          wall_list_.push_back(i);
+      }
+      wall_list_offsets_[k * slabs + s + 1] = static_cast<std::uint32_t>(wall_list_.size());
+    }
+  }
 }
 
 template <bool kLedger>
@@ -195,11 +216,12 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     }
   };
   auto chunk_at = [&](std::uint32_t k) {
-    return PairChunk{&pair_owner_[k], &pairs_.partners[k], &pair_damping_[k], &h.gtx[k], &h.gty[k], &h.gtz[k],
-                     &h.ftx[k],       &h.fty[k],           &h.ftz[k],         &h.repulsion[k], &h.gap[k],
-                     &h.touching[k]};
+    return PairChunk{&pair_owner_[k], &pairs_.partners[k], &pair_damping_[k], &h.gtx[k],
+                     &h.gty[k],       &h.gtz[k],           &h.ftx[k],         &h.fty[k],
+                     &h.ftz[k],       &h.repulsion[k],     &h.gap[k],         &h.touching[k]};
   };
-  const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]], end = pairs_.offsets[slab_offsets_[slab + 1]];
+  const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]],
+                      end = pairs_.offsets[slab_offsets_[slab + 1]];
   std::uint32_t k0 = begin;
   for (; k0 + kPairLanes <= end; k0 += kPairLanes) {
     scatter(k0, kPairLanes, evaluate_pair_chunk<kLedger>(arrays, chunk_at(k0), params_.law, history_dt, out));
@@ -221,10 +243,11 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
       t.ftx[l] = h.ftx[k], t.fty[l] = h.fty[k], t.ftz[l] = h.ftz[k];
       t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k], t.touching[l] = h.touching[k];
     }
-    const unsigned touching = evaluate_pair_chunk<kLedger>(arrays,
-                                 PairChunk{t.owner, t.partner, t.damping, t.gtx, t.gty, t.gtz, t.ftx, t.fty,
-                                           t.ftz, t.repulsion, t.gap, t.touching},
-                                 params_.law, history_dt, out);
+    const unsigned touching =
+        evaluate_pair_chunk<kLedger>(arrays,
+                                     PairChunk{t.owner, t.partner, t.damping, t.gtx, t.gty, t.gtz, t.ftx,
+                                               t.fty, t.ftz, t.repulsion, t.gap, t.touching},
+                                     params_.law, history_dt, out);
     for (int l = 0; l < n; ++l) {
       const std::uint32_t k = k0 + l;
       h.gtx[k] = t.gtx[l], h.gty[k] = t.gty[l], h.gtz[k] = t.gtz[l];
@@ -304,66 +327,50 @@ void DemSystem::compute_slab_walls(std::size_t slab, double history_dt) {
   const Index n = particles_.size();
   const double dt = params_.dt;
   auto& p = particles_;
-  const double* const x = &p.position.data()->x;
-  const double* const r = p.radius.data();
+  const auto& r = p.radius;
   const auto& v = p.velocity;
   const auto& w = p.angular_velocity;
   const auto& kinematic = p.kinematic;
   SlabSums& sums = slab_sums_[slab];
   RollingHistory* no_rolling = nullptr;
-  const Index begin = slab_offsets_[slab], end = slab_offsets_[slab + 1];
-  constexpr Index kBlock = 64;
-  alignas(64) std::uint8_t near[kBlock];
-  // Wall by wall: a vectorised screen of a block of particles, then the contact law for the few that touch
-  // the wall or did at the last step.
+  const std::size_t slabs = n_slabs();
+  // Wall by wall, the particles of the slab on its list.
   for (std::size_t k = 0; k < n_walls; ++k) {
     const Vec3 point = wall_point_[k], normal = wall_normal_[k];
-    const std::uint8_t* const active = &wall_active_[k * n];
-    // The screen keeps a margin of 1e-9 r for rounding: the exact test below decides.
-    for (Index i0 = begin; i0 < end; i0 += kBlock) {
-      const Index m = std::min(kBlock, end - i0);
-#pragma omp simd
-      for (Index l = 0; l < m; ++l) {
-        const Index i3 = 3 * (i0 + l);
-        const double gap = (x[i3] - point.x) * normal.x + (x[i3 + 1] - point.y) * normal.y +
-                           (x[i3 + 2] - point.z) * normal.z - r[i0 + l];
-        near[l] = (gap <= 1e-9 * r[i0 + l]) | active[i0 + l];
-      }
-      for (Index l = 0; l < m; ++l) {
-        if (!near[l]) continue;
-        const Index i = i0 + l;
-        const std::size_t slot = k * n + i;
-        const Vec3 xi = p.position[i], vi = v[i], wi = w[i];
-        const double ri = r[i];
-        const double gap = dot(xi - point, normal) - ri;
-        if (gap > 0.0 && !wall_active_[slot]) continue;
-        ContactHistory& history = wall_history_[slot];
-        ContactGeometry geo;
-        geo.normal = -normal;
-        geo.gap = gap;
-        geo.lever_i = ri + 0.5 * gap;
-        geo.lever_j = 0.5 * gap;
-        geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
-        geo.relative_spin = wi;
-        geo.damping = wall_damping_[i];
-        geo.effective_radius = ri;
-        const double gap_before = wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], normal);
-        const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
-        const Vec3 force_before =
-            moving ? force_before_step(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
-        const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
-            geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
-        wall_active_[slot] = history.active();
-        p.force[i] += result.force_on_i;
-        p.torque[i] += result.torque_on_i;
-        sums.wall_force[k] -= result.force_on_i;
-        if constexpr (kLedger) {
-          sums.add(result.dissipated);
-          if (moving) {
-            const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
-            sums.wall_work += dot(mean_force, wall_step_[k]);
-            if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
-          }
+    for (std::uint32_t c = wall_list_offsets_[k * slabs + slab]; c < wall_list_offsets_[k * slabs + slab + 1];
+         ++c) {
+      const Index i = wall_list_[c];
+      const std::size_t slot = k * n + i;
+      const Vec3 xi = p.position[i], vi = v[i], wi = w[i];
+      const double ri = r[i];
+      const double gap = dot(xi - point, normal) - ri;
+      if (gap > 0.0 && !wall_active_[slot]) continue;
+      ContactHistory& history = wall_history_[slot];
+      ContactGeometry geo;
+      geo.normal = -normal;
+      geo.gap = gap;
+      geo.lever_i = ri + 0.5 * gap;
+      geo.lever_j = 0.5 * gap;
+      geo.relative_velocity = vi + cross(wi, geo.lever_i * geo.normal) - wall_velocity_[k];
+      geo.relative_spin = wi;
+      geo.damping = wall_damping_[i];
+      geo.effective_radius = ri;
+      const double gap_before = wall_active_[slot] ? history.gap : gap - dot(dt * vi - wall_step_[k], normal);
+      const bool moving = kLedger && (kinematic[i] || wall_moves_[k]);
+      const Vec3 force_before =
+          moving ? force_before_step(history, geo.normal, gap_before, wall_laws_[k], ri) : Vec3{};
+      const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
+          geo, wall_laws_[k], history, kRolling ? &wall_rolling_[slot] : no_rolling, gap_before, history_dt);
+      wall_active_[slot] = history.active();
+      p.force[i] += result.force_on_i;
+      p.torque[i] += result.torque_on_i;
+      sums.wall_force[k] -= result.force_on_i;
+      if constexpr (kLedger) {
+        sums.add(result.dissipated);
+        if (moving) {
+          const Vec3 mean_force = 0.5 * (force_before + result.force_on_i);
+          sums.wall_work += dot(mean_force, wall_step_[k]);
+          if (kinematic[i]) sums.wall_work -= dot(mean_force, dt * vi) + dt * dot(result.torque_on_i, wi);
         }
       }
     }

@@ -151,6 +151,12 @@ class DemSystem {
   std::vector<double> pair_damping_;          ///< d_N of each pair, from its m_eff
   std::vector<double> wall_damping_;          ///< d_N of each particle against a wall (m_eff = m_i)
 
+  // Wall neighbour lists, built with the pair list: for wall w and slab s, the particles
+  // wall_list_[wall_list_offsets_[w * n_slabs + s] ...) whose gap was at most skin (+ adhesion distance) at
+  // the build. The list is stale once a particle or a wall has moved skin/2, so no other particle can touch.
+  std::vector<std::uint32_t> wall_list_offsets_;
+  std::vector<Index> wall_list_;
+  std::vector<Vec3> wall_point_at_build_;
   // Particle-wall contacts, [w * n_particles + i] (wall-major, so that a wall screens its particles in one
   // sweep); permuted with the particles.
   std::vector<ContactHistory> wall_history_;

@@ -49,8 +49,9 @@ struct alignas(64) ChunkResult {
 };
 
 /// Evaluates the kPairLanes pairs of the chunk (portable form, vectorised by the compiler): the formulas of
-/// evaluate_contact<false, false, kLedger>, with the gap of the previous step taken from the history for
-/// pairs touching at the last step and from x - dt v otherwise.
+/// evaluate_contact<false, false, kLedger>. The gap column must hold every pair's gap at the previous step,
+/// touching or not: the kernel stores it for every lane, and the list build sets it from x - dt v for the
+/// pairs it adds.
 template <bool kLedger>
 inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const PairChunk& c,
                                              const ContactLaw& law, double dt, ChunkResult& out) {
@@ -128,9 +129,7 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
     const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
 
     if constexpr (kLedger) {
-      const bool active = htouch[l] != 0;
-      const double ox = dx + dt * vx, oy = dy + dt * vy, oz = dz + dt * vz;
-      const double gap_before = active ? hgap[l] : std::sqrt(ox * ox + oy * oy + oz * oz) - touch;
+      const double gap_before = hgap[l];
       const double overlap = g < 0.0 ? g : 0.0, overlap_before = gap_before < 0.0 ? gap_before : 0.0;
       out.dissipated_normal[l] = -0.5 * (hrep[l] + repulsion) * (g - gap_before) -
                                  0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
@@ -244,11 +243,7 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   const __m512d cx = fms(ny, fz, mul(nz, fy)), cy = fms(nz, fx, mul(nx, fz)), cz = fms(nx, fy, mul(ny, fx));
 
   if constexpr (kLedger) {
-    const __mmask8 active = _mm256_cmpneq_epi32_mask(
-        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.touching)), _mm256_setzero_si256());
-    const __m512d ox = fma(step, vx, dx), oy = fma(step, vy, dy), oz = fma(step, vz, dz);
-    const __m512d gap_before = _mm512_mask_mov_pd(sub(_mm512_sqrt_pd(dot3(ox, oy, oz, ox, oy, oz)), touch),
-                                                  active, _mm512_loadu_pd(c.gap));
+    const __m512d gap_before = _mm512_loadu_pd(c.gap);
     const __m512d overlap = _mm512_min_pd(g, zero), overlap_before = _mm512_min_pd(gap_before, zero);
     const __m512d mean_repulsion = mul(half, add(_mm512_loadu_pd(c.repulsion), repulsion));
     const __m512d stored_normal =

@@ -62,24 +62,20 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   wall_moves_.resize(walls_.size());
   rebuild_neighbour_list();
   // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
+  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
   (this->*compute_initial_)(0.0);
   accumulated_ = EnergyLedger{};
   accumulated_.initial_total = energy().current_total();
 }
 
-bool DemSystem::list_is_stale() const {
-  const Index n = particles_.size();
+bool DemSystem::walls_moved_half_skin() const {
   const double limit2 = 0.25 * params_.skin * params_.skin;
   for (std::size_t k = 0; k < walls_.size(); ++k) {
     const double shift = dot(walls_[k].point_at(time_) - wall_point_at_build_[k], walls_[k].normal);
     if (shift * shift > limit2) return true;
   }
-  int stale = 0;
-#pragma omp parallel for reduction(| : stale) num_threads(params_.n_threads) schedule(static)
-  for (Index i = 0; i < n; ++i) {
-    if (norm2(particles_.position[i] - position_at_build_[i]) > limit2) stale = 1;
-  }
-  return stale != 0;
+  return false;
 }
 
 void DemSystem::set_wall_motion(std::size_t w, WallMotion motion) {
@@ -136,6 +132,9 @@ void DemSystem::rebuild_neighbour_list() {
   pair_damping_.resize(pairs_.n_pairs());
   wall_damping_.resize(n);
   const auto& m = particles_.mass;
+  const auto& x = particles_.position;
+  const auto& v = particles_.velocity;  // half-step velocities during a step
+  const double dt = params_.dt;
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
   for (Index a = 0; a < n; ++a) {
     wall_damping_[a] = normal_damping(params_.law, m[a]);
@@ -143,6 +142,9 @@ void DemSystem::rebuild_neighbour_list() {
       const Index b = pairs_.partners[k];
       pair_owner_[k] = a;
       pair_damping_[k] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
+      // The gap at the previous step (x - dt v), which the SIMD kernel's ledger takes from the history.
+      pair_history_.gap[k] =
+          norm(x[b] - x[a] - dt * (v[b] - v[a])) - (particles_.radius[a] + particles_.radius[b]);
     }
   }
   if (rolling) pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
@@ -392,7 +394,6 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
 
 template <bool kAdhesion, bool kRolling, bool kLedger>
 void DemSystem::compute_forces(double history_dt) {
-  const Index n = particles_.size();
   const std::size_t n_walls = walls_.size();
   // Wall kinematics over this step: position at t, displacement over the step, and the mean velocity over the
   // step (it matches the particles' half-step velocities).
@@ -407,11 +408,6 @@ void DemSystem::compute_forces(double history_dt) {
   const std::size_t slabs = n_slabs();
 #pragma omp parallel num_threads(params_.n_threads)
   {
-#pragma omp for schedule(static)
-    for (Index i = 0; i < n; ++i) {
-      particles_.force[i] = Vec3{};
-      particles_.torque[i] = Vec3{};
-    }
     // Even slabs, then odd slabs: a slab writes only to itself and to the next slab.
     for (std::size_t parity = 0; parity < 2; ++parity) {
 #pragma omp for schedule(dynamic, 1)
@@ -442,18 +438,24 @@ void DemSystem::begin_step() {
   const double dt = params_.dt;
   const double half = 0.5 * dt;
   const Vec3 g = params_.gravity;
+  const double limit2 = 0.25 * params_.skin * params_.skin;
   auto& p = particles_;
-#pragma omp parallel for schedule(static) num_threads(params_.n_threads)
+  // Half kick, drift, the staleness test of the neighbour list, and the cleared force sums, in one sweep.
+  int stale = 0;
+#pragma omp parallel for reduction(| : stale) schedule(static) num_threads(params_.n_threads)
   for (Index i = 0; i < n; ++i) {
     if (!p.kinematic[i]) {
       p.velocity[i] += half * (g + p.inverse_mass[i] * p.force[i]);
       p.angular_velocity[i] += (half * p.inverse_inertia[i]) * p.torque[i];
     }
     p.position[i] += dt * p.velocity[i];
+    p.force[i] = Vec3{};
+    p.torque[i] = Vec3{};
+    stale |= norm2(p.position[i] - position_at_build_[i]) > limit2 ? 1 : 0;
   }
   time_ += dt;
   ++step_count_;
-  if (list_is_stale()) rebuild_neighbour_list();
+  if (stale != 0 || walls_moved_half_skin()) rebuild_neighbour_list();
   (this->*compute_)(dt);
 }
 

@@ -126,7 +126,8 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
-  bool list_is_stale() const;
+  /// Whether a wall has moved more than skin/2 along its normal since the last list build.
+  bool walls_moved_half_skin() const;
 
   DemParams params_;
   ParticleStore particles_;

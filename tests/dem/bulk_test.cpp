@@ -307,6 +307,12 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
         h.tangential = {scale * uniform(rng), scale * uniform(rng), scale * uniform(rng)};
         h.tangential_force = {0.01 * uniform(rng), 0.01 * uniform(rng), 0.01 * uniform(rng)};
       }
+      if (!h.touching) {  // the kernel takes the gap at the last step from the history, touching or not
+        Vec3 d_before;
+        for (int c = 0; c < 3; ++c)
+          d_before[c] = x[3 * b + c] - x[3 * a + c] - dt * (v[3 * b + c] - v[3 * a + c]);
+        h.gap = norm(d_before) - (r[a] + r[b]);
+      }
       before[l] = h;
       gtx[l] = h.tangential.x, gty[l] = h.tangential.y, gtz[l] = h.tangential.z;
       ftx[l] = h.tangential_force.x, fty[l] = h.tangential_force.y, ftz[l] = h.tangential_force.z;

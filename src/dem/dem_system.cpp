@@ -7,6 +7,10 @@
 #include "core/error.hpp"
 #include "dem/contact_batch.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace pdamp::dem {
 namespace {
 
@@ -18,6 +22,26 @@ ContactHistory mirrored(ContactHistory h) {
 }
 RollingHistory mirrored(RollingHistory h) {
   return {-h.angle, -h.torque};
+}
+
+/// Thread t's share of n items (of n_threads): a contiguous block.
+std::pair<std::size_t, std::size_t> block_of(std::size_t n, int t, int n_threads) {
+  return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(n_threads),
+          n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(n_threads)};
+}
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
 }
 
 }  // namespace
@@ -405,14 +429,16 @@ void DemSystem::compute_forces(double history_dt) {
     wall_velocity_[k] = wall_step_[k] / params_.dt;
     wall_moves_[k] = wall_step_[k] == Vec3{} ? 0 : 1;
   }
-  const std::size_t slabs = n_slabs();
 #pragma omp parallel num_threads(params_.n_threads)
   {
-    // Even slabs, then odd slabs: a slab writes only to itself and to the next slab.
+    // Even slabs, then odd slabs: a slab writes only to itself and to the next slab. Each thread keeps the
+    // same contiguous block of slabs, and the integration sweeps give it the same particles, so that its
+    // particles stay in its core's cache (2.4x instead of 1.5x on 2 threads; docs/performance.md).
+    const auto [first, last] = slab_block(thread_id(), team_size());
     for (std::size_t parity = 0; parity < 2; ++parity) {
-#pragma omp for schedule(dynamic, 1)
-      for (std::size_t s = parity; s < slabs; s += 2)
+      for (std::size_t s = first + parity; s < last; s += 2)
         compute_slab<kAdhesion, kRolling, kLedger>(s, history_dt);
+#pragma omp barrier
     }
   }
   std::fill(wall_force_.begin(), wall_force_.end(), Vec3{});
@@ -434,7 +460,6 @@ void DemSystem::step() {
 }
 
 void DemSystem::begin_step() {
-  const Index n = particles_.size();
   const double dt = params_.dt;
   const double half = 0.5 * dt;
   const Vec3 g = params_.gravity;
@@ -442,16 +467,19 @@ void DemSystem::begin_step() {
   auto& p = particles_;
   // Half kick, drift, the staleness test of the neighbour list, and the cleared force sums, in one sweep.
   int stale = 0;
-#pragma omp parallel for reduction(| : stale) schedule(static) num_threads(params_.n_threads)
-  for (Index i = 0; i < n; ++i) {
-    if (!p.kinematic[i]) {
-      p.velocity[i] += half * (g + p.inverse_mass[i] * p.force[i]);
-      p.angular_velocity[i] += (half * p.inverse_inertia[i]) * p.torque[i];
+#pragma omp parallel reduction(| : stale) num_threads(params_.n_threads)
+  {
+    const auto [first, last] = particle_block(thread_id(), team_size());
+    for (Index i = first; i < last; ++i) {
+      if (!p.kinematic[i]) {
+        p.velocity[i] += half * (g + p.inverse_mass[i] * p.force[i]);
+        p.angular_velocity[i] += (half * p.inverse_inertia[i]) * p.torque[i];
+      }
+      p.position[i] += dt * p.velocity[i];
+      p.force[i] = Vec3{};
+      p.torque[i] = Vec3{};
+      stale |= norm2(p.position[i] - position_at_build_[i]) > limit2 ? 1 : 0;
     }
-    p.position[i] += dt * p.velocity[i];
-    p.force[i] = Vec3{};
-    p.torque[i] = Vec3{};
-    stale |= norm2(p.position[i] - position_at_build_[i]) > limit2 ? 1 : 0;
   }
   time_ += dt;
   ++step_count_;
@@ -460,16 +488,30 @@ void DemSystem::begin_step() {
 }
 
 void DemSystem::finish_step() {
-  const Index n = particles_.size();
   const double half = 0.5 * params_.dt;
   const Vec3 g = params_.gravity;
   auto& p = particles_;
-#pragma omp parallel for schedule(static) num_threads(params_.n_threads)
-  for (Index i = 0; i < n; ++i) {
-    if (p.kinematic[i]) continue;
-    p.velocity[i] += half * (g + p.inverse_mass[i] * p.force[i]);
-    p.angular_velocity[i] += (half * p.inverse_inertia[i]) * p.torque[i];
+#pragma omp parallel num_threads(params_.n_threads)
+  {
+    const auto [first, last] = particle_block(thread_id(), team_size());
+    for (Index i = first; i < last; ++i) {
+      if (p.kinematic[i]) continue;
+      p.velocity[i] += half * (g + p.inverse_mass[i] * p.force[i]);
+      p.angular_velocity[i] += (half * p.inverse_inertia[i]) * p.torque[i];
+    }
   }
+}
+
+std::pair<std::size_t, std::size_t> DemSystem::slab_block(int t, int n_threads) const {
+  // Blocks of whole slab pairs, so that every block starts at an even slab.
+  const std::size_t slabs = n_slabs();
+  const auto [first_pair, last_pair] = block_of((slabs + 1) / 2, t, n_threads);
+  return {std::min(2 * first_pair, slabs), std::min(2 * last_pair, slabs)};
+}
+
+std::pair<Index, Index> DemSystem::particle_block(int t, int n_threads) const {
+  const auto [first, last] = slab_block(t, n_threads);
+  return {slab_offsets_[first], slab_offsets_[last]};
 }
 
 EnergyLedger DemSystem::energy() const {

@@ -9,6 +9,7 @@
 // any thread count (docs/dem.md), and the slabs are also the natural unit of a later domain decomposition.
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -126,6 +127,10 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// Thread t's block of slabs (of n_threads): contiguous, starting at an even slab.
+  std::pair<std::size_t, std::size_t> slab_block(int t, int n_threads) const;
+  /// The particles of thread t's block of slabs (of n_threads), the unit of the integration sweeps.
+  std::pair<Index, Index> particle_block(int t, int n_threads) const;
   /// Whether a wall has moved more than skin/2 along its normal since the last list build.
   bool walls_moved_half_skin() const;
 

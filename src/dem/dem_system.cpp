@@ -142,9 +142,14 @@ void DemSystem::rebuild_neighbour_list() {
     wall_rolling_.swap(roll);
   }
 
-  PairList old_pairs = std::move(pairs_);
-  PairHistoryColumns old_history = std::move(pair_history_);
-  std::vector<RollingHistory> old_rolling = std::move(pair_rolling_);
+  // The old list and histories move to the spare buffers, whose storage the new ones reuse (no fresh pages
+  // to fault in at every build).
+  std::swap(pairs_, spare_pairs_);
+  std::swap(pair_history_, spare_history_);
+  std::swap(pair_rolling_, spare_rolling_);
+  const PairList& old_pairs = spare_pairs_;
+  const PairHistoryColumns& old_history = spare_history_;
+  const std::vector<RollingHistory>& old_rolling = spare_rolling_;
   build_pair_list(particles_.position, particles_.radius, margin, params_.n_threads, pairs_);
   position_at_build_ = particles_.position;
   ++n_list_builds_;

@@ -154,8 +154,11 @@ class DemSystem {
   std::vector<Index> pair_owner_;  ///< i of each pair (the row of the CSR list)
   PairHistoryColumns pair_history_;
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
-  std::vector<double> pair_damping_;          ///< d_N of each pair, from its m_eff
-  std::vector<double> wall_damping_;          ///< d_N of each particle against a wall (m_eff = m_i)
+  PairList spare_pairs_;                      ///< the previous list and histories, kept for their storage
+  PairHistoryColumns spare_history_;
+  std::vector<RollingHistory> spare_rolling_;
+  std::vector<double> pair_damping_;  ///< d_N of each pair, from its m_eff
+  std::vector<double> wall_damping_;  ///< d_N of each particle against a wall (m_eff = m_i)
 
   // Wall neighbour lists, built with the pair list: for wall w and slab s, the particles
   // wall_list_[wall_list_offsets_[w * n_slabs + s] ...) whose gap was at most skin (+ adhesion distance) at

@@ -36,8 +36,7 @@ struct PairChunk {
   const double* damping = nullptr;
   double *gtx = nullptr, *gty = nullptr, *gtz = nullptr;
   double *ftx = nullptr, *fty = nullptr, *ftz = nullptr;
-  double *repulsion = nullptr, *gap = nullptr;
-  std::uint32_t* touching = nullptr;
+  double *repulsion = nullptr, *gap = nullptr;  ///< gap <= 0: touching at the last step
 };
 
 /// What each pair of a chunk does: force on i (j receives the opposite), torques on i and j, dissipation.
@@ -73,7 +72,6 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
   double* const hfz = c.ftz;
   double* const hrep = c.repulsion;
   double* const hgap = c.gap;
-  std::uint32_t* const htouch = c.touching;
 #pragma omp simd
   for (int l = 0; l < kPairLanes; ++l) {
     const Index a = owner[l], b = partner[l];
@@ -144,10 +142,9 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
     hfx[l] = fx, hfy[l] = fy, hfz[l] = fz;
     hrep[l] = repulsion;
     hgap[l] = g;
-    htouch[l] = touching ? 1 : 0;
   }
   unsigned mask = 0;
-  for (int l = 0; l < kPairLanes; ++l) mask |= (htouch[l] != 0 ? 1u : 0u) << l;
+  for (int l = 0; l < kPairLanes; ++l) mask |= (hgap[l] <= 0.0 ? 1u : 0u) << l;
   return mask;
 }
 
@@ -269,8 +266,6 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   _mm512_storeu_pd(c.ftx, fx), _mm512_storeu_pd(c.fty, fy), _mm512_storeu_pd(c.ftz, fz);
   _mm512_storeu_pd(c.repulsion, repulsion);
   _mm512_storeu_pd(c.gap, g);
-  _mm256_storeu_si256(reinterpret_cast<__m256i*>(c.touching),
-                      _mm256_maskz_mov_epi32(touching, _mm256_set1_epi32(1)));
   return touching;
 }
 #pragma GCC diagnostic pop

@@ -249,12 +249,21 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
   auto chunk_at = [&](std::uint32_t k) {
     return PairChunk{&pair_owner_[k], &pairs_.partners[k], &pair_damping_[k], &h.gtx[k],
                      &h.gty[k],       &h.gtz[k],           &h.ftx[k],         &h.fty[k],
-                     &h.ftz[k],       &h.repulsion[k],     &h.gap[k],         &h.touching[k]};
+                     &h.ftz[k],       &h.repulsion[k],     &h.gap[k]};
   };
   const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]],
                       end = pairs_.offsets[slab_offsets_[slab + 1]];
   std::uint32_t k0 = begin;
+  // Each chunk consumes one cache line of every double column: fetch the lines a few chunks ahead.
+  constexpr std::uint32_t kAhead = 8 * kPairLanes;
   for (; k0 + kPairLanes <= end; k0 += kPairLanes) {
+    if (k0 + kAhead < end) {
+      const std::uint32_t f = k0 + kAhead;
+      for (double* column :
+           {&h.gtx[f], &h.gty[f], &h.gtz[f], &h.ftx[f], &h.fty[f], &h.ftz[f], &h.repulsion[f], &h.gap[f]})
+        __builtin_prefetch(column, 1);
+      __builtin_prefetch(&pair_damping_[f], 0);
+    }
     scatter(k0, kPairLanes, evaluate_pair_chunk<kLedger>(arrays, chunk_at(k0), params_.law, history_dt, out));
   }
   if (k0 < end) {
@@ -265,25 +274,24 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
       Index owner[kPairLanes], partner[kPairLanes];
       double damping[kPairLanes], gtx[kPairLanes], gty[kPairLanes], gtz[kPairLanes], ftx[kPairLanes],
           fty[kPairLanes], ftz[kPairLanes], repulsion[kPairLanes], gap[kPairLanes];
-      std::uint32_t touching[kPairLanes];
     } t;
     for (int l = 0; l < kPairLanes; ++l) {
       const std::uint32_t k = k0 + (l < n ? l : 0);
       t.owner[l] = pair_owner_[k], t.partner[l] = pairs_.partners[k], t.damping[l] = pair_damping_[k];
       t.gtx[l] = h.gtx[k], t.gty[l] = h.gty[k], t.gtz[l] = h.gtz[k];
       t.ftx[l] = h.ftx[k], t.fty[l] = h.fty[k], t.ftz[l] = h.ftz[k];
-      t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k], t.touching[l] = h.touching[k];
+      t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k];
     }
     const unsigned touching =
         evaluate_pair_chunk<kLedger>(arrays,
                                      PairChunk{t.owner, t.partner, t.damping, t.gtx, t.gty, t.gtz, t.ftx,
-                                               t.fty, t.ftz, t.repulsion, t.gap, t.touching},
+                                               t.fty, t.ftz, t.repulsion, t.gap},
                                      params_.law, history_dt, out);
     for (int l = 0; l < n; ++l) {
       const std::uint32_t k = k0 + l;
       h.gtx[k] = t.gtx[l], h.gty[k] = t.gty[l], h.gtz[k] = t.gtz[l];
       h.ftx[k] = t.ftx[l], h.fty[k] = t.fty[l], h.ftz[k] = t.ftz[l];
-      h.repulsion[k] = t.repulsion[l], h.gap[k] = t.gap[l], h.touching[k] = t.touching[l];
+      h.repulsion[k] = t.repulsion[l], h.gap[k] = t.gap[l];
     }
     scatter(k0, n, touching);
   }

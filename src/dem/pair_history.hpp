@@ -13,24 +13,24 @@ struct PairHistoryColumns {
   std::vector<double> gtx, gty, gtz;  ///< g_T
   std::vector<double> ftx, fty, ftz;  ///< f_CT at the last evaluation
   std::vector<double> repulsion, gap;
-  std::vector<std::uint32_t> touching;  ///< 0 or 1; 32 bits wide so that the SIMD kernel can load and store it
   std::vector<std::uint8_t> engaged;
+  // "Touching at the last evaluation" is gap <= 0, as evaluate_contact defines it, so it needs no column.
 
   std::size_t size() const { return gap.size(); }
   /// Resizes to n pairs, all cleared.
   void assign(std::size_t n) {
     for (auto* c : {&gtx, &gty, &gtz, &ftx, &fty, &ftz, &repulsion, &gap}) c->assign(n, 0.0);
-    touching.assign(n, 0);
     engaged.assign(n, 0);
   }
-  bool active(std::size_t k) const { return (touching[k] | engaged[k]) != 0; }
+  bool touching(std::size_t k) const { return gap[k] <= 0.0; }
+  bool active(std::size_t k) const { return touching(k) || engaged[k] != 0; }
   ContactHistory get(std::size_t k) const {
     ContactHistory h;
     h.tangential = {gtx[k], gty[k], gtz[k]};
     h.tangential_force = {ftx[k], fty[k], ftz[k]};
     h.repulsion = repulsion[k];
     h.gap = gap[k];
-    h.touching = touching[k];
+    h.touching = touching(k) ? 1 : 0;
     h.engaged = engaged[k];
     return h;
   }
@@ -39,7 +39,6 @@ struct PairHistoryColumns {
     ftx[k] = h.tangential_force.x, fty[k] = h.tangential_force.y, ftz[k] = h.tangential_force.z;
     repulsion[k] = h.repulsion;
     gap[k] = h.gap;
-    touching[k] = h.touching;
     engaged[k] = h.engaged;
   }
 };

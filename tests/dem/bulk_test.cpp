@@ -282,7 +282,6 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
     alignas(64) double damping[kPairLanes], gtx[kPairLanes], gty[kPairLanes], gtz[kPairLanes];
     alignas(64) double ftx[kPairLanes], fty[kPairLanes], ftz[kPairLanes], repulsion[kPairLanes],
         gap[kPairLanes];
-    alignas(64) std::uint32_t touching[kPairLanes];
     std::vector<ContactHistory> before(kPairLanes);
     for (int l = 0; l < kPairLanes; ++l) {
       const int a = 2 * l, b = 2 * l + 1;
@@ -301,7 +300,7 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
       ContactHistory h;
       if (uniform(rng) > -0.4) {  // was in contact at the last step
         h.touching = 1;
-        h.gap = g + 1e-7 * uniform(rng);
+        h.gap = std::min(g + 1e-7 * uniform(rng), -1e-10);  // touching means gap <= 0
         h.repulsion = 0.1 * (1.0 + uniform(rng));
         const double scale = uniform(rng) > 0.0 ? 1e-5 : 1e-8;  // large ones slide
         h.tangential = {scale * uniform(rng), scale * uniform(rng), scale * uniform(rng)};
@@ -316,13 +315,13 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
       before[l] = h;
       gtx[l] = h.tangential.x, gty[l] = h.tangential.y, gtz[l] = h.tangential.z;
       ftx[l] = h.tangential_force.x, fty[l] = h.tangential_force.y, ftz[l] = h.tangential_force.z;
-      repulsion[l] = h.repulsion, gap[l] = h.gap, touching[l] = h.touching;
+      repulsion[l] = h.repulsion, gap[l] = h.gap;
     }
     const ParticleArrays arrays{x.data(), v.data(), w.data(), r.data()};
     ChunkResult out;
-    const unsigned mask = kernel(
-        arrays, PairChunk{owner, partner, damping, gtx, gty, gtz, ftx, fty, ftz, repulsion, gap, touching},
-        law, dt, out);
+    const unsigned mask =
+        kernel(arrays, PairChunk{owner, partner, damping, gtx, gty, gtz, ftx, fty, ftz, repulsion, gap}, law,
+               dt, out);
     for (int l = 0; l < kPairLanes; ++l) {
       const Index a = owner[l], b = partner[l];
       const Vec3 xa{x[3 * a], x[3 * a + 1], x[3 * a + 2]}, xb{x[3 * b], x[3 * b + 1], x[3 * b + 2]};
@@ -344,7 +343,7 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
       const ContactResult ref = evaluate_contact<false, false, true>(geo, law, h, nullptr, gap_before, dt);
       const bool touches = geo.gap <= 0.0;
       ASSERT_EQ(((mask >> l) & 1u) != 0, touches) << "lane " << l;
-      ASSERT_EQ(touching[l] != 0, touches);
+      ASSERT_EQ(gap[l] <= 0.0, touches);
       if (!touches) ++regimes[before[l].touching ? 3 : 0];
       if (touches) ++regimes[norm(h.tangential_force) < 0.999 * law.friction * h.repulsion ? 1 : 2];
       auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };

@@ -268,8 +268,44 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   _mm512_storeu_pd(c.gap, g);
   return touching;
 }
+
+/// For a chunk of pairs that were apart at the list build: when all eight are apart now and were apart at
+/// the last step, stores their gaps (computed with the very operations of evaluate_pair_chunk_avx512) and
+/// returns true. Such pairs have no force, no history and no dissipation, so this is all that the full
+/// kernel would do. Returns false and stores nothing otherwise.
+inline bool skip_apart_chunk_avx512(const ParticleArrays& p, const Index* owner, const Index* partner,
+                                    double* gap) {
+  const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner));
+  const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(partner));
+  const __m256i a3 = _mm256_add_epi32(_mm256_add_epi32(ia, ia), ia);
+  const __m256i b3 = _mm256_add_epi32(_mm256_add_epi32(ib, ib), ib);
+  auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
+  const __m512d dx = _mm512_sub_pd(gather(p.x, b3), gather(p.x, a3));
+  const __m512d dy = _mm512_sub_pd(gather(p.x + 1, b3), gather(p.x + 1, a3));
+  const __m512d dz = _mm512_sub_pd(gather(p.x + 2, b3), gather(p.x + 2, a3));
+  const __m512d touch = _mm512_add_pd(gather(p.r, ia), gather(p.r, ib));
+  const __m512d dist =
+      _mm512_sqrt_pd(_mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz))));
+  const __m512d g = _mm512_sub_pd(dist, touch);
+  const __m512d zero = _mm512_setzero_pd();
+  const __mmask8 live =
+      _mm512_cmp_pd_mask(g, zero, _CMP_LE_OQ) | _mm512_cmp_pd_mask(_mm512_loadu_pd(gap), zero, _CMP_LE_OQ);
+  if (live != 0) return false;
+  _mm512_storeu_pd(gap, g);
+  return true;
+}
 #pragma GCC diagnostic pop
 #endif
+
+/// skip_apart_chunk_avx512 where the build has AVX-512; the portable build always runs the full kernel.
+inline bool skip_apart_chunk(const ParticleArrays& p, const Index* owner, const Index* partner, double* gap) {
+#if PDAMP_PAIR_KERNEL_AVX512
+  return skip_apart_chunk_avx512(p, owner, partner, gap);
+#else
+  (void)p, (void)owner, (void)partner, (void)gap;
+  return false;
+#endif
+}
 
 /// The kernel the engine uses: the AVX-512 form where the build has it, the portable form otherwise.
 /// Returns the touching lanes as a bit mask (bit l for lane l); the other lanes have zero force and torque.

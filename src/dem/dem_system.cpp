@@ -147,6 +147,7 @@ void DemSystem::rebuild_neighbour_list() {
   std::swap(pairs_, spare_pairs_);
   std::swap(pair_history_, spare_history_);
   std::swap(pair_rolling_, spare_rolling_);
+  std::swap(pair_eval_, spare_eval_);
   const PairList& old_pairs = spare_pairs_;
   const PairHistoryColumns& old_history = spare_history_;
   const std::vector<RollingHistory>& old_rolling = spare_rolling_;
@@ -154,29 +155,53 @@ void DemSystem::rebuild_neighbour_list() {
   position_at_build_ = particles_.position;
   ++n_list_builds_;
 
-  // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the
-  // pair; when the reordering swapped the pair's roles, the history is mirrored.
-  pair_history_.assign(pairs_.n_pairs());
-  pair_owner_.resize(pairs_.n_pairs());
-  pair_damping_.resize(pairs_.n_pairs());
+  // Evaluation order: inside each slab the pairs touching now come first and the others after, each group in
+  // list order, so that the SIMD kernel meets chunks of eight pairs that are all apart (and skips them)
+  // rather than a few apart pairs in every chunk. The per-pair arrays are stored in this order.
+  const std::size_t n_pairs = pairs_.n_pairs();
+  const std::size_t slabs = n_slabs();
+  const auto& x = particles_.position;
+  const auto& r = particles_.radius;
+  pair_history_.assign(n_pairs);
+  pair_owner_.resize(n_pairs);
+  pair_partner_.resize(n_pairs);
+  pair_damping_.resize(n_pairs);
+  pair_eval_.resize(n_pairs);
+  slab_live_end_.resize(slabs);
   wall_damping_.resize(n);
   const auto& m = particles_.mass;
-  const auto& x = particles_.position;
   const auto& v = particles_.velocity;  // half-step velocities during a step
   const double dt = params_.dt;
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
-  for (Index a = 0; a < n; ++a) {
-    wall_damping_[a] = normal_damping(params_.law, m[a]);
-    for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+  for (std::size_t s = 0; s < slabs; ++s) {
+    const std::uint32_t first = pairs_.offsets[slab_offsets_[s]];
+    std::uint32_t live = 0;
+    auto touches = [&](Index a, std::uint32_t k) {
       const Index b = pairs_.partners[k];
-      pair_owner_[k] = a;
-      pair_damping_[k] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
-      // The gap at the previous step (x - dt v), which the SIMD kernel's ledger takes from the history.
-      pair_history_.gap[k] =
-          norm(x[b] - x[a] - dt * (v[b] - v[a])) - (particles_.radius[a] + particles_.radius[b]);
+      return norm(x[b] - x[a]) - (r[a] + r[b]) <= 0.0;
+    };
+    for (Index a = slab_offsets_[s]; a < slab_offsets_[s + 1]; ++a) {
+      for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) live += touches(a, k) ? 1 : 0;
+    }
+    std::uint32_t next_live = first, next_apart = first + live;
+    slab_live_end_[s] = next_apart;
+    for (Index a = slab_offsets_[s]; a < slab_offsets_[s + 1]; ++a) {
+      wall_damping_[a] = normal_damping(params_.law, m[a]);
+      for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+        const Index b = pairs_.partners[k];
+        const std::uint32_t e = touches(a, k) ? next_live++ : next_apart++;
+        pair_eval_[k] = e;
+        pair_owner_[e] = a;
+        pair_partner_[e] = b;
+        pair_damping_[e] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
+        // The gap at the previous step (x - dt v), which the SIMD kernel's ledger takes from the history.
+        pair_history_.gap[e] = norm(x[b] - x[a] - dt * (v[b] - v[a])) - (r[a] + r[b]);
+      }
     }
   }
-  if (rolling) pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
+  // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the
+  // pair; when the reordering swapped the pair's roles, the history is mirrored.
+  if (rolling) pair_rolling_.assign(n_pairs, RollingHistory{});
   if (!old_pairs.partners.empty()) {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
     for (Index a = 0; a < n; ++a) {
@@ -188,10 +213,11 @@ void DemSystem::rebuild_neighbour_list() {
         const auto found = std::lower_bound(begin, end, partner);
         if (found == end || *found != partner) continue;
         const std::size_t k_old = static_cast<std::size_t>(found - old_pairs.partners.begin());
-        if (!old_history.active(k_old)) continue;  // nothing to carry: the new history is already clear
+        const std::uint32_t e_old = spare_eval_[k_old];
+        if (!old_history.active(e_old)) continue;  // nothing to carry: the new history is already clear
         const bool same_roles = old_a < old_b;
-        const ContactHistory h = old_history.get(k_old);
-        pair_history_.set(k, same_roles ? h : mirrored(h));
+        const ContactHistory h = old_history.get(e_old);
+        pair_history_.set(pair_eval_[k], same_roles ? h : mirrored(h));
         if (rolling) pair_rolling_[k] = same_roles ? old_rolling[k_old] : mirrored(old_rolling[k_old]);
       }
     }
@@ -200,7 +226,6 @@ void DemSystem::rebuild_neighbour_list() {
   for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
 
   // Wall neighbour lists, slab by slab in particle order.
-  const std::size_t slabs = n_slabs();
   wall_point_at_build_.resize(n_walls);
   wall_list_offsets_.assign(n_walls * slabs + 1, 0);
   wall_list_.clear();
@@ -238,7 +263,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     while (touching != 0) {
       const int l = std::countr_zero(touching);
       touching &= touching - 1u;
-      const Index a = pair_owner_[k0 + l], b = pairs_.partners[k0 + l];
+      const Index a = pair_owner_[k0 + l], b = pair_partner_[k0 + l];
       const Vec3 f{out.fx[l], out.fy[l], out.fz[l]};
       p.force[a] += f;
       p.force[b] -= f;
@@ -247,12 +272,13 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     }
   };
   auto chunk_at = [&](std::uint32_t k) {
-    return PairChunk{&pair_owner_[k], &pairs_.partners[k], &pair_damping_[k], &h.gtx[k],
-                     &h.gty[k],       &h.gtz[k],           &h.ftx[k],         &h.fty[k],
-                     &h.ftz[k],       &h.repulsion[k],     &h.gap[k]};
+    return PairChunk{&pair_owner_[k], &pair_partner_[k], &pair_damping_[k], &h.gtx[k],
+                     &h.gty[k],       &h.gtz[k],         &h.ftx[k],         &h.fty[k],
+                     &h.ftz[k],       &h.repulsion[k],   &h.gap[k]};
   };
   const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]],
                       end = pairs_.offsets[slab_offsets_[slab + 1]];
+  const std::uint32_t live_end = slab_live_end_[slab];
   std::uint32_t k0 = begin;
   // Each chunk consumes one cache line of every double column: fetch the lines a few chunks ahead.
   constexpr std::uint32_t kAhead = 8 * kPairLanes;
@@ -264,6 +290,10 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
         __builtin_prefetch(column, 1);
       __builtin_prefetch(&pair_damping_[f], 0);
     }
+    // Past the pairs that touched at the build, whole chunks of apart pairs only need their gaps.
+    if (k0 + kPairLanes > live_end &&
+        skip_apart_chunk(arrays, &pair_owner_[k0], &pair_partner_[k0], &h.gap[k0]))
+      continue;
     scatter(k0, kPairLanes, evaluate_pair_chunk<kLedger>(arrays, chunk_at(k0), params_.law, history_dt, out));
   }
   if (k0 < end) {
@@ -277,7 +307,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     } t;
     for (int l = 0; l < kPairLanes; ++l) {
       const std::uint32_t k = k0 + (l < n ? l : 0);
-      t.owner[l] = pair_owner_[k], t.partner[l] = pairs_.partners[k], t.damping[l] = pair_damping_[k];
+      t.owner[l] = pair_owner_[k], t.partner[l] = pair_partner_[k], t.damping[l] = pair_damping_[k];
       t.gtx[l] = h.gtx[k], t.gty[l] = h.gty[k], t.gtz[l] = h.gtz[k];
       t.ftx[l] = h.ftx[k], t.fty[l] = h.fty[k], t.ftz[l] = h.ftz[k];
       t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k];
@@ -319,9 +349,10 @@ void DemSystem::compute_slab_pairs_reference(std::size_t slab, double history_dt
       const double dist2 = norm2(d);
       const double touch = ri + r[j];
       // Apart now and at the last step: nothing to do, the history is already clear.
-      const bool active = pair_history_.active(k);
+      const std::uint32_t e = pair_eval_[k];
+      const bool active = pair_history_.active(e);
       if (dist2 > touch * touch && !active) continue;
-      ContactHistory history = pair_history_.get(k);
+      ContactHistory history = pair_history_.get(e);
       const double dist = std::sqrt(dist2);
       ContactGeometry geo;
       geo.normal = (1.0 / dist) * d;
@@ -331,7 +362,7 @@ void DemSystem::compute_slab_pairs_reference(std::size_t slab, double history_dt
       geo.relative_velocity =
           vi - v[j] + cross(wi, geo.lever_i * geo.normal) + cross(w[j], geo.lever_j * geo.normal);
       geo.relative_spin = wi - w[j];
-      geo.damping = pair_damping_[k];
+      geo.damping = pair_damping_[e];
       geo.effective_radius = (kAdhesion || kRolling) ? ri * r[j] / touch : 0.0;
       double gap_before = geo.gap;
       if constexpr (kLedger) gap_before = active ? history.gap : norm(d - dt * (v[j] - vi)) - touch;
@@ -340,7 +371,7 @@ void DemSystem::compute_slab_pairs_reference(std::size_t slab, double history_dt
           driven ? force_before_step(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
           geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
-      pair_history_.set(k, history);
+      pair_history_.set(e, history);
       f_i += result.force_on_i;
       t_i += result.torque_on_i;
       p.force[j] -= result.force_on_i;
@@ -551,8 +582,8 @@ EnergyLedger DemSystem::energy() const {
       const Index j = pairs_.partners[k];
       const double touch = p.radius[i] + p.radius[j];
       const double gap = norm(p.position[j] - p.position[i]) - touch;
-      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law, pair_history_.get(k),
-                         rolling ? &pair_rolling_[k] : nullptr));
+      add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law,
+                         pair_history_.get(pair_eval_[k]), rolling ? &pair_rolling_[k] : nullptr));
     }
     for (std::size_t k = 0; k < n_walls; ++k) {
       const std::size_t slot = k * n + i;

@@ -151,12 +151,18 @@ class DemSystem {
   std::vector<std::uint32_t> slab_offsets_;
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
-  std::vector<Index> pair_owner_;  ///< i of each pair (the row of the CSR list)
+  // The per-pair arrays below are in evaluation order (pair_eval_): in each slab the pairs that touched at
+  // the list build first, then the others; pair_rolling_ is in list order.
+  std::vector<std::uint32_t> pair_eval_;      ///< evaluation index of list pair k
+  std::vector<std::uint32_t> slab_live_end_;  ///< per slab: where its pairs apart at the build begin
+  std::vector<Index> pair_owner_;             ///< i of each pair (the row of the CSR list)
+  std::vector<Index> pair_partner_;           ///< j of each pair
   PairHistoryColumns pair_history_;
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
   PairList spare_pairs_;                      ///< the previous list and histories, kept for their storage
   PairHistoryColumns spare_history_;
   std::vector<RollingHistory> spare_rolling_;
+  std::vector<std::uint32_t> spare_eval_;
   std::vector<double> pair_damping_;  ///< d_N of each pair, from its m_eff
   std::vector<double> wall_damping_;  ///< d_N of each particle against a wall (m_eff = m_i)
 

@@ -51,6 +51,9 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   PDAMP_REQUIRE(params_.dt > 0.0, "time step {} must be > 0", params_.dt);
   PDAMP_REQUIRE(params_.skin > 0.0, "neighbour skin {} must be > 0", params_.skin);
   PDAMP_REQUIRE(params_.n_threads >= 1, "thread count {} must be >= 1", params_.n_threads);
+  // The SIMD kernel gathers with 32-bit offsets 3 i.
+  PDAMP_REQUIRE(particles_.size() < (1u << 31) / 3, "{} particles: one engine holds fewer than {}",
+                particles_.size(), (1u << 31) / 3);
   for (const PlaneWall& wall : walls_) {
     ContactLaw law = params_.law;
     if (wall.friction >= 0.0) law.friction = wall.friction;
@@ -477,7 +480,7 @@ void DemSystem::compute_forces(double history_dt) {
   {
     // Even slabs, then odd slabs: a slab writes only to itself and to the next slab. Each thread keeps the
     // same contiguous block of slabs, and the integration sweeps give it the same particles, so that its
-    // particles stay in its core's cache (2.4x instead of 1.5x on 2 threads; docs/performance.md).
+    // particles stay in its core's cache (docs/dem.md, "Threads and determinism").
     const auto [first, last] = slab_block(thread_id(), team_size());
     for (std::size_t parity = 0; parity < 2; ++parity) {
       for (std::size_t s = first + parity; s < last; s += 2)

@@ -4,9 +4,10 @@
 //
 // Parallel work: at every neighbour-list build the particles are sorted into slabs (neighbour_search.hpp), so
 // that pairs only join a slab to itself or to the next. Forces are then accumulated straight into the
-// particle arrays, even slabs first and odd slabs second, each slab by one thread in row order: no races, and
-// every sum runs in the same order whatever the number of threads. Results are therefore bit-identical for
-// any thread count (docs/dem.md), and the slabs are also the natural unit of a later domain decomposition.
+// particle arrays, even slabs first and odd slabs second, each slab by one thread in evaluation order (each
+// thread keeping a fixed block of slabs): no races, and every sum runs in the same order whatever the number
+// of threads. Results are therefore bit-identical for any thread count (docs/dem.md), and the slabs are also
+// the natural unit of a later domain decomposition.
 #include <algorithm>
 #include <cstdint>
 #include <utility>
@@ -74,7 +75,9 @@ class DemSystem {
   /// the powder has settled. The wall must not jump: the new motion's displacement at the current time must
   /// equal the old one (checked to 1e-12 m).
   void set_wall_motion(std::size_t w, WallMotion motion);
-  /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests).
+  /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests). Choose
+  /// before the first step: the reference kernel leaves the stored gaps of pairs that stay apart untouched,
+  /// which the batch kernel's ledger would read.
   void use_batch_kernel(bool on) { use_batch_kernel_ = on; }
 
   /// Force the particles exert on wall w at the current step [N].

@@ -34,6 +34,7 @@ struct PairHistoryColumns {
     h.engaged = engaged[k];
     return h;
   }
+  /// Stores h; its touching flag is implied by its gap (evaluate_contact sets both from g_N).
   void set(std::size_t k, const ContactHistory& h) {
     gtx[k] = h.tangential.x, gty[k] = h.tangential.y, gtz[k] = h.tangential.z;
     ftx[k] = h.tangential_force.x, fty[k] = h.tangential_force.y, ftz[k] = h.tangential_force.z;

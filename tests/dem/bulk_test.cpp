@@ -344,6 +344,7 @@ void expect_chunk_kernel_matches_reference(Kernel kernel) {
       const bool touches = geo.gap <= 0.0;
       ASSERT_EQ(((mask >> l) & 1u) != 0, touches) << "lane " << l;
       ASSERT_EQ(gap[l] <= 0.0, touches);
+      EXPECT_NEAR(gap[l], geo.gap, 16.0 * std::numeric_limits<double>::epsilon() * touch) << "stored gap";
       if (!touches) ++regimes[before[l].touching ? 3 : 0];
       if (touches) ++regimes[norm(h.tangential_force) < 0.999 * law.friction * h.repulsion ? 1 : 2];
       auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };

@@ -1,7 +1,10 @@
 #pragma once
-// The contact histories of the neighbour pairs, one column per component (structure of arrays), indexed like
-// PairList::partners. The SIMD pair kernel (contact_batch.hpp) loads and stores eight consecutive pairs per
-// column at once; the scalar reference kernel goes through get() and set().
+// The contact histories of the neighbour pairs, one column per component (structure of arrays), indexed by
+// the engine's evaluation order of the pairs (DemSystem: per slab, the pairs touching at the list build
+// first). The SIMD pair kernel (contact_batch.hpp) loads and stores eight consecutive pairs per column at
+// once; the scalar reference kernel goes through get() and set(). Every pair's gap is kept up to date at
+// every step, touching or not (the SIMD kernel stores it for all pairs, a list build sets it for the pairs
+// it adds).
 #include <cstdint>
 #include <vector>
 

@@ -153,6 +153,31 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #pragma GCC diagnostic ignored "-Wuninitialized"
+/// The start shared by the AVX-512 kernels: the pairs' indices (i, j and 3 i, 3 j for the gathers), the
+/// centre distance d = x_j - x_i, the radii, |d| and the gap g = |d| - (r_i + r_j). One function, so that
+/// skip_apart_chunk_avx512 stores exactly the gaps the full kernel would.
+struct ChunkGeometry {
+  __m256i ia, ib, a3, b3;
+  __m512d dx, dy, dz, r_i, r_j, dist, g;
+};
+inline ChunkGeometry chunk_geometry_avx512(const ParticleArrays& p, const Index* owner,
+                                           const Index* partner) {
+  ChunkGeometry q;
+  q.ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner));
+  q.ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(partner));
+  q.a3 = _mm256_add_epi32(_mm256_add_epi32(q.ia, q.ia), q.ia);
+  q.b3 = _mm256_add_epi32(_mm256_add_epi32(q.ib, q.ib), q.ib);
+  auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
+  q.dx = _mm512_sub_pd(gather(p.x, q.b3), gather(p.x, q.a3));
+  q.dy = _mm512_sub_pd(gather(p.x + 1, q.b3), gather(p.x + 1, q.a3));
+  q.dz = _mm512_sub_pd(gather(p.x + 2, q.b3), gather(p.x + 2, q.a3));
+  q.r_i = gather(p.r, q.ia), q.r_j = gather(p.r, q.ib);
+  q.dist =
+      _mm512_sqrt_pd(_mm512_fmadd_pd(q.dx, q.dx, _mm512_fmadd_pd(q.dy, q.dy, _mm512_mul_pd(q.dz, q.dz))));
+  q.g = _mm512_sub_pd(q.dist, _mm512_add_pd(q.r_i, q.r_j));
+  return q;
+}
+
 /// The same kernel written with AVX-512 intrinsics: the eight lanes are one register, and the particle state
 /// is fetched with hardware gathers. (GCC 12 does not vectorise the portable loop with gathers for this
 /// processor, and spills its two-register form heavily.) tests/dem check that the two forms agree.
@@ -163,10 +188,8 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   const __m512d k_n = _mm512_set1_pd(law.normal_stiffness), k_t = _mm512_set1_pd(law.tangential_stiffness);
   const __m512d mu = _mm512_set1_pd(law.friction), step = _mm512_set1_pd(dt);
   const __m512d inverse_k_t = _mm512_set1_pd(1.0 / law.tangential_stiffness);
-  const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.owner));
-  const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.partner));
-  const __m256i a3 = _mm256_add_epi32(_mm256_add_epi32(ia, ia), ia);
-  const __m256i b3 = _mm256_add_epi32(_mm256_add_epi32(ib, ib), ib);
+  const ChunkGeometry q = chunk_geometry_avx512(p, c.owner, c.partner);
+  const __m256i a3 = q.a3, b3 = q.b3;
   auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
   auto mul = [](__m512d u, __m512d w) { return _mm512_mul_pd(u, w); };
   auto add = [](__m512d u, __m512d w) { return _mm512_add_pd(u, w); };
@@ -178,15 +201,9 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
     return fma(ux, wx, fma(uy, wy, mul(uz, wz)));
   };
 
-  const __m512d dx = sub(gather(p.x, b3), gather(p.x, a3));
-  const __m512d dy = sub(gather(p.x + 1, b3), gather(p.x + 1, a3));
-  const __m512d dz = sub(gather(p.x + 2, b3), gather(p.x + 2, a3));
-  const __m512d r_i = gather(p.r, ia), r_j = gather(p.r, ib);
-  const __m512d touch = add(r_i, r_j);
-  const __m512d dist = _mm512_sqrt_pd(dot3(dx, dy, dz, dx, dy, dz));
-  const __m512d inverse = _mm512_div_pd(one, dist);
+  const __m512d dx = q.dx, dy = q.dy, dz = q.dz, r_i = q.r_i, r_j = q.r_j, g = q.g;
+  const __m512d inverse = _mm512_div_pd(one, q.dist);
   const __m512d nx = mul(inverse, dx), ny = mul(inverse, dy), nz = mul(inverse, dz);
-  const __m512d g = sub(dist, touch);
   const __m512d lever_i = fma(half, g, r_i), lever_j = fma(half, g, r_j);
   const __m512d ax = mul(lever_i, nx), ay = mul(lever_i, ny), az = mul(lever_i, nz);
   const __m512d bx = mul(lever_j, nx), by = mul(lever_j, ny), bz = mul(lever_j, nz);
@@ -270,23 +287,12 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
 }
 
 /// For a chunk of pairs that were apart at the list build: when all eight are apart now and were apart at
-/// the last step, stores their gaps (computed with the very operations of evaluate_pair_chunk_avx512) and
+/// the last step, stores their gaps (chunk_geometry_avx512, as evaluate_pair_chunk_avx512 computes them) and
 /// returns true. Such pairs have no force, no history and no dissipation, so this is all that the full
 /// kernel would do. Returns false and stores nothing otherwise.
 inline bool skip_apart_chunk_avx512(const ParticleArrays& p, const Index* owner, const Index* partner,
                                     double* gap) {
-  const __m256i ia = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(owner));
-  const __m256i ib = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(partner));
-  const __m256i a3 = _mm256_add_epi32(_mm256_add_epi32(ia, ia), ia);
-  const __m256i b3 = _mm256_add_epi32(_mm256_add_epi32(ib, ib), ib);
-  auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
-  const __m512d dx = _mm512_sub_pd(gather(p.x, b3), gather(p.x, a3));
-  const __m512d dy = _mm512_sub_pd(gather(p.x + 1, b3), gather(p.x + 1, a3));
-  const __m512d dz = _mm512_sub_pd(gather(p.x + 2, b3), gather(p.x + 2, a3));
-  const __m512d touch = _mm512_add_pd(gather(p.r, ia), gather(p.r, ib));
-  const __m512d dist =
-      _mm512_sqrt_pd(_mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz))));
-  const __m512d g = _mm512_sub_pd(dist, touch);
+  const __m512d g = chunk_geometry_avx512(p, owner, partner).g;
   const __m512d zero = _mm512_setzero_pd();
   const __mmask8 live =
       _mm512_cmp_pd_mask(g, zero, _CMP_LE_OQ) | _mm512_cmp_pd_mask(_mm512_loadu_pd(gap), zero, _CMP_LE_OQ);

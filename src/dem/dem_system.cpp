@@ -178,13 +178,14 @@ void DemSystem::rebuild_neighbour_list() {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
   for (std::size_t s = 0; s < slabs; ++s) {
     const std::uint32_t first = pairs_.offsets[slab_offsets_[s]];
+    // First pass: which pairs touch (kept in pair_eval_ until the second pass replaces it by the order).
     std::uint32_t live = 0;
-    auto touches = [&](Index a, std::uint32_t k) {
-      const Index b = pairs_.partners[k];
-      return norm(x[b] - x[a]) - (r[a] + r[b]) <= 0.0;
-    };
     for (Index a = slab_offsets_[s]; a < slab_offsets_[s + 1]; ++a) {
-      for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) live += touches(a, k) ? 1 : 0;
+      for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+        const Index b = pairs_.partners[k];
+        pair_eval_[k] = norm(x[b] - x[a]) - (r[a] + r[b]) <= 0.0 ? 1 : 0;
+        live += pair_eval_[k];
+      }
     }
     std::uint32_t next_live = first, next_apart = first + live;
     slab_live_end_[s] = next_apart;
@@ -192,7 +193,7 @@ void DemSystem::rebuild_neighbour_list() {
       wall_damping_[a] = normal_damping(params_.law, m[a]);
       for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
         const Index b = pairs_.partners[k];
-        const std::uint32_t e = touches(a, k) ? next_live++ : next_apart++;
+        const std::uint32_t e = pair_eval_[k] != 0 ? next_live++ : next_apart++;
         pair_eval_[k] = e;
         pair_owner_[e] = a;
         pair_partner_[e] = b;
@@ -252,6 +253,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
   const ParticleArrays arrays{&p.position.data()->x, &p.velocity.data()->x, &p.angular_velocity.data()->x,
                               p.radius.data()};
   PairHistoryColumns& h = pair_history_;
+  const auto columns = h.doubles();  // in PairChunk's order: g_T, f_CT, P, gap
   ChunkResult out;
   // Adds the first n lanes of a chunk starting at pair k0 to the particles, in pair order: the dissipation of
   // every lane (a pair that separated during the step dissipates too), the forces of the touching lanes.
@@ -288,9 +290,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
   for (; k0 + kPairLanes <= end; k0 += kPairLanes) {
     if (k0 + kAhead < end) {
       const std::uint32_t f = k0 + kAhead;
-      for (double* column :
-           {&h.gtx[f], &h.gty[f], &h.gtz[f], &h.ftx[f], &h.fty[f], &h.ftz[f], &h.repulsion[f], &h.gap[f]})
-        __builtin_prefetch(column, 1);
+      for (std::vector<double>* column : columns) __builtin_prefetch(column->data() + f, 1);
       __builtin_prefetch(&pair_damping_[f], 0);
     }
     // Past the pairs that touched at the build, whole chunks of apart pairs only need their gaps.
@@ -303,28 +303,20 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     // The last, partial chunk goes through a local copy padded with repeats of its first pair, so that the
     // kernel never touches the next slab's pairs (another thread's).
     const int n = static_cast<int>(end - k0);
-    struct alignas(64) Tail {
-      Index owner[kPairLanes], partner[kPairLanes];
-      double damping[kPairLanes], gtx[kPairLanes], gty[kPairLanes], gtz[kPairLanes], ftx[kPairLanes],
-          fty[kPairLanes], ftz[kPairLanes], repulsion[kPairLanes], gap[kPairLanes];
-    } t;
+    alignas(64) Index owner[kPairLanes], partner[kPairLanes];
+    alignas(64) double damping[kPairLanes], tail[PairHistoryColumns::kDoubleColumns][kPairLanes];
     for (int l = 0; l < kPairLanes; ++l) {
       const std::uint32_t k = k0 + (l < n ? l : 0);
-      t.owner[l] = pair_owner_[k], t.partner[l] = pair_partner_[k], t.damping[l] = pair_damping_[k];
-      t.gtx[l] = h.gtx[k], t.gty[l] = h.gty[k], t.gtz[l] = h.gtz[k];
-      t.ftx[l] = h.ftx[k], t.fty[l] = h.fty[k], t.ftz[l] = h.ftz[k];
-      t.repulsion[l] = h.repulsion[k], t.gap[l] = h.gap[k];
+      owner[l] = pair_owner_[k], partner[l] = pair_partner_[k], damping[l] = pair_damping_[k];
+      for (int c = 0; c < PairHistoryColumns::kDoubleColumns; ++c) tail[c][l] = (*columns[c])[k];
     }
     const unsigned touching =
         evaluate_pair_chunk<kLedger>(arrays,
-                                     PairChunk{t.owner, t.partner, t.damping, t.gtx, t.gty, t.gtz, t.ftx,
-                                               t.fty, t.ftz, t.repulsion, t.gap},
+                                     PairChunk{owner, partner, damping, tail[0], tail[1], tail[2], tail[3],
+                                               tail[4], tail[5], tail[6], tail[7]},
                                      params_.law, history_dt, out);
-    for (int l = 0; l < n; ++l) {
-      const std::uint32_t k = k0 + l;
-      h.gtx[k] = t.gtx[l], h.gty[k] = t.gty[l], h.gtz[k] = t.gtz[l];
-      h.ftx[k] = t.ftx[l], h.fty[k] = t.fty[l], h.ftz[k] = t.ftz[l];
-      h.repulsion[k] = t.repulsion[l], h.gap[k] = t.gap[l];
+    for (int c = 0; c < PairHistoryColumns::kDoubleColumns; ++c) {
+      for (int l = 0; l < n; ++l) (*columns[c])[k0 + l] = tail[c][l];
     }
     scatter(k0, n, touching);
   }

@@ -5,6 +5,7 @@
 // once; the scalar reference kernel goes through get() and set(). Every pair's gap is kept up to date at
 // every step, touching or not (the SIMD kernel stores it for all pairs, a list build sets it for the pairs
 // it adds).
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -20,9 +21,14 @@ struct PairHistoryColumns {
   // "Touching at the last evaluation" is gap <= 0, as evaluate_contact defines it, so it needs no column.
 
   std::size_t size() const { return gap.size(); }
+  static constexpr int kDoubleColumns = 8;
+  /// The double columns, in one fixed order (for code that treats them alike).
+  std::array<std::vector<double>*, kDoubleColumns> doubles() {
+    return {&gtx, &gty, &gtz, &ftx, &fty, &ftz, &repulsion, &gap};
+  }
   /// Resizes to n pairs, all cleared.
   void assign(std::size_t n) {
-    for (auto* c : {&gtx, &gty, &gtz, &ftx, &fty, &ftz, &repulsion, &gap}) c->assign(n, 0.0);
+    for (auto* c : doubles()) c->assign(n, 0.0);
     engaged.assign(n, 0);
   }
   bool touching(std::size_t k) const { return gap[k] <= 0.0; }

@@ -53,9 +53,7 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
   d_ps_ = d_start_;
   evaluate_faces(d_ps_, 0.0);
   faces_.commit();
-  const auto& f = faces_.particle_force();
-  const auto& t = faces_.particle_torque();
-  for (dem::Index i = 0; i < powder_.particles().size(); ++i) powder_.add_force(i, f[i], t[i]);
+  add_face_forces();
   const dem::ContactEnergy e = faces_.committed_energy(powder_.particles());
   powder_.add_initial_energy(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion);
   assemble_interface_force(interface_force_);
@@ -77,7 +75,13 @@ void CoupledSystem::evaluate_faces(const std::vector<double>& d_ps, double histo
     node_position_[k] = surface.reference[k] + d;
     node_step_[k] = d - d0;
   }
-  faces_.evaluate(powder_.particles(), node_position_, node_step_, history_dt);
+  faces_.evaluate(powder_.particles(), node_position_, node_step_, history_dt, powder_.n_list_builds());
+}
+
+void CoupledSystem::add_face_forces() {
+  const auto& f = faces_.particle_force();
+  const auto& t = faces_.particle_torque();
+  for (const dem::Index i : faces_.near_wall_particles()) powder_.add_force(i, f[i], t[i]);
 }
 
 void CoupledSystem::assemble_interface_force(std::vector<double>& f) const {
@@ -174,9 +178,7 @@ const CouplingStepReport& CoupledSystem::step() {
 
   // Accept: the powder ends its step with the last face forces, the structure commits their solution.
   t0 = Clock::now();
-  const auto& f = faces_.particle_force();
-  const auto& t = faces_.particle_torque();
-  for (dem::Index i = 0; i < powder_.particles().size(); ++i) powder_.add_force(i, f[i], t[i]);
+  add_face_forces();
   powder_.finish_step();
   powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
   faces_.commit();

@@ -111,6 +111,7 @@ class CoupledSystem {
   void interface_displacement(const fem::StructureState& state, std::vector<double>& d) const;
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
   void assemble_interface_force(std::vector<double>& f) const;
+  void add_face_forces();
 
   dem::DemSystem& powder_;
   fem::StructuralDynamics& structure_;

@@ -1,6 +1,7 @@
 #include "coupling/face_contact.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <map>
 
@@ -54,42 +55,44 @@ void FaceContactField::prepare_slots(const dem::ParticleStore& particles) {
       for (std::size_t s = 0; s < slot_ids_.size(); ++s)
         id_to_slot_[slot_ids_[s]] = static_cast<std::uint32_t>(s);
     }
-    committed_.assign(n * kMaxFaceContacts, FaceContact{});
-    trial_.assign(n * kMaxFaceContacts, FaceContact{});
-    committed_count_.assign(n, 0);
-    trial_count_.assign(n, 0);
-    trial_written_.assign(n, 0);
+    slot_entry_.assign(n, UINT32_MAX);
     double r_max = 0.0;
     for (double r : particles.radius) r_max = std::max(r_max, r);
     const double range = params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0;
-    search_radius_max_ = 1.5 * r_max + range + params_.margin;
+    search_radius_max_ = 1.5 * r_max + range;
   }
   PDAMP_REQUIRE(n == slot_ids_.size(), "coupling: the particle count changed from {} to {}", slot_ids_.size(),
                 n);
-  index_slot_.resize(n);
-  for (dem::Index i = 0; i < n; ++i) {
-    const std::uint32_t s = slot_of(particles.id[i]);
-    PDAMP_REQUIRE(s != UINT32_MAX, "coupling: unknown particle id {}", particles.id[i]);
-    index_slot_[i] = s;
-  }
-  particle_force_.assign(n, Vec3{});
-  particle_torque_.assign(n, Vec3{});
-  particle_dissipated_.assign(n, dem::ContactDissipation{});
-  particle_wall_work_.assign(n, 0.0);
 }
 
-bool FaceContactField::grid_is_stale(std::span<const Vec3> node_position) const {
-  if (grid_positions_.size() != node_position.size()) return true;
+bool FaceContactField::list_is_stale(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
+                                     std::int64_t particle_epoch) const {
+  if (particle_epoch < 0 || particle_epoch != list_epoch_ || particles.size() != list_n_particles_)
+    return true;
+  if (list_positions_.size() != node_position.size()) return true;
   const double limit2 = 0.25 * params_.margin * params_.margin;
   for (std::size_t k = 0; k < node_position.size(); ++k)
-    if (norm2(node_position[k] - grid_positions_[k]) > limit2) return true;
+    if (norm2(node_position[k] - list_positions_[k]) > limit2) return true;
   return false;
 }
 
-void FaceContactField::build_grid(std::span<const Vec3> node_position) {
-  // Each face goes into every cell its bounding box, grown by the largest search radius, overlaps; a particle
-  // looks only into the cell of its centre.
-  const double grow = search_radius_max_;
+namespace {
+
+/// Squared distance from p to the box [box[0], box[1]].
+double box_distance2(const std::array<Vec3, 2>& box, const Vec3& p) {
+  double d2 = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const double d = std::max({box[0][c] - p[c], p[c] - box[1][c], 0.0});
+    d2 += d * d;
+  }
+  return d2;
+}
+
+}  // namespace
+
+void FaceContactField::build_grid(std::span<const Vec3> node_position, double grow) {
+  // Each face goes into every cell its bounding box, grown by `grow`, overlaps; a particle looks only into
+  // the cell of its centre.
   Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
   double extent = 0.0;
   std::vector<std::array<Vec3, 2>> boxes(surface_.faces.size());
@@ -101,8 +104,7 @@ void FaceContactField::build_grid(std::span<const Vec3> node_position) {
     }
     for (int c = 0; c < 3; ++c) {
       extent = std::max(extent, b[c] - a[c]);
-      a[c] -= grow, b[c] += grow;
-      lo[c] = std::min(lo[c], a[c]), hi[c] = std::max(hi[c], b[c]);
+      lo[c] = std::min(lo[c], a[c] - grow), hi[c] = std::max(hi[c], b[c] + grow);
     }
     boxes[f] = {a, b};
   }
@@ -114,9 +116,9 @@ void FaceContactField::build_grid(std::span<const Vec3> node_position) {
   PDAMP_REQUIRE(n_cells < (std::int64_t{1} << 31), "coupling: face grid of {} cells is too large", n_cells);
   auto range_of = [&](const std::array<Vec3, 2>& box, int c) {
     const std::int64_t a =
-        std::clamp<std::int64_t>(std::floor((box[0][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+        std::clamp<std::int64_t>(std::floor((box[0][c] - grow - lo[c]) / g.cell), 0, g.dims[c] - 1);
     const std::int64_t b =
-        std::clamp<std::int64_t>(std::floor((box[1][c] - lo[c]) / g.cell), 0, g.dims[c] - 1);
+        std::clamp<std::int64_t>(std::floor((box[1][c] + grow - lo[c]) / g.cell), 0, g.dims[c] - 1);
     return std::pair{a, b};
   };
   g.offsets.assign(n_cells + 1, 0);
@@ -142,8 +144,82 @@ void FaceContactField::build_grid(std::span<const Vec3> node_position) {
           }
     }
   }
-  grid_positions_.assign(node_position.begin(), node_position.end());
+  face_box_ = std::move(boxes);
   ++n_grid_builds_;
+}
+
+void FaceContactField::build_near_wall_list(const dem::ParticleStore& particles,
+                                            std::span<const Vec3> node_position,
+                                            std::int64_t particle_epoch) {
+  // Until the list is stale a particle moves at most the margin from where it is now (margin / 2 since the
+  // epoch began, which may have been up to margin / 2 before now) and a node at most margin / 2, so that the
+  // distance from a particle to a face's box shrinks by at most 1.5 margin.
+  const double slack = 1.5 * params_.margin;
+  build_grid(node_position, search_radius_max_ + slack);
+  const double range = params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0;
+
+  // The old entries: their slots are freed, their committed contacts carried over to the new entries.
+  NearWallList old = std::move(near_);
+  std::vector<FaceContact> old_committed = std::move(committed_);
+  std::vector<std::uint8_t> old_count = std::move(committed_count_);
+  for (std::uint32_t s : old.slot) slot_entry_[s] = UINT32_MAX;
+  std::vector<std::uint32_t> old_entry_of_slot(slot_ids_.size(), UINT32_MAX);
+  for (std::size_t e = 0; e < old.slot.size(); ++e)
+    if (old_count[e] > 0) old_entry_of_slot[old.slot[e]] = static_cast<std::uint32_t>(e);
+
+  near_ = NearWallList{};
+  const Grid& g = grid_;
+  const dem::Index n = particles.size();
+  for (dem::Index i = 0; i < n; ++i) {
+    if (particles.kinematic[i])
+      continue;  // driven particles are boundaries of the powder, not of the structure
+    const std::uint32_t slot = slot_of(particles.id[i]);
+    PDAMP_REQUIRE(slot != UINT32_MAX, "coupling: unknown particle id {}", particles.id[i]);
+    const Vec3 xp = particles.position[i];
+    const double reach = particles.radius[i] * 1.5 + range + slack;
+    const std::size_t first = near_.faces.size();
+    bool inside = true;
+    std::int64_t cell[3];
+    for (int c = 0; c < 3; ++c) {
+      cell[c] = static_cast<std::int64_t>(std::floor((xp[c] - g.lo[c]) / g.cell));
+      inside = inside && cell[c] >= 0 && cell[c] < g.dims[c];
+    }
+    if (inside) {
+      const std::int64_t c = (cell[2] * g.dims[1] + cell[1]) * g.dims[0] + cell[0];
+      for (std::uint32_t k = g.offsets[c]; k < g.offsets[c + 1]; ++k) {
+        const std::uint32_t f = g.faces[k];
+        if (box_distance2(face_box_[f], xp) <= reach * reach)
+          near_.faces.push_back(static_cast<std::int32_t>(f));
+      }
+    }
+    if (near_.faces.size() == first && old_entry_of_slot[slot] == UINT32_MAX) continue;
+    slot_entry_[slot] = static_cast<std::uint32_t>(near_.particle.size());
+    near_.particle.push_back(i);
+    near_.slot.push_back(slot);
+    near_.offsets.push_back(static_cast<std::uint32_t>(near_.faces.size()));
+  }
+
+  const std::size_t n_entries = near_.particle.size();
+  committed_.assign(n_entries * kMaxFaceContacts, FaceContact{});
+  trial_.assign(n_entries * kMaxFaceContacts, FaceContact{});
+  committed_count_.assign(n_entries, 0);
+  trial_count_.assign(n_entries, 0);
+  trial_written_.assign(n_entries, 0);
+  for (std::size_t e = 0; e < n_entries; ++e) {
+    const std::uint32_t from = old_entry_of_slot[near_.slot[e]];
+    if (from == UINT32_MAX) continue;
+    committed_count_[e] = old_count[from];
+    std::copy_n(old_committed.begin() + from * kMaxFaceContacts, old_count[from],
+                committed_.begin() + e * kMaxFaceContacts);
+  }
+  particle_force_.assign(n, Vec3{});
+  particle_torque_.assign(n, Vec3{});
+  entry_dissipated_.assign(n_entries, dem::ContactDissipation{});
+  entry_wall_work_.assign(n_entries, 0.0);
+  list_positions_.assign(node_position.begin(), node_position.end());
+  list_epoch_ = particle_epoch;
+  list_n_particles_ = n;
+  ++n_list_builds_;
 }
 
 namespace {
@@ -156,30 +232,17 @@ struct Candidate {
 }  // namespace
 
 template <bool kAdhesion, bool kRolling>
-void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, dem::Index i,
-                                         std::span<const Vec3> x, std::span<const Vec3> step,
-                                         double history_dt) {
-  const std::uint32_t slot = index_slot_[i];
-  const FaceContact* before = &committed_[slot * kMaxFaceContacts];
-  const int n_before = committed_count_[slot];
-  FaceContact* after = &trial_[slot * kMaxFaceContacts];
-  trial_written_[slot] = 0;
-  if (particles.kinematic[i]) return;  // driven particles are boundaries of the powder, not of the structure
+void FaceContactField::evaluate_entry(const dem::ParticleStore& particles, std::uint32_t e,
+                                      std::span<const Vec3> x, std::span<const Vec3> step,
+                                      double history_dt) {
+  const dem::Index i = near_.particle[e];
+  assert(particles.id[i] == slot_ids_[near_.slot[e]]);
+  const FaceContact* before = &committed_[e * kMaxFaceContacts];
+  const int n_before = committed_count_[e];
+  FaceContact* after = &trial_[e * kMaxFaceContacts];
+  trial_written_[e] = 0;
 
   const Vec3 xp = particles.position[i];
-  const Grid& g = grid_;
-  std::int64_t cell[3];
-  for (int c = 0; c < 3; ++c) {
-    cell[c] = static_cast<std::int64_t>(std::floor((xp[c] - g.lo[c]) / g.cell));
-    if (cell[c] < 0 || cell[c] >= g.dims[c]) {
-      if (n_before > 0) trial_count_[slot] = 0, trial_written_[slot] = 1;
-      return;
-    }
-  }
-  const std::int64_t c = (cell[2] * g.dims[1] + cell[1]) * g.dims[0] + cell[0];
-  const std::uint32_t begin = g.offsets[c], end = g.offsets[c + 1];
-  if (begin == end && n_before == 0) return;
-
   const dem::ContactLaw& law = params_.law;
   const double r = particles.radius[i];
   const double range = kAdhesion ? law.adhesion_distance : 0.0;
@@ -188,14 +251,13 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
   constexpr int kMaxCandidates = 32;
   Candidate candidates[kMaxCandidates];
   int n_candidates = 0;
-  for (std::uint32_t k = begin; k < end; ++k) {
-    const std::int32_t f = static_cast<std::int32_t>(g.faces[k]);
+  for (std::uint32_t k = near_.offsets[e]; k < near_.offsets[e + 1]; ++k) {
+    const std::int32_t f = near_.faces[k];
+    const FaceGeometry& face = face_geometry_[f];
     // Cheap rejection by the face's bounding sphere.
-    const double limit = search + face_bound_[f];
-    if (norm2(xp - face_centre_[f]) > limit * limit) continue;
-    const auto& nodes = surface_.faces[f];
-    const std::array<Vec3, 4> corners{x[nodes[0]], x[nodes[1]], x[nodes[2]], x[nodes[3]]};
-    const QuadProjection q = project_on_quad(corners, xp);
+    const double limit = search + face.bound;
+    if (norm2(xp - face.patch.centre) > limit * limit) continue;
+    const QuadProjection q = project_on_quad(face.corners, face.patch, xp);
     if (q.distance2 >= search * search) continue;
     Candidate cand{f, q};
     if (n_candidates < kMaxCandidates) {
@@ -208,7 +270,7 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
       if (cand.projection.distance2 < far->projection.distance2) *far = cand;
     }
   }
-  // Closest first; ties broken by face index so that the result does not depend on the grid's order.
+  // Closest first; ties broken by face index so that the result does not depend on the candidates' order.
   std::sort(candidates, candidates + n_candidates, [](const Candidate& a, const Candidate& b) {
     return a.projection.distance2 != b.projection.distance2 ? a.projection.distance2 < b.projection.distance2
                                                             : a.face < b.face;
@@ -250,7 +312,7 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
     }
     const bool active_before = match >= 0 && before[match].history.active();
     const auto& nodes = surface_.faces[cand.face];
-    const std::array<Vec3, 4> corners{x[nodes[0]], x[nodes[1]], x[nodes[2]], x[nodes[3]]};
+    const std::array<Vec3, 4>& corners = face_geometry_[cand.face].corners;
     const double d = std::sqrt(q.distance2);
     dem::ContactGeometry geo;
     const Vec3 face_normal = quad_normal(corners, q.xi, q.eta);
@@ -302,63 +364,64 @@ void FaceContactField::evaluate_particle(const dem::ParticleStore& particles, de
     contact.force_on_face = -result.force_on_i;
     ++n_after;
   }
-  if (n_after == 0 && n_before == 0) return;
-  trial_count_[slot] = static_cast<std::uint8_t>(n_after);
-  trial_written_[slot] = 1;
   particle_force_[i] = force;
   particle_torque_[i] = torque;
-  particle_dissipated_[i] = dissipated;
-  particle_wall_work_[i] = wall_work;
+  entry_dissipated_[e] = dissipated;
+  entry_wall_work_[e] = wall_work;
+  if (n_after == 0 && n_before == 0) return;
+  trial_count_[e] = static_cast<std::uint8_t>(n_after);
+  trial_written_[e] = 1;
 }
 
 void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
-                                std::span<const Vec3> node_step, double history_dt) {
+                                std::span<const Vec3> node_step, double history_dt,
+                                std::int64_t particle_epoch) {
   PDAMP_REQUIRE(node_position.size() == surface_.n_nodes() && node_step.size() == surface_.n_nodes(),
                 "coupling: {} interface node positions for {} nodes", node_position.size(),
                 surface_.n_nodes());
   prepare_slots(particles);
-  if (grid_is_stale(node_position)) build_grid(node_position);
-  // Each face's bounding sphere at these positions, once per evaluation rather than once per particle.
+  if (list_is_stale(particles, node_position, particle_epoch))
+    build_near_wall_list(particles, node_position, particle_epoch);
+  // Each face's data at these positions, once per evaluation rather than once per particle.
   const std::size_t n_faces = surface_.faces.size();
-  face_centre_.resize(n_faces);
-  face_bound_.resize(n_faces);
+  face_geometry_.resize(n_faces);
   for (std::size_t f = 0; f < n_faces; ++f) {
     const auto& nodes = surface_.faces[f];
-    const Vec3 centre = 0.25 * (node_position[nodes[0]] + node_position[nodes[1]] + node_position[nodes[2]] +
-                                node_position[nodes[3]]);
+    FaceGeometry& face = face_geometry_[f];
+    face.corners = {node_position[nodes[0]], node_position[nodes[1]], node_position[nodes[2]],
+                    node_position[nodes[3]]};
+    face.patch = quad_patch(face.corners);
     double bound2 = 0.0;
-    for (std::int32_t node : nodes) bound2 = std::max(bound2, norm2(node_position[node] - centre));
-    face_centre_[f] = centre;
-    face_bound_[f] = std::sqrt(bound2);
+    for (const Vec3& corner : face.corners) bound2 = std::max(bound2, norm2(corner - face.patch.centre));
+    face.bound = std::sqrt(bound2);
   }
-  const dem::Index n = particles.size();
+  const auto n_entries = static_cast<std::uint32_t>(near_.particle.size());
   const bool adhesion = params_.law.has_adhesion(), rolling = params_.law.has_rolling();
-#pragma omp parallel for schedule(dynamic, 512) num_threads(params_.n_threads)
-  for (dem::Index i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(dynamic, 64) num_threads(params_.n_threads)
+  for (std::uint32_t e = 0; e < n_entries; ++e) {
     if (adhesion && rolling)
-      evaluate_particle<true, true>(particles, i, node_position, node_step, history_dt);
+      evaluate_entry<true, true>(particles, e, node_position, node_step, history_dt);
     else if (adhesion)
-      evaluate_particle<true, false>(particles, i, node_position, node_step, history_dt);
+      evaluate_entry<true, false>(particles, e, node_position, node_step, history_dt);
     else if (rolling)
-      evaluate_particle<false, true>(particles, i, node_position, node_step, history_dt);
+      evaluate_entry<false, true>(particles, e, node_position, node_step, history_dt);
     else
-      evaluate_particle<false, false>(particles, i, node_position, node_step, history_dt);
+      evaluate_entry<false, false>(particles, e, node_position, node_step, history_dt);
   }
-  // Reductions in particle order: the same sums whatever the thread count.
+  // Reductions in particle order (the entries are): the same sums whatever the thread count.
   std::fill(node_force_.begin(), node_force_.end(), Vec3{});
   dissipated_ = dem::ContactDissipation{};
   wall_work_ = 0.0;
-  for (dem::Index i = 0; i < n; ++i) {
-    const std::uint32_t slot = index_slot_[i];
-    if (!trial_written_[slot]) continue;
-    const dem::ContactDissipation& d = particle_dissipated_[i];
+  for (std::uint32_t e = 0; e < n_entries; ++e) {
+    if (!trial_written_[e]) continue;
+    const dem::ContactDissipation& d = entry_dissipated_[e];
     dissipated_.normal += d.normal;
     dissipated_.friction += d.friction;
     dissipated_.rolling += d.rolling;
     dissipated_.adhesion += d.adhesion;
-    wall_work_ += particle_wall_work_[i];
-    for (int k = 0; k < trial_count_[slot]; ++k) {
-      const FaceContact& contact = trial_[slot * kMaxFaceContacts + k];
+    wall_work_ += entry_wall_work_[e];
+    for (int k = 0; k < trial_count_[e]; ++k) {
+      const FaceContact& contact = trial_[e * kMaxFaceContacts + k];
       const auto shape = quad_shape(contact.xi, contact.eta);
       const auto& nodes = surface_.faces[contact.face];
       for (int a = 0; a < 4; ++a) node_force_[nodes[a]] += shape[a] * contact.force_on_face;
@@ -369,12 +432,12 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
 void FaceContactField::commit() {
   const std::size_t n = committed_count_.size();
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
-  for (std::size_t s = 0; s < n; ++s) {
-    if (!trial_written_[s]) continue;
-    const int count = trial_count_[s];
-    for (int k = 0; k < count; ++k) committed_[s * kMaxFaceContacts + k] = trial_[s * kMaxFaceContacts + k];
-    committed_count_[s] = static_cast<std::uint8_t>(count);
-    trial_written_[s] = 0;
+  for (std::size_t e = 0; e < n; ++e) {
+    if (!trial_written_[e]) continue;
+    const int count = trial_count_[e];
+    for (int k = 0; k < count; ++k) committed_[e * kMaxFaceContacts + k] = trial_[e * kMaxFaceContacts + k];
+    committed_count_[e] = static_cast<std::uint8_t>(count);
+    trial_written_[e] = 0;
   }
 }
 
@@ -382,8 +445,9 @@ std::span<const FaceContact> FaceContactField::contacts_of(const dem::ParticleSt
                                                            dem::Index i) const {
   if (slot_ids_.empty()) return {};
   const std::uint32_t s = slot_of(particles.id[i]);
-  if (s == UINT32_MAX) return {};
-  return {committed_.data() + s * kMaxFaceContacts, committed_count_[s]};
+  if (s == UINT32_MAX || slot_entry_[s] == UINT32_MAX) return {};
+  const std::uint32_t e = slot_entry_[s];
+  return {committed_.data() + e * kMaxFaceContacts, committed_count_[e]};
 }
 
 dem::ContactEnergy FaceContactField::committed_energy(const dem::ParticleStore& particles) const {

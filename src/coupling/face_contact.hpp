@@ -13,6 +13,14 @@
 // point within half the particle's radius), so a particle sliding onto a neighbouring face keeps its
 // tangential history.
 //
+// Near-wall list: only about a tenth of a filled cavity's particles lie near a wall. At each build of the
+// engine's neighbour list (the particle order changes, and every particle then moves less than the skin / 2
+// until the next) and whenever a node has moved margin / 2, the field lists the particles that can reach a
+// face before the next build, each with its candidate faces: those whose box, grown by the particle's search
+// radius plus the motion still allowed to particle and nodes, holds the particle. Every evaluation in between
+// visits only these entries and their candidates, with the faces' data computed once per evaluation; the
+// results equal a search of every face for every particle (the reference path, a list rebuilt at each call).
+//
 // De-duplication: the candidates of one particle are taken in order of distance; a candidate is dropped when
 // its point lies inside the contact circle of one already kept, the circle where the particle's interaction
 // sphere (radius r + adhesion distance) cuts the kept contact's tangent plane. At an edge or a corner of a
@@ -73,14 +81,24 @@ class FaceContactField {
   /// wall velocity is node_step/dt, matching the particles' half-step velocities). history_dt = dt advances
   /// the trial histories by one step from the committed ones; 0 evaluates the initial state (no advance, no
   /// energy booked).
+  ///
+  /// `particle_epoch` names the particle order and promises that since the epoch began no particle has
+  /// moved more than params.margin / 2 (the DEM engine's neighbour-list builds: DemSystem::n_list_builds()).
+  /// Within one epoch the near-wall list is kept: only the particles that can reach a face by the epoch's end
+  /// are visited, each against its own candidate faces. A negative epoch (the default) promises nothing and
+  /// rebuilds the list at every call: the reference path, which the kept list must reproduce bit for bit.
   void evaluate(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
-                std::span<const Vec3> node_step, double history_dt);
+                std::span<const Vec3> node_step, double history_dt, std::int64_t particle_epoch = -1);
   /// Accepts the last evaluation's histories.
   void commit();
 
-  /// Results of the last evaluation, per particle index of the store passed in.
+  /// Results of the last evaluation, per particle index of the store passed in (zero for particles away
+  /// from the faces).
   const std::vector<Vec3>& particle_force() const { return particle_force_; }
   const std::vector<Vec3>& particle_torque() const { return particle_torque_; }
+  /// The particle indices of the near-wall list, ascending: every particle whose force or torque can be
+  /// non-zero.
+  std::span<const dem::Index> near_wall_particles() const { return near_.particle; }
   /// Force on each interface node (node-major, 3 per node) from the last evaluation [N].
   const std::vector<Vec3>& node_force() const { return node_force_; }
   /// Dissipated energy and the work the faces' motion did on the particles in the last evaluation [J].
@@ -98,6 +116,9 @@ class FaceContactField {
 
   const InterfaceSurface& surface() const { return surface_; }
   std::int64_t n_grid_builds() const { return n_grid_builds_; }
+  /// Near-wall list builds so far, and the candidate faces of the last one.
+  std::int64_t n_list_builds() const { return n_list_builds_; }
+  std::size_t n_candidates() const { return near_.faces.size(); }
 
  private:
   struct Grid {
@@ -106,36 +127,60 @@ class FaceContactField {
     std::array<std::int64_t, 3> dims{0, 0, 0};
     std::vector<std::uint32_t> offsets, faces;  // CSR cell -> faces
   };
+  /// The near-wall list (CSR): entry e is the particle of index particle[e] (slot[e]), which may reach the
+  /// faces faces[offsets[e] ...) before the list is stale. Its committed and trial contacts are the blocks
+  /// e * kMaxFaceContacts of committed_ and trial_.
+  struct NearWallList {
+    std::vector<dem::Index> particle;
+    std::vector<std::uint32_t> slot;
+    std::vector<std::uint32_t> offsets{0};
+    std::vector<std::int32_t> faces;
+  };
+  /// A face at the current node positions, laid out for the projections of every particle near it: its
+  /// corners, the bilinear map in monomial form and the radius of its bounding sphere about its centre.
+  struct FaceGeometry {
+    std::array<Vec3, 4> corners;
+    QuadPatch patch;  // patch.centre is the bounding sphere's centre
+    double bound = 0.0;
+  };
 
-  void build_grid(std::span<const Vec3> node_position);
-  bool grid_is_stale(std::span<const Vec3> node_position) const;
+  void build_grid(std::span<const Vec3> node_position, double grow);
+  bool list_is_stale(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
+                     std::int64_t particle_epoch) const;
+  void build_near_wall_list(const dem::ParticleStore& particles, std::span<const Vec3> node_position,
+                            std::int64_t particle_epoch);
   std::uint32_t slot_of(std::uint64_t id) const;
   void prepare_slots(const dem::ParticleStore& particles);
   template <bool kAdhesion, bool kRolling>
-  void evaluate_particle(const dem::ParticleStore& particles, dem::Index i, std::span<const Vec3> x,
-                         std::span<const Vec3> step, double history_dt);
+  void evaluate_entry(const dem::ParticleStore& particles, std::uint32_t e, std::span<const Vec3> x,
+                      std::span<const Vec3> step, double history_dt);
 
   InterfaceSurface surface_;
   FaceContactParams params_;
-  double search_radius_max_ = 0.0;  ///< largest r + adhesion distance + margin seen
+  double search_radius_max_ = 0.0;  ///< largest r + adhesion distance + r/2 (the candidates' reach)
   Grid grid_;
-  std::vector<Vec3> grid_positions_;
-  std::vector<Vec3> face_centre_;   // per face, at the last evaluation
-  std::vector<double> face_bound_;  // radius of its bounding sphere
-  std::int64_t n_grid_builds_ = 0;
+  std::vector<std::array<Vec3, 2>> face_box_;  // per face, its bounding box at the last grid build
+  std::vector<FaceGeometry> face_geometry_;    // per face, at the last evaluation
+  std::int64_t n_grid_builds_ = 0, n_list_builds_ = 0;
 
-  // Per particle (slot by id): committed and trial contacts.
+  // Slots: one per particle, by id (stable while the engine reorders its particles).
   std::vector<std::uint32_t> id_to_slot_;
   std::vector<std::uint64_t> slot_ids_;
-  std::vector<FaceContact> committed_, trial_;  // kMaxFaceContacts per slot
+  std::vector<std::uint32_t> slot_entry_;  // slot -> near-wall entry, UINT32_MAX when away from the faces
+
+  // The near-wall list, the node positions and particle epoch it was built at, and its entries' contacts.
+  NearWallList near_;
+  std::vector<Vec3> list_positions_;
+  std::int64_t list_epoch_ = -1;
+  dem::Index list_n_particles_ = 0;
+  std::vector<FaceContact> committed_, trial_;  // kMaxFaceContacts per entry
   std::vector<std::uint8_t> committed_count_, trial_count_;
   std::vector<std::uint8_t> trial_written_;
-  std::vector<std::uint32_t> index_slot_;  // particle index -> slot, for the last evaluation
 
-  // Per particle index: results of the last evaluation.
+  // Results of the last evaluation: per particle index, and per entry for the ordered reductions.
   std::vector<Vec3> particle_force_, particle_torque_;
-  std::vector<dem::ContactDissipation> particle_dissipated_;
-  std::vector<double> particle_wall_work_;
+  std::vector<dem::ContactDissipation> entry_dissipated_;
+  std::vector<double> entry_wall_work_;
   std::vector<Vec3> node_force_;
   dem::ContactDissipation dissipated_;
   double wall_work_ = 0.0;

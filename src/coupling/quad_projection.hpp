@@ -47,16 +47,26 @@ inline Vec3 quad_normal(const std::array<Vec3, 4>& x, double xi, double eta) {
   return (1.0 / norm(n)) * n;
 }
 
+/// The bilinear map in monomial form: x(xi, eta) = centre + xi e_xi + eta e_eta + xi eta e_xieta.
+struct QuadPatch {
+  Vec3 centre, e_xi, e_eta, e_xieta;
+};
+
+inline QuadPatch quad_patch(const std::array<Vec3, 4>& x) {
+  return {0.25 * (x[0] + x[1] + x[2] + x[3]), 0.25 * ((x[1] - x[0]) + (x[2] - x[3])),
+          0.25 * ((x[3] - x[0]) + (x[2] - x[1])), 0.25 * (x[0] - x[1] + x[2] - x[3])};
+}
+
 /// Closest point of the bilinear patch to p. Newton minimises |x(xi, eta) - p|^2 / 2 from the centre with
 /// the full Hessian (the bilinear map has one second derivative, x_,xi eta); when it converges inside the
 /// square (tolerance 1e-12 in xi) the point is interior. Otherwise the minimum lies on the boundary, and the
-/// closest of the four edge segments (corners at their ends) is taken.
-inline QuadProjection project_on_quad(const std::array<Vec3, 4>& x, const Vec3& p) {
-  // x(xi, eta) = centre + xi e_xi + eta e_eta + xi eta e_xieta
-  const Vec3 centre = 0.25 * (x[0] + x[1] + x[2] + x[3]);
-  const Vec3 e_xi = 0.25 * ((x[1] - x[0]) + (x[2] - x[3]));
-  const Vec3 e_eta = 0.25 * ((x[3] - x[0]) + (x[2] - x[1]));
-  const Vec3 e_xieta = 0.25 * (x[0] - x[1] + x[2] - x[3]);
+/// closest of the four edge segments (corners at their ends) is taken. `patch` is quad_patch(x), passed in
+/// so that a caller projecting many points on one face computes it once.
+inline QuadProjection project_on_quad(const std::array<Vec3, 4>& x, const QuadPatch& patch, const Vec3& p) {
+  const Vec3& centre = patch.centre;
+  const Vec3& e_xi = patch.e_xi;
+  const Vec3& e_eta = patch.e_eta;
+  const Vec3& e_xieta = patch.e_xieta;
   double xi = 0.0, eta = 0.0;
   bool converged = false;
   constexpr double kTolerance = 1e-12;
@@ -107,6 +117,10 @@ inline QuadProjection project_on_quad(const std::array<Vec3, 4>& x, const Vec3& 
     }
   }
   return best;
+}
+
+inline QuadProjection project_on_quad(const std::array<Vec3, 4>& x, const Vec3& p) {
+  return project_on_quad(x, quad_patch(x), p);
 }
 
 }  // namespace pdamp::coupling

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "coupling/face_contact.hpp"
+#include "dem/dem_system.hpp"
 #include "fem/mesh.hpp"
 
 namespace pdamp::coupling {
@@ -194,6 +195,87 @@ TEST(FaceContact, WallVelocityIsInterpolatedAtTheContactPoint) {
   const double damping = dem::normal_damping(make_law(0.0), p.mass[0]);
   EXPECT_NEAR(field.particle_force()[0].z, kStiffness * overlap + damping * speed * 1.63,
               1e-9 * kStiffness * overlap);
+}
+
+// The near-wall list against its reference, a search of every face for every particle at every evaluation: a
+// cohesive, rolling gas of a few hundred particles under gravity rattles in a 4 x 4 x 6 mm cavity whose walls
+// bulge and shear (nodes moving by up to 0.3 mm, so that the list also goes stale by the faces' motion). The
+// powder is driven by the listed field's forces; both fields must give the same forces, node forces,
+// dissipation and wall work bit for bit at every step, through list builds of the engine and of the faces.
+TEST(FaceContact, NearWallListEqualsTheSearchOfEveryFace) {
+  const fem::Mesh mesh = fem::make_box_mesh(
+      fem::BoxMeshParams{{0.006, 0.006, 0.008}, {{{0.001, 0.001, 0.001}, {0.004, 0.004, 0.006}}}, 0.001});
+  dem::DemParams dp;
+  dp.law = make_law(0.4);
+  dp.law.surface_energy = 0.3;
+  dp.law.adhesion_distance = 1e-5;
+  dp.law.rolling_friction = 0.1;
+  dp.density = kDensity;
+  dp.gravity = {0.0, 0.0, -9.81};
+  dp.dt = kDt;
+  dp.skin = 5e-5;
+  dem::ParticleStore store;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uint64_t id = 0;
+  for (int a = 0; a < 7; ++a)
+    for (int b = 0; b < 7; ++b)
+      for (int c = 0; c < 10; ++c) {
+        dem::ParticleInit q;
+        q.id = 1000 - id++;  // ids not in index order
+        q.radius = 0.2e-3 + 0.05e-3 * u(rng);
+        q.position = {0.0013 + 0.00057 * a, 0.0013 + 0.00057 * b, 0.0013 + 0.00057 * c};
+        q.velocity = {0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng)};
+        store.add(q, kDensity);
+      }
+  dem::DemSystem powder(dp, std::move(store), {});
+  FaceContactParams fp;
+  fp.law = dp.law;
+  fp.dt = kDt;
+  fp.margin = dp.skin;
+  fp.n_threads = 2;
+  const InterfaceSurface surface = make_interface(mesh, mesh.face_set("cavity"));
+  FaceContactField listed(surface, fp), reference(surface, fp);
+  const std::size_t n_nodes = surface.n_nodes();
+  std::vector<Vec3> x(n_nodes), step(n_nodes), previous = surface.reference;
+  auto node_at = [&](std::size_t k, double t) {
+    const Vec3 x0 = surface.reference[k];
+    const double s = std::sin(2.0 * std::numbers::pi * t / 0.004);
+    return x0 + Vec3{3e-4 * s * std::sin(1000.0 * x0.z), 1e-4 * s * std::cos(700.0 * x0.x), 5e-5 * s};
+  };
+  std::int64_t touching_steps = 0;
+  const int n_steps = 3000;
+  for (int s = 1; s <= n_steps; ++s) {
+    powder.begin_step();
+    for (std::size_t k = 0; k < n_nodes; ++k) {
+      x[k] = node_at(k, powder.time());
+      step[k] = x[k] - previous[k];
+    }
+    listed.evaluate(powder.particles(), x, step, kDt, powder.n_list_builds());
+    reference.evaluate(powder.particles(), x, step, kDt);
+    ASSERT_TRUE(listed.particle_force() == reference.particle_force()) << "step " << s;
+    ASSERT_TRUE(listed.particle_torque() == reference.particle_torque()) << "step " << s;
+    ASSERT_TRUE(listed.node_force() == reference.node_force()) << "step " << s;
+    ASSERT_EQ(listed.dissipated().friction, reference.dissipated().friction) << "step " << s;
+    ASSERT_EQ(listed.dissipated().adhesion, reference.dissipated().adhesion) << "step " << s;
+    ASSERT_EQ(listed.wall_work(), reference.wall_work()) << "step " << s;
+    const auto& f = listed.particle_force();
+    const auto& t = listed.particle_torque();
+    for (const dem::Index i : listed.near_wall_particles()) powder.add_force(i, f[i], t[i]);
+    powder.finish_step();
+    listed.commit();
+    reference.commit();
+    touching_steps += listed.n_touching() > 0;
+    previous = x;
+  }
+  EXPECT_EQ(listed.n_touching(), reference.n_touching());
+  EXPECT_GT(touching_steps, n_steps * 9 / 10);
+  EXPECT_GT(powder.n_list_builds(), 5);
+  // The kept list was rebuilt with the engine's list and by the faces' motion, far less often than evaluated.
+  EXPECT_GT(listed.n_list_builds(), powder.n_list_builds());
+  EXPECT_LT(listed.n_list_builds(), n_steps / 5);
+  EXPECT_EQ(reference.n_list_builds(), n_steps);
+  EXPECT_LT(listed.near_wall_particles().size(), powder.particles().size());
 }
 
 }  // namespace

@@ -2,11 +2,13 @@
 // cavity, h = 1 mm, dt = 2.5 us) filled with a packing, against its parts measured in the same run:
 //   A: the powder alone, in the cavity's six walls as DEM plane walls (DemSystem::step);
 //   B: the empty structure alone under the same load (StructuralDynamics::advance);
-//   C: the coupled step (CoupledSystem::step), Taylor predictor, epsilon 1e-3.
+//   C: the coupled step (CoupledSystem::step), Taylor predictor, epsilon 1e-3, with `substeps` powder steps
+//   per
+//      structural step (multi-rate; times are then per powder step, the coupled step's / substeps).
 // The three run in interleaved rounds (so that the shared machine's noise hits them alike), each starting
 // with the paper's load ramp; the overhead is median(C) - median(A) - median(B).
 //
-// Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2]
+// Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2] [substeps=1]
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
 // jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression
 // without gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in
@@ -116,12 +118,15 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
 int main(int argc, char** argv) {
   using namespace pdamp;
   if (argc < 2) {
-    fmt::print(stderr, "usage: bench_coupled_step PACKING.csv [rounds=5] [steps_per_round=20] [threads=2]\n");
+    fmt::print(stderr,
+               "usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2] "
+               "[substeps=1]\n");
     return 2;
   }
   const int rounds = argc > 2 ? std::atoi(argv[2]) : 5;
   const int per_round = argc > 3 ? std::atoi(argv[3]) : 20;
   const int threads = argc > 4 ? std::atoi(argv[4]) : 2;
+  const int substeps = argc > 5 ? std::atoi(argv[5]) : 1;
   omp_set_num_threads(threads);
   try {
     const Vec3 cavity_lo{0.001, 0.001, 0.002}, cavity_hi{0.019, 0.019, 0.112};
@@ -159,11 +164,14 @@ int main(int argc, char** argv) {
     // B: structure alone.
     fem::StructuralDynamics structure_alone(model, dyn);
     // C: coupled.
-    fem::StructuralDynamics structure(model, dyn);
+    fem::DynamicsParams dyn_c = dyn;
+    dyn_c.dt = substeps * dp.dt;
+    fem::StructuralDynamics structure(model, dyn_c);
     dem::DemSystem powder(dp, store(), {});
-    coupling::CoupledSystem coupled(powder, structure,
-                                    coupling::make_interface(model.mesh(), model.mesh().face_set("cavity")),
-                                    coupling::CouplingParams{});
+    coupling::CouplingParams cp;
+    cp.substeps = substeps;
+    coupling::CoupledSystem coupled(
+        powder, structure, coupling::make_interface(model.mesh(), model.mesh().face_set("cavity")), cp);
     fmt::print("paper beam: {} free DOFs, {} interface DOFs; {} particles, phi {:.4f}; {} threads\n",
                model.n_free_dofs(), coupled.faces().surface().n_dofs(), particles.size(), phi, threads);
 
@@ -178,11 +186,11 @@ int main(int argc, char** argv) {
     for (int r = 0; r < rounds; ++r) {
       time_steps(per_round, a, [&] { powder_alone.step(); });
       time_steps(per_round, b, [&] { structure_alone.advance(); });
-      time_steps(per_round, c, [&] { coupled.step(); });
+      time_steps(std::max(1, per_round / substeps), c, [&] { coupled.step(); });
     }
-    const double ma = median(a), mb = median(b), mc = median(c);
+    const double ma = median(a), mb = median(b), mc = median(c) / substeps;
     const coupling::CouplingStatistics& s = coupled.statistics();
-    const double n = static_cast<double>(s.n_steps);
+    const double n = static_cast<double>(s.n_steps) * substeps;  // powder steps
     fmt::print(
         "median ms per step over {} steps each: powder alone {:.2f}, structure alone {:.2f}, sum {:.2f}; "
         "coupled {:.2f}\n",
@@ -190,10 +198,16 @@ int main(int argc, char** argv) {
     fmt::print("overhead of the coupled step: {:.2f} ms ({:+.1f} % of the sum); coupled / sum = {:.3f}\n",
                1e3 * (mc - ma - mb), 100.0 * (mc - ma - mb) / (ma + mb), mc / (ma + mb));
     fmt::print(
-        "coupled, per step: {:.3f} coupling iterations, {:.3f} Newton iterations; particles {:.2f} ms, "
-        "faces {:.2f} ms, structure {:.2f} ms; {} face contacts at the end\n",
-        s.mean_iterations(), structure.statistics().n_iterations / n, 1e3 * s.particle_seconds / n,
-        1e3 * s.face_seconds / n, 1e3 * s.structure_seconds / n, coupled.faces().n_touching());
+        "coupled, {} powder steps per structural step; per structural step {:.3f} coupling iterations, "
+        "{:.3f} "
+        "Newton iterations; per powder step: particles {:.2f} ms, faces {:.2f} ms, structure {:.2f} ms "
+        "(internal force {:.2f}, solve {:.2f}), restore {:.2f} ms; {} face contacts at the end, {} near-wall "
+        "particles\n",
+        substeps, s.mean_iterations(), structure.statistics().n_iterations / static_cast<double>(s.n_steps),
+        1e3 * s.particle_seconds / n, 1e3 * s.face_seconds / n, 1e3 * s.structure_seconds / n,
+        1e3 * structure.statistics().internal_force_seconds / n,
+        1e3 * structure.statistics().solve_seconds / n, 1e3 * s.restore_seconds / n,
+        coupled.faces().n_touching(), coupled.faces().near_wall_particles().size());
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_coupled_step: {}\n", e.what());
     return 1;

@@ -36,10 +36,11 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
                 params_.max_iterations);
   PDAMP_REQUIRE(params_.relaxation_factor > 0.0 && params_.relaxation_factor <= 1.0,
                 "coupling.relaxation_factor: {}, must be in (0, 1]", params_.relaxation_factor);
+  PDAMP_REQUIRE(params_.substeps >= 1, "coupling.substeps: {}, must be >= 1", params_.substeps);
   const double dt_powder = powder_.params().dt, dt_structure = structure_.params().dt;
-  PDAMP_REQUIRE(std::abs(dt_powder - dt_structure) <= 1e-12 * dt_structure,
-                "coupling: the powder's time step {} differs from the structure's {}", dt_powder,
-                dt_structure);
+  PDAMP_REQUIRE(std::abs(params_.substeps * dt_powder - dt_structure) <= 1e-12 * dt_structure,
+                "coupling: the structure's time step {} is not {} x the powder's {}", dt_structure,
+                params_.substeps, dt_powder);
   const std::size_t n_full = static_cast<std::size_t>(structure_.model().n_full_dofs());
   interface_force_.assign(n_full, 0.0);
   trial_force_.assign(n_full, 0.0);
@@ -57,7 +58,7 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
   const dem::ContactEnergy e = faces_.committed_energy(powder_.particles());
   powder_.add_initial_energy(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion);
   assemble_interface_force(interface_force_);
-  structure_.set_initial_state({}, {}, 0.0, interface_force_);
+  structure_.set_initial_state({}, {}, 0.0, interface_force_, interface_timing());
 }
 
 void CoupledSystem::interface_displacement(const fem::StructureState& state, std::vector<double>& d) const {
@@ -92,22 +93,71 @@ void CoupledSystem::assemble_interface_force(std::vector<double>& f) const {
     for (int c = 0; c < 3; ++c) f[3 * nodes[k] + c] = node_force[k][c];
 }
 
-const CouplingStepReport& CoupledSystem::step() {
-  const double dt = powder_.params().dt;
-  report_ = CouplingStepReport{};
+void CoupledSystem::check_convergence(int k, double scale, bool& converged, double& omega) {
+  interface_displacement(structure_.trial(), d_new_);
+  const std::size_t n = d_new_.size();
+  residual_.resize(n);
+  double r2 = 0.0;
+  for (std::size_t q = 0; q < n; ++q) {
+    residual_[q] = d_new_[q] - d_ps_[q];
+    r2 += residual_[q] * residual_[q];
+  }
+  report_.criterion = std::sqrt(r2) * scale;
+  if (report_.criterion < params_.tolerance) {
+    converged = true;
+    return;
+  }
+  if (k == params_.max_iterations) return;
+  // Relaxation of the interface displacements.
+  if (params_.relaxation == Relaxation::kNone) {
+    omega = 1.0;
+  } else if (params_.relaxation == Relaxation::kAitken && k > 1) {
+    // omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2 (Irons-Tuck, as in Kuettler &
+    // Wall).
+    double num = 0.0, den = 0.0;
+    for (std::size_t q = 0; q < n; ++q) {
+      const double dr = residual_[q] - residual_before_[q];
+      num += residual_before_[q] * dr;
+      den += dr * dr;
+    }
+    if (den > 0.0) omega = -omega * num / den;
+  }
+  for (std::size_t q = 0; q < n; ++q) d_ps_[q] += omega * residual_[q];
+  residual_before_ = residual_;
+}
+
+void CoupledSystem::predict(double h) {
   const fem::StructureState& start = structure_.state();
   interface_displacement(start, d_start_);
-  const std::size_t n = d_start_.size();
-  // Predictor.
   d_ps_ = d_start_;
   if (params_.predictor == InterfacePredictor::kTaylor) {
     const auto& nodes = faces_.surface().nodes;
     for (std::size_t k = 0; k < nodes.size(); ++k)
       for (int c = 0; c < 3; ++c) {
         const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-        d_ps_[3 * k + c] += dt * start.velocity[dof] + 0.5 * dt * dt * start.acceleration[dof];
+        d_ps_[3 * k + c] += h * start.velocity[dof] + 0.5 * h * h * start.acceleration[dof];
       }
   }
+}
+
+void CoupledSystem::fail_unconverged() {
+  if (!params_.continue_at_max) {
+    fail(
+        "coupling did not converge at step {} (t = {:.9g} s): criterion {:.6g} m/s after {} iterations, "
+        "epsilon {:.6g} (raise coupling.max_iterations, use relaxation, or set coupling.on_max_iterations: "
+        "continue)",
+        structure_.state().step + 1, structure_.state().time + structure_.params().dt, report_.criterion,
+        report_.iterations, params_.tolerance);
+  }
+  report_.at_cap = true;
+}
+
+const CouplingStepReport& CoupledSystem::step() {
+  if (params_.substeps > 1) return substepped_step();
+  const double dt = powder_.params().dt;
+  report_ = CouplingStepReport{};
+  predict(dt);
+  const std::size_t n = d_start_.size();
 
   auto t0 = Clock::now();
   std::optional<dem::DemSystem> saved;
@@ -118,7 +168,7 @@ const CouplingStepReport& CoupledSystem::step() {
   const double scale = 1.0 / (dt * std::sqrt(static_cast<double>(n)));
   double omega = params_.relaxation_factor;
   bool converged = false;
-  for (int k = 1; k <= params_.max_iterations; ++k) {
+  for (int k = 1; k <= params_.max_iterations && !converged; ++k) {
     if (params_.full_reevaluation && k > 1) {
       t0 = Clock::now();
       powder_ = *saved;
@@ -135,46 +185,9 @@ const CouplingStepReport& CoupledSystem::step() {
     statistics_.structure_seconds += seconds_since(t0);
     report_.structural_iterations += newton.iterations;
     report_.iterations = k;
-    interface_displacement(structure_.trial(), d_new_);
-    residual_.resize(n);
-    double r2 = 0.0;
-    for (std::size_t q = 0; q < n; ++q) {
-      residual_[q] = d_new_[q] - d_ps_[q];
-      r2 += residual_[q] * residual_[q];
-    }
-    report_.criterion = std::sqrt(r2) * scale;
-    if (report_.criterion < params_.tolerance) {
-      converged = true;
-      break;
-    }
-    if (k == params_.max_iterations) break;
-    // Relaxation of the interface displacements.
-    if (params_.relaxation == Relaxation::kNone) {
-      omega = 1.0;
-    } else if (params_.relaxation == Relaxation::kAitken && k > 1) {
-      // omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2 (Irons-Tuck, as in Kuettler &
-      // Wall).
-      double num = 0.0, den = 0.0;
-      for (std::size_t q = 0; q < n; ++q) {
-        const double dr = residual_[q] - residual_before_[q];
-        num += residual_before_[q] * dr;
-        den += dr * dr;
-      }
-      if (den > 0.0) omega = -omega * num / den;
-    }
-    for (std::size_t q = 0; q < n; ++q) d_ps_[q] += omega * residual_[q];
-    residual_before_ = residual_;
+    check_convergence(k, scale, converged, omega);
   }
-  if (!converged) {
-    if (!params_.continue_at_max) {
-      fail(
-          "coupling did not converge at step {} (t = {:.9g} s): criterion {:.6g} m/s after {} iterations, "
-          "epsilon {:.6g} (raise coupling.max_iterations, use relaxation, or set coupling.on_max_iterations: "
-          "continue)",
-          powder_.step_count(), powder_.time(), report_.criterion, report_.iterations, params_.tolerance);
-    }
-    report_.at_cap = true;
-  }
+  if (!converged) fail_unconverged();
 
   // Accept: the powder ends its step with the last face forces, the structure commits their solution.
   t0 = Clock::now();
@@ -183,29 +196,123 @@ const CouplingStepReport& CoupledSystem::step() {
   powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
   faces_.commit();
   statistics_.particle_seconds += seconds_since(t0);
-  t0 = Clock::now();
+  accept(faces_.wall_work());
+  return report_;
+}
+
+void CoupledSystem::run_substeps(const std::vector<double>& d_ps, double* wall_work) {
+  const int m = params_.substeps;
+  const double dt = powder_.params().dt;
+  const auto& surface = faces_.surface();
+  const std::size_t n_nodes = surface.n_nodes();
+  // The trapezoidal rule over the step's m powder steps, f_0 being the last evaluation of the step before
+  // (the faces' state at the start of this one): the impulse velocity Verlet gives the particles.
+  node_force_sum_.resize(n_nodes);
+  {
+    const auto& first = faces_.node_force();
+    for (std::size_t k = 0; k < n_nodes; ++k) node_force_sum_[k] = 0.5 * first[k];
+  }
+  for (std::size_t k = 0; k < n_nodes; ++k) {
+    const Vec3 d0{d_start_[3 * k], d_start_[3 * k + 1], d_start_[3 * k + 2]};
+    const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
+    node_step_[k] = (1.0 / m) * (d1 - d0);
+  }
+  *wall_work = 0.0;
+  for (int j = 1; j <= m; ++j) {
+    auto t0 = Clock::now();
+    powder_.begin_step();
+    statistics_.particle_seconds += seconds_since(t0);
+    t0 = Clock::now();
+    const double fraction = static_cast<double>(j) / m;
+    for (std::size_t k = 0; k < n_nodes; ++k) {
+      const Vec3 d0{d_start_[3 * k], d_start_[3 * k + 1], d_start_[3 * k + 2]};
+      const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
+      node_position_[k] = surface.reference[k] + (j == m ? d1 : d0 + fraction * (d1 - d0));
+    }
+    faces_.evaluate(powder_.particles(), node_position_, node_step_, dt, powder_.n_list_builds());
+    const auto& node_force = faces_.node_force();
+    const double weight = j == m ? 0.5 : 1.0;
+    for (std::size_t k = 0; k < n_nodes; ++k) node_force_sum_[k] += weight * node_force[k];
+    statistics_.face_seconds += seconds_since(t0);
+    t0 = Clock::now();
+    add_face_forces();
+    powder_.finish_step();
+    powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
+    *wall_work += faces_.wall_work();
+    faces_.commit();
+    statistics_.particle_seconds += seconds_since(t0);
+  }
+  std::fill(trial_force_.begin(), trial_force_.end(), 0.0);
+  const auto& nodes = surface.nodes;
+  for (std::size_t k = 0; k < n_nodes; ++k)
+    for (int c = 0; c < 3; ++c) trial_force_[3 * nodes[k] + c] = node_force_sum_[k][c] / m;
+}
+
+const CouplingStepReport& CoupledSystem::substepped_step() {
+  const double h = structure_.params().dt;
+  report_ = CouplingStepReport{};
+  predict(h);
+  const std::size_t n = d_start_.size();
+  // The start-of-step states, for retries; copy-assigned, so that their storage is reused.
+  auto t0 = Clock::now();
+  if (!saved_powder_) {
+    saved_powder_ = std::make_unique<dem::DemSystem>(powder_);
+    saved_faces_ = std::make_unique<FaceContactField>(faces_);
+  } else {
+    *saved_powder_ = powder_;
+    *saved_faces_ = faces_;
+  }
+  statistics_.restore_seconds += seconds_since(t0);
+
+  const double scale = 1.0 / (h * std::sqrt(static_cast<double>(n)));
+  double omega = params_.relaxation_factor;
+  bool converged = false;
+  double wall_work = 0.0;
+  for (int k = 1; k <= params_.max_iterations && !converged; ++k) {
+    if (k > 1) {
+      t0 = Clock::now();
+      powder_ = *saved_powder_;
+      faces_ = *saved_faces_;
+      statistics_.restore_seconds += seconds_since(t0);
+    }
+    run_substeps(d_ps_, &wall_work);
+    t0 = Clock::now();
+    const fem::StepReport& newton = structure_.solve_step(trial_force_, fem::InterfaceTiming::kStepMean);
+    statistics_.structure_seconds += seconds_since(t0);
+    report_.structural_iterations += newton.iterations;
+    report_.iterations = k;
+    check_convergence(k, scale, converged, omega);
+  }
+  if (!converged) fail_unconverged();
+  accept(wall_work);
+  return report_;
+}
+
+void CoupledSystem::accept(double step_wall_work) {
+  auto t0 = Clock::now();
   structure_.commit_step();
   statistics_.structure_seconds += seconds_since(t0);
 
-  // Interface work on the structure by the trapezoidal rule, as the structure books external work.
+  // Interface work on the structure as the structure books it: by the trapezoidal rule for forces at the
+  // step's end, as the mean force times the displacement for multi-rate steps.
   const auto& nodes = faces_.surface().nodes;
   const fem::StructureState& now = structure_.state();
+  const bool mean = params_.substeps > 1;
   double work = 0.0;
   for (std::size_t k = 0; k < nodes.size(); ++k)
     for (int c = 0; c < 3; ++c) {
       const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-      work +=
-          0.5 * (interface_force_[dof] + trial_force_[dof]) * (now.displacement[dof] - d_start_[3 * k + c]);
+      const double f = mean ? trial_force_[dof] : 0.5 * (interface_force_[dof] + trial_force_[dof]);
+      work += f * (now.displacement[dof] - d_start_[3 * k + c]);
     }
   interface_energy_.work_on_structure += work;
-  interface_energy_.work_on_particles += faces_.wall_work();
+  interface_energy_.work_on_particles += step_wall_work;
   interface_force_.swap(trial_force_);
 
   ++statistics_.n_steps;
   statistics_.n_iterations += report_.iterations;
   statistics_.max_iterations = std::max(statistics_.max_iterations, report_.iterations);
   if (report_.at_cap) ++statistics_.n_steps_at_cap;
-  return report_;
 }
 
 dem::EnergyLedger CoupledSystem::powder_energy() const {

@@ -21,7 +21,20 @@
 // On convergence the structure commits the solution for f^k and the powder ends its step with f^k; the
 // interface forces enter the generalized-alpha balance like any external force, weighted
 // (1 - alpha_f) at t_{n+1} and alpha_f at t_n.
+//
+// Multi-rate stepping (`substeps` = m > 1): one structural step of h = m dt spans m powder steps of dt. In
+// iteration k the powder runs its m steps from the start-of-step state with the faces moving linearly from
+// d_n to d_ps^k, at the constant velocity (d_ps^k - d_n) / h, and f^k is the mean face force over the step
+// by the trapezoidal rule over its m + 1 evaluations (the first is the last of the step before): the impulse
+// velocity Verlet gives the particles over the step, divided by h. The structure takes
+// it as the step's mean force (fem::InterfaceTiming::kStepMean), not as a force at t_{n+1}. The criterion
+// uses h in place of dt, the predictor d_n + h v_n + h^2/2 a_n. A retry restores the powder and its face
+// contacts from copies taken at the start of the step, so every iteration replays the same m steps. The work
+// the faces do on the particles over the step, sum_j (f_{j-1} + f_j) / 2 . (d_ps - d_n) / m = f^k . (d_ps -
+// d_n), is the structure's work with f^k held over the step, which is how it books it. m = 1 is the
+// single-rate step above.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +60,7 @@ struct CouplingParams {
   Relaxation relaxation = Relaxation::kNone;
   double relaxation_factor = 1.0;  ///< the fixed factor, or Aitken's first factor of every step
   bool full_reevaluation = false;  ///< restart the whole particle step each iteration (reference)
+  int substeps = 1;                ///< powder steps per structural step (multi-rate stepping)
 };
 
 /// What one coupled step did.
@@ -66,6 +80,7 @@ struct CouplingStatistics {
   double particle_seconds = 0.0;   ///< begin_step, finish_step
   double face_seconds = 0.0;       ///< particle-face contacts
   double structure_seconds = 0.0;  ///< solve_step, commit_step
+  double restore_seconds = 0.0;    ///< multi-rate: copies of the powder and face state for retries
   double mean_iterations() const { return n_steps > 0 ? double(n_iterations) / double(n_steps) : 0.0; }
 };
 
@@ -84,8 +99,8 @@ class CoupledSystem {
   CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& structure, InterfaceSurface interface,
                 const CouplingParams& params, double face_friction = -1.0);
 
-  /// One coupled step. Throws pdamp::Error with the step, time and criterion at the iteration cap unless
-  /// continue_at_max is set (then report().at_cap).
+  /// One coupled step: one structural step, `substeps` powder steps. Throws pdamp::Error with the step, time
+  /// and criterion at the iteration cap unless continue_at_max is set (then report().at_cap).
   const CouplingStepReport& step();
 
   const CouplingStepReport& report() const { return report_; }
@@ -112,6 +127,17 @@ class CoupledSystem {
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
   void assemble_interface_force(std::vector<double>& f) const;
   void add_face_forces();
+  /// Multi-rate: the powder's `substeps` steps with the faces moving linearly from d_start_ to d_ps; the mean
+  /// interface force into trial_force_, the faces' work on the particles into *wall_work.
+  void run_substeps(const std::vector<double>& d_ps, double* wall_work);
+  void check_convergence(int k, double scale, bool& converged, double& omega);
+  void predict(double h);
+  fem::InterfaceTiming interface_timing() const {
+    return params_.substeps > 1 ? fem::InterfaceTiming::kStepMean : fem::InterfaceTiming::kAtStepEnd;
+  }
+  void fail_unconverged();
+  const CouplingStepReport& substepped_step();
+  void accept(double step_wall_work);
 
   dem::DemSystem& powder_;
   fem::StructuralDynamics& structure_;
@@ -123,6 +149,9 @@ class CoupledSystem {
   std::vector<double> interface_force_, trial_force_;
   std::vector<Vec3> node_position_, node_step_;
   std::vector<double> d_start_, d_ps_, d_new_, residual_, residual_before_;
+  std::vector<Vec3> node_force_sum_;
+  std::unique_ptr<dem::DemSystem> saved_powder_;  // multi-rate: the start-of-step states for retries
+  std::unique_ptr<FaceContactField> saved_faces_;
 };
 
 }  // namespace pdamp::coupling

@@ -113,6 +113,79 @@ void DemSystem::set_wall_motion(std::size_t w, WallMotion motion) {
   walls_[w].motion = std::move(motion);
 }
 
+void DemSystem::add_particles(const std::vector<ParticleInit>& particles) {
+  const double energy_before = energy().current_total();
+  const std::size_t n_before = particles_.size();
+  PDAMP_REQUIRE(n_before + particles.size() < (1u << 31) / 3, "{} particles: one engine holds fewer than {}",
+                n_before + particles.size(), (1u << 31) / 3);
+  std::vector<Index> previous(n_before + particles.size(), kNoIndex);
+  for (Index i = 0; i < n_before; ++i) previous[i] = i;
+  for (const ParticleInit& q : particles) {
+    particles_.add(q, params_.density);
+    has_kinematic_ = has_kinematic_ || q.kinematic;
+  }
+  reindex(previous, n_before, energy_before);
+}
+
+void DemSystem::remove_particles(const std::vector<std::uint64_t>& ids) {
+  const double energy_before = energy().current_total();
+  const Index n_before = particles_.size();
+  std::vector<std::uint8_t> gone(n_before, 0);
+  {
+    std::vector<std::uint64_t> sorted_ids = ids;
+    std::sort(sorted_ids.begin(), sorted_ids.end());
+    std::size_t found = 0;
+    for (Index i = 0; i < n_before; ++i) {
+      if (std::binary_search(sorted_ids.begin(), sorted_ids.end(), particles_.id[i])) gone[i] = 1, ++found;
+    }
+    PDAMP_REQUIRE(found == sorted_ids.size() &&
+                      std::adjacent_find(sorted_ids.begin(), sorted_ids.end()) == sorted_ids.end(),
+                  "remove_particles: {} ids given, {} distinct particles found", ids.size(), found);
+  }
+  std::vector<Index> keep;
+  for (Index i = 0; i < n_before; ++i)
+    if (!gone[i]) keep.push_back(i);
+  particles_.permute(keep);  // keeps the first keep.size() entries of every array
+  for (auto* v : {&particles_.position, &particles_.velocity, &particles_.angular_velocity, &particles_.force,
+                  &particles_.torque})
+    v->resize(keep.size());
+  for (auto* v :
+       {&particles_.radius, &particles_.mass, &particles_.inverse_mass, &particles_.inverse_inertia})
+    v->resize(keep.size());
+  particles_.id.resize(keep.size());
+  particles_.kinematic.resize(keep.size());
+  reindex(keep, n_before, energy_before);
+}
+
+void DemSystem::reindex(const std::vector<Index>& previous_index, std::size_t n_before,
+                        double energy_before) {
+  const std::size_t n = particles_.size();
+  const std::size_t n_walls = walls_.size();
+  // Wall histories, [w * n + i], re-laid out for the new count.
+  std::vector<ContactHistory> history(n_walls * n);
+  std::vector<std::uint8_t> active(n_walls * n, 0);
+  std::vector<RollingHistory> roll(wall_rolling_.empty() ? 0 : n_walls * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Index from = previous_index[i];
+    if (from == kNoIndex) continue;
+    for (std::size_t w = 0; w < n_walls; ++w) {
+      history[w * n + i] = wall_history_[w * n_before + from];
+      active[w * n + i] = wall_active_[w * n_before + from];
+      if (!roll.empty()) roll[w * n + i] = wall_rolling_[w * n_before + from];
+    }
+  }
+  wall_history_.swap(history);
+  wall_active_.swap(active);
+  wall_rolling_.swap(roll);
+  // The list's pair indices are those of the previous set: map through previous_index at the rebuild.
+  index_at_build_ = previous_index;
+  rebuild_neighbour_list();
+  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
+  (this->*compute_initial_)(0.0);
+  accumulated_.initial_total += energy().current_total() - energy_before;
+}
+
 Index DemSystem::index_of(std::uint64_t id) const {
   const auto& ids = particles_.id;
   return static_cast<Index>(std::find(ids.begin(), ids.end(), id) - ids.begin());
@@ -210,7 +283,11 @@ void DemSystem::rebuild_neighbour_list() {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
     for (Index a = 0; a < n; ++a) {
       for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
-        const Index old_a = sorted.order[a], old_b = sorted.order[pairs_.partners[k]];
+        Index old_a = sorted.order[a], old_b = sorted.order[pairs_.partners[k]];
+        if (!index_at_build_.empty()) {
+          old_a = index_at_build_[old_a], old_b = index_at_build_[old_b];
+          if (old_a == kNoIndex || old_b == kNoIndex) continue;  // a new particle: no history yet
+        }
         const Index row = std::min(old_a, old_b), partner = std::max(old_a, old_b);
         const auto begin = old_pairs.partners.begin() + old_pairs.offsets[row];
         const auto end = old_pairs.partners.begin() + old_pairs.offsets[row + 1];
@@ -226,6 +303,7 @@ void DemSystem::rebuild_neighbour_list() {
       }
     }
   }
+  index_at_build_.clear();
   slab_sums_.resize(n_slabs());
   for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
 

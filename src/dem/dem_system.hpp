@@ -75,6 +75,14 @@ class DemSystem {
   /// the powder has settled. The wall must not jump: the new motion's displacement at the current time must
   /// equal the old one (checked to 1e-12 m).
   void set_wall_motion(std::size_t w, WallMotion motion);
+  /// Adds particles between steps (a deposition layer, say), with the material density of the params. The
+  /// neighbour list is rebuilt at once, keeping every existing pair's history, and the forces at the current
+  /// positions are recomputed (histories not advanced, nothing booked), so that the next step starts from a
+  /// consistent state. The ledger's initial total grows by the energy added: the closure is unchanged.
+  void add_particles(const std::vector<ParticleInit>& particles);
+  /// Removes the particles with the given ids (unknown ids are an error) between steps, with their pair and
+  /// wall histories; the survivors keep theirs. Forces and ledger as for add_particles.
+  void remove_particles(const std::vector<std::uint64_t>& ids);
   /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests). Choose
   /// before the first step: the reference kernel leaves the stored gaps of pairs that stay apart untouched,
   /// which the batch kernel's ledger would read.
@@ -130,6 +138,9 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// After the particle set changed: wall histories re-laid out, the list rebuilt, forces recomputed, ledger
+  /// adjusted. `previous_index[k]` is the index particle k had before (kNoIndex for a new particle).
+  void reindex(const std::vector<Index>& previous_index, std::size_t n_before, double energy_before);
   /// Thread t's block of slabs (of n_threads): contiguous, starting at an even slab.
   std::pair<std::size_t, std::size_t> slab_block(int t, int n_threads) const;
   /// The particles of thread t's block of slabs (of n_threads), the unit of the integration sweeps.
@@ -162,7 +173,10 @@ class DemSystem {
   std::vector<Index> pair_partner_;           ///< j of each pair
   PairHistoryColumns pair_history_;
   std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
-  PairList spare_pairs_;                      ///< the previous list and histories, kept for their storage
+  /// Set between a change of the particle set and the next list build: the index each particle had when the
+  /// current list was built (kNoIndex for a new one); empty when the set has not changed.
+  std::vector<Index> index_at_build_;
+  PairList spare_pairs_;  ///< the previous list and histories, kept for their storage
   PairHistoryColumns spare_history_;
   std::vector<RollingHistory> spare_rolling_;
   std::vector<std::uint32_t> spare_eval_;

@@ -10,6 +10,7 @@
 namespace pdamp::dem {
 
 using Index = std::uint32_t;
+inline constexpr Index kNoIndex = ~Index{0};
 
 /// The state and constants of one particle, used to add particles and in tests.
 struct ParticleInit {

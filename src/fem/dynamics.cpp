@@ -93,7 +93,7 @@ void StructuralDynamics::damping_force(std::span<const double> v, std::span<doub
 }
 
 void StructuralDynamics::set_initial_state(std::span<const double> d, std::span<const double> v, double t,
-                                           std::span<const double> interface_force) {
+                                           std::span<const double> interface_force, InterfaceTiming timing) {
   const std::int32_t n = model_.n_full_dofs();
   for (auto span : {d, v, interface_force})
     PDAMP_REQUIRE(span.empty() || static_cast<std::int32_t>(span.size()) == n,
@@ -111,7 +111,8 @@ void StructuralDynamics::set_initial_state(std::span<const double> d, std::span<
   }
   evaluate_internal_force(s.displacement, s.internal_force, &s.strain_energy);
   model_.external_force(t, s.external_force);
-  if (!interface_force.empty())
+  const bool carried = timing == InterfaceTiming::kAtStepEnd;
+  if (!interface_force.empty() && carried)
     for (std::int32_t k = 0; k < n; ++k) s.external_force[k] += interface_force[k];
   damping_force(s.velocity, damping_force_);
   // M a0 = F_ext - F_int - C v0 on the free DOFs.
@@ -120,7 +121,8 @@ void StructuralDynamics::set_initial_state(std::span<const double> d, std::span<
   double rhs_norm = 0.0;
   for (std::size_t q = 0; q < free_to_full.size(); ++q) {
     const std::int32_t k = free_to_full[q];
-    rhs[q] = s.external_force[k] - s.internal_force[k] - damping_force_[k];
+    rhs[q] = s.external_force[k] - s.internal_force[k] - damping_force_[k] +
+             (!interface_force.empty() && !carried ? interface_force[k] : 0.0);
     rhs_norm = std::max(rhs_norm, std::abs(rhs[q]));
   }
   std::fill(s.acceleration.begin(), s.acceleration.end(), 0.0);
@@ -183,7 +185,8 @@ double StructuralDynamics::residual(const StructureState& start, StructureState&
   double r2 = 0.0, ext2 = 0.0, inertia2 = 0.0, int2 = 0.0;
   for (std::size_t q = 0; q < free_to_full.size(); ++q) {
     const std::int32_t k = free_to_full[q];
-    const double f_ext = m.weighted_force(start.external_force[k], next.external_force[k]);
+    const double f_ext = m.weighted_force(start.external_force[k], next.external_force[k]) +
+                         (mean_force_.empty() ? 0.0 : mean_force_[k]);
     const double f_int = m.weighted_force(start.internal_force[k], next.internal_force[k]);
     const double r = f_ext - inertia_[k] - f_int - (damped ? damping_force_[k] : 0.0);
     residual_free_[q] = r;
@@ -193,7 +196,8 @@ double StructuralDynamics::residual(const StructureState& start, StructureState&
   return std::sqrt(r2);
 }
 
-const StepReport& StructuralDynamics::solve_step(std::span<const double> interface_force) {
+const StepReport& StructuralDynamics::solve_step(std::span<const double> interface_force,
+                                                 InterfaceTiming timing) {
   const auto step_start = Clock::now();
   const std::int32_t n = model_.n_full_dofs();
   PDAMP_REQUIRE(interface_force.empty() || static_cast<std::int32_t>(interface_force.size()) == n,
@@ -208,7 +212,10 @@ const StepReport& StructuralDynamics::solve_step(std::span<const double> interfa
   // Time from the step count, so that long runs do not accumulate round-off in t.
   next.time = start_time_ + static_cast<double>(next.step) * dt;
   model_.external_force(next.time, next.external_force);
-  if (!interface_force.empty())
+  mean_force_.clear();
+  if (timing == InterfaceTiming::kStepMean)
+    mean_force_.assign(interface_force.begin(), interface_force.end());
+  else if (!interface_force.empty())
     for (std::int32_t k = 0; k < n; ++k) next.external_force[k] += interface_force[k];
 
   const auto free_to_full = model_.free_to_full();
@@ -275,7 +282,9 @@ const StepReport& StructuralDynamics::solve_step(std::span<const double> interfa
   double ke = 0.0, work = 0.0;
   for (std::int32_t j = 0; j < n; ++j) {
     ke += next.velocity[j] * inertia_[j];
-    work += 0.5 * (s.external_force[j] + next.external_force[j]) * (next.displacement[j] - s.displacement[j]);
+    work += (0.5 * (s.external_force[j] + next.external_force[j]) +
+             (mean_force_.empty() ? 0.0 : mean_force_[j])) *
+            (next.displacement[j] - s.displacement[j]);
   }
   next.kinetic_energy = 0.5 * ke;
   next.external_work = s.external_work + work;

@@ -22,6 +22,11 @@
 // called any number of times (each call restarts from the committed state). commit_step() accepts the
 // last solution; the interface force then becomes the t_n force of the next step, entering the balance
 // as (1-alpha_f) F(t_{n+1}) + alpha_f F(t_n) like every external force.
+// InterfaceTiming::kStepMean instead takes f_interface as the mean force over the step (an impulse / dt,
+// as a multi-rate powder delivers it): it enters the balance at t_{n+1-alpha_f} with weight 1 and is not
+// carried into the next step, and its work is f_interface . (d_{n+1} - d_n). A mean force is centred at
+// t_{n+1/2}, within (alpha_f - 1/2) dt = 0.06 dt of the balance point for rho_inf = 0.8, where the
+// alpha_f-weighted mix of the means of two steps would lag it by alpha_f dt.
 //
 // Energies per state: kinetic 0.5 v.M v, strain int (S:E)/2 dV, and the external work by the
 // trapezoidal rule W_{n+1} = W_n + (F_ext(t_n) + F_ext(t_{n+1}))/2 . (d_{n+1} - d_n) (interface forces
@@ -83,6 +88,12 @@ struct StructureState {
   Vec3 node_velocity(std::int32_t node) const;
 };
 
+/// How solve_step() and set_initial_state() read the interface force (see the header).
+enum class InterfaceTiming {
+  kAtStepEnd,  ///< the force at t_{n+1}, weighted like every external force
+  kStepMean,   ///< the mean force over the step, with weight 1 at the balance point
+};
+
 /// What one call of solve_step did.
 struct StepReport {
   int iterations = 0;
@@ -109,13 +120,16 @@ class StructuralDynamics {
 
   /// Resets the state to displacement d and velocity v (full-size; empty spans mean zero) at time t,
   /// with the acceleration from M a = F_ext(t) + f_interface - F_int(d) - C v.
+  /// With kStepMean the interface force enters only the initial acceleration, not external_force.
   void set_initial_state(std::span<const double> d, std::span<const double> v, double t = 0.0,
-                         std::span<const double> interface_force = {});
+                         std::span<const double> interface_force = {},
+                         InterfaceTiming timing = InterfaceTiming::kAtStepEnd);
 
   /// Solves step n -> n+1 from the committed state with the interface force at t_{n+1} (full-size
   /// nodal forces [N]; empty = zero). Does not commit; the result is trial(). Throws pdamp::Error with
   /// the step, time and residual history if Newton does not converge (the committed state is kept).
-  const StepReport& solve_step(std::span<const double> interface_force = {});
+  const StepReport& solve_step(std::span<const double> interface_force = {},
+                               InterfaceTiming timing = InterfaceTiming::kAtStepEnd);
   /// Makes the last trial the committed state.
   void commit_step();
   /// solve_step + commit_step.
@@ -148,6 +162,7 @@ class StructuralDynamics {
   // scratch, full-size unless named _free
   std::vector<double> weighted_external_, weighted_acceleration_, inertia_, damping_force_, velocity_mix_;
   std::vector<double> residual_free_, increment_free_, scratch_free_, scratch2_free_;
+  std::vector<double> mean_force_;  // kStepMean: the interface force of the step being solved, else empty
 
   void evaluate_internal_force(std::span<const double> d, std::span<double> f, double* energy);
   void refactor(std::span<const double> d);

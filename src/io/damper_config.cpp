@@ -16,6 +16,9 @@
 
 namespace pdamp::io {
 
+/// Powder steps per structural step when the case does not say (docs/coupling.md, "Multi-rate stepping").
+constexpr std::int64_t kDefaultSubsteps = 1;
+
 Vec3 orientation_gravity(const std::string& orientation, double g) {
   if (orientation == "upright") return {0.0, 0.0, -g};
   if (orientation == "upside_down") return {0.0, 0.0, g};
@@ -245,7 +248,11 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   if (cp.relaxation_factor > 1.0)
     coupling.fail("relaxation_factor", fmt::format("{}, must be in (0, 1]", cp.relaxation_factor));
   cp.full_reevaluation = coupling.choice("reevaluation", "faces", {"faces", "full"}) == "full";
+  cp.substeps = static_cast<int>(coupling.integer("substeps", kDefaultSubsteps, 1));
+  if (cp.substeps > 1 && cp.full_reevaluation)
+    coupling.fail("reevaluation", "full, only with substeps: 1 (multi-rate steps always replay the powder)");
   coupling.finish();
+  d.dynamics.dt = cp.substeps * d.powder.dt;  // one structural step per `substeps` powder steps
 
   MapReader neighbour = top.map("neighbour", false);
   d.powder.skin = neighbour.number("skin", 0.2 * r_min, greater_than(0.0));
@@ -289,6 +296,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   derived["cavity_max"] = std::vector<double>{config.cavity_hi.x, config.cavity_hi.y, config.cavity_hi.z};
   derived["packing_density"] = config.packing_density;
   derived["n_steps"] = scenario::step_count(d.duration, d.dynamics.dt);
+  derived["structure_dt"] = d.dynamics.dt;
+  derived["powder_steps"] = scenario::step_count(d.duration, d.dynamics.dt) * d.coupling.substeps;
   return config;
 }
 

@@ -58,7 +58,7 @@ struct Coupled {
           const CouplingParams& cp = {}, double rho_inf = 0.8, bool tight_newton = true) {
     model = std::make_unique<fem::StructuralModel>(std::move(mesh), sp);
     fem::DynamicsParams dyn;
-    dyn.dt = kDt;
+    dyn.dt = cp.substeps * kDt;
     dyn.rho_inf = rho_inf;
     if (tight_newton) {  // for the static comparisons; the filled box runs with the defaults users get
       dyn.newton.residual_tolerance = 1e-8;
@@ -168,15 +168,18 @@ TEST(Coupling, StiffHeavyBlockReboundsLikeAPlaneWall) {
   std::printf("restitution: plane wall %.6f, stiff FE block %.6f\n", wall, stiff);
 }
 
-/// Largest deviation of the total momentum, relative to the initial, of a particle hitting a free block.
-double free_block_momentum_error(double rho_inf) {
+/// Largest deviation of the total momentum, relative to the initial, of a particle hitting a free block; the
+/// deviation at the end, long after the contact, in *final.
+double free_block_momentum_error(double rho_inf, int substeps = 1, double* final = nullptr) {
   // An unsupported 3 x 3 x 2 mm steel block hit at 1 m/s by a 1 mm particle; no gravity.
   const fem::Mesh mesh = fem::make_box_mesh(fem::BoxMeshParams{{0.003, 0.003, 0.002}, {}, 0.001});
   fem::StructureParams sp;
   sp.dirichlet.clear();
   const double r = 0.5e-3, v0 = 1.0;
+  CouplingParams cp;
+  cp.substeps = substeps;
   Coupled c(mesh, sp, "z_max", powder_params(0.4, 0.4, {}),
-            {particle(1, {0.0016, 0.0014, 0.002 + r + 1e-7}, r, {0, 0, -v0})}, {}, rho_inf);
+            {particle(1, {0.0016, 0.0014, 0.002 + r + 1e-7}, r, {0, 0, -v0})}, cp, rho_inf);
   auto momentum = [&c]() {
     const auto& v = c.structure->state().velocity;
     std::vector<double> mv(v.size());
@@ -186,11 +189,12 @@ double free_block_momentum_error(double rho_inf) {
   };
   const Vec3 before = momentum();
   double worst = 0.0;
-  for (int k = 0; k < 400; ++k) {
+  for (int k = 0; k < 400 / substeps; ++k) {
     c.system->step();
     worst = std::max(worst, norm(momentum() - before));
   }
   EXPECT_GT(c.particles().velocity[0].z, -0.9 * v0);  // it did hit the block
+  if (final) *final = norm(momentum() - before) / norm(before);
   return worst / norm(before);
 }
 
@@ -200,6 +204,23 @@ TEST(Coupling, FreeBlockKeepsTheTotalMomentum) {
   EXPECT_LT(undamped, 0.01);
   std::printf("free block: largest momentum deviation %.3e of the initial (rho_inf 0.8), %.3e (rho_inf 1)\n",
               paper, undamped);
+}
+
+TEST(Coupling, MultiRateFreeBlockKeepsTheTotalMomentum) {
+  // Four powder steps per structural step, the 37 us contact in under four structural steps: the structure
+  // receives the powder's impulse exactly (rho_inf 1, the trapezoidal rule, has no lag of its own). With
+  // rho_inf 0.8 the generalized-alpha accelerations lag the force while the contact lasts and catch up
+  // after it.
+  double final = 0.0;
+  const double paper = free_block_momentum_error(0.8, 4, &final),
+               undamped = free_block_momentum_error(1.0, 4);
+  EXPECT_LT(undamped, 1e-9);
+  EXPECT_LT(paper, 0.03);
+  EXPECT_LT(final, 1e-6);
+  std::printf(
+      "free block, 4 substeps: largest momentum deviation %.3e (rho_inf 0.8, %.3e at the end), %.3e (rho_inf "
+      "1)\n",
+      paper, final, undamped);
 }
 
 /// A clamped 6 x 6 x 40 mm box with a 4 x 4 x 36 mm cavity filled by 4 x 4 x 36 particles of radius
@@ -238,6 +259,7 @@ struct RunResult {
   CouplingStatistics statistics;
   dem::EnergyLedger ledger;
   InterfaceEnergy interface;
+  double ledger_closure = 0.0;
 };
 
 RunResult run_filled_box(const CouplingParams& cp, int steps) {
@@ -249,6 +271,7 @@ RunResult run_filled_box(const CouplingParams& cp, int steps) {
     c.system->step();
     run.monitor.push_back(c.structure->state().node_displacement(monitor).x);
   }
+  run.ledger_closure = c.system->powder_energy().closure();
   run.positions.resize(c.particles().size());
   for (dem::Index i = 0; i < c.particles().size(); ++i)
     run.positions[c.particles().id[i]] = c.particles().position[i];
@@ -317,6 +340,82 @@ TEST(Coupling, InterfaceWorkBalancesAndThePowderLedgerCloses) {
       "interface work on particles %.6e J, on structure %.6e J (sum %.3e); powder dissipated %.6e J, "
       "closure %.3e J\n",
       on_particles, on_structure, on_particles + on_structure, dissipated, run.ledger.closure());
+}
+
+/// The monitor's x displacement at every step of the filled box's structure alone (no powder), dt = m kDt.
+std::vector<double> empty_box_monitor(int m, int n_steps) {
+  const fem::StructuralModel model(FilledBox::mesh(), FilledBox::structure());
+  fem::DynamicsParams dyn;
+  dyn.dt = m * kDt;
+  fem::StructuralDynamics structure(model, dyn);
+  const std::int32_t monitor = model.mesh().single_node("monitor");
+  std::vector<double> u;
+  for (int k = 0; k < n_steps; ++k) {
+    structure.advance();
+    u.push_back(structure.state().node_displacement(monitor).x);
+  }
+  return u;
+}
+
+/// Largest |a - b| at the common times (every 4 kDt) of histories a (every m kDt) and b (every kDt).
+double deviation_at_common_times(const std::vector<double>& a, int m, const std::vector<double>& b) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if ((k + 1) * m % 4 == 0) worst = std::max(worst, std::abs(a[k] - b[(k + 1) * m - 1]));
+  return worst;
+}
+
+// Multi-rate stepping against the single-rate history: one structural step per 2 and per 4 powder steps
+// against one per step, compared at the common times over the load, the release and a free oscillation (480
+// powder steps, 1.4 periods of the 3 kHz first mode). The structure alone, run at the same two time steps,
+// deviates from its own fine history by its time-discretisation error; the coupled runs must deviate by no
+// more than that, and less for the smaller step: the coupling adds no error of its own beyond the structure's
+// step.
+TEST(Coupling, MultiRateHistoryDeviatesNoMoreThanTheStructuresOwnStep) {
+  const int n_steps = 480;
+  std::vector<RunResult> runs;
+  std::vector<std::vector<double>> empty;
+  for (int m : {1, 2, 4}) {
+    CouplingParams cp;
+    cp.substeps = m;
+    runs.push_back(run_filled_box(cp, n_steps / m));
+    empty.push_back(empty_box_monitor(m, n_steps / m));
+  }
+  double amplitude = 0.0;
+  for (double u : runs[0].monitor) amplitude = std::max(amplitude, std::abs(u));
+  const double e2 = deviation_at_common_times(runs[1].monitor, 2, runs[0].monitor);
+  const double e4 = deviation_at_common_times(runs[2].monitor, 4, runs[0].monitor);
+  const double s2 = deviation_at_common_times(empty[1], 2, empty[0]);
+  const double s4 = deviation_at_common_times(empty[2], 4, empty[0]);
+  EXPECT_GT(amplitude, 1e-8);
+  EXPECT_GT(e2, 0.0);
+  EXPECT_LT(e2, e4);
+  EXPECT_LT(e2, 1.2 * s2);
+  EXPECT_LT(e4, 1.2 * s4);
+  for (const RunResult& run : runs) {
+    EXPECT_LT(std::abs(run.ledger_closure), 2e-3 * run.ledger.dissipated_total());
+    EXPECT_LT(std::abs(run.interface.work_on_particles + run.interface.work_on_structure),
+              2e-3 * std::abs(run.interface.work_on_particles));
+  }
+  std::printf(
+      "multi-rate: monitor deviation from 1 substep: 2 substeps %.3e, 4 substeps %.3e of %.3e m; the empty "
+      "structure at 2 and 4 dt: %.3e, %.3e\n",
+      e2, e4, amplitude, s2, s4);
+}
+
+// A retry replays the same powder steps: with a tight tolerance every structural step takes several
+// iterations, and the powder's ledger still closes (a retry that did not restore the start-of-step state
+// would book the faces' dissipation and work twice).
+TEST(Coupling, MultiRateRetriesReplayTheSamePowderSteps) {
+  CouplingParams cp;
+  cp.substeps = 4;
+  cp.tolerance = 1e-7;
+  const RunResult run = run_filled_box(cp, 60);
+  EXPECT_GT(run.statistics.mean_iterations(), 2.0);
+  EXPECT_GT(run.ledger.dissipated_total(), 0.0);
+  EXPECT_LT(std::abs(run.ledger_closure), 2e-3 * run.ledger.dissipated_total());
+  std::printf("multi-rate retries: %.2f iterations per step, closure %.3e J of %.3e J dissipated\n",
+              run.statistics.mean_iterations(), run.ledger_closure, run.ledger.dissipated_total());
 }
 
 }  // namespace

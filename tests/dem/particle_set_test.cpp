@@ -1,0 +1,117 @@
+// Changing the particle set of a running engine (DemSystem::add_particles, remove_particles): the survivors
+// keep their pair and wall histories, the next step starts from consistent forces, and the energy ledger's
+// closure is unchanged by the operation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "dem_fixtures.hpp"
+
+namespace pdamp::dem {
+namespace {
+
+using testing::kDensity;
+using testing::make_box;
+using testing::make_law;
+using testing::make_params;
+using testing::make_store;
+
+ParticleInit sphere(std::uint64_t id, Vec3 x, double r, Vec3 v = {}) {
+  ParticleInit p;
+  p.id = id;
+  p.position = x;
+  p.velocity = v;
+  p.radius = r;
+  return p;
+}
+
+/// A small bed: particles on a jittered grid in a 4 x 4 mm box under gravity, left to settle.
+DemSystem settled_bed(ContactLaw law, int n_steps) {
+  std::vector<ParticleInit> grid;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::uint64_t id = 0;
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i)
+        grid.push_back(sphere(
+            id++,
+            {0.0005 + 0.001 * i + 3e-5 * u(rng), 0.0005 + 0.001 * j + 3e-5 * u(rng), 0.0005 + 0.001 * k},
+            0.00045 + 0.00004 * u(rng)));
+  DemSystem system(make_params(law, 2.5e-6, {0, 0, -9.81}, 5e-5), make_store(grid),
+                   make_box({0, 0, 0}, {0.004, 0.004, 0.02}, false, 0.4));
+  for (int s = 0; s < n_steps; ++s) system.step();
+  return system;
+}
+
+/// Force on the particle of the given id [N].
+Vec3 force_of(const DemSystem& system, std::uint64_t id) {
+  return system.particles().force[system.index_of(id)];
+}
+
+TEST(ParticleSet, RemovingAParticleKeepsTheOthersHistories) {
+  // A settled, frictional bed holds tangential springs in its contacts. Removing one particle of its top
+  // layer must leave every other contact as it was. The forces are recomputed at the current state after the
+  // change (full-step velocities in the dashpots), so the reference is the same recomputation without a
+  // removal (add_particles of nothing): the particles that did not touch the removed one get the same forces
+  // to round-off, and the springs keep their energy but for the removed particle's contacts.
+  DemSystem bed = settled_bed(make_law(0.4, 0.4), 20000);
+  DemSystem reference = bed;
+  reference.add_particles({});
+  const std::uint64_t removed = 90;  // top layer
+  const Index r = bed.index_of(removed);
+  const ParticleStore& p = bed.particles();
+  std::vector<std::uint64_t> untouched;
+  for (Index i = 0; i < p.size(); ++i)
+    if (i != r && norm(p.position[i] - p.position[r]) > p.radius[i] + p.radius[r] + 1e-4)
+      untouched.push_back(p.id[i]);
+  const double closure_before = bed.energy().closure();
+  const double spring_before = bed.energy().tangential_spring;
+  bed.remove_particles({removed});
+  ASSERT_EQ(bed.particles().size(), 95u);
+  EXPECT_EQ(bed.index_of(removed), bed.particles().size());
+  double scale = 0.0, worst = 0.0;
+  for (const std::uint64_t id : untouched) {
+    scale = std::max(scale, norm(force_of(reference, id)));
+    worst = std::max(worst, norm(force_of(bed, id) - force_of(reference, id)));
+  }
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT(worst, 1e-12 * scale);
+  EXPECT_GT(spring_before, 0.0);
+  EXPECT_GT(bed.energy().tangential_spring, 0.8 * spring_before);
+  EXPECT_LT(bed.energy().tangential_spring, 1.02 * spring_before);  // sliding springs re-capped at v_n
+  EXPECT_NEAR(bed.energy().closure(), closure_before, 1e-15);
+  for (int s = 0; s < 2000; ++s) bed.step();
+  EXPECT_LT(std::abs(bed.energy().closure() - closure_before), 1e-3 * bed.energy().dissipated_total());
+}
+
+TEST(ParticleSet, AddedLayerFallsOntoTheBedAndTheLedgerStillCloses) {
+  DemSystem bed = settled_bed(make_law(0.4, 0.4), 20000);
+  double top = 0.0;
+  for (Index i = 0; i < bed.particles().size(); ++i)
+    top = std::max(top, bed.particles().position[i].z + bed.particles().radius[i]);
+  const auto closure_before = bed.energy().closure();
+  const double dissipated_before = bed.energy().dissipated_total();
+  std::vector<ParticleInit> layer;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i)
+      layer.push_back(
+          sphere(1000 + 4 * j + i, {0.0005 + 0.001 * i, 0.0005 + 0.001 * j, top + 0.001}, 0.00045));
+  bed.add_particles(layer);
+  ASSERT_EQ(bed.particles().size(), 112u);
+  EXPECT_NEAR(bed.energy().closure(), closure_before, 1e-15);
+  for (int s = 0; s < 20000; ++s) bed.step();
+  // The layer has landed: the new particles rest on the bed (below their start, above the old top's base).
+  double lowest_new = 1.0;
+  for (Index i = 0; i < bed.particles().size(); ++i)
+    if (bed.particles().id[i] >= 1000) lowest_new = std::min(lowest_new, bed.particles().position[i].z);
+  EXPECT_LT(lowest_new, top + 0.001 - 0.0003);
+  EXPECT_GT(lowest_new, top - 0.002);
+  const double dissipated = bed.energy().dissipated_total() - dissipated_before;
+  EXPECT_GT(dissipated, 0.0);
+  EXPECT_LT(std::abs(bed.energy().closure() - closure_before), 1e-3 * dissipated);
+}
+
+}  // namespace
+}  // namespace pdamp::dem

@@ -18,11 +18,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "coupling/coupled_system.hpp"
 #include "dem/dem_system.hpp"
 #include "fem/dynamics.hpp"
@@ -134,6 +136,16 @@ int main(int argc, char** argv) {
     std::vector<dem::ParticleInit> particles;
     if (source.rfind("jammed:", 0) == 0) {
       particles = jammed_cavity_packing(std::atof(source.c_str() + 7), cavity_hi - cavity_lo, threads);
+      // PDAMP_WRITE_PACKING=FILE keeps the packing, as a CSV that `packing: {file: FILE}` reads.
+      if (const char* path = std::getenv("PDAMP_WRITE_PACKING")) {
+        std::FILE* f = std::fopen(path, "w");
+        if (f == nullptr) throw Error(fmt::format("cannot write {}", path));
+        fmt::print(f, "id,x,y,z,r\n");
+        for (const auto& p : particles)
+          fmt::print(f, "{},{:.17g},{:.17g},{:.17g},{:.17g}\n", p.id, p.position.x, p.position.y,
+                     p.position.z, p.radius);
+        std::fclose(f);
+      }
     } else {
       particles = io::read_particle_csv(source);
     }
@@ -208,6 +220,13 @@ int main(int argc, char** argv) {
         1e3 * structure.statistics().internal_force_seconds / n,
         1e3 * structure.statistics().solve_seconds / n, 1e3 * s.restore_seconds / n,
         coupled.faces().n_touching(), coupled.faces().near_wall_particles().size());
+    const coupling::FaceContactTimings& ft = coupled.faces().timings();
+    fmt::print(
+        "faces, per powder step: list builds {:.3f} ms ({} builds, engine {}), geometry {:.3f} ms, contacts "
+        "{:.3f} ms, reduction {:.3f} ms; {} candidate faces\n",
+        1e3 * ft.list_seconds / n, coupled.faces().n_list_builds(), powder.n_list_builds(),
+        1e3 * ft.geometry_seconds / n, 1e3 * ft.contact_seconds / n, 1e3 * ft.reduction_seconds / n,
+        coupled.faces().n_candidates());
   } catch (const std::exception& e) {
     fmt::print(stderr, "bench_coupled_step: {}\n", e.what());
     return 1;

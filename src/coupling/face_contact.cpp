@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -228,6 +229,19 @@ struct Candidate {
   std::int32_t face;
   QuadProjection projection;
 };
+/// Whether the centre p lies behind the face at its interior closest point q (the normal there by the
+/// right-hand rule, x_,xi x x_,eta, unnormalised: only its sign matters).
+bool behind_face(const QuadPatch& patch, const QuadProjection& q, const Vec3& p) {
+  if (q.feature != FaceFeature::interior) return false;
+  const Vec3 n = cross(patch.e_xi + q.eta * patch.e_xieta, patch.e_eta + q.xi * patch.e_xieta);
+  return dot(p - q.point, n) < 0.0;
+}
+
+/// Storage for one candidate that is not initialised (a particle fills a few of its 32 slots).
+union CandidateSlot {
+  Candidate c;
+  CandidateSlot() {}
+};
 
 }  // namespace
 
@@ -248,17 +262,40 @@ void FaceContactField::evaluate_entry(const dem::ParticleStore& particles, std::
   const double range = kAdhesion ? law.adhesion_distance : 0.0;
   const double reach = r + range;         // the interaction sphere
   const double search = reach + 0.5 * r;  // candidates, also to see contacts end
+  const double r2 = r * r;
+  // Whether the box [lo, hi] lies within r/2 of a committed contact point.
+  auto near_committed = [&](const Vec3& lo, const Vec3& hi) {
+    for (int b = 0; b < n_before; ++b) {
+      if (box_distance2({lo, hi}, before[b].point) < 0.25 * r2) return true;
+    }
+    return false;
+  };
   constexpr int kMaxCandidates = 32;
-  Candidate candidates[kMaxCandidates];
+  CandidateSlot slots[kMaxCandidates];
+  Candidate* const candidates = &slots[0].c;
+  static_assert(sizeof(CandidateSlot) == sizeof(Candidate));
   int n_candidates = 0;
   for (std::uint32_t k = near_.offsets[e]; k < near_.offsets[e + 1]; ++k) {
     const std::int32_t f = near_.faces[k];
     const FaceGeometry& face = face_geometry_[f];
-    // Cheap rejection by the face's bounding sphere.
-    const double limit = search + face.bound;
-    if (norm2(xp - face.patch.centre) > limit * limit) continue;
+    // Cheap rejection: the face's bounding box is farther than the search radius, so the face is too. For
+    // the walls of a box cavity, axis-aligned up to the deformation, the box is nearly the face itself.
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const double d = std::max({face.lo[c] - xp[c], xp[c] - face.hi[c], 0.0});
+      d2 += d * d;
+    }
+    if (d2 >= search * search) continue;
+    // Only two kinds of candidates can become contacts: those within r (or, the centre pushed through the
+    // face, behind it), and those continuing a committed contact, whose point lies within r/2 of the
+    // committed one. Any other is dropped here, before the projection where its box tells (the box's
+    // distance bounds the face's; "in front" by the plane through the face's centre, which decides alike
+    // wherever the face is nearer than r to that plane), else after it.
+    if (d2 > r2 && dot(xp - face.patch.centre, face.normal) >= 0.0 && !near_committed(face.lo, face.hi))
+      continue;
     const QuadProjection q = project_on_quad(face.corners, face.patch, xp);
     if (q.distance2 >= search * search) continue;
+    if (q.distance2 > r2 && !behind_face(face.patch, q, xp) && !near_committed(q.point, q.point)) continue;
     Candidate cand{f, q};
     if (n_candidates < kMaxCandidates) {
       candidates[n_candidates++] = cand;
@@ -314,16 +351,15 @@ void FaceContactField::evaluate_entry(const dem::ParticleStore& particles, std::
     const auto& nodes = surface_.faces[cand.face];
     const std::array<Vec3, 4>& corners = face_geometry_[cand.face].corners;
     const double d = std::sqrt(q.distance2);
+    const bool behind = behind_face(face_geometry_[cand.face].patch, q, xp);
     dem::ContactGeometry geo;
-    const Vec3 face_normal = quad_normal(corners, q.xi, q.eta);
-    if (q.feature == FaceFeature::interior && dot(xp - q.point, face_normal) < 0.0) {
-      geo.normal = -face_normal;  // the centre is behind the face: push it back out
-      geo.gap = -d - r;
-    } else {
-      geo.normal = d > 0.0 ? (1.0 / d) * (q.point - xp) : -face_normal;
-      geo.gap = d - r;
-    }
+    geo.gap = behind ? -d - r : d - r;
     if (geo.gap > 0.0 && !active_before) continue;  // neither touching nor held by adhesion
+    if (behind || d == 0.0) {
+      geo.normal = -quad_normal(corners, q.xi, q.eta);  // the centre is behind the face: push it back out
+    } else {
+      geo.normal = (1.0 / d) * (q.point - xp);
+    }
     if (match >= 0) matched[match] = true;
     FaceContact& contact = after[n_after];
     contact.history = match >= 0 ? before[match].history : dem::ContactHistory{};
@@ -379,9 +415,14 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
   PDAMP_REQUIRE(node_position.size() == surface_.n_nodes() && node_step.size() == surface_.n_nodes(),
                 "coupling: {} interface node positions for {} nodes", node_position.size(),
                 surface_.n_nodes());
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); };
+  auto t0 = Clock::now();
   prepare_slots(particles);
   if (list_is_stale(particles, node_position, particle_epoch))
     build_near_wall_list(particles, node_position, particle_epoch);
+  timings_.list_seconds += since(t0);
+  t0 = Clock::now();
   // Each face's data at these positions, once per evaluation rather than once per particle.
   const std::size_t n_faces = surface_.faces.size();
   face_geometry_.resize(n_faces);
@@ -391,10 +432,15 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
     face.corners = {node_position[nodes[0]], node_position[nodes[1]], node_position[nodes[2]],
                     node_position[nodes[3]]};
     face.patch = quad_patch(face.corners);
-    double bound2 = 0.0;
-    for (const Vec3& corner : face.corners) bound2 = std::max(bound2, norm2(corner - face.patch.centre));
-    face.bound = std::sqrt(bound2);
+    face.normal = cross(face.patch.e_xi, face.patch.e_eta);
+    face.lo = face.hi = face.corners[0];
+    for (int a = 1; a < 4; ++a)
+      for (int c = 0; c < 3; ++c)
+        face.lo[c] = std::min(face.lo[c], face.corners[a][c]),
+        face.hi[c] = std::max(face.hi[c], face.corners[a][c]);
   }
+  timings_.geometry_seconds += since(t0);
+  t0 = Clock::now();
   const auto n_entries = static_cast<std::uint32_t>(near_.particle.size());
   const bool adhesion = params_.law.has_adhesion(), rolling = params_.law.has_rolling();
 #pragma omp parallel for schedule(dynamic, 64) num_threads(params_.n_threads)
@@ -408,6 +454,8 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
     else
       evaluate_entry<false, false>(particles, e, node_position, node_step, history_dt);
   }
+  timings_.contact_seconds += since(t0);
+  t0 = Clock::now();
   // Reductions in particle order (the entries are): the same sums whatever the thread count.
   std::fill(node_force_.begin(), node_force_.end(), Vec3{});
   dissipated_ = dem::ContactDissipation{};
@@ -427,6 +475,7 @@ void FaceContactField::evaluate(const dem::ParticleStore& particles, std::span<c
       for (int a = 0; a < 4; ++a) node_force_[nodes[a]] += shape[a] * contact.force_on_face;
     }
   }
+  timings_.reduction_seconds += since(t0);
 }
 
 void FaceContactField::commit() {

@@ -21,6 +21,10 @@
 // visits only these entries and their candidates, with the faces' data computed once per evaluation; the
 // results equal a search of every face for every particle (the reference path, a list rebuilt at each call).
 //
+// Candidates: the faces within r of the particle (or, its centre pushed through one, behind it), and those
+// whose closest point lies within r/2 of one of its committed contacts (which they may continue or end);
+// faces that can be neither are dropped before the de-duplication.
+//
 // De-duplication: the candidates of one particle are taken in order of distance; a candidate is dropped when
 // its point lies inside the contact circle of one already kept, the circle where the particle's interaction
 // sphere (radius r + adhesion distance) cuts the kept contact's tangent plane. At an edge or a corner of a
@@ -54,6 +58,14 @@ struct InterfaceSurface {
 InterfaceSurface make_interface(const fem::Mesh& mesh, const std::vector<fem::Quad4Face>& faces);
 
 inline constexpr int kMaxFaceContacts = 4;
+
+/// Where the time of FaceContactField::evaluate goes, accumulated [s].
+struct FaceContactTimings {
+  double list_seconds = 0.0;       ///< near-wall list builds (with the face grid)
+  double geometry_seconds = 0.0;   ///< the faces' data at the current node positions
+  double contact_seconds = 0.0;    ///< projections and contact laws of the near-wall particles
+  double reduction_seconds = 0.0;  ///< node forces and energies, in particle order
+};
 
 /// One particle-face contact as kept between steps.
 struct FaceContact {
@@ -119,6 +131,7 @@ class FaceContactField {
   /// Near-wall list builds so far, and the candidate faces of the last one.
   std::int64_t n_list_builds() const { return n_list_builds_; }
   std::size_t n_candidates() const { return near_.faces.size(); }
+  const FaceContactTimings& timings() const { return timings_; }
 
  private:
   struct Grid {
@@ -137,11 +150,12 @@ class FaceContactField {
     std::vector<std::int32_t> faces;
   };
   /// A face at the current node positions, laid out for the projections of every particle near it: its
-  /// corners, the bilinear map in monomial form and the radius of its bounding sphere about its centre.
+  /// corners, the bilinear map in monomial form and its bounding box.
   struct FaceGeometry {
     std::array<Vec3, 4> corners;
-    QuadPatch patch;  // patch.centre is the bounding sphere's centre
-    double bound = 0.0;
+    QuadPatch patch;
+    Vec3 normal;  // at the centre, x_,xi x x_,eta, unnormalised
+    Vec3 lo, hi;  // the bounding box: no point of the face is nearer than it
   };
 
   void build_grid(std::span<const Vec3> node_position, double grow);
@@ -184,6 +198,7 @@ class FaceContactField {
   std::vector<Vec3> node_force_;
   dem::ContactDissipation dissipated_;
   double wall_work_ = 0.0;
+  FaceContactTimings timings_;
 };
 
 }  // namespace pdamp::coupling

@@ -1,4 +1,4 @@
-// Cost of the coupled step on the paper's beam (MODEL.md section 5: 20 x 20 x 132 mm, 18 x 18 x 110 mm
+// Cost of the coupled step on the paper's beam (docs/model.md section 5: 20 x 20 x 132 mm, 18 x 18 x 110 mm
 // cavity, h = 1 mm, dt = 2.5 us) filled with a packing, against its parts measured in the same run:
 //   A: the powder alone, in the cavity's six walls as DEM plane walls (DemSystem::step);
 //   B: the empty structure alone under the same load (StructuralDynamics::advance);

@@ -1,4 +1,4 @@
-// Time per structural time step of the paper's beam (MODEL.md section 5: 20 x 20 x 132 mm, cavity
+// Time per structural time step of the paper's beam (docs/model.md section 5: 20 x 20 x 132 mm, cavity
 // 18 x 18 x 110 mm from z = 2 mm, h = 1 mm, steel, dt = 2.5e-6 s, rho_inf = 0.8) in free oscillation.
 // The beam starts from its static deflection under the 264 N side load, released at t = 0, so every
 // timed step is a free-oscillation step at the amplitude of the real case (tip ~0.1 mm).

@@ -1,4 +1,4 @@
-# The paper's hollow cantilever without powder (MODEL.md section 5): 20 x 20 x 132 mm steel beam with an
+# The paper's hollow cantilever without powder (docs/model.md section 5): 20 x 20 x 132 mm steel beam with an
 # 18 x 18 x 110 mm cavity from z = 2 mm, hex8 of 1 mm, clamped at z = 0, loaded by 1e5 Pa on the face x = 0
 # (ramp 5 ms, hold 1 ms, release at 6 ms), then free oscillation until 30 ms.
 kind: structure

@@ -1,4 +1,4 @@
-# The paper's default damper (MODEL.md section 5): the hollow 316L cantilever (20 x 20 x 132 mm, cavity
+# The paper's default damper (docs/model.md section 5): the hollow 316L cantilever (20 x 20 x 132 mm, cavity
 # 18 x 18 x 110 mm from z = 2 mm, hex8 of 1 mm, clamped at z = 0) completely filled with powder of D50 = 1 mm
 # at Phi = 58 % (about 32,000 particles), upright (gravity -z). A side load of 1e5 Pa on x = 0 is ramped over
 # 5 ms, held 1 ms and released at 6 ms; the beam then rings down freely until 30 ms. The packing is prepared
@@ -29,7 +29,7 @@ packing:
     powder:
       distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
     # The bed settles with the cohesion of the real powder, 4 gamma_0 (gamma_0 = 85 mJ/m^2 is its 0.06 mJ/m^2
-    # scaled with the size squared, MODEL.md section 7): the dropped 110 mm bed settles at Phi = 0.595 without
+    # scaled with the size squared, docs/model.md section 7): the dropped 110 mm bed settles at Phi = 0.595 without
     # adhesion and at 0.583 with 2 gamma_0, both above the target; with 4 gamma_0 it settles at 0.5775 and is
     # compressed to 0.58 (measured, docs/prepare.md, examples/packing_default.yaml). The damper itself runs with
     # the powder above (surface_energy 0).

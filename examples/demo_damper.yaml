@@ -1,8 +1,8 @@
 # The quick demo of `make run`: the whole pipeline (prepare a packing, run the coupled damper, analyse the
-# decay, plot it) in a few minutes on two cores. The paper's beam and excitation (MODEL.md section 5) at a
+# decay, plot it) in a few minutes on two cores. The paper's beam and excitation (docs/model.md section 5) at a
 # coarser scale: a 24 x 24 x 132 mm beam with 2 mm walls meshed by 2 mm hex8, its 20 x 20 x 112 mm cavity
 # filled with particles three times the paper's size (D50 = 3 mm, about 1,500 particles) at Phi = 58 %, with
-# k_N scaled with r_max and dt with the contact time as MODEL.md section 5 prescribes for scaled sizes.
+# k_N scaled with r_max and dt with the contact time as docs/model.md section 5 prescribes for scaled sizes.
 kind: damper
 threads: 2
 orientation: upright

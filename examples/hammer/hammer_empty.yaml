@@ -1,4 +1,4 @@
-# The proof-of-concept experiment of MODEL.md section 7, without powder: a 20 x 20 x 150 mm 316L beam, the
+# The proof-of-concept experiment of docs/model.md section 7, without powder: a 20 x 20 x 150 mm 316L beam, the
 # first 20 mm held in a vice (its four side faces clamped up to z = 20 mm), vertical, struck near the top by
 # an automatic impulse hammer (about 108 N peak, a 0.3 ms half-sine read from hammer_force.csv) on a 4 x 4 mm
 # patch of the face x = 0. The cavity (18 x 18 x 110 mm) starts 2 mm above the vice (an assumption: the spec

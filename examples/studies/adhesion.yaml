@@ -1,5 +1,5 @@
 # Adhesion: surface energy 0, 0.5, 1 and 2 x gamma_0, gamma_0 = 85 mJ/m^2 (the real powder's 0.06 mJ/m^2
-# scaled by the square of the size scale factor), at Phi = 56 % and 58 % (MODEL.md section 7).
+# scaled by the square of the size scale factor), at Phi = 56 % and 58 % (docs/model.md section 7).
 #
 # Phi = 0.56 lies below any bed this powder settles into, so it is made by the gas fill (docs/prepare.md), and
 # 0.58 as in the default case; the whole packing.prepare mapping is varied to tie each density to its preparation.

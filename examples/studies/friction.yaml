@@ -1,4 +1,4 @@
-# Coefficient of friction mu = 0.0 to 0.7 in steps of 0.1, e = 0.4, Phi = 58 % (MODEL.md section 7).
+# Coefficient of friction mu = 0.0 to 0.7 in steps of 0.1, e = 0.4, Phi = 58 % (docs/model.md section 7).
 kind: study
 base: ../damper_default.yaml
 vary:

@@ -1,4 +1,4 @@
-# Particle size D50 = 1.0, 0.5 and 0.25 mm at Phi = 58 % (MODEL.md section 7), the distribution, k_N and dt
+# Particle size D50 = 1.0, 0.5 and 0.25 mm at Phi = 58 % (docs/model.md section 7), the distribution, k_N and dt
 # scaled together (zip). Each size over its own range of Phi: phi_d50_1mm.yaml, phi_d50_0p5mm.yaml,
 # phi_d50_0p25mm.yaml.
 kind: study

@@ -1,5 +1,5 @@
 # Phi = 56 % to 62 %, D50 = 0.25 mm (about 2 million particles): the distribution scaled by 1/4, k_N = 1410.5
-# N/m, dt = 0.625 us (MODEL.md section 5). Very long: meant for a larger machine.
+# N/m, dt = 0.625 us (docs/model.md section 5). Very long: meant for a larger machine.
 kind: study
 base: ../damper_default.yaml
 vary:

@@ -1,6 +1,6 @@
 # Phi = 56 % to 62 %, D50 = 0.5 mm (about 250,000 particles): the same distribution scaled by 1/2, k_N scaled
 # with r_max (2821 N/m, c_g and V_max of the stiffness rule kept) and dt with the contact time (1.25 us),
-# MODEL.md section 5. A long study: each variant runs the 30 ms at twice the steps with eight times the
+# docs/model.md section 5. A long study: each variant runs the 30 ms at twice the steps with eight times the
 # particles of D50 = 1 mm.
 kind: study
 base: ../damper_default.yaml

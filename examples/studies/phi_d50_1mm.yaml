@@ -1,4 +1,4 @@
-# Packing density Phi = 50 % to 60 % in steps of 1 %, D50 = 1 mm (MODEL.md section 7); every other value the
+# Packing density Phi = 50 % to 60 % in steps of 1 %, D50 = 1 mm (docs/model.md section 7); every other value the
 # paper's default (damper_default.yaml). One packing is prepared per Phi (cached in results/packings/).
 kind: study
 base: ../damper_default.yaml

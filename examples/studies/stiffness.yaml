@@ -1,4 +1,4 @@
-# Contact stiffness k_N x 1, 2, 4, 8, 16 at Phi = 58 % (MODEL.md section 7). The contact time falls with
+# Contact stiffness k_N x 1, 2, 4, 8, 16 at Phi = 58 % (docs/model.md section 7). The contact time falls with
 # 1/sqrt(k_N): dt is halved for x 8 and x 16 so that the shortest contact keeps at least 5 steps (the packing
 # is prepared with the same k_N, so its overlaps match the stiffness).
 kind: study

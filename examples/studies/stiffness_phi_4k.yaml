@@ -1,4 +1,4 @@
-# Phi = 50 % to 60 % at 4 x k_N (22568 N/m), D50 = 1 mm (MODEL.md section 7).
+# Phi = 50 % to 60 % at 4 x k_N (22568 N/m), D50 = 1 mm (docs/model.md section 7).
 kind: study
 base: ../damper_default.yaml
 vary:

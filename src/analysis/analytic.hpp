@@ -1,5 +1,5 @@
 #pragma once
-// First-order analytical models of the friction work of a powder-filled cavity (MODEL.md section 6):
+// First-order analytical models of the friction work of a powder-filled cavity (docs/model.md section 6):
 // particles of equal radius R always in contact, sliding friction between particles, no slip at the walls, in
 // a b x l box whose walls carry the normal forces F_N,x and F_N,y. SI units throughout: m, N, rad, J.
 // docs/analysis.md derives the contact sums behind them.
@@ -41,7 +41,7 @@ double bending_dissipated_work(const BendingInput& input);
 
 /// The same works as sums over the contacts of the idealised packing of equal spheres of radius R (see
 /// docs/analysis.md); they equal the closed forms whenever l / (2R) and b / (2R) are even integers, whatever
-/// R, which is the R-independence MODEL.md states.
+/// R, which is the R-independence docs/model.md states.
 double shear_work_by_contacts(const ShearInput& input, double radius);
 double bending_work_by_contacts(const BendingInput& input, double radius);
 

@@ -269,6 +269,28 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     }
   }
 
+  // A decay that sinks into the noise, or whose equilibrium drifts (a settling powder changes the static
+  // sag), ends in extrema on one side of any level: the analysis keeps the longest opening run of extrema
+  // that one level separates, and says where it stopped.
+  if (options.equilibrium_method == EquilibriumMethod::kDecayFit && result.extrema.size() >= 3) {
+    std::size_t keep = 0;
+    double highest_minimum = -std::numeric_limits<double>::infinity();
+    double lowest_maximum = std::numeric_limits<double>::infinity();
+    for (const Extremum& e : result.extrema) {
+      (e.is_minimum ? highest_minimum : lowest_maximum) =
+          e.is_minimum ? std::max(highest_minimum, e.x) : std::min(lowest_maximum, e.x);
+      if (!(highest_minimum < lowest_maximum)) break;
+      ++keep;
+    }
+    if (keep < result.extrema.size() && keep >= 3) {
+      const Extremum& stop = result.extrema[keep];
+      result.notes.push_back(fmt::format(
+          "analysis stops at t = {:.6g} s: from that extremum on (x = {:.3g} m) no level lies between all "
+          "minima and maxima (noise, or a drifting equilibrium); {} of {} extrema used",
+          stop.t, stop.x, keep, result.extrema.size()));
+      result.extrema.resize(keep);
+    }
+  }
   for (const Extremum& e : result.extrema) (e.is_minimum ? result.n_minima : result.n_maxima) += 1;
   PDAMP_REQUIRE(result.n_minima >= 2,
                 "{} after t = {:.9g} s, zeta_1 needs 2: the signal is too short or does not oscillate",

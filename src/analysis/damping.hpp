@@ -1,7 +1,7 @@
 #pragma once
-// Damping of a free decay (MODEL.md section 6): local extrema of the tip displacement after the release, the
-// equilibrium they oscillate about, logarithmic decrements and damping ratios, the damped frequency, and the
-// amplitude-dependent damping ratio one value per cycle. docs/analysis.md explains the choices.
+// Damping of a free decay (docs/model.md section 6): local extrema of the tip displacement after the release,
+// the equilibrium they oscillate about, logarithmic decrements and damping ratios, the damped frequency, and
+// the amplitude-dependent damping ratio one value per cycle. docs/analysis.md explains the choices.
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -78,8 +78,8 @@ struct DampingResult {
 /// delta = (1/n) ln(a_start / a_end) for amplitudes n periods apart [-].
 double log_decrement(double amplitude_start, double amplitude_end, int n_periods);
 
-/// zeta = 1 / sqrt(1 + (2 pi / delta)^2) = delta / sqrt(4 pi^2 + delta^2) [-] (MODEL.md section 6); keeps the
-/// sign of delta, so a growing oscillation gives a negative ratio.
+/// zeta = 1 / sqrt(1 + (2 pi / delta)^2) = delta / sqrt(4 pi^2 + delta^2) [-] (docs/model.md section 6);
+/// keeps the sign of delta, so a growing oscillation gives a negative ratio.
 double damping_ratio_from_decrement(double delta);
 
 /// Alternating local extrema of x(t) for t >= start_time, each refined by a parabola. Reversals below the
@@ -95,7 +95,7 @@ std::vector<Extremum> find_extrema(std::span<const double> t, std::span<const do
 /// or when no level lies between all minima and all maxima.
 double fit_equilibrium(std::span<const Extremum> extrema, int difference_order = 2);
 
-/// The whole analysis of MODEL.md section 6: extrema of the smoothed signal
+/// The whole analysis of docs/model.md section 6: extrema of the smoothed signal
 /// (DecayOptions::smoothing_fraction) after the start, x_eq, ratios, frequency, per-cycle ratios. Throws
 /// pdamp::Error for an unusable series or fewer than 2 minima after the start; with 2 to 5 minima the values
 /// that need more are NaN and `notes` says why.

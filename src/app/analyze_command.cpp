@@ -1,4 +1,4 @@
-// `pdamp analyze monitor.csv`: damping ratios, frequency and per-cycle damping of a free decay (MODEL.md
+// `pdamp analyze monitor.csv`: damping ratios, frequency and per-cycle damping of a free decay (docs/model.md
 // section 6), and `pdamp analytic`: the first-order friction models. Both print JSON on stdout.
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -223,7 +223,7 @@ void add_analyze_commands(CLI::App& app, Action& action) {
   auto m = std::make_shared<AnalyticOptions>();
   CLI::App* analytic_cmd = app.add_subcommand(
       "analytic",
-      "First-order friction work of the powder (MODEL.md section 6) and its damping ratio (JSON)");
+      "First-order friction work of the powder (docs/model.md section 6) and its damping ratio (JSON)");
   analytic_cmd
       ->add_option("--model", m->model, "shear: W = l mu F_N,y tan(phi); bending: W = (f b l / 8) mu F_N,x")
       ->required()

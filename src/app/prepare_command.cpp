@@ -1,7 +1,11 @@
-// `pdamp prepare PACKING.yaml --out FILE`: powder packing preparation (MODEL.md section 5, step 1;
-// docs/prepare.md). Writes the packing file FILE and, next to it, FILE's stem with .resolved.yaml (the case
-// with every default) and .summary.json (status, achieved density, overlaps, timings).
+// `pdamp prepare PACKING.yaml --out FILE`: powder packing preparation (docs/model.md section 5, step 1;
+// docs/prepare.md). With one target density, writes the packing file FILE and, next to it, FILE's stem with
+// .resolved.yaml (the case with every default) and .summary.json (status, achieved density, overlaps,
+// timings). With a list of targets, --out is a folder: one packing file per target (packing_phi0.500.csv,
+// ...), written as soon as it is ready, compression.csv and compression.png (the bed along the compression
+// and the packings taken from it), resolved.yaml and summary.json.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
@@ -14,6 +18,7 @@
 #include "io/json.hpp"
 #include "io/packing_config.hpp"
 #include "io/packing_files.hpp"
+#include "io/plot.hpp"
 #include "io/progress.hpp"
 
 namespace pdamp::app {
@@ -28,32 +33,101 @@ struct PrepareOptions {
   bool quiet = false;
   bool check_only = false;
   bool vtu = false;
+  bool plot = true;
 };
 
-/// Forwards progress to the progress line, reports the phases and optionally writes a VTU snapshot of each.
+/// Where the outputs go: a file for one target, a folder for a list.
+struct PrepareLayout {
+  bool folder = false;
+  Vec3 cavity;
+  double r_max = 0.0;
+  fs::path out;  ///< the packing file, or the folder
+  fs::path summary, resolved;
+  std::string packing_file(double target) const {
+    return folder ? (out / fmt::format("packing_phi{:.3f}.csv", target)).string() : out.string();
+  }
+  std::string vtu_stem(double target) const {
+    return folder ? (out / fmt::format("packing_phi{:.3f}", target)).string()
+                  : (out.parent_path() / out.stem()).string();
+  }
+};
+
+/// Forwards progress to the progress line, reports the phases, writes each packing as soon as it is ready
+/// and optionally a VTU snapshot of each phase.
 class PrepareObserver : public scenario::PackingObserver {
  public:
-  PrepareObserver(io::ProgressLine& progress, bool quiet, std::string vtu_stem)
-      : progress_(progress), quiet_(quiet), vtu_stem_(std::move(vtu_stem)) {}
+  PrepareObserver(io::ProgressLine& progress, bool quiet, bool vtu, const PrepareLayout& layout)
+      : progress_(progress), quiet_(quiet), vtu_(vtu), layout_(layout) {}
   void on_progress(const scenario::Progress& p) override { progress_.update(p); }
   void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
     const char* name = phase == scenario::PackingPhase::settled      ? "settled"
                        : phase == scenario::PackingPhase::compressed ? "compressed"
                        : phase == scenario::PackingPhase::filled     ? "filled"
                                                                      : "relaxed";
-    if (!vtu_stem_.empty()) io::write_particle_vtu(fmt::format("{}_{}.vtu", vtu_stem_, name), system);
+    // The deposited bed is one for all targets; the others belong to the target being made.
+    const bool shared = phase == scenario::PackingPhase::settled && layout_.folder;
+    if (vtu_ && phase != scenario::PackingPhase::relaxed) {
+      const std::string stem = shared ? (layout_.out / "deposited").string() : layout_.vtu_stem(next_target_);
+      io::write_particle_vtu(fmt::format("{}_{}.vtu", stem, shared ? "bed" : name), system);
+    }
     if (quiet_) return;
     progress_.finish();
     fmt::print("pdamp prepare: {} at t = {:.4f} s (step {}), largest overlap {:.3g} m\n", name, system.time(),
                system.step_count(), system.max_overlap());
+    if (phase == scenario::PackingPhase::settled) {
+      const dem::ParticleStore& s = system.particles();
+      const Vec3 size = layout_.cavity;
+      const double h =
+          scenario::bed_surface_height(s.position, s.radius, size.x, size.y, 2.0 * layout_.r_max);
+      double volume = 0.0;
+      for (double r : s.radius) volume += 4.0 / 3.0 * M_PI * r * r * r;
+      fmt::print("pdamp prepare: deposited bed {:.4g} m high, Phi {:.4f} (bed), {:.4f} in the cavity's box\n",
+                 h, volume / (size.x * size.y * h),
+                 scenario::packing_density_in_box(s.position, s.radius, Vec3{}, size));
+    }
     std::fflush(stdout);  // phases show up in a log file as they happen
   }
+  void on_packing(const scenario::PreparedPacking& packing, const dem::DemSystem& relaxed) override {
+    const double target = packing.params.packing_density;
+    io::write_packing_file(layout_.packing_file(target), packing);
+    if (vtu_) io::write_particle_vtu(layout_.vtu_stem(target) + "_relaxed.vtu", relaxed);
+    written_.push_back(layout_.packing_file(target));
+    if (!quiet_) {
+      progress_.finish();
+      fmt::print(
+          "pdamp prepare: target {} reached: Phi {:.5f}, plate pressure {:.4g} Pa, coordination {:.3f}, "
+          "written to {}\n",
+          target, packing.packing_density, packing.top_pressure, packing.mean_coordination, written_.back());
+      std::fflush(stdout);
+    }
+  }
+  void set_next_target(double target) { next_target_ = target; }
+  const std::vector<std::string>& written() const { return written_; }
 
  private:
   io::ProgressLine& progress_;
-  bool quiet_;
-  std::string vtu_stem_;
+  bool quiet_, vtu_;
+  const PrepareLayout& layout_;
+  double next_target_ = 0.0;
+  std::vector<std::string> written_;
 };
+
+/// compression.csv: the bed along the compression, and a row per packing taken from it (its file named).
+void write_compression_csv(const std::string& path, const scenario::PreparationResult& result,
+                           const std::vector<std::string>& files) {
+  std::string text =
+      "time_s,plate_height_m,phi,plate_pressure_pa,coordination,sliding_fraction,max_overlap_m,"
+      "kinetic_energy_j,packing\n";
+  for (const scenario::CompressionRow& r : result.compression) {
+    const std::string name = r.packing >= 0 && r.packing < static_cast<int>(files.size())
+                                 ? fs::path(files[r.packing]).filename().string()
+                                 : std::string();
+    text += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{}\n", r.time,
+                        r.plate_height, r.packing_density, r.plate_pressure, r.coordination,
+                        r.sliding_fraction, r.max_overlap, r.kinetic_energy, name);
+  }
+  io::write_text_file(path, text);
+}
 
 io::JsonObject packing_json(const scenario::PreparedPacking& r) {
   io::JsonObject j;
@@ -69,6 +143,7 @@ io::JsonObject packing_json(const scenario::PreparedPacking& r) {
       .set("top_pressure_pa", r.top_pressure)
       .set("bottom_pressure_pa", r.bottom_pressure)
       .set("mean_coordination", r.mean_coordination)
+      .set("sliding_fraction", r.sliding_fraction)
       .set("settle_time_s", r.settle_time)
       .set("compression_time_s", r.compression_time)
       .set("relaxation_time_s", r.relaxation_time)
@@ -99,45 +174,93 @@ int prepare(const PrepareOptions& o) {
     return 0;
   }
 
-  fs::path out = o.out_file.empty() ? fs::path("results") / (fs::path(o.case_file).stem().string() + ".csv")
-                                    : fs::path(o.out_file);
-  if (out.has_parent_path()) fs::create_directories(out.parent_path());
-  const fs::path stem = out.parent_path() / out.stem();
-  const fs::path summary_path = stem.string() + ".summary.json";
-  fs::remove(summary_path);
-  io::write_yaml_file(stem.string() + ".resolved.yaml", config.resolved);
+  PrepareLayout layout;
+  layout.folder = root["packing_density"] && root["packing_density"].IsSequence();
+  layout.cavity = config.params.cavity_size;
+  layout.r_max = config.params.distribution.largest_radius();
+  layout.out =
+      o.out_file.empty()
+          ? fs::path("results") / (fs::path(o.case_file).stem().string() + (layout.folder ? "" : ".csv"))
+          : fs::path(o.out_file);
+  if (layout.folder) {
+    fs::create_directories(layout.out);
+    layout.summary = layout.out / "summary.json";
+    layout.resolved = layout.out / "resolved.yaml";
+  } else {
+    if (layout.out.has_parent_path()) fs::create_directories(layout.out.parent_path());
+    const fs::path stem = layout.out.parent_path() / layout.out.stem();
+    layout.summary = stem.string() + ".summary.json";
+    layout.resolved = stem.string() + ".resolved.yaml";
+  }
+  fs::remove(layout.summary);
+  io::write_yaml_file(layout.resolved.string(), config.resolved);
 
   io::JsonObject summary;
-  summary.set("kind", "packing").set("case", o.case_file).set("file", out.string()).set("threads", threads);
+  summary.set("kind", "packing")
+      .set("case", o.case_file)
+      .set("out", layout.out.string())
+      .set("threads", threads);
+  if (!layout.folder) summary.set("file", layout.out.string());
   io::ProgressLine progress("pdamp prepare", o.quiet);
-  PrepareObserver observer(progress, o.quiet, o.vtu ? stem.string() : std::string());
+  PrepareObserver observer(progress, o.quiet, o.vtu, layout);
+  const std::vector<double> targets = config.params.target_list();
+  observer.set_next_target(targets.front());
   if (!o.quiet) {
     fmt::print("pdamp prepare: {} particles for packing density {} in a {} x {} x {} m cavity\n",
-               derived["n_particles"].as<std::size_t>(), config.params.packing_density,
+               derived["n_particles"].as<std::size_t>(), fmt::join(targets, ", "),
                config.params.cavity_size.x, config.params.cavity_size.y, config.params.cavity_size.z);
     std::fflush(stdout);
   }
-  scenario::PreparedPacking packing;
+  scenario::PreparationResult result;
   try {
-    packing = scenario::prepare_packing(config.params, observer);
+    result = scenario::prepare_packings(config.params, observer);
     progress.finish();
-    io::write_packing_file(out.string(), packing);
   } catch (const std::exception& e) {
     progress.finish();
-    summary.set("status", "failed").set("reason", e.what());
-    io::write_text_file(summary_path.string(), summary.dump());
+    summary.set("status", "failed").set("reason", e.what()).set("packing_files", observer.written());
+    io::write_text_file(layout.summary.string(), summary.dump());
     fmt::print(stderr, "pdamp prepare: failed: {}\n", e.what());
     return kExitRunFailed;
   }
-  summary.set("status", "ok").set("reason", "").set("packing", packing_json(packing));
-  io::write_text_file(summary_path.string(), summary.dump());
+  std::vector<io::JsonObject> packings;
+  for (const scenario::PreparedPacking& packing : result.packings) packings.push_back(packing_json(packing));
+  summary.set("status", "ok").set("reason", "").set("packing_files", observer.written());
+  if (layout.folder) {
+    summary.set("packings", packings);
+  } else {
+    summary.set("packing", packings.front());
+  }
+  if (config.params.method == scenario::PackingMethod::settle) {
+    io::JsonObject deposition;
+    deposition.set("density", result.deposited_density)
+        .set("box_density", result.deposited_box_density)
+        .set("height_m", result.deposited_height)
+        .set("coordination", result.deposited_coordination)
+        .set("time_s", result.deposition_time)
+        .set("density_profile", result.deposited_profile);
+    summary.set("deposition", deposition).set("n_steps", result.n_steps).set("wall_s", result.wall_seconds);
+  }
+  if (layout.folder && !result.compression.empty()) {
+    const std::string csv = (layout.out / "compression.csv").string();
+    write_compression_csv(csv, result, observer.written());
+    summary.set("compression", csv);
+    if (o.plot) {
+      io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_compression.py",
+                          fmt::format("'{}' '{}'", csv, (layout.out / "compression.png").string()));
+    }
+  }
+  io::write_text_file(layout.summary.string(), summary.dump());
   if (!o.quiet) {
-    fmt::print(
-        "pdamp prepare: {} particles, packing density {:.5f} (target {}), largest overlap {:.3g} m "
-        "({:.2f} % of D50), {} steps in {:.1f} s\n",
-        packing.particles.size(), packing.packing_density, config.params.packing_density, packing.max_overlap,
-        100.0 * packing.max_overlap / config.params.distribution.d50, packing.n_steps, packing.wall_seconds);
-    fmt::print("pdamp prepare: packing in {}, summary in {}\n", out.string(), summary_path.string());
+    for (const scenario::PreparedPacking& packing : result.packings) {
+      fmt::print(
+          "pdamp prepare: {} particles, packing density {:.5f} (target {}), largest overlap {:.3g} m "
+          "({:.2f} % of D50)\n",
+          packing.particles.size(), packing.packing_density, packing.params.packing_density,
+          packing.max_overlap, 100.0 * packing.max_overlap / config.params.distribution.d50);
+    }
+    fmt::print("pdamp prepare: {} in {:.1f} s; summary in {}\n", layout.folder ? "packings" : "packing",
+               result.wall_seconds > 0.0 ? result.wall_seconds : result.packings.front().wall_seconds,
+               layout.summary.string());
   }
   return 0;
 }
@@ -157,6 +280,7 @@ void add_prepare_command(CLI::App& app, Action& action) {
   cmd->add_flag("--check", options->check_only, "Validate the case and print the plan, without running");
   cmd->add_flag("--vtu", options->vtu,
                 "Also write ParaView snapshots <out>_settled/_compressed/_relaxed.vtu");
+  cmd->add_flag("--no-plot{false}", options->plot, "No compression.png");
   cmd->callback([options, &action] { action = [options] { return prepare(*options); }; });
 }
 

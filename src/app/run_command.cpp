@@ -130,7 +130,7 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
   });
 }
 
-/// A structure-only case: the empty beam excited as in MODEL.md section 5, or any mesh and loads.
+/// A structure-only case: the empty beam excited as in docs/model.md section 5, or any mesh and loads.
 int run_structure(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
   const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
   io::StructureCaseConfig config =
@@ -197,7 +197,37 @@ double peak_rss_mb() {
   return 0.0;
 }
 
-/// A particle damper: the structure with its powder, coupled (MODEL.md sections 4 and 5).
+/// A particle damper: the structure with its powder, coupled (docs/model.md sections 4 and 5).
+/// What the packing file says of the packing: its preparation and its state (docs/prepare.md), for the
+/// study tables (packing_meta.top_pressure_pa, ...). Empty for packings from a list, a generator or a plain
+/// CSV.
+io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
+  io::JsonObject j;
+  if (!config.packing_meta) return j;
+  const scenario::PreparedPacking& m = *config.packing_meta;
+  const scenario::PackingParams& p = m.params;
+  const dem::ContactLaw compression = p.compression_law();
+  j.set("target_packing_density", p.packing_density)
+      .set("packing_density", m.packing_density)
+      .set("top_pressure_pa", m.top_pressure)
+      .set("bottom_pressure_pa", m.bottom_pressure)
+      .set("mean_coordination", m.mean_coordination)
+      .set("sliding_fraction", m.sliding_fraction)
+      .set("max_overlap_m", m.max_overlap)
+      .set("settled_packing_density", m.settled_packing_density)
+      .set("method", p.method == scenario::PackingMethod::fill ? "fill" : "settle")
+      .set("deposition", p.deposition == scenario::DepositionMethod::rain ? "rain" : "grid")
+      .set("seed", static_cast<std::int64_t>(p.seed))
+      .set("preparation_friction", p.params.law.friction)
+      .set("preparation_surface_energy", p.params.law.surface_energy)
+      .set("preparation_rolling_friction", p.params.law.rolling_friction)
+      .set("compression_friction", compression.friction)
+      .set("compression_surface_energy", compression.surface_energy)
+      .set("compression_rolling_friction", compression.rolling_friction)
+      .set("density_profile", m.density_profile);
+  return j;
+}
+
 int run_damper(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
   const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
   io::DamperCaseConfig config =
@@ -264,6 +294,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("n_particles", result.n_particles)
         .set("phi", config.packing_density)
         .set("packing", config.packing_source)
+        .set("packing_meta", packing_meta_json(config))
         .set("max_overlap_m", result.initial_max_overlap)
         .set("max_overlap_end_m", result.max_overlap)
         .set("n_free_dofs", result.n_free_dofs)
@@ -289,7 +320,8 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("energy", ledger_json(e))
         .set("closure_relative_to_dissipated",
              e.dissipated_total() > 0.0 ? std::abs(e.closure()) / e.dissipated_total() : 0.0);
-    // The damping of the free decay after the release (MODEL.md section 6), as `pdamp analyze` reports it.
+    // The damping of the free decay after the release (docs/model.md section 6), as `pdamp analyze` reports
+    // it.
     std::vector<double> x(result.monitor_displacement.size());
     for (std::size_t k = 0; k < x.size(); ++k) x[k] = result.monitor_displacement[k][component];
     io::JsonObject damping;

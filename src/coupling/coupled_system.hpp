@@ -1,8 +1,8 @@
 #pragma once
 // Two-way coupling of the powder and the structure by a Dirichlet-Neumann fixed-point iteration per time
-// step (MODEL.md section 4). The powder is the Dirichlet partition: it sees the interface (the cavity faces)
-// at trial displacements d_ps and returns forces; the structure is the Neumann partition: it takes those
-// forces and returns new interface displacements. Per step:
+// step (docs/model.md section 4). The powder is the Dirichlet partition: it sees the interface (the cavity
+// faces) at trial displacements d_ps and returns forces; the structure is the Neumann partition: it takes
+// those forces and returns new interface displacements. Per step:
 //
 //   predict d_ps^1 (constant d_n, or d_n + dt v_n + dt^2/2 a_n)
 //   for k = 1, 2, ...

@@ -1,6 +1,6 @@
 #pragma once
-// Contacts between particles and the structure's cavity faces (MODEL.md section 4): bilinear quads in their
-// current configuration, found through a grid over the faces, the closest point by projection on each
+// Contacts between particles and the structure's cavity faces (docs/model.md section 4): bilinear quads in
+// their current configuration, found through a grid over the faces, the closest point by projection on each
 // candidate, duplicates at edges and corners removed, and the powder's contact law (walls: r_j = 0,
 // m_eff = m_i, r_eff = r_i, as for plane walls) evaluated with the wall's velocity interpolated at the
 // contact point. The force on the particle is returned per particle; the opposite force is distributed to the

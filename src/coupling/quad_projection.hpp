@@ -1,7 +1,7 @@
 #pragma once
-// Closest point of a bilinear quadrilateral to a point (MODEL.md section 4): Newton on the patch, with the
-// patch's four straight edges (and so its corners) as the fallback when Newton leaves the parameter square
-// or does not converge.
+// Closest point of a bilinear quadrilateral to a point (docs/model.md section 4): Newton on the patch, with
+// the patch's four straight edges (and so its corners) as the fallback when Newton leaves the parameter
+// square or does not converge.
 //
 // The quad's nodes x_0..x_3 sit at (xi, eta) = (-1,-1), (1,-1), (1,1), (-1,1); x(xi, eta) = sum N_a x_a with
 // N_a = (1 + xi xi_a)(1 + eta eta_a)/4. The right-hand rule on the node order gives the face normal

@@ -1,5 +1,5 @@
 #pragma once
-// The powder's contact law (MODEL.md section 2): linear spring-dashpot in the normal direction with a
+// The powder's contact law (docs/model.md section 2): linear spring-dashpot in the normal direction with a
 // tension cut-off, tangential spring-dashpot on a gap history with a Coulomb limit, regularised DMT
 // adhesion with hysteresis, and optional rolling resistance. One pure kernel evaluates a contact from its
 // geometry; its history is passed in explicitly. The same kernel serves particle-particle and
@@ -28,7 +28,8 @@ struct ContactLaw {
 };
 
 /// beta of the damping coefficient d_N = beta sqrt(k_N m_eff), from the restitution coefficient e:
-/// beta = 2 |ln e| / sqrt(ln(e)^2 + pi^2), and beta = 2 (critical damping) for e = 0 (MODEL.md section 2).
+/// beta = 2 |ln e| / sqrt(ln(e)^2 + pi^2), and beta = 2 (critical damping) for e = 0 (docs/model.md section
+/// 2).
 inline double damping_factor_from_restitution(double e) {
   PDAMP_REQUIRE(e >= 0.0 && e <= 1.0, "restitution {} outside [0, 1]", e);
   if (e == 0.0) return 2.0;
@@ -36,17 +37,17 @@ inline double damping_factor_from_restitution(double e) {
   return 2.0 * std::abs(l) / std::sqrt(l * l + std::numbers::pi * std::numbers::pi);
 }
 
-/// d_N = beta sqrt(k_N m_eff) [N s/m] (MODEL.md section 2).
+/// d_N = beta sqrt(k_N m_eff) [N s/m] (docs/model.md section 2).
 inline double normal_damping(const ContactLaw& law, double effective_mass) {
   return law.damping_factor * std::sqrt(law.normal_stiffness * effective_mass);
 }
 
-/// k_T = (1 - nu) / (1 - nu/2) k_N (MODEL.md section 2).
+/// k_T = (1 - nu) / (1 - nu/2) k_N (docs/model.md section 2).
 inline double tangential_stiffness_from_poisson(double k_n, double nu) {
   return (1.0 - nu) / (1.0 - 0.5 * nu) * k_n;
 }
 
-/// The penalty stiffness rule of MODEL.md section 2:
+/// The penalty stiffness rule of docs/model.md section 2:
 /// k_N = max( 8 pi rho V_max^2 r_max / c_g^2 , 4 pi gamma / c_g ).
 inline double stiffness_from_penetration_rule(double c_g, double v_max, double r_max, double density,
                                               double surface_energy) {
@@ -107,7 +108,7 @@ struct ContactResult {
 };
 
 /// Projects a stored history vector onto the plane normal to n and rescales it to its previous length, as
-/// established DEM codes do when the contact frame rotates (MODEL.md section 2).
+/// established DEM codes do when the contact frame rotates (docs/model.md section 2).
 inline Vec3 rotate_history_into_plane(const Vec3& history, const Vec3& n, double length2) {
   if (length2 == 0.0) return history;
   Vec3 projected = history - dot(history, n) * n;
@@ -134,7 +135,7 @@ inline Vec3 coulomb_spring_dashpot(Vec3& history, const Vec3& rate, double stiff
   return force;
 }
 
-/// Magnitude A of the adhesive attraction and the adhesion potential U of a pair with gap g (MODEL.md
+/// Magnitude A of the adhesive attraction and the adhesion potential U of a pair with gap g (docs/model.md
 /// section 2, regularised DMT): A = F_po in contact and F_po (1 - g/d_adh) in the tail; U = F_po g in contact
 /// and F_po (g - g^2 / (2 d_adh)) in the tail, so U = 0 at first touch and F_po d_adh / 2 at snap-off. Both
 /// are zero for a pair that is not engaged.
@@ -149,7 +150,7 @@ inline Adhesion adhesion_state(double gap, bool engaged, double pull_off, double
   return {pull_off * (1.0 - g / distance), pull_off * (g - 0.5 * g * g / distance)};
 }
 
-/// Evaluates one contact (MODEL.md section 2) and advances its history by one step dt.
+/// Evaluates one contact (docs/model.md section 2) and advances its history by one step dt.
 ///
 ///   f_CN = min(0, k_N g_N + d_N dg_N/dt) n                         (normal, tension cut-off)
 ///   f_CT = -(k_T g_T + d_T v_T), |f_CT| <= mu |f_CN|               (tangential, history g_T)

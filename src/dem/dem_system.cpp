@@ -54,6 +54,31 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   // The SIMD kernel gathers with 32-bit offsets 3 i.
   PDAMP_REQUIRE(particles_.size() < (1u << 31) / 3, "{} particles: one engine holds fewer than {}",
                 particles_.size(), (1u << 31) / 3);
+  choose_laws();
+  const bool rolling = params_.law.has_rolling();
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
+                               [](std::uint8_t k) { return k != 0; });
+  const std::size_t n_wall_slots = walls_.size() * particles_.size();
+  wall_history_.assign(n_wall_slots, ContactHistory{});
+  wall_active_.assign(n_wall_slots, 0);
+  if (rolling) wall_rolling_.assign(n_wall_slots, RollingHistory{});
+  wall_force_.assign(walls_.size(), Vec3{});
+  wall_point_.resize(walls_.size());
+  wall_normal_.resize(walls_.size());
+  wall_step_.resize(walls_.size());
+  wall_velocity_.resize(walls_.size());
+  wall_moves_.resize(walls_.size());
+  rebuild_neighbour_list();
+  // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
+  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
+  (this->*compute_initial_)(0.0);
+  accumulated_ = EnergyLedger{};
+  accumulated_.initial_total = energy().current_total();
+}
+
+void DemSystem::choose_laws() {
+  wall_laws_.clear();
   for (const PlaneWall& wall : walls_) {
     ContactLaw law = params_.law;
     if (wall.friction >= 0.0) law.friction = wall.friction;
@@ -75,25 +100,32 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
     compute_ = &DemSystem::compute_forces<false, false, true>;
     compute_initial_ = &DemSystem::compute_forces<false, false, false>;
   }
-  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
-                               [](std::uint8_t k) { return k != 0; });
-  const std::size_t n_wall_slots = walls_.size() * particles_.size();
-  wall_history_.assign(n_wall_slots, ContactHistory{});
-  wall_active_.assign(n_wall_slots, 0);
-  if (rolling) wall_rolling_.assign(n_wall_slots, RollingHistory{});
-  wall_force_.assign(walls_.size(), Vec3{});
-  wall_point_.resize(walls_.size());
-  wall_normal_.resize(walls_.size());
-  wall_step_.resize(walls_.size());
-  wall_velocity_.resize(walls_.size());
-  wall_moves_.resize(walls_.size());
-  rebuild_neighbour_list();
-  // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
-  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
-  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
-  (this->*compute_initial_)(0.0);
-  accumulated_ = EnergyLedger{};
-  accumulated_.initial_total = energy().current_total();
+}
+
+void DemSystem::set_contact_law(const ContactLaw& law) {
+  const ContactLaw& old = params_.law;
+  PDAMP_REQUIRE(law.normal_stiffness == old.normal_stiffness &&
+                    law.tangential_stiffness == old.tangential_stiffness &&
+                    law.damping_factor == old.damping_factor,
+                "set_contact_law: the stiffnesses and the damping factor must stay");
+  const double range_before = old.has_adhesion() ? old.adhesion_distance : 0.0;
+  const double range_after = law.has_adhesion() ? law.adhesion_distance : 0.0;
+  const bool rolling_before = old.has_rolling();
+  // The ledger's state terms change with the law (the adhesion potential, the rolling springs): the
+  // initial total takes the jump, so that the closure goes on measuring the integration error.
+  const double energy_before = energy().current_total();
+  params_.law = law;
+  choose_laws();
+  if (law.has_rolling() && !rolling_before) {
+    pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
+    wall_rolling_.assign(walls_.size() * particles_.size(), RollingHistory{});
+  } else if (!law.has_rolling()) {
+    pair_rolling_.clear();
+    wall_rolling_.clear();
+  }
+  // A longer adhesion range needs a list built with it.
+  if (range_after > range_before) rebuild_neighbour_list();
+  accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
 bool DemSystem::walls_moved_half_skin() const {
@@ -700,6 +732,20 @@ std::size_t DemSystem::n_touching_contacts() const {
     }
   }
   return total;
+}
+
+ContactCensus DemSystem::contact_census() const {
+  ContactCensus census;
+  const double mu = params_.law.friction;
+  for (std::size_t e = 0; e < pair_history_.size(); ++e) {
+    const ContactHistory h = pair_history_.get(static_cast<std::uint32_t>(e));
+    if (!(h.gap <= 0.0)) continue;
+    ++census.n_touching;
+    census.max_overlap = std::max(census.max_overlap, -h.gap);
+    const double bound = mu * h.repulsion;
+    if (bound > 0.0 && norm(h.tangential_force) >= bound * (1.0 - 1e-9)) ++census.n_sliding;
+  }
+  return census;
 }
 
 double DemSystem::max_overlap() const {

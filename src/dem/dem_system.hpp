@@ -1,6 +1,6 @@
 #pragma once
 // The powder: particles, their contacts with each other and with plane walls, integrated by velocity Verlet
-// (MODEL.md section 2).
+// (docs/model.md section 2).
 //
 // Parallel work: at every neighbour-list build the particles are sorted into slabs (neighbour_search.hpp), so
 // that pairs only join a slab to itself or to the next. Forces are then accumulated straight into the
@@ -22,6 +22,13 @@
 #include "dem/plane_wall.hpp"
 
 namespace pdamp::dem {
+
+/// The state of the particle contacts at the current step (walls excluded).
+struct ContactCensus {
+  std::size_t n_touching = 0;  ///< pairs with g_N <= 0
+  std::size_t n_sliding = 0;   ///< touching pairs at the Coulomb limit, |f_CT| = mu |f_CN| (f_CN > 0)
+  double max_overlap = 0.0;    ///< largest -g_N of the pairs [m]
+};
 
 struct DemParams {
   ContactLaw law;
@@ -83,6 +90,12 @@ class DemSystem {
   /// Removes the particles with the given ids (unknown ids are an error) between steps, with their pair and
   /// wall histories; the survivors keep theirs. Forces and ledger as for add_particles.
   void remove_particles(const std::vector<std::uint64_t>& ids);
+  /// Replaces the contact law from the next step on (a preparation that deposits with one law and compresses
+  /// with another). The stiffnesses and the damping factor must stay (the pair dashpots are sized from them
+  /// at list builds); friction, adhesion and rolling resistance may change. Histories are kept: a pair's
+  /// tangential spring carries over (re-capped at the new friction by its next evaluation), adhesion switched
+  /// off leaves engaged pairs without attraction, rolling resistance switched on starts from zero.
+  void set_contact_law(const ContactLaw& law);
   /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests). Choose
   /// before the first step: the reference kernel leaves the stored gaps of pairs that stay apart untouched,
   /// which the batch kernel's ledger would read.
@@ -95,6 +108,8 @@ class DemSystem {
   /// Number of touching contacts (g_N <= 0) of each particle, walls included.
   std::vector<int> contact_counts() const;
   std::size_t n_touching_contacts() const;
+  /// Touching and sliding pairs and their largest overlap, from the pair histories of the last evaluation.
+  ContactCensus contact_census() const;
   std::size_t n_neighbour_pairs() const { return pairs_.n_pairs(); }
   std::size_t n_slabs() const { return slab_offsets_.size() - 1; }
   std::int64_t n_list_builds() const { return n_list_builds_; }
@@ -138,6 +153,8 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// The wall laws and the kernels for params_.law (the constructor and set_contact_law).
+  void choose_laws();
   /// After the particle set changed: wall histories re-laid out, the list rebuilt, forces recomputed, ledger
   /// adjusted. `previous_index[k]` is the index particle k had before (kNoIndex for a new particle).
   void reindex(const std::vector<Index>& previous_index, std::size_t n_before, double energy_before);

@@ -1,7 +1,7 @@
 #pragma once
-// Generated particle sets: sizes from a truncated log-normal distribution of the diameter (MODEL.md section
-// 2), placed on a Cartesian grid or at random without overlap in a box. Everything is driven by one seed,
-// with a portable generator (std::mt19937_64 and our own transforms), so the same seed gives the same
+// Generated particle sets: sizes from a truncated log-normal distribution of the diameter (docs/model.md
+// section 2), placed on a Cartesian grid or at random without overlap in a box. Everything is driven by one
+// seed, with a portable generator (std::mt19937_64 and our own transforms), so the same seed gives the same
 // particles on every platform.
 #include <cstdint>
 #include <random>

@@ -1,6 +1,6 @@
 #pragma once
 // Generalized-alpha time integration of Chung and Hulbert (1993), J. Appl. Mech. 60:371-375, in the
-// form of MODEL.md section 3. These scalar update formulas are the single definition of the method:
+// form of docs/model.md section 3. These scalar update formulas are the single definition of the method:
 // the finite-element solver applies them DOF by DOF, and the 1-DOF tests call them directly.
 #include "core/error.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The trilinear 8-node hexahedron (hex8) of MODEL.md section 3: total Lagrangian kinematics,
+// The trilinear 8-node hexahedron (hex8) of docs/model.md section 3: total Lagrangian kinematics,
 // Saint Venant-Kirchhoff material, 2x2x2 Gauss integration, consistent mass.
 //
 // Element routines in the manner of MFEM's integrators: element geometry (reference nodal coordinates,

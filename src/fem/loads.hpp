@@ -1,5 +1,5 @@
 #pragma once
-// Boundary conditions and loads of the structure (MODEL.md sections 3 and 5), as plain parameter
+// Boundary conditions and loads of the structure (docs/model.md sections 3 and 5), as plain parameter
 // structs the io module fills from the configuration.
 #include "core/error.hpp"
 #include "core/vec3.hpp"
@@ -22,7 +22,7 @@ struct TimeCurve {
   static TimeCurve constant(double factor) { return TimeCurve{{{0.0, factor}}}; }
 };
 
-/// The excitation of MODEL.md section 5: ramp 0 -> 1 over 5 ms, hold to 6 ms, drop to 0 at 6 ms.
+/// The excitation of docs/model.md section 5: ramp 0 -> 1 over 5 ms, hold to 6 ms, drop to 0 at 6 ms.
 inline TimeCurve paper_excitation_curve() {
   return TimeCurve{{{0.0, 0.0}, {5.0e-3, 1.0}, {6.0e-3, 1.0}, {6.0e-3, 0.0}}};
 }

@@ -1,5 +1,5 @@
 #pragma once
-// Saint Venant-Kirchhoff hyperelasticity (MODEL.md section 3): S = lambda tr(E) I + 2 mu E, with E the
+// Saint Venant-Kirchhoff hyperelasticity (docs/model.md section 3): S = lambda tr(E) I + 2 mu E, with E the
 // Green-Lagrange strain. Valid for large rotations, small strains (the beam's strains are ~1e-4).
 #include "core/error.hpp"
 

@@ -53,7 +53,7 @@ struct BoxCavity {
 };
 
 /// A box [0, size] with box cavities, meshed by cubes of edge element_size. Defaults: the beam of
-/// MODEL.md section 5 (20 x 20 x 132 mm, cavity 18 x 18 x 110 mm from z = 2 mm, h = 1 mm).
+/// docs/model.md section 5 (20 x 20 x 132 mm, cavity 18 x 18 x 110 mm from z = 2 mm, h = 1 mm).
 struct BoxMeshParams {
   Vec3 size{0.020, 0.020, 0.132};
   std::vector<BoxCavity> cavities{BoxCavity{{0.001, 0.001, 0.002}, {0.018, 0.018, 0.110}}};

@@ -1,5 +1,5 @@
 #pragma once
-// Structure-only runs (MODEL.md section 5 without powder): integrate n_steps and report every state to
+// Structure-only runs (docs/model.md section 5 without powder): integrate n_steps and report every state to
 // an observer, so that the io module can write monitor.csv, the energy ledger and VTU snapshots
 // without the physics knowing any file format.
 #include "fem/dynamics.hpp"

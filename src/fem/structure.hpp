@@ -30,7 +30,7 @@ struct StructureParams {
   MeshChecks mesh_checks;
 };
 
-/// The paper's empty beam case of MODEL.md section 5 (clamp on z = 0, q = 1e5 Pa on face x = 0 along
+/// The paper's empty beam case of docs/model.md section 5 (clamp on z = 0, q = 1e5 Pa on face x = 0 along
 /// +x with the ramp-hold-release curve, no gravity unless asked).
 StructureParams paper_beam_params();
 

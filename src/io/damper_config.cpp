@@ -97,6 +97,8 @@ void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int 
     std::filesystem::rename(partial, file);
   }
   config.damper.particles = packing.particles;
+  packing.particles.clear();
+  config.packing_meta = packing;
   place_in_cavity(config.damper.particles, config.cavity_lo, config, "packing.prepare");
   config.packing_density = packing.packing_density;
   config.packing_max_overlap = packing.max_overlap;
@@ -211,6 +213,13 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     for (const auto& p : d.particles) volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
     const Vec3 size = config.cavity_hi - config.cavity_lo;
     config.packing_density = volume / (size.x * size.y * size.z);
+    if (from_file) {
+      std::filesystem::path file = packing.text("file");
+      if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+      config.packing_meta = read_packing_header(file.string());
+      // The file's own Phi counts the caps beyond the box's faces out (docs/prepare.md).
+      if (config.packing_meta) config.packing_density = config.packing_meta->packing_density;
+    }
   }
   packing.finish();
 

@@ -1,9 +1,10 @@
 #pragma once
-// The YAML input of a particle damper (`kind: damper`, MODEL.md section 5): the structure (as in structure
-// cases), the powder's contact law, the packing placed into the cavity, the orientation (gravity), the
-// coupling and the output. docs/input.md describes every key.
+// The YAML input of a particle damper (`kind: damper`, docs/model.md section 5): the structure (as in
+// structure cases), the powder's contact law, the packing placed into the cavity, the orientation (gravity),
+// the coupling and the output. docs/input.md describes every key.
 #include <yaml-cpp/yaml.h>
 
+#include <optional>
 #include <string>
 
 #include "io/config_reader.hpp"
@@ -31,6 +32,8 @@ struct DamperCaseConfig {
   double packing_density = 0.0;            ///< Phi of the packing: from its file's metadata, or estimated
   double packing_max_overlap = 0.0;        ///< from the packing's metadata, when known [m]
   std::string packing_source;              ///< file path, cache path, or "list" / "generate"
+  /// The packing file's metadata (no particles), when the packing came from a pdamp packing file.
+  std::optional<scenario::PreparedPacking> packing_meta;
 };
 
 /// Puts the particles of a packing into the cavity: shifts them by `shift` and checks that none reaches
@@ -48,9 +51,9 @@ std::string packing_cache_name(const DamperCaseConfig& config);
 void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int threads,
                     ProgressLine* progress);
 
-/// Gravity of the named orientation (MODEL.md section 5; the beam's axis is z, the load pushes along +x):
-/// upright (clamp at the bottom) -z, upside_down (clamp at the top) +z, horizontal -y (beam horizontal, load
-/// horizontal).
+/// Gravity of the named orientation (docs/model.md section 5; the beam's axis is z, the load pushes along
+/// +x): upright (clamp at the bottom) -z, upside_down (clamp at the top) +z, horizontal -y (beam horizontal,
+/// load horizontal).
 Vec3 orientation_gravity(const std::string& orientation, double g = 9.81);
 
 DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir);

@@ -12,7 +12,7 @@
 namespace pdamp::io {
 namespace {
 
-// The paper's size distribution (MODEL.md section 5); r_min and r_max scale with D50.
+// The paper's size distribution (docs/model.md section 5); r_min and r_max scale with D50.
 constexpr double kPaperD50 = 1.0e-3;
 constexpr double kPaperSigma = 0.2707;
 constexpr double kPaperRMin = 0.353414e-3;
@@ -72,13 +72,31 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   if (kind != "packing") top.fail("kind", fmt::format("'{}', pdamp prepare needs kind: packing", kind));
   scenario::PackingParams& p = config.params;
 
-  p.packing_density = top.number("packing_density", greater_than(0.0));
+  // One target or an ascending list of them (docs/prepare.md: one bed, one compression through them all).
+  if (root["packing_density"] && root["packing_density"].IsSequence()) {
+    p.targets = top.numbers("packing_density");
+    if (p.targets.empty()) top.fail("packing_density", "[], give at least one target");
+    for (std::size_t k = 0; k < p.targets.size(); ++k) {
+      if (!(p.targets[k] > 0.0))
+        top.fail("packing_density", fmt::format("entry {} ({}), must be > 0", k, p.targets[k]));
+    }
+    for (std::size_t k = 1; k < p.targets.size(); ++k) {
+      if (!(p.targets[k] > p.targets[k - 1])) {
+        top.fail("packing_density", fmt::format("entry {} ({}) must exceed entry {} ({}): the targets ascend",
+                                                k, p.targets[k], k - 1, p.targets[k - 1]));
+      }
+    }
+    p.packing_density = p.targets.front();
+  } else {
+    p.packing_density = top.number("packing_density", greater_than(0.0));
+    p.targets = {p.packing_density};
+  }
   // Above the densest packing of equal spheres (pi / sqrt 18 = 0.7405) no sphere packing exists; random
   // packings jam near 0.64, which the run detects from the overlaps.
-  if (p.packing_density >= 0.74) {
+  if (p.targets.back() >= 0.74) {
     top.fail("packing_density", fmt::format("{}, must be < 0.74 (no sphere packing is denser than 0.7405; "
                                             "random packings jam near 0.64)",
-                                            p.packing_density));
+                                            p.targets.back()));
   }
   p.seed = static_cast<std::uint64_t>(top.integer("seed", 1, 0));
   config.threads = static_cast<int>(top.integer("threads", 1, 1));
@@ -141,6 +159,23 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   if (p.params.law.surface_energy > 0.0 && p.params.law.adhesion_distance == 0.0) {
     p.params.law.adhesion_distance = 0.02 * r_max;  // the powder's default range (docs/dem.md)
   }
+  p.powder_rolling_friction = p.params.law.rolling_friction;
+  p.params.law.rolling_friction = prep.number("rolling_friction", p.powder_rolling_friction, at_least(0.0));
+  p.deposition = prep.choice("deposition", "grid", {"grid", "rain"}) == "rain"
+                     ? scenario::DepositionMethod::rain
+                     : scenario::DepositionMethod::grid;
+  p.rain_speed = prep.number("rain_speed", 0.2, greater_than(0.0));
+  p.drop_height = prep.number("drop_height", 2.0 * r_max, greater_than(0.0));
+  p.headroom = prep.number("headroom", 5.0 * p.distribution.d50, greater_than(0.0));
+  p.closing_strain = prep.number("closing_strain", 0.02, greater_than(0.0));
+  // The compression (and the packings' relaxation) may use another law than the deposition.
+  MapReader compression = prep.map("compression", false);
+  p.compression_friction = compression.number("friction", p.params.law.friction, at_least(0.0));
+  p.compression_surface_energy =
+      compression.number("surface_energy", p.params.law.surface_energy, at_least(0.0));
+  p.compression_rolling_friction =
+      compression.number("rolling_friction", p.params.law.rolling_friction, at_least(0.0));
+  compression.finish();
   p.wall_friction = prep.number("side_wall_friction", 0.0, at_least(0.0));
   p.random_velocity = prep.number("random_velocity", 0.05, at_least(0.0));
   p.kinetic_energy_ratio = prep.number("rest_kinetic_energy", 1e-5, greater_than(0.0));
@@ -158,13 +193,16 @@ PackingConfig read_packing_case(const YAML::Node& root) {
 
   // What the run will do, for config.resolved and `pdamp prepare --check`.
   const double box_volume = p.cavity_size.x * p.cavity_size.y * p.cavity_size.z;
-  const std::size_t n_particles =
-      scenario::radii_for_volume(p.distribution, p.seed, p.packing_density * box_volume).size();
+  // The settle protocol's bed holds the densest target's particles in the cavity plus the headroom.
+  const double bed_volume = p.method == scenario::PackingMethod::fill
+                                ? p.packing_density * box_volume
+                                : p.targets.back() * box_volume * (1.0 + p.headroom / p.cavity_size.z);
+  const std::size_t n_particles = scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size();
   const double pitch = 2.0 * r_max;
   const double per_layer = std::floor(p.cavity_size.x / pitch) * std::floor(p.cavity_size.y / pitch);
   YAML::Node derived = config.resolved["derived"];
   derived["n_particles"] = n_particles;
-  derived["particle_volume"] = p.packing_density * box_volume;
+  derived["particle_volume"] = bed_volume;
   if (p.method == scenario::PackingMethod::fill) {
     const double expansion = scenario::fill_expansion(p.cavity_size, pitch, n_particles);
     derived["fill_expansion"] = expansion;

@@ -1,7 +1,7 @@
 #pragma once
 // The YAML input of packing preparation (`kind: packing`, `pdamp prepare`), validated as it is read.
-// docs/prepare.md describes every key; defaults are the paper's powder and cavity (MODEL.md section 5), so
-// that the paper's packing needs only `kind` and `packing_density`.
+// docs/prepare.md describes every key; defaults are the paper's powder and cavity (docs/model.md section 5),
+// so that the paper's packing needs only `kind` and `packing_density`.
 #include <yaml-cpp/yaml.h>
 
 #include "io/config_reader.hpp"
@@ -17,7 +17,7 @@ struct PackingConfig {
 
 /// The default stiffness rule: the paper's c_g = 0.055 and the V_max that gives its k_N = 5642 N/m at r_max =
 /// 0.707385 mm and rho = 8000 kg/m^3 (0.3464 m/s). Kept fixed for scaled sizes, so that k_N scales with r_max
-/// (MODEL.md section 5).
+/// (docs/model.md section 5).
 inline constexpr double kPaperPenetration = 0.055;
 double paper_max_velocity();
 

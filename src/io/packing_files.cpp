@@ -113,6 +113,7 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
   e << YAML::Key << "top_pressure" << YAML::Value << packing.top_pressure;
   e << YAML::Key << "bottom_pressure" << YAML::Value << packing.bottom_pressure;
   e << YAML::Key << "mean_coordination" << YAML::Value << packing.mean_coordination;
+  e << YAML::Key << "sliding_fraction" << YAML::Value << packing.sliding_fraction;
   e << YAML::Key << "seed" << YAML::Value << p.seed;
   flow_map(e, "distribution",
            {{"d50", p.distribution.d50},
@@ -129,17 +130,29 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
             {"poisson", p.poisson},
             {"surface_energy", p.powder_surface_energy},
             {"adhesion_distance", p.powder_surface_energy > 0.0 ? law.adhesion_distance : 0.0},
-            {"rolling_friction", law.rolling_friction}});
+            {"rolling_friction", p.powder_rolling_friction}});
   e << YAML::Key << "method" << YAML::Value
     << (p.method == scenario::PackingMethod::fill ? "fill" : "settle");
+  e << YAML::Key << "deposition" << YAML::Value
+    << (p.deposition == scenario::DepositionMethod::rain ? "rain" : "grid");
+  const dem::ContactLaw compression = p.compression_law();
+  flow_map(e, "compression",
+           {{"friction", compression.friction},
+            {"surface_energy", compression.surface_energy},
+            {"rolling_friction", compression.rolling_friction}});
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},
             {"adhesion_distance", law.adhesion_distance},
+            {"rolling_friction", law.rolling_friction},
             {"side_wall_friction", p.wall_friction},
             {"gravity", p.gravity},
             {"dt", p.params.dt},
             {"compression_speed", p.compression_speed},
+            {"rain_speed", p.deposition == scenario::DepositionMethod::rain ? p.rain_speed : 0.0},
+            {"drop_height", p.deposition == scenario::DepositionMethod::rain ? p.drop_height : 0.0},
+            {"headroom", p.method == scenario::PackingMethod::settle ? p.headroom : 0.0},
+            {"closing_strain", p.method == scenario::PackingMethod::settle ? p.closing_strain : 0.0},
             {"container_height", packing.container_height},
             {"settled_height", packing.settled_height},
             {"settle_time", packing.settle_time},
@@ -166,21 +179,54 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
   write_text_file(path, text);
 }
 
-scenario::PreparedPacking read_packing_file(const std::string& path) {
+namespace {
+
+/// The '#' header of a file as YAML (empty when there is none).
+YAML::Node header_of(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(fmt::format("{}: cannot open packing file", path));
   std::string header, line;
   while (std::getline(in, line) && !line.empty() && line[0] == '#')
     header += line.substr(line.size() > 1 ? 2 : 1) + "\n";
-  YAML::Node meta;
   try {
-    meta = YAML::Load(header);
+    return YAML::Load(header);
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: the '#' header is not valid YAML: {}", path, e.what()));
   }
-  if (!meta.IsMap() || !meta["format"] || meta["format"].as<std::string>() != "pdamp packing 1") {
+}
+
+bool is_packing_header(const YAML::Node& meta) {
+  return meta.IsMap() && meta["format"] && meta["format"].as<std::string>() == "pdamp packing 1";
+}
+
+scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std::string& path);
+
+}  // namespace
+
+std::optional<scenario::PreparedPacking> read_packing_header(const std::string& path) {
+  const YAML::Node meta = header_of(path);
+  if (!is_packing_header(meta)) return std::nullopt;
+  return packing_from_header(meta, path);
+}
+
+scenario::PreparedPacking read_packing_file(const std::string& path) {
+  const YAML::Node meta = header_of(path);
+  if (!is_packing_header(meta)) {
     throw Error(fmt::format("{}: not a pdamp packing file (no '# format: pdamp packing 1' line)", path));
   }
+  scenario::PreparedPacking packing = packing_from_header(meta, path);
+  packing.particles = read_particle_csv(path);
+  const std::size_t expected = meta["n_particles"].as<std::size_t>();
+  if (packing.particles.size() != expected) {
+    throw Error(
+        fmt::format("{}: {} particles, the header says {}", path, packing.particles.size(), expected));
+  }
+  return packing;
+}
+
+namespace {
+
+scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std::string& path) {
   scenario::PreparedPacking packing;
   try {
     auto number = [&meta](const char* key) { return meta[key].as<double>(); };
@@ -193,6 +239,7 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     packing.top_pressure = number("top_pressure");
     packing.bottom_pressure = number("bottom_pressure");
     packing.mean_coordination = number("mean_coordination");
+    if (meta["sliding_fraction"]) packing.sliding_fraction = number("sliding_fraction");
     scenario::PackingParams& p = packing.params;
     p.cavity_size = packing.box_size;
     p.packing_density = number("target_packing_density");
@@ -208,7 +255,7 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     law.damping_factor = c["damping_factor"].as<double>();
     p.powder_surface_energy = c["surface_energy"].as<double>();
 
-    law.rolling_friction = c["rolling_friction"].as<double>();
+    p.powder_rolling_friction = c["rolling_friction"].as<double>();
     p.restitution = c["restitution"].as<double>();
     p.powder_friction = c["friction"].as<double>();
     p.poisson = c["poisson"].as<double>();
@@ -218,6 +265,9 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     // Files written before the preparation's own adhesion range was recorded hold only the powder's.
     law.adhesion_distance = prep["adhesion_distance"] ? prep["adhesion_distance"].as<double>()
                                                       : c["adhesion_distance"].as<double>();
+    // Files written before the preparation had its own rolling resistance used the powder's.
+    law.rolling_friction =
+        prep["rolling_friction"] ? prep["rolling_friction"].as<double>() : p.powder_rolling_friction;
     p.wall_friction = prep["side_wall_friction"].as<double>();
     p.gravity = prep["gravity"].as<double>();
     p.params.dt = prep["dt"].as<double>();
@@ -233,16 +283,24 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     if (prep["fill_expansion"]) packing.fill_expansion = prep["fill_expansion"].as<double>();
     if (prep["fill_time"]) p.fill_time = prep["fill_time"].as<double>();
     if (prep["gas_velocity"]) p.gas_velocity = prep["gas_velocity"].as<double>();
+    p.deposition = meta["deposition"] && meta["deposition"].as<std::string>() == "rain"
+                       ? scenario::DepositionMethod::rain
+                       : scenario::DepositionMethod::grid;
+    if (prep["rain_speed"]) p.rain_speed = prep["rain_speed"].as<double>();
+    if (prep["drop_height"]) p.drop_height = prep["drop_height"].as<double>();
+    if (prep["headroom"]) p.headroom = prep["headroom"].as<double>();
+    if (prep["closing_strain"]) p.closing_strain = prep["closing_strain"].as<double>();
+    if (const YAML::Node c = meta["compression"]) {
+      p.compression_friction = c["friction"].as<double>();
+      p.compression_surface_energy = c["surface_energy"].as<double>();
+      p.compression_rolling_friction = c["rolling_friction"].as<double>();
+    }
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: incomplete packing header: {}", path, e.what()));
   }
-  packing.particles = read_particle_csv(path);
-  const std::size_t expected = meta["n_particles"].as<std::size_t>();
-  if (packing.particles.size() != expected) {
-    throw Error(
-        fmt::format("{}: {} particles, the header says {}", path, packing.particles.size(), expected));
-  }
   return packing;
 }
+
+}  // namespace
 
 }  // namespace pdamp::io

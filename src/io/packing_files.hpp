@@ -2,6 +2,7 @@
 // Files of a prepared jammed packing (packing.csv with id,x,y,z,r and packing_box.yaml with the box and its
 // statistics), and the same problem as a LAMMPS data file and input script (packing.data, in.bench) for
 // bench/compare_lammps.sh. Also the packing file of `pdamp prepare` (docs/prepare.md).
+#include <optional>
 #include <string>
 
 #include "dem/dem_system.hpp"
@@ -28,5 +29,9 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
 
 /// Reads a packing file back: the particles and the metadata its header holds. Errors name the file.
 scenario::PreparedPacking read_packing_file(const std::string& path);
+
+/// The metadata of a packing file without its particles, or nothing when the file has no pdamp packing
+/// header (a plain particle CSV). A header that is there but incomplete is an error naming the file.
+std::optional<scenario::PreparedPacking> read_packing_header(const std::string& path);
 
 }  // namespace pdamp::io

@@ -1,6 +1,6 @@
 #pragma once
-// A particle damper (MODEL.md section 5): a structure with a cavity filled with powder, coupled both ways at
-// the cavity walls, excited by its loads and run to the end with output at fixed intervals.
+// A particle damper (docs/model.md section 5): a structure with a cavity filled with powder, coupled both
+// ways at the cavity walls, excited by its loads and run to the end with output at fixed intervals.
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -35,12 +35,12 @@ std::int64_t step_count(double duration, double dt);
 /// Runs the case to its end, reporting to the observer.
 DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer);
 
-/// The paper's powder (MODEL.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, rho 8000 kg/m^3, dt 2.5 us,
-/// gravity -z, skin 0.2 r_min of the paper's distribution.
+/// The paper's powder (docs/model.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, rho 8000 kg/m^3,
+/// dt 2.5 us, gravity -z, skin 0.2 r_min of the paper's distribution.
 dem::DemParams paper_powder_params();
 
 /// The shortest contact duration the case can produce: a head-on impact of two particles of the smallest
-/// radius (MODEL.md section 2, with the tension cut-off). The time step must resolve it.
+/// radius (docs/model.md section 2, with the tension cut-off). The time step must resolve it.
 double shortest_contact_time(const dem::ContactLaw& law, double density, double r_min);
 
 }  // namespace pdamp::scenario

@@ -222,15 +222,16 @@ std::vector<double> radii_for_volume(const dem::SizeDistribution& distribution, 
 }
 
 dem::WallMotion compression_motion(double t0, double dt, double z_start, double z_approach, double z_end,
-                                   double speed, double deceleration_time) {
+                                   double speed, double deceleration_time, double z_reference) {
+  if (std::isnan(z_reference)) z_reference = z_start;
   const double travel = z_approach - z_end;
   const double t_dec = std::min(deceleration_time, 2.0 * travel / speed);
   const double cruise_time = (travel - 0.5 * speed * t_dec) / speed;
-  auto at = [z_start](double z) { return Vec3{0.0, 0.0, z - z_start}; };
+  auto at = [z_reference](double z) { return Vec3{0.0, 0.0, z - z_reference}; };
   dem::WallMotion m;
   m.kind = dem::WallMotion::Kind::displacement_table;
   m.times = {t0, t0 + dt};
-  m.displacements = {Vec3{}, at(z_approach)};
+  m.displacements = {at(z_start), at(z_approach)};
   if (cruise_time > 0.0) {
     m.times.push_back(t0 + dt + cruise_time);
     m.displacements.push_back(at(z_approach - speed * cruise_time));
@@ -371,166 +372,465 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
   out.container_height = expansion * size.z;
   out.fill_expansion = expansion;
   out.compression_time = system.time();
+  out.kinetic_energy = kinetic_energy(system.particles());
   extract_packing(system, p, run, out);
+  observer.on_packing(out, system);
   return out;
 }
 
 }  // namespace
 
-PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observer) {
-  const dem::SizeDistribution& dist = p.distribution;
-  const double r_min = dist.smallest_radius();
-  const double r_max = dist.largest_radius();
+namespace {
+
+/// The translational kinetic energy at rest: below ratio x sum(m_i) g D50 (docs/prepare.md).
+struct RestCriterion {
+  double energy_scale = 0.0;  ///< sum(m_i) g D50 [J]
+  double weight = 0.0;        ///< sum(m_i) g [N]
+};
+
+RestCriterion rest_criterion(const dem::DemSystem& system, const PackingParams& p) {
+  double mass = 0.0;
+  for (double m : system.particles().mass) mass += m;
+  return {mass * p.gravity * p.distribution.d50, mass * p.gravity};
+}
+
+/// At rest: little kinetic energy and, with `in_equilibrium`, the walls carry the weight to force_balance of
+/// weight plus plate force. The kinetic energy alone is not enough there: an elastic oscillation of the
+/// whole bed between floor and plate passes through zero velocity twice a period, with its largest force
+/// imbalance just then.
+bool at_rest(const dem::DemSystem& system, const PackingParams& p, bool in_equilibrium) {
+  const RestCriterion rest = rest_criterion(system, p);
+  if (kinetic_energy(system.particles()) >= p.kinetic_energy_ratio * rest.energy_scale) return false;
+  if (!in_equilibrium) return true;
+  double carried = 0.0;
+  for (std::size_t w = 0; w < system.walls().size(); ++w) carried -= system.wall_force(w).z;
+  return std::abs(carried - rest.weight) <
+         p.force_balance * (rest.weight + std::abs(system.wall_force(kPlate).z));
+}
+
+double highest_top(const dem::ParticleStore& s) {
+  double top = 0.0;
+  for (dem::Index i = 0; i < s.size(); ++i) top = std::max(top, s.position[i].z + s.radius[i]);
+  return top;
+}
+
+std::vector<double> density_profile(const dem::ParticleStore& s, double area, double height, int n_slices) {
+  std::vector<double> profile(std::max(1, n_slices), 0.0);
+  const double slice = height / static_cast<double>(profile.size());
+  for (dem::Index i = 0; i < s.size(); ++i)
+    for (std::size_t k = 0; k < profile.size(); ++k)
+      profile[k] += sphere_volume_in_slab(s.position[i].z, s.radius[i], k * slice, (k + 1) * slice);
+  for (double& phi : profile) phi /= area * slice;
+  return profile;
+}
+
+/// The bed's state for the compression record.
+CompressionRow bed_row(const dem::DemSystem& system, const PackingParams& p) {
+  const dem::ParticleStore& s = system.particles();
   const Vec3 size = p.cavity_size;
-  const double pitch = 2.0 * r_max;
-  PDAMP_REQUIRE(size.x >= pitch && size.y >= pitch && size.z >= pitch,
-                "packing: the cavity {} x {} x {} m is narrower than the largest particle ({} m)", size.x,
-                size.y, size.z, pitch);
-  PDAMP_REQUIRE(p.packing_density > 0.0 && p.packing_density < 1.0, "packing: density {} outside (0, 1)",
-                p.packing_density);
-  if (p.method == PackingMethod::fill) return fill_packing(p, observer);
-  PDAMP_REQUIRE(p.gravity > 0.0, "packing: gravity {} must be > 0 to settle the bed", p.gravity);
-  const double area = size.x * size.y;
-  const double box_volume = area * size.z;
-  const double particle_volume = p.packing_density * box_volume;
+  CompressionRow row;
+  row.time = system.time();
+  row.plate_height = system.walls()[kPlate].point_at(system.time()).z;
+  row.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+  row.plate_pressure = std::abs(system.wall_force(kPlate).z) / (size.x * size.y);
+  const dem::ContactCensus census = system.contact_census();
+  row.coordination = 2.0 * static_cast<double>(census.n_touching) / std::max<double>(1.0, s.size());
+  row.sliding_fraction = census.n_touching > 0
+                             ? static_cast<double>(census.n_sliding) / static_cast<double>(census.n_touching)
+                             : 0.0;
+  row.max_overlap = census.max_overlap;
+  row.kinetic_energy = kinetic_energy(s);
+  return row;
+}
 
-  // A Cartesian grid of pitch 2 r_max centred in the cross-section and filled layer by layer from the floor.
-  // Each sphere is shifted at random inside its grid cell (it stays inside, so nothing overlaps) and given a
-  // small random velocity: both break the lattice, which would otherwise fall as a crystal.
-  const std::vector<double> radii = radii_for_volume(dist, p.seed, particle_volume);
-  const auto nx = static_cast<std::size_t>(std::floor(size.x / pitch));
-  const auto ny = static_cast<std::size_t>(std::floor(size.y / pitch));
-  const std::size_t n_layers = (radii.size() + nx * ny - 1) / (nx * ny);
-  const Vec3 corner{0.5 * (size.x - static_cast<double>(nx) * pitch),
-                    0.5 * (size.y - static_cast<double>(ny) * pitch), 0.0};
-  Jitter jitter(p.seed);
-  dem::ParticleStore store;
-  store.reserve(radii.size());
-  for (std::size_t c = 0; c < radii.size(); ++c) {
-    const std::size_t index[3] = {c % nx, (c / nx) % ny, c / (nx * ny)};
-    dem::ParticleInit q;
-    q.id = c;
-    q.radius = radii[c];
-    q.position = in_cell(corner, index, pitch, r_max, radii[c], jitter);
-    q.velocity = jitter.vector(p.random_velocity);
-    store.add(q, p.params.density);
-  }
-  const double grid_height = static_cast<double>(n_layers) * pitch;
-  const double plate_start = std::max(grid_height, size.z) + pitch;
-
-  // The container: four side walls at the cavity's cross-section, the floor, and the plate above the grid.
-  std::vector<dem::PlaneWall> walls = {
+/// The container of the settle protocol: four side walls at the cavity's cross-section (side_wall_friction),
+/// the floor (the preparation's friction: a rattler on a frictionless floor would spin for ever), and the
+/// plate at height plate_z.
+std::vector<dem::PlaneWall> container_walls(const PackingParams& p, double plate_z) {
+  const Vec3 size = p.cavity_size;
+  return {
       {"x_min", {0, 0, 0}, {1, 0, 0}, {}, p.wall_friction},
       {"x_max", {size.x, 0, 0}, {-1, 0, 0}, {}, p.wall_friction},
       {"y_min", {0, 0, 0}, {0, 1, 0}, {}, p.wall_friction},
       {"y_max", {0, size.y, 0}, {0, -1, 0}, {}, p.wall_friction},
       {"floor", {0, 0, 0}, {0, 0, 1}, {}, -1.0},
-      {"plate", {0, 0, plate_start}, {0, 0, -1}, {}, p.wall_friction},
+      {"plate", {0, 0, plate_z}, {0, 0, -1}, {}, p.wall_friction},
   };
+}
+
+/// The grid of the cross-section: cells of pitch 2 r_max, centred.
+struct LayerGrid {
+  std::size_t nx = 0, ny = 0;
+  double pitch = 0.0;
+  Vec3 corner;
+  std::size_t per_layer() const { return nx * ny; }
+};
+
+LayerGrid layer_grid(const PackingParams& p) {
+  LayerGrid g;
+  g.pitch = 2.0 * p.distribution.largest_radius();
+  g.nx = static_cast<std::size_t>(std::floor(p.cavity_size.x / g.pitch));
+  g.ny = static_cast<std::size_t>(std::floor(p.cavity_size.y / g.pitch));
+  g.corner = {0.5 * (p.cavity_size.x - static_cast<double>(g.nx) * g.pitch),
+              0.5 * (p.cavity_size.y - static_cast<double>(g.ny) * g.pitch), 0.0};
+  return g;
+}
+
+/// Particles first .. last - 1 of `radii` on one layer of the grid with its cells' bottom at z_base, in the
+/// cells given by `cells` (a permutation of the layer's cells), shifted at random inside their cells and
+/// given the velocity `velocity` plus a random part.
+std::vector<dem::ParticleInit> grid_layer(const LayerGrid& g, const std::vector<double>& radii,
+                                          std::size_t first, std::size_t last, double z_base,
+                                          const std::vector<std::size_t>& cells, Vec3 velocity,
+                                          double random_velocity, double r_max, Jitter& jitter) {
+  std::vector<dem::ParticleInit> layer;
+  for (std::size_t c = first; c < last; ++c) {
+    const std::size_t cell = cells[c - first];
+    const std::size_t index[3] = {cell % g.nx, cell / g.nx, 0};
+    dem::ParticleInit q;
+    q.id = c;
+    q.radius = radii[c];
+    q.position = in_cell(Vec3{g.corner.x, g.corner.y, z_base}, index, g.pitch, r_max, radii[c], jitter);
+    q.velocity = velocity + jitter.vector(random_velocity);
+    layer.push_back(q);
+  }
+  return layer;
+}
+
+/// The particles of the grid deposition: the whole grid, layer by layer from the floor.
+dem::ParticleStore whole_grid(const PackingParams& p, const LayerGrid& g, const std::vector<double>& radii,
+                              Jitter& jitter) {
+  const double r_max = p.distribution.largest_radius();
+  dem::ParticleStore store;
+  store.reserve(radii.size());
+  for (std::size_t c = 0; c < radii.size(); ++c) {
+    const std::size_t index[3] = {c % g.nx, (c / g.nx) % g.ny, c / g.per_layer()};
+    dem::ParticleInit q;
+    q.id = c;
+    q.radius = radii[c];
+    q.position = in_cell(g.corner, index, g.pitch, r_max, radii[c], jitter);
+    q.velocity = jitter.vector(p.random_velocity);
+    store.add(q, p.params.density);
+  }
+  return store;
+}
+
+/// Rain deposition: the layers after the first go in one after another, each at drop_height above the
+/// highest point of the landed bed (particles slower than half the rain speed) as soon as every falling
+/// particle lies below that height, moving down at rain_speed. Returns once all are in.
+void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid& g,
+                 const std::vector<double>& radii, Jitter& jitter, PhaseRunner& run, double plate_z,
+                 const std::function<std::int64_t()>& remaining) {
+  const double r_max = p.distribution.largest_radius();
+  const double drop = p.drop_height > 0.0 ? p.drop_height : 2.0 * r_max;
+  const double landed_speed2 = 0.25 * p.rain_speed * p.rain_speed;
+  std::vector<std::size_t> cells(g.per_layer());
+  std::size_t next = std::min(radii.size(), g.per_layer());  // the first layer is in already
+  constexpr std::int64_t kCheckEvery = 20;
+  while (next < radii.size()) {
+    run.step(remaining());
+    if (system.step_count() % kCheckEvery != 0) continue;
+    // The bed's highest landed point, and the highest point of what is still falling: the next layer goes in
+    // once the falling particles are below drop_height over the bed.
+    const dem::ParticleStore& s = system.particles();
+    double landed_top = 0.0, falling_top = 0.0;
+    for (dem::Index i = 0; i < s.size(); ++i) {
+      double& top = norm2(s.velocity[i]) < landed_speed2 ? landed_top : falling_top;
+      top = std::max(top, s.position[i].z + s.radius[i]);
+    }
+    const double z_base = landed_top + drop;
+    if (falling_top >= z_base) continue;
+    PDAMP_REQUIRE(
+        z_base + 2.0 * g.pitch < plate_z,
+        "packing: the rained bed reached the container's top at {:.4g} m (a looser bed than planned)",
+        z_base);
+    for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
+    std::shuffle(cells.begin(), cells.end(), jitter.engine());
+    const std::size_t last = std::min(radii.size(), next + g.per_layer());
+    system.add_particles(grid_layer(g, radii, next, last, z_base, cells, Vec3{0.0, 0.0, -p.rain_speed},
+                                    p.random_velocity, r_max, jitter));
+    next = last;
+  }
+}
+
+/// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
+/// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
+PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
+                                const PreparationResult& result, PackingObserver& observer) {
+  dem::DemSystem system = bed;
+  const Vec3 size = p.cavity_size;
+  const double area = size.x * size.y;
+  const dem::SizeDistribution& dist = p.distribution;
+  const double dt = system.params().dt;
+  {
+    const dem::ParticleStore& s = system.particles();
+    std::vector<dem::Index> order(s.size());
+    for (dem::Index i = 0; i < s.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&s](dem::Index a, dem::Index b) {
+      return s.position[a].z != s.position[b].z ? s.position[a].z < s.position[b].z : s.id[a] < s.id[b];
+    });
+    // The count whose volume is nearest to the target's.
+    const double wanted = target * area * size.z;
+    double volume = 0.0;
+    std::size_t keep = 0;
+    while (keep < order.size()) {
+      const double v = sphere_volume(s.radius[order[keep]]);
+      if (volume + v > wanted && volume + v - wanted > wanted - volume) break;
+      volume += v;
+      ++keep;
+    }
+    std::vector<std::uint64_t> removed;
+    for (std::size_t k = keep; k < order.size(); ++k) removed.push_back(s.id[order[k]]);
+    system.remove_particles(removed);
+  }
+  PackingParams pk = p;
+  pk.packing_density = target;
+  // The closing plate: from where the compression plate is now, down to just above the kept particles within
+  // one step, then to z = L, slowing down to rest.
+  const double t0 = system.time();
+  const double z_plate = system.walls()[kPlate].point_at(t0).z;
+  const double z_top = highest_top(system.particles());
+  const double plate_ref = system.walls()[kPlate].point.z;
+  system.set_wall_motion(
+      kPlate, compression_motion(t0, dt, z_plate, std::max(z_top, size.z) + 0.01 * dist.smallest_radius(),
+                                 size.z, p.compression_speed, p.deceleration_time, plate_ref));
+  PhaseRunner run(system, observer, p.max_time);
+  const double t_contact =
+      shortest_contact_time(system.params().law, system.params().density, dist.smallest_radius());
+  const double relax_min = p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact;
+  const double t_stop = system.walls()[kPlate].motion.times.back();
+  const double overlap_limit = p.max_overlap * dist.d50;
+  constexpr std::int64_t kCheckEvery = 50;
+  auto steps_for = [dt](double duration) { return static_cast<std::int64_t>(std::ceil(duration / dt)); };
+  while (system.time() < t_stop) {
+    run.step(steps_for(t_stop - system.time() + relax_min));
+    if (system.step_count() % kCheckEvery == 0 && system.max_overlap() > overlap_limit) {
+      fail(
+          "packing_density {}: closing the box at z = {:.4g} m the largest overlap reached {:.3g} m = {:.3g} "
+          "D50, above preparation.max_overlap = {} D50",
+          target, size.z, system.max_overlap(), system.max_overlap() / dist.d50, p.max_overlap);
+    }
+  }
+  const double t1 = system.time();
+  while (true) {
+    const double so_far = system.time() - t1;
+    run.step(steps_for(std::max(relax_min - so_far, so_far)) + kCheckEvery);
+    if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest(system, p, true))
+      break;
+  }
+  PreparedPacking out;
+  out.params = pk;
+  out.box_size = size;
+  out.settled_packing_density = result.deposited_density;
+  out.settled_height = result.deposited_height;
+  out.settle_time = result.deposition_time;
+  out.compression_time = t0 - result.deposition_time;
+  out.relaxation_time = system.time() - t0;
+  out.container_height = bed.walls()[kPlate].point.z;
+  const dem::ContactCensus census = system.contact_census();
+  out.sliding_fraction =
+      census.n_touching > 0 ? static_cast<double>(census.n_sliding) / census.n_touching : 0.0;
+  out.kinetic_energy = kinetic_energy(system.particles());
+  extract_packing(system, pk, run, out);
+  out.n_steps = system.step_count();
+  observer.on_phase_end(PackingPhase::relaxed, system);
+  observer.on_packing(out, system);
+  return out;
+}
+
+/// docs/model.md's procedure for every target (the header): deposition, compression, a closed box per target.
+PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& observer) {
+  const dem::SizeDistribution& dist = p.distribution;
+  const double r_min = dist.smallest_radius();
+  const double r_max = dist.largest_radius();
+  const Vec3 size = p.cavity_size;
+  const double area = size.x * size.y;
+  const std::vector<double> targets = p.target_list();
+  const double headroom = p.headroom > 0.0 ? p.headroom : 5.0 * dist.d50;
+  PDAMP_REQUIRE(p.gravity > 0.0, "packing: gravity {} must be > 0 to settle the bed", p.gravity);
+  const auto start = std::chrono::steady_clock::now();
+
+  // The powder of the densest target's bed, L + headroom high at that density.
+  const std::vector<double> radii =
+      radii_for_volume(dist, p.seed, targets.back() * area * (size.z + headroom));
+  double particle_volume = 0.0;
+  for (double r : radii) particle_volume += sphere_volume(r);
+  const LayerGrid grid = layer_grid(p);
+  const std::size_t n_layers = (radii.size() + grid.per_layer() - 1) / grid.per_layer();
+  const double grid_height = static_cast<double>(n_layers) * grid.pitch;
+  // Above the grid, or for rain above a bed of density 0.25 (looser than any deposited bed).
+  const double plate_start = (p.deposition == DepositionMethod::grid ? std::max(grid_height, size.z)
+                                                                     : particle_volume / (0.25 * area)) +
+                             grid.pitch;
+
+  Jitter jitter(p.seed);
+  dem::ParticleStore store;
+  if (p.deposition == DepositionMethod::grid) {
+    store = whole_grid(p, grid, radii, jitter);
+  } else {
+    std::vector<std::size_t> cells(grid.per_layer());
+    for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
+    std::shuffle(cells.begin(), cells.end(), jitter.engine());
+    for (const dem::ParticleInit& q :
+         grid_layer(grid, radii, 0, std::min(radii.size(), grid.per_layer()), 0.0, cells,
+                    Vec3{0.0, 0.0, -p.rain_speed}, p.random_velocity, r_max, jitter))
+      store.add(q, p.params.density);
+  }
   dem::DemParams params = p.params;
   params.gravity = {0.0, 0.0, -p.gravity};
-  dem::DemSystem system(params, std::move(store), std::move(walls));
+  dem::DemSystem system(params, std::move(store), container_walls(p, plate_start));
   const double dt = params.dt;
-  const double t_contact = shortest_contact_time(params.law, params.density, r_min);
-
-  double mass = 0.0;
-  for (double m : system.particles().mass) mass += m;
-  const double weight = mass * p.gravity;
-  const double energy_scale = weight * dist.d50;  // lifting every particle by one D50
-  // At rest: little kinetic energy and, for the packing that is written, the walls carry the weight. The
-  // kinetic energy alone is not enough there: an elastic oscillation of the whole bed between floor and plate
-  // passes through zero velocity twice a period, with its largest force imbalance just then. The imbalance is
-  // measured against the forces that hold the bed, weight plus plate force.
-  auto at_rest = [&](bool in_equilibrium) {
-    if (kinetic_energy(system.particles()) >= p.kinetic_energy_ratio * energy_scale) return false;
-    if (!in_equilibrium) return true;
-    double carried = 0.0;
-    for (std::size_t w = 0; w < system.walls().size(); ++w) carried -= system.wall_force(w).z;
-    return std::abs(carried - weight) < p.force_balance * (weight + std::abs(system.wall_force(kPlate).z));
-  };
   auto steps_for = [dt](double duration) { return static_cast<std::int64_t>(std::ceil(duration / dt)); };
+  const double t_contact = shortest_contact_time(params.law, params.density, r_min);
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
   PhaseRunner run(system, observer, p.max_time);
-  PreparedPacking out;
-  out.params = p;
-  out.box_size = size;
-  out.container_height = grid_height;
+  PreparationResult result;
 
-  // 1. Settling: no earlier than the free-fall time of the grid's top, then until the bed is at rest.
+  // 1. Deposition, then rest: for the grid no earlier than the free-fall time of its top.
   const double fall_time = std::sqrt(2.0 * grid_height / p.gravity);
-  const double relax_min = p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact;
-  // Rough plan for the ETA: settling 1.5 fall times, a compression by 5 % of the cavity, relaxation.
-  auto remaining_plan = [&](double settle_left, double compress_left) {
-    return steps_for(std::max(settle_left, 0.0) + std::max(compress_left, 0.0) + 2.0 * relax_min);
-  };
-  const double compress_guess = 0.05 * size.z / p.compression_speed;
-  while (true) {
-    run.step(remaining_plan(std::max(1.5 * fall_time, 2.0 * system.time()) - system.time(), compress_guess));
-    if (system.step_count() % kCheckEvery == 0 && system.time() >= fall_time && at_rest(false)) break;
+  const double expected_bed = particle_volume / (0.5 * area);
+  const double compress_guess = std::max(0.0, expected_bed - size.z - headroom) / p.compression_speed +
+                                0.05 * static_cast<double>(targets.size());
+  if (p.deposition == DepositionMethod::rain) {
+    const double rain_time = static_cast<double>(n_layers) * grid.pitch / p.rain_speed;
+    rain_layers(system, p, grid, radii, jitter, run, plate_start,
+                [&] { return steps_for(std::max(0.0, rain_time - system.time()) + compress_guess); });
   }
-  out.settle_time = system.time();
+  const double min_settle = p.deposition == DepositionMethod::grid ? fall_time : 0.0;
+  while (true) {
+    run.step(steps_for(std::max(1.5 * min_settle, 2.0 * system.time()) - system.time() + compress_guess));
+    if (system.step_count() % kCheckEvery == 0 && system.time() >= min_settle && at_rest(system, p, false))
+      break;
+  }
+  result.deposition_time = system.time();
   observer.on_phase_end(PackingPhase::settled, system);
   {
     const dem::ParticleStore& s = system.particles();
-    out.settled_height = bed_surface_height(s.position, s.radius, size.x, size.y, pitch);
-    out.settled_packing_density = particle_volume / (area * out.settled_height);
+    result.deposited_height = bed_surface_height(s.position, s.radius, size.x, size.y, grid.pitch);
+    result.deposited_density = particle_volume / (area * result.deposited_height);
+    result.deposited_box_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+    result.deposited_profile = density_profile(s, area, result.deposited_height, p.profile_slices);
+    result.deposited_coordination = bed_row(system, p).coordination;
   }
-  if (out.settled_height < size.z) {
+  if (result.deposited_box_density > targets.front() - 0.5 * p.tolerance) {
     fail(
-        "packing_density {}: below the density the bed settles into, {:.4f} (its surface lies at {:.4g} m, "
-        "below the cavity length {:.4g} m). A looser bed settles with adhesion, preparation.surface_energy "
-        "(now {} J/m^2), or a higher preparation.friction (now {}; little effect above 1); or fill the "
-        "cavity "
-        "uniformly at the target with preparation.method: fill; docs/prepare.md",
-        p.packing_density, out.settled_packing_density, out.settled_height, size.z, params.law.surface_energy,
-        params.law.friction);
+        "packing_density {}: below the density the bed settles into, {:.4f} in the cavity's box (the bed: "
+        "{:.4f}, surface at {:.4g} m). A looser bed settles with adhesion, preparation.surface_energy (now "
+        "{} "
+        "J/m^2), with rolling resistance, preparation.rolling_friction (now {}), or by rain, "
+        "preparation.deposition: rain; or fill the cavity uniformly at the target with preparation.method: "
+        "fill; docs/prepare.md",
+        targets.front(), result.deposited_box_density, result.deposited_density, result.deposited_height,
+        params.law.surface_energy, params.law.rolling_friction);
   }
 
-  // 2. Compression: the plate moves down to just above the highest particle within one step (nothing touches
-  // it yet), then at the compression speed to the cavity's length, slowing down at the end.
-  double highest = 0.0;
-  for (dem::Index i = 0; i < system.particles().size(); ++i) {
-    highest = std::max(highest, system.particles().position[i].z + system.particles().radius[i]);
-  }
-  const double approach = highest + 0.01 * r_min;
+  // 2. Compression: the plate drops to just above the highest particle within one step, then moves down at
+  // the compression speed; it would stop L + headroom / 2 above the floor, but the last target comes first.
   const double t0 = system.time();
-  const dem::WallMotion plate =
-      compression_motion(t0, dt, plate_start, approach, size.z, p.compression_speed, p.deceleration_time);
-  const double travel_time = plate.times.back() - t0 - dt;
-  system.set_wall_motion(kPlate, plate);
+  const double z_end = size.z + 0.5 * headroom;
+  const double approach = highest_top(system.particles()) + 0.01 * r_min;
+  PDAMP_REQUIRE(approach > z_end,
+                "packing: the deposited bed's top {:.4g} m lies below the cavity's length "
+                "plus half the headroom, {:.4g} m",
+                approach, z_end);
+  system.set_wall_motion(kPlate,
+                         compression_motion(t0, dt, plate_start, approach, z_end, p.compression_speed, 0.0));
+  system.set_contact_law(p.compression_law());
+  const double t_end = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
-  const std::int64_t compression_steps = steps_for(dt + travel_time);
-  for (std::int64_t s = 1; s <= compression_steps; ++s) {
-    run.step(compression_steps - s + steps_for(2.0 * relax_min));
-    if (s % kCheckEvery != 0 && s != compression_steps) continue;
+  const double relax_guess =
+      2.0 * (p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact) + 0.03;
+  std::size_t k = 0;
+  double last_row_phi = -1.0;
+  const double closing_height = size.z * (1.0 + p.closing_strain);
+  while (k < targets.size()) {
+    run.step(steps_for(std::max(0.0, t_end - system.time()) * 0.8 +
+                       relax_guess * static_cast<double>(targets.size() - k)));
+    if (system.step_count() % kCheckEvery != 0) continue;
     const double overlap = system.max_overlap();
+    const dem::ParticleStore& s = system.particles();
+    const double phi = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+    // The volume of the particles that a packing taken now would keep: those below the closing's height.
+    double below = 0.0;
+    for (dem::Index i = 0; i < s.size(); ++i)
+      if (s.position[i].z < closing_height) below += sphere_volume(s.radius[i]);
     if (overlap > overlap_limit) {
-      const double plate_z = system.walls()[kPlate].point_at(system.time()).z;
       fail(
-          "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} between floor and "
-          "plate) the largest overlap is {:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50: the "
-          "bed is jammed. A denser packing needs a lower preparation.friction (now {}); docs/prepare.md",
-          p.packing_density, plate_z, particle_volume / (area * plate_z), overlap, overlap / dist.d50,
+          "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} in the cavity's box) "
+          "the "
+          "largest overlap is {:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50: the bed is "
+          "jammed. A denser packing needs a lower preparation.friction (now {}); docs/prepare.md",
+          targets[k], system.walls()[kPlate].point_at(system.time()).z, phi, overlap, overlap / dist.d50,
           p.max_overlap, params.law.friction);
     }
+    if (phi - last_row_phi >= 0.001 || below >= targets[k] * area * size.z) {
+      result.compression.push_back(bed_row(system, p));
+      last_row_phi = phi;
+    }
+    while (k < targets.size() && below >= targets[k] * area * size.z) {
+      observer.on_phase_end(PackingPhase::compressed, system);
+      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer));
+      CompressionRow row;
+      const PreparedPacking& made = result.packings.back();
+      row.time = system.time();
+      row.plate_height = size.z;
+      row.packing_density = made.packing_density;
+      row.plate_pressure = made.top_pressure;
+      row.coordination = made.mean_coordination;
+      row.sliding_fraction = made.sliding_fraction;
+      row.max_overlap = made.max_overlap_pair;
+      row.kinetic_energy = made.kinetic_energy;
+      row.packing = static_cast<int>(k);
+      result.compression.push_back(row);
+      ++k;
+    }
+    if (k < targets.size() && system.time() >= t_end) {
+      fail(
+          "packing_density {} is out of reach: the plate reached {:.4g} m with Phi {:.4f} in the cavity's "
+          "box "
+          "(a taller bed, preparation.headroom, or a denser deposition)",
+          targets[k], z_end, phi);
+    }
   }
-  out.compression_time = system.time() - t0;
-  observer.on_phase_end(PackingPhase::compressed, system);
+  result.n_steps = system.step_count();
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
 
-  // 3. Relaxation at the fixed plate, until the bed is at rest again.
-  const double t1 = system.time();
-  while (true) {
-    // An open-ended phase: expect it to last as long again as it has so far, for the ETA.
-    const double relaxed_so_far = system.time() - t1;
-    run.step(steps_for(std::max(relax_min - relaxed_so_far, relaxed_so_far)) + kCheckEvery);
-    if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest(true)) break;
+}  // namespace
+
+PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer) {
+  const dem::SizeDistribution& dist = p.distribution;
+  const double pitch = 2.0 * dist.largest_radius();
+  const Vec3 size = p.cavity_size;
+  PDAMP_REQUIRE(size.x >= pitch && size.y >= pitch && size.z >= pitch,
+                "packing: the cavity {} x {} x {} m is narrower than the largest particle ({} m)", size.x,
+                size.y, size.z, pitch);
+  const std::vector<double> targets = p.target_list();
+  PDAMP_REQUIRE(!targets.empty(), "packing: no target density");
+  for (std::size_t k = 0; k < targets.size(); ++k) {
+    PDAMP_REQUIRE(targets[k] > 0.0 && targets[k] < 1.0, "packing: density {} outside (0, 1)", targets[k]);
+    PDAMP_REQUIRE(k == 0 || targets[k] > targets[k - 1], "packing: the targets must ascend ({} after {})",
+                  targets[k], targets[k - 1]);
   }
-  out.relaxation_time = system.time() - t1;
-  observer.on_phase_end(PackingPhase::relaxed, system);
+  if (p.method == PackingMethod::settle) return settle_and_compress(p, observer);
+  PreparationResult result;
+  for (double target : targets) {
+    PackingParams one = p;
+    one.packing_density = target;
+    one.targets.clear();
+    result.packings.push_back(fill_packing(one, observer));
+    result.n_steps += result.packings.back().n_steps;
+    result.wall_seconds += result.packings.back().wall_seconds;
+  }
+  return result;
+}
 
-  extract_packing(system, p, run, out);
-  return out;
+PreparedPacking prepare_packing(const PackingParams& p, PackingObserver& observer) {
+  PackingParams one = p;
+  one.targets.clear();
+  return prepare_packings(one, observer).packings.front();
 }
 
 }  // namespace pdamp::scenario

@@ -1,16 +1,30 @@
 #pragma once
-// Powder packing preparation, step 1 of the benchmark (MODEL.md section 5): particles on a Cartesian grid in
-// a container with the cavity's cross-section settle under gravity, then a displacement-controlled plate
-// compresses the bed until the box between the floor and the plate, the cavity itself, holds the target
-// packing density. docs/prepare.md gives the procedure and the reasons for its choices:
-// - the particle count is chosen from the target: the grid holds particles of total volume Phi x cavity
-//   volume (the last radius adjusted within [r_min, r_max]), and the plate stops at the cavity's length, so
-//   the extraction box is the whole compressed bed and every face of it is a wall, as in the cavity;
+// Powder packing preparation, step 1 of the benchmark (docs/model.md section 5; docs/prepare.md gives the
+// procedure and the measurements behind its choices). One protocol for a whole list of target densities:
+//
+//   1. deposition: the powder of the densest target's bed (Phi_max x the cavity's cross-section x its length
+//      plus a headroom) is deposited in a container with the cavity's cross-section, either dropped at once
+//      from a Cartesian grid (`grid`) or rained in grid layers from just above the growing bed (`rain`), and
+//      left to come to rest, under the preparation's contact law (its own friction, adhesion and rolling
+//      resistance: a cohesive powder that does not roll freely forms a loose bed);
+//   2. compression: a displacement-controlled plate moves down at a constant speed through every target; the
+//      density that counts is that of the cavity-sized box at the bottom, [0, L] (caps beyond its faces cut);
+//   3. for each target, once the particles whose centres lie below L (1 + closing_strain) hold the target's
+//      volume (Phi x cross-section x L), a copy of the bed is taken: those particles are kept (the lowest by
+//      centre, as many as hold the volume), the others removed, and a closing plate compresses the column by
+//      the closing strain into the box [0, L], so that the top face, a cut through the bed, becomes a wall
+//      layer as the plate's was; the packing relaxes there until at rest and is extracted with every face a
+//      wall, as in the cavity. The compression of the original bed goes on to the next target.
+//
+// The invariant of the protocol: every packing of one run comes from the same bed and the same compression,
+// so a study across the targets varies the density and nothing else of the preparation.
+//
+// Other choices:
 // - the container walls and the plate are frictionless by default, so that the plate compresses the bed
 //   evenly instead of being carried by the side walls (Janssen);
-// - the preparation may use its own friction and surface energy: a target below the density the bed settles
-//   into, or above the density at which it jams, is an error naming that density and the knob to turn
-//   (adhesion or more friction settles a looser bed, less friction lets it compress further).
+// - a target below the density the deposited box already has, or above the density at which the bed jams,
+//   is an error naming that density and the knob to turn.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -43,11 +57,16 @@ double packing_density_in_box(const std::vector<Vec3>& centres, const std::vecto
 double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<double>& radii, double size_x,
                           double size_y, double cell);
 
-/// How the bed is made (docs/prepare.md). `settle`: MODEL.md's procedure, the grid settles under gravity and
-/// a plate compresses it to the cavity. `fill`: for targets below the density the bed settles into, a gas of
-/// the particles, frictionless and elastic, without gravity, is compressed affinely (box and positions
+/// How the bed is made (docs/prepare.md). `settle`: docs/model.md's procedure, the grid settles under gravity
+/// and a plate compresses it to the cavity. `fill`: for targets below the density the bed settles into, a gas
+/// of the particles, frictionless and elastic, without gravity, is compressed affinely (box and positions
 /// together) into the cavity and put at rest: a uniform random arrangement at the target density.
 enum class PackingMethod { settle, fill };
+
+/// How the bed is deposited (docs/prepare.md, "Deposition"): `grid`, the whole grid dropped at once; `rain`,
+/// grid layers inserted one after another from just above the bed's surface with a downward speed, so that
+/// every particle lands at about the same, low speed.
+enum class DepositionMethod { grid, rain };
 
 struct PackingParams {
   PackingMethod method = PackingMethod::settle;
@@ -55,13 +74,15 @@ struct PackingParams {
   /// Contact law of the preparation (the powder's, with the preparation's friction and surface energy),
   /// density, dt, skin, threads. Gravity acts along -z with magnitude `gravity`; params.gravity is ignored.
   dem::DemParams params;
-  double gravity = 9.81;               ///< [m/s^2]
-  double powder_friction = 0.4;        ///< the powder's own mu (metadata; params.law has the preparation's)
-  double powder_surface_energy = 0.0;  ///< the powder's own gamma [J/m^2] (metadata, likewise)
-  double restitution = 0.4;            ///< e as given (metadata; the law holds the damping factor)
-  double poisson = 0.27;               ///< nu as given (metadata)
+  double gravity = 9.81;                 ///< [m/s^2]
+  double powder_friction = 0.4;          ///< the powder's own mu (metadata; params.law has the preparation's)
+  double powder_surface_energy = 0.0;    ///< the powder's own gamma [J/m^2] (metadata, likewise)
+  double powder_rolling_friction = 0.0;  ///< the powder's own mu_r (metadata, likewise)
+  double restitution = 0.4;              ///< e as given (metadata; the law holds the damping factor)
+  double poisson = 0.27;                 ///< nu as given (metadata)
   Vec3 cavity_size{0.018, 0.018, 0.110};  ///< cross-section x, y and length z of the cavity [m]
-  double packing_density = 0.58;          ///< target Phi
+  double packing_density = 0.58;          ///< target Phi (of this packing; the first of `targets` in a case)
+  std::vector<double> targets;            ///< every target Phi, ascending; empty: {packing_density}
   double tolerance = 1e-3;                ///< allowed |Phi - target|
   std::uint64_t seed = 1;
   double wall_friction = 0.0;          ///< container walls, floor and plate
@@ -77,6 +98,33 @@ struct PackingParams {
   int profile_slices = 10;           ///< slices of the density profile along the cavity's length
   double fill_time = 0.05;           ///< fill: duration of the affine compression [s]
   double gas_velocity = 0.2;         ///< fill: initial velocities uniform in [-a, a] per axis [m/s]
+  DepositionMethod deposition = DepositionMethod::grid;
+  double rain_speed = 0.2;   ///< rain: downward speed of each inserted layer [m/s]
+  double drop_height = 0.0;  ///< rain: insertion height above the landed bed's surface [m]; 0: 2 r_max
+  double headroom = 0.0;     ///< bed height above the cavity at the densest target [m]; 0: 5 D50
+  /// Each packing is taken as the particles below L (1 + closing_strain) once they hold the target's volume,
+  /// and the closing plate compresses them by that strain into the box [0, L].
+  double closing_strain = 0.02;
+  /// The law of the compression and of the packings' relaxation: params.law (the deposition's) with these
+  /// three replaced where they are not NaN.
+  double compression_friction = NAN;
+  double compression_surface_energy = NAN;  ///< [J/m^2]
+  double compression_rolling_friction = NAN;
+
+  /// params.law with the compression's friction, surface energy and rolling resistance.
+  dem::ContactLaw compression_law() const {
+    dem::ContactLaw law = params.law;
+    if (!std::isnan(compression_friction)) law.friction = compression_friction;
+    if (!std::isnan(compression_surface_energy)) law.surface_energy = compression_surface_energy;
+    if (!std::isnan(compression_rolling_friction)) law.rolling_friction = compression_rolling_friction;
+    if (law.has_adhesion() && law.adhesion_distance == 0.0) law.adhesion_distance = 0.02 * distribution.r_max;
+    return law;
+  }
+
+  /// `targets`, or {packing_density} when it is empty.
+  std::vector<double> target_list() const {
+    return targets.empty() ? std::vector<double>{packing_density} : targets;
+  }
 };
 
 /// A prepared packing: the particles in the cavity-sized box [0, box_size], at rest, and what describes it.
@@ -101,18 +149,55 @@ struct PreparedPacking {
   double fill_expansion = 0.0;    ///< fill: the initial box / the cavity, per axis (0 for settle)
   std::int64_t n_steps = 0;
   double wall_seconds = 0.0;
+  double sliding_fraction = 0.0;  ///< touching particle pairs at the Coulomb limit / touching pairs
+  double kinetic_energy =
+      0.0;  ///< translational kinetic energy when extracted (before being put at rest) [J]
+};
+
+/// One row of the compression record: the bed as the plate passes through, or (`packing` >= 0) a packing
+/// taken from it, described after its relaxation.
+struct CompressionRow {
+  double time = 0.0;             ///< s
+  double plate_height = 0.0;     ///< m above the floor
+  double packing_density = 0.0;  ///< Phi of the box [0, L] (caps beyond its faces cut)
+  double plate_pressure = 0.0;   ///< plate force / cross-section [Pa]
+  double coordination = 0.0;     ///< 2 x touching particle pairs / particles
+  double sliding_fraction = 0.0;
+  double max_overlap = 0.0;     ///< largest overlap of particle pairs [m]
+  double kinetic_energy = 0.0;  ///< translational [J]
+  int packing = -1;             ///< index of the target whose packing this row describes, or -1
+};
+
+/// What a preparation produced: one packing per target, ascending, and the compression record.
+struct PreparationResult {
+  std::vector<PreparedPacking> packings;
+  std::vector<CompressionRow> compression;
+  double deposited_density = 0.0;      ///< the deposited bed's particle volume / (A x surface height)
+  double deposited_box_density = 0.0;  ///< Phi of the box [0, L] after the deposition
+  double deposited_height = 0.0;       ///< m
+  double deposited_coordination = 0.0;
+  double deposition_time = 0.0;           ///< s simulated
+  std::vector<double> deposited_profile;  ///< Phi of profile_slices slices of the deposited bed
+  std::int64_t n_steps = 0;               ///< of the main bed (the branches not counted)
+  double wall_seconds = 0.0;
 };
 
 enum class PackingPhase { settled, compressed, relaxed, filled };
 
-/// Progress every few hundred steps (DemObserver::on_progress) and the end of each phase.
+/// Progress every few hundred steps (DemObserver::on_progress), the end of each phase and each packing as
+/// soon as it is ready (so that a long run keeps what it made if a later target fails).
 class PackingObserver : public DemObserver {
  public:
   virtual void on_phase_end(PackingPhase phase, const dem::DemSystem& system) {}
+  virtual void on_packing(const PreparedPacking& packing, const dem::DemSystem& relaxed) {}
 };
 
-/// Prepares the packing by params.method (docs/prepare.md). Throws pdamp::Error when the target cannot be
-/// reached: below the settled density, overlaps beyond the limit while compressing, or out of time.
+/// Prepares the packings of every target by params.method (docs/prepare.md). Throws pdamp::Error when a
+/// target cannot be reached: below the deposited density, overlaps beyond the limit while compressing, or out
+/// of time; the packings made before are in the observer's hands.
+PreparationResult prepare_packings(const PackingParams& params, PackingObserver& observer);
+
+/// The packing of params.packing_density alone (a list of one target).
 PreparedPacking prepare_packing(const PackingParams& params, PackingObserver& observer);
 
 /// The gas fill's starting box: the smallest factor s >= 1 such that a grid of pitch `pitch` in the cavity
@@ -129,8 +214,10 @@ std::vector<double> radii_for_volume(const dem::SizeDistribution& distribution, 
 /// slowing down linearly to rest at z_end over the last `deceleration_time` (shortened if the travel is too
 /// short). A plate that stops at once rings the compressed bed between floor and plate, a mode that is only
 /// weakly damped: each wall contact's dashpot is sized for one particle's mass, the mode moves the whole bed.
+/// Displacements are relative to z_reference (default z_start): a plate already displaced from its start
+/// position continues without a jump.
 dem::WallMotion compression_motion(double t0, double dt, double z_start, double z_approach, double z_end,
-                                   double speed, double deceleration_time);
+                                   double speed, double deceleration_time, double z_reference = NAN);
 
 /// The default time step: the shortest contact (a head-on impact of two particles of the smallest radius,
 /// shortest_contact_time()) in 15 steps, as the paper's dt = 2.5 us does for D50 = 1 mm.

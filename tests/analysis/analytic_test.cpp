@@ -1,5 +1,5 @@
-// First-order friction models (MODEL.md section 6) against hand-computed values, their independence of the
-// particle radius (contact sums of the idealised packing give the closed forms for any R), and the
+// First-order friction models (docs/model.md section 6) against hand-computed values, their independence of
+// the particle radius (contact sums of the idealised packing give the closed forms for any R), and the
 // equivalent damping ratio of the dissipated work.
 #include <gtest/gtest.h>
 

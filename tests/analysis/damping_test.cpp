@@ -1,6 +1,7 @@
-// Decay analysis (MODEL.md section 6) on synthetic signals sampled like the real monitor (dt = 2.5 us): the
-// damping ratio and frequency of a viscous decay about an offset equilibrium, per-cycle damping of a decay
-// whose rate changes with amplitude, robustness to noise and coarse sampling, and refusals of short signals.
+// Decay analysis (docs/model.md section 6) on synthetic signals sampled like the real monitor (dt = 2.5 us):
+// the damping ratio and frequency of a viscous decay about an offset equilibrium, per-cycle damping of a
+// decay whose rate changes with amplitude, robustness to noise and coarse sampling, and refusals of short
+// signals.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -88,6 +89,26 @@ TEST(DecayAnalysis, RecoversViscousDampingRatioFrequencyAndEquilibrium) {
   }
   RecordProperty("worst_zeta_error", scientific(worst_zeta));
   RecordProperty("worst_relative_frequency_error", scientific(worst_frequency));
+}
+
+// A damped decay whose equilibrium then drifts (a powder settling shifts the static sag): its late,
+// tiny extrema lie on one side of any level. The analysis stops where one level no longer separates minima
+// and maxima, says so, and measures the decay before it.
+TEST(DecayAnalysis, StopsWhereTheEquilibriumDriftsAndSaysSo) {
+  const double zeta = 0.1;
+  Series s = viscous_decay(zeta, 0.3, 14.0 / kNaturalHz);
+  const double drift_start = 9.0 / kNaturalHz;
+  // The equilibrium sinks by 1 % of the first amplitude over one period, then stays: the oscillation goes on
+  // about the new level, several times its own size below the old one.
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    if (s.t[i] > drift_start)
+      s.x[i] -= 1e-2 * kAmplitude * std::min(1.0, (s.t[i] - drift_start) * kNaturalHz);
+  const DampingResult r = analyse_decay(s.t, s.x);
+  ASSERT_EQ(r.notes.size(), 1u);
+  EXPECT_NE(r.notes[0].find("analysis stops at t = "), std::string::npos) << r.notes[0];
+  EXPECT_GE(r.n_minima, 6u);
+  for (double measured : {r.zeta_1, r.zeta_2, r.zeta_bar_5}) EXPECT_NEAR(measured, zeta, 1e-3);
+  EXPECT_LT(r.extrema.back().t, 13.0 / kNaturalHz);
 }
 
 // The analysis starts at the release: the loading ramp before it (with its own small wiggles) is ignored.

@@ -31,7 +31,7 @@ double number_after(const std::string& json, const std::string& key) {
 }
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kRelease = 6.0e-3;  // s, as in MODEL.md section 5
+constexpr double kRelease = 6.0e-3;  // s, as in docs/model.md section 5
 constexpr double kOffset = 2.0e-6;   // m
 
 /// t,ux,uy,uz every 2.5 us to `duration`: a linear ramp to 0.1 mm until the release, then a viscous decay

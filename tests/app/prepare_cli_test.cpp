@@ -20,19 +20,21 @@ using namespace pdamp::testing_cli;
 
 namespace fs = std::filesystem;
 
-// The paper's powder scaled to D50 = 2 mm in a 14 mm cube: about 320 particles, a few seconds. (This narrow
-// cavity settles to about 0.54 and jams near 0.565 with the powder's friction.)
+// The paper's powder scaled to D50 = 2 mm in a 14 x 14 x 28 mm cavity: about 900 particles, a few seconds.
+// (The bed dropped from the grid holds about 0.568 in the cavity's box and jams soon above that with the
+// powder's friction: it is compressed with 0.2.)
 const std::string kSmallCase = R"(kind: packing
-packing_density: 0.55
+packing_density: 0.58
 threads: 1
-cavity: {size: [0.014, 0.014, 0.014]}
+cavity: {size: [0.014, 0.014, 0.028]}
+preparation: {compression: {friction: 0.2}, closing_strain: 0.15}
 powder:
   distribution: {d50: 2.0e-3}
 )";
 
 std::string with_density(const std::string& value) {
   std::string text = kSmallCase;
-  text.replace(text.find("0.55"), 4, value);
+  text.replace(text.find("0.58"), 4, value);
   return text;
 }
 
@@ -55,7 +57,7 @@ TEST_F(PrepareCli, WritesPackingFileAtTargetDensityThatPdampRunLoads) {
   }
   const std::string packing = read_file(dir_ / "out" / "small.csv");
   EXPECT_EQ(packing.rfind("# format: pdamp packing 1\n", 0), 0u) << packing.substr(0, 200);
-  EXPECT_NEAR(header_number(packing, "packing_density"), 0.55, 1e-3);
+  EXPECT_NEAR(header_number(packing, "packing_density"), 0.58, 1e-3);
   EXPECT_GT(header_number(packing, "n_particles"), 300.0);
   EXPECT_NE(packing.find("\nid,x,y,z,r\n"), std::string::npos);
   const std::string summary = read_file(dir_ / "out" / "small.summary.json");
@@ -65,10 +67,10 @@ TEST_F(PrepareCli, WritesPackingFileAtTargetDensityThatPdampRunLoads) {
   std::ofstream(dir_ / "settle.yaml") << R"(kind: dem
 time: {dt: 5.0e-6, duration: 1.0e-4}
 powder: {stiffness: 11284, restitution: 0.4, friction: 0.4}
-particles: {file: out/small.csv, max_initial_overlap: 0.05}
+particles: {file: out/small.csv, max_initial_overlap: 0.1}
 walls:
   - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
-  - {name: top, point: [0, 0, 0.014], normal: [0, 0, -1]}
+  - {name: top, point: [0, 0, 0.028], normal: [0, 0, -1]}
   - {name: x_min, point: [0, 0, 0], normal: [1, 0, 0]}
   - {name: x_max, point: [0.014, 0, 0], normal: [-1, 0, 0]}
   - {name: y_min, point: [0, 0, 0], normal: [0, 1, 0]}
@@ -100,7 +102,9 @@ TEST_F(PrepareCli, MalformedCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
   EXPECT_NE(r.err.find("bad.yaml: powder.friction: -0.1, must be >= 0"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 
-  std::ofstream(dir_ / "typo.yaml") << kSmallCase << "preparation: {compresion_speed: 0.1}\n";
+  std::string typo_case = kSmallCase;
+  typo_case.replace(typo_case.find("closing_strain"), 14, "compresion_speed");
+  std::ofstream(dir_ / "typo.yaml") << typo_case;
   const CommandResult typo = pdamp("prepare typo.yaml --out out/typo.csv");
   EXPECT_EQ(typo.exit_code, 2);
   EXPECT_NE(typo.err.find("typo.yaml: preparation.compresion_speed: unknown key; allowed here:"),

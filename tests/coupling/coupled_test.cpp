@@ -1,4 +1,4 @@
-// The coupled powder-structure step (MODEL.md section 4) on small problems with known answers: static
+// The coupled powder-structure step (docs/model.md section 4) on small problems with known answers: static
 // equilibrium on a plate and in a filled cavity, the stiff-wall limit against a DEM plane wall, momentum on a
 // free block, the convergence of the interface iteration, and the re-evaluation shortcut against the full
 // restart of the particle step.

@@ -1,6 +1,6 @@
-// Particle-face contacts on their own (MODEL.md section 4): the closest-point projection on bilinear quads,
-// one contact per physical contact at edges and corners with a continuous force across them, two contacts
-// in a concave corner, and evaluations that do not advance the histories until committed.
+// Particle-face contacts on their own (docs/model.md section 4): the closest-point projection on bilinear
+// quads, one contact per physical contact at edges and corners with a continuous force across them, two
+// contacts in a concave corner, and evaluations that do not advance the histories until committed.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -41,7 +41,7 @@ TEST(PackingCase, PaperDefaultsNeedOnlyKindAndDensity) {
   EXPECT_EQ(p.cavity_size, (Vec3{0.018, 0.018, 0.110}));
   EXPECT_NEAR(p.params.dt, 2.5e-6, 0.1e-6) << "15 steps per shortest contact is the paper's dt";
   EXPECT_DOUBLE_EQ(p.wall_friction, 0.0);
-  // "Roughly 32,000" particles fill the paper's cavity (MODEL.md section 5).
+  // "Roughly 32,000" particles fill the paper's cavity (docs/model.md section 5).
   const double n = c.resolved["derived"]["n_particles"].as<double>();
   EXPECT_GT(n, 30000.0);
   EXPECT_LT(n, 36000.0);
@@ -51,7 +51,8 @@ TEST(PackingCase, ScaledDistributionScalesCutOffsAndStiffness) {
   const io::PackingConfig c = io::read_packing_case(
       YAML::Load("kind: packing\npacking_density: 0.58\npowder: {distribution: {d50: 0.5e-3}}\n"));
   EXPECT_DOUBLE_EQ(c.params.distribution.r_max, 0.5 * 0.707385e-3);
-  EXPECT_NEAR(c.params.params.law.normal_stiffness, 2821.0, 0.01) << "MODEL.md: 2821 N/m at D50 = 0.5 mm";
+  EXPECT_NEAR(c.params.params.law.normal_stiffness, 2821.0, 0.01)
+      << "docs/model.md: 2821 N/m at D50 = 0.5 mm";
   EXPECT_NEAR(c.params.params.dt, 1.25e-6, 0.05e-6);
 }
 
@@ -81,7 +82,14 @@ TEST(PackingCase, MalformedCasesNameKeyValueAndExpectation) {
       {base + "preparation: {method: pour}\n", "preparation.method: 'pour', expected one of: settle, fill"},
       {base + "preparation: {method: fill, fill_time: 0}\n", "preparation.fill_time: 0, must be > 0"},
       {base + "preparation: {speed: 0.1}\n",
-       "preparation.speed: unknown key; allowed here: compression_speed"},
+       "preparation.speed: unknown key; allowed here: closing_strain, compression, compression_speed"},
+      {base + "preparation: {deposition: pour}\n",
+       "preparation.deposition: 'pour', expected one of: grid, rain"},
+      {base + "preparation: {compression: {friction: -1}}\n",
+       "preparation.compression.friction: -1, must be >= 0"},
+      {"kind: packing\npacking_density: [0.52, 0.50]\n",
+       "packing_density: entry 1 (0.5) must exceed entry 0 (0.52): the targets ascend"},
+      {"kind: packing\npacking_density: [0.50, 0.76]\n", "packing_density: 0.76, must be < 0.74"},
       {base + "gravty: 9.81\n", "gravty: unknown key; allowed here:"},
   };
   for (const Malformed& c : cases) {

@@ -1,4 +1,4 @@
-// Packing preparation (MODEL.md section 5, step 1; docs/prepare.md): the volume of spheres cut by planes
+// Packing preparation (docs/model.md section 5, step 1; docs/prepare.md): the volume of spheres cut by planes
 // against closed forms, the particle count that meets a target volume, and end to end on a small cavity of
 // large particles: the target packing density is met, every particle lies inside the box, and targets out of
 // reach fail with a message that says why.
@@ -112,9 +112,10 @@ TEST(CompressionMotion, PlateReachesTheCavityLengthAtRestWithoutExceedingItsSpee
   EXPECT_EQ(short_travel.displacements.back().z, 0.11 - 0.3);
 }
 
-/// A small, fast case: the paper's powder scaled to D50 = 2 mm (k_N and dt scale with it) in a 14 mm cube,
-/// about 330 particles. The narrow cavity (7 particles across) settles loosely and jams early: at
-/// preparation friction 0.4 between about 0.54 and 0.565, at 0.1 between 0.555 and 0.59.
+/// A small, fast case: the paper's powder scaled to D50 = 2 mm (k_N and dt scale with it) in a 14 x 14 x 28
+/// mm cavity, about 900 particles in the bed. A cavity much shorter than 20 particles would be too short for
+/// the protocol: closing the cut at the top of the box turns a bulk layer into a wall layer, which densifies
+/// the rest by about (bulk - wall layer density) r / L (docs/prepare.md).
 scenario::PackingParams small_case(double phi, double preparation_friction = 0.4) {
   scenario::PackingParams p;
   const double s = 2.0;
@@ -130,14 +131,37 @@ scenario::PackingParams small_case(double phi, double preparation_friction = 0.4
   p.params.skin = 0.2 * p.distribution.r_min;
   p.params.n_threads = 1;  // a few hundred particles: threads would only add synchronisation
   p.profile_slices = 4;
-  p.cavity_size = {0.014, 0.014, 0.014};
+  p.cavity_size = {0.014, 0.014, 0.028};
   p.packing_density = phi;
+  // The cut 3 r_max above the box, as the default does in the paper's cavity (0.02 of 110 mm).
+  p.closing_strain = 3.0 * p.distribution.r_max / p.cavity_size.z;
   return p;
 }
 
+/// Records the phases, and the deposited bed: its box density, coordination and kinetic energy at rest.
 struct Recorder : scenario::PackingObserver {
   std::vector<scenario::PackingPhase> phases;
-  void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem&) override { phases.push_back(phase); }
+  bool deposited = false;
+  double box_density = 0.0, coordination = 0.0, kinetic_ratio = 0.0;
+  void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
+    phases.push_back(phase);
+    if (phase != scenario::PackingPhase::settled) return;
+    const dem::ParticleStore& s = system.particles();
+    box_density = scenario::packing_density_in_box(s.position, s.radius, Vec3{}, system_cavity(system));
+    coordination = 2.0 * static_cast<double>(system.contact_census().n_touching) / s.size();
+    double kinetic = 0.0, weight_d50 = 0.0;
+    for (dem::Index i = 0; i < s.size(); ++i) {
+      kinetic += 0.5 * s.mass[i] * norm2(s.velocity[i]);
+      weight_d50 += s.mass[i] * 9.81 * 2e-3;
+    }
+    kinetic_ratio = kinetic / weight_d50;
+    deposited = true;
+  }
+  /// The cavity's cross-section from the container's side walls, its length from the test's cavity.
+  Vec3 system_cavity(const dem::DemSystem& system) const {
+    return {system.walls()[1].point.x, system.walls()[3].point.y, cavity_length};
+  }
+  double cavity_length = 0.028;
 };
 
 struct Target {
@@ -151,10 +175,14 @@ class PackingTarget : public testing::TestWithParam<Target> {};
 
 TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllParticlesInTheBox) {
   const double target = GetParam().packing_density;
-  const scenario::PackingParams params = small_case(target, GetParam().preparation_friction);
+  scenario::PackingParams params = small_case(target, 0.4);
+  params.compression_friction = GetParam().preparation_friction;
   Recorder recorder;
   const scenario::PreparedPacking packing = scenario::prepare_packing(params, recorder);
+  // Deposited, compressed to the target, relaxed in the closed box.
   ASSERT_EQ(recorder.phases.size(), 3u);
+  EXPECT_EQ(recorder.phases[0], scenario::PackingPhase::settled);
+  EXPECT_EQ(recorder.phases[2], scenario::PackingPhase::relaxed);
 
   // Phi measured afresh from the particles: their volume inside the box (caps cut) / box volume.
   std::vector<Vec3> x;
@@ -167,7 +195,6 @@ TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllP
   const double phi = scenario::packing_density_in_box(x, r, Vec3{}, size);
   EXPECT_NEAR(phi, target, 1e-3);
   EXPECT_NEAR(packing.packing_density, phi, 1e-12);
-  EXPECT_LT(packing.settled_packing_density, target) << "the plate must have compressed the bed";
 
   // Every sphere lies inside the box up to the largest contact overlap, which is small.
   const double tolerance = packing.max_overlap + 1e-12;
@@ -185,8 +212,8 @@ TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllP
   const double weight_pressure = mass * params.gravity / (size.x * size.y);
   EXPECT_NEAR(packing.bottom_pressure - packing.top_pressure, weight_pressure,
               params.force_balance * (weight_pressure + packing.top_pressure));
-  // The plate carries the bed, which fills the cavity up to the top: no clearance under the plate, whose
-  // wall layer is about as dense as the floor's.
+  // The plate closing the box carries the bed, which fills it up to the top: no clearance under the plate,
+  // whose wall layer is about as dense as the floor's.
   EXPECT_GT(packing.top_pressure, weight_pressure);
   ASSERT_EQ(packing.density_profile.size(), 4u);
   EXPECT_GT(packing.density_profile.back(), 0.9 * packing.density_profile.front())
@@ -194,11 +221,104 @@ TEST_P(PackingTarget, ReachesTargetDensityWithinATenthOfAPercentagePointWithAllP
       << packing.density_profile[2] << " " << packing.density_profile[3];
 }
 
-// 0.55 with the powder's friction; 0.58 is beyond its jamming point and needs a lower preparation friction.
-// Frictionless, not 0.1: at 0.1 this small bed jams anywhere between 0.555 and 0.59, so whether 0.58 is
-// reached depends on the realisation, down to the rounding of the force sums (seeds 1 to 5: 3 of 5 reach
-// it), while frictionless compression reached it for all five seeds and 0.05 for the four tried.
-INSTANTIATE_TEST_SUITE_P(TwoTargets, PackingTarget, testing::Values(Target{0.55, 0.4}, Target{0.58, 0.0}));
+// The bed deposited from the grid with the powder's friction holds about 0.568 in the cavity's box (the
+// headroom's bed above presses on it) and jams soon above that when compressed with the same friction;
+// compressed with less it reaches the paper's range: 0.58 at friction 0.2, 0.60 frictionless.
+INSTANTIATE_TEST_SUITE_P(TwoTargets, PackingTarget, testing::Values(Target{0.58, 0.2}, Target{0.60, 0.0}));
+
+/// Brute-force recount of a packing: touching pairs (overlap >= 0) per particle and their largest overlap.
+struct Recount {
+  double coordination = 0.0, max_overlap = 0.0;
+};
+Recount recount(const std::vector<dem::ParticleInit>& particles) {
+  Recount out;
+  std::size_t touching = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i)
+    for (std::size_t j = i + 1; j < particles.size(); ++j) {
+      const double overlap =
+          particles[i].radius + particles[j].radius - norm(particles[j].position - particles[i].position);
+      if (overlap >= 0.0) ++touching, out.max_overlap = std::max(out.max_overlap, overlap);
+    }
+  out.coordination = 2.0 * static_cast<double>(touching) / static_cast<double>(particles.size());
+  return out;
+}
+
+// One bed, one compression, three targets: each packing holds its target, the pressure it needs rises with
+// the density, and the compression record's row of each packing agrees with a recount from its particles.
+TEST(PackingPreparation, OneCompressionPassesEveryTargetAndRecordsEachPacking) {
+  scenario::PackingParams params = small_case(0.57, 0.4);
+  params.targets = {0.57, 0.585, 0.60};
+  params.compression_friction = 0.0;
+  Recorder recorder;
+  const scenario::PreparationResult result = scenario::prepare_packings(params, recorder);
+  ASSERT_EQ(result.packings.size(), 3u);
+  EXPECT_LT(result.deposited_box_density, 0.57);
+  int rows = 0;
+  for (const scenario::CompressionRow& row : result.compression) {
+    if (row.packing < 0) continue;
+    ++rows;
+    const scenario::PreparedPacking& packing = result.packings[row.packing];
+    EXPECT_NEAR(packing.packing_density, params.targets[row.packing], 1e-3);
+    EXPECT_EQ(packing.params.packing_density, params.targets[row.packing]);
+    std::vector<Vec3> x;
+    std::vector<double> r;
+    for (const auto& q : packing.particles) x.push_back(q.position), r.push_back(q.radius);
+    EXPECT_NEAR(row.packing_density, scenario::packing_density_in_box(x, r, Vec3{}, params.cavity_size),
+                1e-12);
+    const Recount counted = recount(packing.particles);
+    EXPECT_NEAR(row.coordination, counted.coordination, 1e-12);
+    EXPECT_NEAR(row.max_overlap, counted.max_overlap, 1e-15);
+    EXPECT_GE(row.sliding_fraction, 0.0);
+    EXPECT_LE(row.sliding_fraction, 1.0);
+    EXPECT_EQ(row.plate_pressure, packing.top_pressure);
+  }
+  EXPECT_EQ(rows, 3);
+  for (std::size_t k = 1; k < 3; ++k) {
+    EXPECT_GT(result.packings[k].top_pressure, result.packings[k - 1].top_pressure) << "target " << k;
+  }
+  // The bed along the compression: its density rises with time, and its rows end where the last packing
+  // was taken.
+  double phi = 0.0;
+  for (const scenario::CompressionRow& row : result.compression) {
+    if (row.packing >= 0) continue;
+    EXPECT_GE(row.packing_density, phi - 1e-3);
+    phi = std::max(phi, row.packing_density);
+  }
+  // The last packing was taken once the particles below L (1 + closing strain) held its volume.
+  EXPECT_GE(phi, 0.60 / (1.0 + params.closing_strain) - 0.005);
+}
+
+// A loose bed: the cohesive powder (four times the scaled surface energy gamma_0, 1.36 J/m^2 at D50 = 2 mm),
+// resisting rolling (mu_r 0.1), rained in grid layers from just above the bed, settles far looser than the
+// cohesionless powder dropped from the grid, and comes to rest.
+TEST(PackingPreparation, CohesiveRainSettlesALooseBedAtRest) {
+  auto deposited = [](bool cohesive) {
+    scenario::PackingParams params = small_case(0.66, 0.4);
+    params.cavity_size = {0.018, 0.018, 0.028};
+    if (cohesive) {
+      params.deposition = scenario::DepositionMethod::rain;
+      params.params.law.surface_energy = 1.36;
+      params.params.law.adhesion_distance = 0.02 * params.distribution.r_max;
+      params.params.law.rolling_friction = 0.1;
+    }
+    Recorder recorder;
+    try {
+      scenario::prepare_packings(params, recorder);
+    } catch (const Error&) {
+      // 0.66 is out of reach: the test wants only the deposited bed, which the recorder saw.
+    }
+    return recorder;
+  };
+  const Recorder loose = deposited(true), dense = deposited(false);
+  ASSERT_TRUE(loose.deposited && dense.deposited);
+  EXPECT_LT(loose.box_density, dense.box_density - 0.06);
+  EXPECT_LT(loose.box_density, 0.50);
+  EXPECT_LT(loose.kinetic_ratio, 1e-5);
+  EXPECT_GT(loose.coordination, 3.0);
+  std::printf(
+      "deposited box density: cohesive rain %.4f (coordination %.2f), cohesionless grid %.4f (%.2f)\n",
+      loose.box_density, loose.coordination, dense.box_density, dense.coordination);
+}
 
 TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
   Recorder recorder;

@@ -136,42 +136,115 @@ std::vector<std::string> plot_study(const io::StudyConfig& config,
         std::find(config.collect.begin(), config.collect.end(), y) - config.collect.begin());
     for (const io::VariantResult& r : results) trend = trend || (ok(r) && !r.collected[column].empty());
   }
+  std::vector<std::string> xs{config.plot.x};
+  xs.insert(xs.end(), config.plot.more_x.begin(), config.plot.more_x.end());
+  auto trend_png = [&](std::size_t k) {
+    return out_dir / (k == 0 ? std::string("trend.png") : fmt::format("trend_{}.png", k + 1));
+  };
   fs::remove(out_dir / "decay.png");  // a plot of an earlier run must not pass for this one's
-  fs::remove(out_dir / "trend.png");
+  for (std::size_t k = 0; k < xs.size(); ++k) fs::remove(trend_png(k));
   if (!decay && !trend) return {};
-  // One line per combination of the other varied keys; zipped keys move together, so they make one line.
-  std::vector<std::string> others;
-  for (const std::string& key : config.varied_keys) {
-    if (key != config.plot.x && config.combine == "product") others.push_back(key);
-  }
-  std::string arguments = fmt::format(
-      "{} {} --x {} --component {}", shell_quoted((out_dir / "study.csv").string()),
-      shell_quoted((out_dir / "variants").string()), shell_quoted(config.plot.x), config.plot.component);
-  if (!others.empty()) arguments += " --group " + shell_quoted(fmt::format("{}", fmt::join(others, ",")));
   std::vector<std::string> written;
-  if (decay) {
-    arguments += " --decay " + shell_quoted((out_dir / "decay.png").string());
-    written.push_back((out_dir / "decay.png").string());
+  for (std::size_t k = 0; k < xs.size(); ++k) {
+    // One line per combination of the other varied keys; zipped keys move together, so they make one line.
+    // Against a collected x, the first varied key is taken as the one that moves it.
+    const bool x_varied =
+        std::find(config.varied_keys.begin(), config.varied_keys.end(), xs[k]) != config.varied_keys.end();
+    std::vector<std::string> others;
+    for (std::size_t v = 0; v < config.varied_keys.size(); ++v) {
+      const std::string& key = config.varied_keys[v];
+      if (config.combine != "product" || key == xs[k] || (!x_varied && v == 0)) continue;
+      others.push_back(key);
+    }
+    std::string arguments = fmt::format(
+        "{} {} --x {} --component {}", shell_quoted((out_dir / "study.csv").string()),
+        shell_quoted((out_dir / "variants").string()), shell_quoted(xs[k]), config.plot.component);
+    if (!others.empty()) arguments += " --group " + shell_quoted(fmt::format("{}", fmt::join(others, ",")));
+    if (decay && k == 0) {
+      arguments += " --decay " + shell_quoted((out_dir / "decay.png").string());
+      written.push_back((out_dir / "decay.png").string());
+    }
+    if (trend) {
+      arguments +=
+          fmt::format(" --y {} --trend {}", shell_quoted(fmt::format("{}", fmt::join(config.plot.y, ","))),
+                      shell_quoted(trend_png(k).string()));
+      written.push_back(trend_png(k).string());
+    }
+    io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_study.py", arguments);
   }
-  if (trend) {
-    arguments +=
-        fmt::format(" --y {} --trend {}", shell_quoted(fmt::format("{}", fmt::join(config.plot.y, ","))),
-                    shell_quoted((out_dir / "trend.png").string()));
-    written.push_back((out_dir / "trend.png").string());
-  }
-  if (!io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_study.py", arguments)) return {};
   std::erase_if(written, [](const std::string& png) { return !fs::is_regular_file(png); });
   return written;
 }
 
+/// The study's `prepare:` case, run once into `folder` (pdamp prepare); done before when its summary says ok
+/// and the case is byte for byte the one prepared then (kept as folder/case.yaml). Returns false, with the
+/// reason printed, when the preparation failed.
+bool prepare_packings(const io::StudyConfig& config, const fs::path& folder, const std::string& executable,
+                      int threads, bool dry_run) {
+  const std::string case_text = read_text(config.prepare_file);
+  const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
+  const bool done = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
+                    read_text(folder / "case.yaml") == case_text;
+  if (dry_run) {
+    // The packing case is checked; the variants, which read its files, can be checked only once they exist.
+    std::vector<ChildProcess> check{
+        {{executable, "prepare", config.prepare_file, "--check"},
+         (fs::temp_directory_path() / fmt::format("pdamp_prepare_check_{}.log", ::getpid())).string()}};
+    bool valid = false;
+    run_processes(check, 1,
+                  [&](std::size_t, const ChildOutcome& outcome) { valid = outcome.exit_code == 0; });
+    const std::string log = read_text(check[0].log_file);
+    fs::remove(check[0].log_file);
+    if (!valid) throw Error(fmt::format("{}: prepare: {}", config.file, last_line(log)));
+    fmt::print("  {:<8} packings of {} into {}\n", done ? "done" : "prepare", config.prepare_file,
+               folder.string());
+    return true;
+  }
+  if (done) {
+    fmt::print(stderr, "pdamp study: skip the preparation (done before, case unchanged): {}\n",
+               folder.string());
+    return true;
+  }
+  fs::remove_all(folder);
+  fs::create_directories(folder.parent_path());
+  ChildProcess prepare;
+  prepare.argv = {executable,      "prepare",   config.prepare_file,    "--out",
+                  folder.string(), "--threads", std::to_string(threads)};
+  prepare.log_file = (folder.parent_path() / "packings.log").string();
+  fmt::print(stderr, "pdamp study: preparing the packings of {} (log: {})\n", config.prepare_file,
+             prepare.log_file);
+  std::vector<ChildProcess> one{prepare};
+  bool ok = false;
+  run_processes(one, 1, [&](std::size_t, const ChildOutcome& outcome) {
+    const std::optional<std::string> after = io::summary_status((folder / "summary.json").string());
+    ok = outcome.exit_code == 0 && after && *after == "ok";
+    fmt::print(stderr, "pdamp study: preparation {} in {:.1f} s\n",
+               ok ? "ok" : "FAILED, see " + prepare.log_file, outcome.wall_seconds);
+  });
+  if (ok) io::write_text_file((folder / "case.yaml").string(), case_text);
+  return ok;
+}
+
 int run_study(const StudyOptions& options) {
-  const io::StudyConfig config = io::read_study_file(options.study_file);
+  io::StudyConfig config = io::read_study_file(options.study_file);
   const fs::path out_dir = options.out_dir.empty() ? fs::path("results") / fs::path(options.study_file).stem()
                                                    : fs::path(options.out_dir);
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int threads = options.threads > 0 ? options.threads : std::max(1, cores / options.jobs);
   const std::string executable = fs::read_symlink("/proc/self/exe").string();
-  check_variants(config, executable, options.jobs);
+  // The prepared packings' folder in the variants' values.
+  const fs::path prepared = fs::absolute(out_dir / "packings").lexically_normal();
+  for (io::StudyVariant& variant : config.variants) {
+    for (std::size_t at = variant.case_text.find(io::kPreparedPlaceholder); at != std::string::npos;
+         at = variant.case_text.find(io::kPreparedPlaceholder, at)) {
+      variant.case_text.replace(at, std::string(io::kPreparedPlaceholder).size(), prepared.string());
+    }
+  }
+  if (!config.prepare_file.empty()) {
+    if (options.dry_run) fmt::print("{}: prepares once before its variants:\n", config.file);
+    if (!prepare_packings(config, prepared, executable, cores, options.dry_run)) return kExitRunFailed;
+  }
+  if (!options.dry_run || config.prepare_file.empty()) check_variants(config, executable, options.jobs);
 
   const std::size_t n_variants = config.variants.size();
   std::vector<bool> done(n_variants);

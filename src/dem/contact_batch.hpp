@@ -36,7 +36,10 @@ struct PairChunk {
   const double* damping = nullptr;
   double *gtx = nullptr, *gty = nullptr, *gtz = nullptr;
   double *ftx = nullptr, *fty = nullptr, *ftz = nullptr;
-  double *repulsion = nullptr, *gap = nullptr;  ///< gap <= 0: touching at the last step
+  double *repulsion = nullptr, *gap = nullptr;            ///< gap <= 0: touching at the last step
+  std::uint8_t* engaged = nullptr;                        ///< adhesion only
+  double *rax = nullptr, *ray = nullptr, *raz = nullptr;  ///< rolling only: theta_R
+  double *rmx = nullptr, *rmy = nullptr, *rmz = nullptr;  ///< and m_R
 };
 
 /// What each pair of a chunk does: force on i (j receives the opposite), torques on i and j, dissipation.
@@ -45,6 +48,7 @@ struct alignas(64) ChunkResult {
   double tix[kPairLanes], tiy[kPairLanes], tiz[kPairLanes];
   double tjx[kPairLanes], tjy[kPairLanes], tjz[kPairLanes];
   double dissipated_normal[kPairLanes], dissipated_friction[kPairLanes];
+  double dissipated_rolling[kPairLanes], dissipated_adhesion[kPairLanes];  ///< the general kernel only
 };
 
 /// Evaluates the kPairLanes pairs of the chunk (portable form, vectorised by the compiler): the formulas of
@@ -146,6 +150,203 @@ inline unsigned evaluate_pair_chunk_portable(const ParticleArrays& p, const Pair
   unsigned mask = 0;
   for (int l = 0; l < kPairLanes; ++l) mask |= (hgap[l] <= 0.0 ? 1u : 0u) << l;
   return mask;
+}
+
+/// Every combination of laws (adhesion, rolling resistance), the formulas of evaluate_contact<kAdhesion,
+/// kRolling, kLedger> for kPairLanes pairs in the lanes, every branch a select (portable form; the compiler
+/// vectorises what it can). Adhesion reads and writes the engaged column, rolling resistance the rolling
+/// columns; the gap column must hold every pair's gap at the previous step, as for the default kernel. A pair
+/// that is apart, was apart and is not engaged comes out with zero force, history and dissipation. Returns
+/// the lanes whose contact acts (touching, or engaged within the adhesion range) as a bit mask.
+template <bool kAdhesion, bool kRolling, bool kLedger>
+inline unsigned evaluate_pair_chunk_general(const ParticleArrays& p, const PairChunk& c,
+                                            const ContactLaw& law, double dt, ChunkResult& out) {
+  const double k_n = law.normal_stiffness, k_t = law.tangential_stiffness, mu = law.friction;
+  const double inverse_k_t = 1.0 / k_t;
+  const double four_pi_gamma = kAdhesion ? 4.0 * 3.14159265358979323846 * law.surface_energy : 0.0;
+  const double d_adh = kAdhesion ? law.adhesion_distance : 1.0;
+  const double mu_r = kRolling ? law.rolling_friction : 0.0;
+  const double* const x = p.x;
+  const double* const v = p.v;
+  const double* const w = p.w;
+  const double* const r = p.r;
+  const Index* const owner = c.owner;
+  const Index* const partner = c.partner;
+  const double* const damping = c.damping;
+  double* const hgx = c.gtx;
+  double* const hgy = c.gty;
+  double* const hgz = c.gtz;
+  double* const hfx = c.ftx;
+  double* const hfy = c.fty;
+  double* const hfz = c.ftz;
+  double* const hrep = c.repulsion;
+  double* const hgap = c.gap;
+  std::uint8_t* const hen = c.engaged;
+  double* const hax = c.rax;
+  double* const hay = c.ray;
+  double* const haz = c.raz;
+  double* const hmx = c.rmx;
+  double* const hmy = c.rmy;
+  double* const hmz = c.rmz;
+  // The particle state first, lane by lane into contiguous arrays: the loop below then has only unit-stride
+  // loads, which the compiler vectorises fully (GCC 12 emulates gathers for this processor).
+  alignas(64) double sdx[kPairLanes], sdy[kPairLanes], sdz[kPairLanes], sri[kPairLanes], srj[kPairLanes];
+  alignas(64) double svx[kPairLanes], svy[kPairLanes], svz[kPairLanes];
+  alignas(64) double swix[kPairLanes], swiy[kPairLanes], swiz[kPairLanes];
+  alignas(64) double swjx[kPairLanes], swjy[kPairLanes], swjz[kPairLanes];
+  for (int l = 0; l < kPairLanes; ++l) {
+    const Index a3 = 3 * owner[l], b3 = 3 * partner[l];
+    sdx[l] = x[b3] - x[a3], sdy[l] = x[b3 + 1] - x[a3 + 1], sdz[l] = x[b3 + 2] - x[a3 + 2];
+    sri[l] = r[owner[l]], srj[l] = r[partner[l]];
+    svx[l] = v[a3] - v[b3], svy[l] = v[a3 + 1] - v[b3 + 1], svz[l] = v[a3 + 2] - v[b3 + 2];
+    swix[l] = w[a3], swiy[l] = w[a3 + 1], swiz[l] = w[a3 + 2];
+    swjx[l] = w[b3], swjy[l] = w[b3 + 1], swjz[l] = w[b3 + 2];
+  }
+  unsigned acting = 0;
+#pragma omp simd reduction(| : acting)
+  for (int l = 0; l < kPairLanes; ++l) {
+    const double dx = sdx[l], dy = sdy[l], dz = sdz[l];
+    const double r_i = sri[l], r_j = srj[l];
+    const double touch = r_i + r_j;
+    const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inverse = 1.0 / dist;
+    const double nx = inverse * dx, ny = inverse * dy, nz = inverse * dz;
+    const double g = dist - touch;
+    const double lever_i = r_i + 0.5 * g, lever_j = r_j + 0.5 * g;
+    const double ax = lever_i * nx, ay = lever_i * ny, az = lever_i * nz;
+    const double bx = lever_j * nx, by = lever_j * ny, bz = lever_j * nz;
+    const double vx = svx[l], vy = svy[l], vz = svz[l];
+    const double wix = swix[l], wiy = swiy[l], wiz = swiz[l];
+    const double wjx = swjx[l], wjy = swjy[l], wjz = swjz[l];
+    const double vrx = vx + (wiy * az - wiz * ay) + (wjy * bz - wjz * by);
+    const double vry = vy + (wiz * ax - wix * az) + (wjz * bx - wjx * bz);
+    const double vrz = vz + (wix * ay - wiy * ax) + (wjx * by - wjy * bx);
+    const double v_n = vrx * nx + vry * ny + vrz * nz;
+    const double vtx = vrx - v_n * nx, vty = vry - v_n * ny, vtz = vrz - v_n * nz;
+    const bool touching = g <= 0.0;
+    const double d = damping[l];
+    const double r_eff = r_i * r_j / touch;
+    const double gap_before = hgap[l];
+
+    // Normal law with the tension cut-off.
+    const double spring_dashpot = k_n * g - d * v_n;
+    const double repulsion = (touching && spring_dashpot < 0.0) ? -spring_dashpot : 0.0;
+
+    // Tangential history: rotate into the tangent plane keeping its length, advance, Coulomb limit.
+    const double hx = hgx[l], hy = hgy[l], hz = hgz[l];
+    const double length2 = hx * hx + hy * hy + hz * hz;
+    const double h_n = hx * nx + hy * ny + hz * nz;
+    const double px = hx - h_n * nx, py = hy - h_n * ny, pz = hz - h_n * nz;
+    const double projected2 = px * px + py * py + pz * pz;
+    const double scale = length2 == 0.0     ? 1.0
+                         : projected2 > 0.0 ? std::sqrt(length2 / (projected2 > 0.0 ? projected2 : 1.0))
+                                            : 0.0;
+    double gx = scale * px + dt * vtx, gy = scale * py + dt * vty, gz = scale * pz + dt * vtz;
+    double fx = -(k_t * gx + d * vtx), fy = -(k_t * gy + d * vty), fz = -(k_t * gz + d * vtz);
+    const double force2 = fx * fx + fy * fy + fz * fz;
+    const double bound = mu * repulsion;
+    const bool slip = force2 > bound * bound;
+    const double limit = slip ? bound / std::sqrt(force2 > 0.0 ? force2 : 1.0) : 1.0;
+    fx *= limit, fy *= limit, fz *= limit;
+    if (slip) {
+      gx = -inverse_k_t * (fx + d * vtx), gy = -inverse_k_t * (fy + d * vty),
+      gz = -inverse_k_t * (fz + d * vtz);
+    }
+    if (!touching) {
+      gx = gy = gz = 0.0;
+      fx = fy = fz = 0.0;
+    }
+    const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
+    double tix = lever_i * cx, tiy = lever_i * cy, tiz = lever_i * cz;
+    double tjx = lever_j * cx, tjy = lever_j * cy, tjz = lever_j * cz;
+
+    // Rolling resistance: the same spring-dashpot on theta_R, driven by the tangential part of the spin.
+    double rx = 0.0, ry = 0.0, rz = 0.0, mx = 0.0, my = 0.0, mz = 0.0;
+    double ra2_before = 0.0, mbx = 0.0, mby = 0.0, mbz = 0.0;
+    const double sx = wix - wjx, sy = wiy - wjy, sz = wiz - wjz;
+    if constexpr (kRolling) {
+      const double qx = hax[l], qy = hay[l], qz = haz[l];
+      mbx = hmx[l], mby = hmy[l], mbz = hmz[l];
+      ra2_before = qx * qx + qy * qy + qz * qz;
+      const double q_n = qx * nx + qy * ny + qz * nz;
+      const double ux = qx - q_n * nx, uy = qy - q_n * ny, uz = qz - q_n * nz;
+      const double u2 = ux * ux + uy * uy + uz * uz;
+      const double rescale = ra2_before == 0.0 ? 1.0
+                             : u2 > 0.0        ? std::sqrt(ra2_before / (u2 > 0.0 ? u2 : 1.0))
+                                               : 0.0;
+      const double s_n = sx * nx + sy * ny + sz * nz;
+      const double stx = sx - s_n * nx, sty = sy - s_n * ny, stz = sz - s_n * nz;
+      const double r2 = r_eff * r_eff;
+      const double k_r = k_t * r2, d_r = d * r2;
+      rx = rescale * ux + dt * stx, ry = rescale * uy + dt * sty, rz = rescale * uz + dt * stz;
+      mx = -(k_r * rx + d_r * stx), my = -(k_r * ry + d_r * sty), mz = -(k_r * rz + d_r * stz);
+      const double m2 = mx * mx + my * my + mz * mz;
+      const double m_bound = mu_r * r_eff * repulsion;
+      const bool roll_slip = m2 > m_bound * m_bound;
+      const double m_limit = roll_slip ? m_bound / std::sqrt(m2 > 0.0 ? m2 : 1.0) : 1.0;
+      mx *= m_limit, my *= m_limit, mz *= m_limit;
+      if (roll_slip) {
+        const double inverse_k_r = 1.0 / k_r;
+        rx = -inverse_k_r * (mx + d_r * stx), ry = -inverse_k_r * (my + d_r * sty),
+        rz = -inverse_k_r * (mz + d_r * stz);
+      }
+      if (!touching) rx = ry = rz = mx = my = mz = 0.0;
+      tix += mx, tiy += my, tiz += mz;
+      tjx -= mx, tjy -= my, tjz -= mz;
+      hax[l] = rx, hay[l] = ry, haz[l] = rz;
+      hmx[l] = mx, hmy[l] = my, hmz[l] = mz;
+    }
+
+    // Adhesion: engaged by a touch, released at the end of the range; F_po (1 - g / d_adh) in the tail.
+    double attraction = 0.0;
+    bool engaged = false;
+    if constexpr (kAdhesion) {
+      const bool engaged_before = hen[l] != 0;
+      engaged = touching || (engaged_before && g < d_adh);
+      const double pull_off = four_pi_gamma * r_eff;
+      const double tail = g < d_adh ? g : d_adh;
+      attraction = !engaged ? 0.0 : touching ? pull_off : pull_off * (1.0 - tail / d_adh);
+      if constexpr (kLedger) {
+        const double tail_before = gap_before < d_adh ? gap_before : d_adh;
+        const double attraction_before = !engaged_before     ? 0.0
+                                         : gap_before <= 0.0 ? pull_off
+                                                             : pull_off * (1.0 - tail_before / d_adh);
+        const double potential_before =
+            !engaged_before     ? 0.0
+            : gap_before <= 0.0 ? pull_off * gap_before
+                                : pull_off * (tail_before - 0.5 * tail_before * tail_before / d_adh);
+        const double potential = !engaged   ? 0.0
+                                 : touching ? pull_off * g
+                                            : pull_off * (tail - 0.5 * tail * tail / d_adh);
+        out.dissipated_adhesion[l] =
+            0.5 * (attraction_before + attraction) * (g - gap_before) - (potential - potential_before);
+      }
+      hen[l] = engaged ? 1 : 0;
+    }
+
+    if constexpr (kLedger) {
+      const double overlap = g < 0.0 ? g : 0.0, overlap_before = gap_before < 0.0 ? gap_before : 0.0;
+      out.dissipated_normal[l] = -0.5 * (hrep[l] + repulsion) * (g - gap_before) -
+                                 0.5 * k_n * (overlap * overlap - overlap_before * overlap_before);
+      out.dissipated_friction[l] =
+          -0.5 * dt * ((hfx[l] + fx) * vrx + (hfy[l] + fy) * vry + (hfz[l] + fz) * vrz) -
+          0.5 * k_t * ((gx * gx + gy * gy + gz * gz) - length2);
+      if constexpr (kRolling) {
+        out.dissipated_rolling[l] = -0.5 * dt * ((mbx + mx) * sx + (mby + my) * sy + (mbz + mz) * sz) -
+                                    0.5 * k_t * r_eff * r_eff * ((rx * rx + ry * ry + rz * rz) - ra2_before);
+      }
+    }
+    out.fx[l] = fx + (attraction - repulsion) * nx, out.fy[l] = fy + (attraction - repulsion) * ny,
+    out.fz[l] = fz + (attraction - repulsion) * nz;
+    out.tix[l] = tix, out.tiy[l] = tiy, out.tiz[l] = tiz;
+    out.tjx[l] = tjx, out.tjy[l] = tjy, out.tjz[l] = tjz;
+    hgx[l] = gx, hgy[l] = gy, hgz[l] = gz;
+    hfx[l] = fx, hfy[l] = fy, hfz[l] = fz;
+    hrep[l] = repulsion;
+    hgap[l] = g;
+    acting |= (touching || engaged ? 1u : 0u) << l;
+  }
+  return acting;
 }
 
 #if PDAMP_PAIR_KERNEL_AVX512

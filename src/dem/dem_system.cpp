@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 #include "dem/contact_batch.hpp"
@@ -117,12 +118,13 @@ void DemSystem::set_contact_law(const ContactLaw& law) {
   params_.law = law;
   choose_laws();
   if (law.has_rolling() && !rolling_before) {
-    pair_rolling_.assign(pairs_.n_pairs(), RollingHistory{});
+    for (auto* c : pair_history_.rolling_doubles()) c->assign(pair_history_.size(), 0.0);
     wall_rolling_.assign(walls_.size() * particles_.size(), RollingHistory{});
   } else if (!law.has_rolling()) {
-    pair_rolling_.clear();
+    for (auto* c : pair_history_.rolling_doubles()) c->clear();
     wall_rolling_.clear();
   }
+  pair_history_.set_rolling_flag(law.has_rolling());
   // A longer adhesion range needs a list built with it.
   if (range_after > range_before) rebuild_neighbour_list();
   accumulated_.initial_total += energy().current_total() - energy_before;
@@ -254,11 +256,9 @@ void DemSystem::rebuild_neighbour_list() {
   // to fault in at every build).
   std::swap(pairs_, spare_pairs_);
   std::swap(pair_history_, spare_history_);
-  std::swap(pair_rolling_, spare_rolling_);
   std::swap(pair_eval_, spare_eval_);
   const PairList& old_pairs = spare_pairs_;
   const PairHistoryColumns& old_history = spare_history_;
-  const std::vector<RollingHistory>& old_rolling = spare_rolling_;
   build_pair_list(particles_.position, particles_.radius, margin, params_.n_threads, pairs_);
   position_at_build_ = particles_.position;
   ++n_list_builds_;
@@ -270,7 +270,7 @@ void DemSystem::rebuild_neighbour_list() {
   const std::size_t slabs = n_slabs();
   const auto& x = particles_.position;
   const auto& r = particles_.radius;
-  pair_history_.assign(n_pairs);
+  pair_history_.assign(n_pairs, rolling);
   pair_owner_.resize(n_pairs);
   pair_partner_.resize(n_pairs);
   pair_damping_.resize(n_pairs);
@@ -310,7 +310,6 @@ void DemSystem::rebuild_neighbour_list() {
   }
   // Carry each surviving pair's history over. Old rows are sorted by partner, so a binary search finds the
   // pair; when the reordering swapped the pair's roles, the history is mirrored.
-  if (rolling) pair_rolling_.assign(n_pairs, RollingHistory{});
   if (!old_pairs.partners.empty()) {
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
     for (Index a = 0; a < n; ++a) {
@@ -331,7 +330,10 @@ void DemSystem::rebuild_neighbour_list() {
         const bool same_roles = old_a < old_b;
         const ContactHistory h = old_history.get(e_old);
         pair_history_.set(pair_eval_[k], same_roles ? h : mirrored(h));
-        if (rolling) pair_rolling_[k] = same_roles ? old_rolling[k_old] : mirrored(old_rolling[k_old]);
+        if (rolling && old_history.has_rolling()) {
+          const RollingHistory roll = old_history.get_rolling(e_old);
+          pair_history_.set_rolling(pair_eval_[k], same_roles ? roll : mirrored(roll));
+        }
       }
     }
   }
@@ -356,7 +358,7 @@ void DemSystem::rebuild_neighbour_list() {
   }
 }
 
-template <bool kLedger>
+template <bool kAdhesion, bool kRolling, bool kLedger>
 void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) {
   auto& p = particles_;
   SlabSums& sums = slab_sums_[slab];
@@ -364,20 +366,24 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
                               p.radius.data()};
   PairHistoryColumns& h = pair_history_;
   const auto columns = h.doubles();  // in PairChunk's order: g_T, f_CT, P, gap
+  const auto rolling_columns = h.rolling_doubles();
+  constexpr bool kDefault = !kAdhesion && !kRolling;
   ChunkResult out;
   // Adds the first n lanes of a chunk starting at pair k0 to the particles, in pair order: the dissipation of
-  // every lane (a pair that separated during the step dissipates too), the forces of the touching lanes.
-  auto scatter = [&](std::uint32_t k0, int n, unsigned touching) {
+  // every lane (a pair that separated during the step dissipates too), the forces of the acting lanes.
+  auto scatter = [&](std::uint32_t k0, int n, unsigned acting) {
     if constexpr (kLedger) {
       for (int l = 0; l < n; ++l) {
         sums.dissipated.normal += out.dissipated_normal[l];
         sums.dissipated.friction += out.dissipated_friction[l];
+        if constexpr (kRolling) sums.dissipated.rolling += out.dissipated_rolling[l];
+        if constexpr (kAdhesion) sums.dissipated.adhesion += out.dissipated_adhesion[l];
       }
     }
-    touching &= (1u << n) - 1u;
-    while (touching != 0) {
-      const int l = std::countr_zero(touching);
-      touching &= touching - 1u;
+    acting &= (1u << n) - 1u;
+    while (acting != 0) {
+      const int l = std::countr_zero(acting);
+      acting &= acting - 1u;
       const Index a = pair_owner_[k0 + l], b = pair_partner_[k0 + l];
       const Vec3 f{out.fx[l], out.fy[l], out.fz[l]};
       p.force[a] += f;
@@ -387,9 +393,30 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     }
   };
   auto chunk_at = [&](std::uint32_t k) {
-    return PairChunk{&pair_owner_[k], &pair_partner_[k], &pair_damping_[k], &h.gtx[k],
-                     &h.gty[k],       &h.gtz[k],         &h.ftx[k],         &h.fty[k],
-                     &h.ftz[k],       &h.repulsion[k],   &h.gap[k]};
+    PairChunk c{&pair_owner_[k], &pair_partner_[k], &pair_damping_[k], &h.gtx[k],       &h.gty[k], &h.gtz[k],
+                &h.ftx[k],       &h.fty[k],         &h.ftz[k],         &h.repulsion[k], &h.gap[k]};
+    if constexpr (kAdhesion) c.engaged = &h.engaged[k];
+    if constexpr (kRolling) {
+      c.rax = &h.rax[k], c.ray = &h.ray[k], c.raz = &h.raz[k];
+      c.rmx = &h.rmx[k], c.rmy = &h.rmy[k], c.rmz = &h.rmz[k];
+    }
+    return c;
+  };
+  auto evaluate = [&](const PairChunk& c) {
+    if constexpr (kDefault) {
+      return evaluate_pair_chunk<kLedger>(arrays, c, params_.law, history_dt, out);
+    } else {
+      return evaluate_pair_chunk_general<kAdhesion, kRolling, kLedger>(arrays, c, params_.law, history_dt,
+                                                                       out);
+    }
+  };
+  // An engaged pair acts apart too: a chunk is skipped only when none of its pairs is.
+  auto none_engaged = [&](std::uint32_t k0) {
+    if constexpr (!kAdhesion) return true;
+    std::uint64_t bytes;
+    static_assert(kPairLanes == 8);
+    std::memcpy(&bytes, &h.engaged[k0], sizeof(bytes));
+    return bytes == 0;
   };
   const std::uint32_t begin = pairs_.offsets[slab_offsets_[slab]],
                       end = pairs_.offsets[slab_offsets_[slab + 1]];
@@ -401,13 +428,15 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     if (k0 + kAhead < end) {
       const std::uint32_t f = k0 + kAhead;
       for (std::vector<double>* column : columns) __builtin_prefetch(column->data() + f, 1);
+      if constexpr (kRolling)
+        for (std::vector<double>* column : rolling_columns) __builtin_prefetch(column->data() + f, 1);
       __builtin_prefetch(&pair_damping_[f], 0);
     }
     // Past the pairs that touched at the build, whole chunks of apart pairs only need their gaps.
-    if (k0 + kPairLanes > live_end &&
+    if (k0 + kPairLanes > live_end && none_engaged(k0) &&
         skip_apart_chunk(arrays, &pair_owner_[k0], &pair_partner_[k0], &h.gap[k0]))
       continue;
-    scatter(k0, kPairLanes, evaluate_pair_chunk<kLedger>(arrays, chunk_at(k0), params_.law, history_dt, out));
+    scatter(k0, kPairLanes, evaluate(chunk_at(k0)));
   }
   if (k0 < end) {
     // The last, partial chunk goes through a local copy padded with repeats of its first pair, so that the
@@ -415,20 +444,34 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     const int n = static_cast<int>(end - k0);
     alignas(64) Index owner[kPairLanes], partner[kPairLanes];
     alignas(64) double damping[kPairLanes], tail[PairHistoryColumns::kDoubleColumns][kPairLanes];
+    alignas(64) double rolling_tail[PairHistoryColumns::kRollingColumns][kPairLanes];
+    alignas(64) std::uint8_t engaged_tail[kPairLanes];
     for (int l = 0; l < kPairLanes; ++l) {
       const std::uint32_t k = k0 + (l < n ? l : 0);
       owner[l] = pair_owner_[k], partner[l] = pair_partner_[k], damping[l] = pair_damping_[k];
       for (int c = 0; c < PairHistoryColumns::kDoubleColumns; ++c) tail[c][l] = (*columns[c])[k];
+      if constexpr (kRolling)
+        for (int c = 0; c < PairHistoryColumns::kRollingColumns; ++c)
+          rolling_tail[c][l] = (*rolling_columns[c])[k];
+      if constexpr (kAdhesion) engaged_tail[l] = h.engaged[k];
     }
-    const unsigned touching =
-        evaluate_pair_chunk<kLedger>(arrays,
-                                     PairChunk{owner, partner, damping, tail[0], tail[1], tail[2], tail[3],
-                                               tail[4], tail[5], tail[6], tail[7]},
-                                     params_.law, history_dt, out);
-    for (int c = 0; c < PairHistoryColumns::kDoubleColumns; ++c) {
-      for (int l = 0; l < n; ++l) (*columns[c])[k0 + l] = tail[c][l];
+    PairChunk c{owner,   partner, damping, tail[0], tail[1], tail[2],
+                tail[3], tail[4], tail[5], tail[6], tail[7]};
+    if constexpr (kAdhesion) c.engaged = engaged_tail;
+    if constexpr (kRolling) {
+      c.rax = rolling_tail[0], c.ray = rolling_tail[1], c.raz = rolling_tail[2];
+      c.rmx = rolling_tail[3], c.rmy = rolling_tail[4], c.rmz = rolling_tail[5];
     }
-    scatter(k0, n, touching);
+    const unsigned acting = evaluate(c);
+    for (int l = 0; l < n; ++l) {
+      for (int col = 0; col < PairHistoryColumns::kDoubleColumns; ++col)
+        (*columns[col])[k0 + l] = tail[col][l];
+      if constexpr (kRolling)
+        for (int col = 0; col < PairHistoryColumns::kRollingColumns; ++col)
+          (*rolling_columns[col])[k0 + l] = rolling_tail[col][l];
+      if constexpr (kAdhesion) h.engaged[k0 + l] = engaged_tail[l];
+    }
+    scatter(k0, n, acting);
   }
 }
 
@@ -474,9 +517,12 @@ void DemSystem::compute_slab_pairs_reference(std::size_t slab, double history_dt
       const bool driven = kLedger && (kinematic[i] | kinematic[j]);
       const Vec3 force_before =
           driven ? force_before_step(history, geo.normal, gap_before, law, geo.effective_radius) : Vec3{};
+      RollingHistory roll;
+      if constexpr (kRolling) roll = pair_history_.get_rolling(e);
       const ContactResult result = evaluate_contact<kAdhesion, kRolling, kLedger>(
-          geo, law, history, kRolling ? &pair_rolling_[k] : no_rolling, gap_before, history_dt);
+          geo, law, history, kRolling ? &roll : no_rolling, gap_before, history_dt);
       pair_history_.set(e, history);
+      if constexpr (kRolling) pair_history_.set_rolling(e, roll);
       f_i += result.force_on_i;
       t_i += result.torque_on_i;
       p.force[j] -= result.force_on_i;
@@ -557,8 +603,8 @@ void DemSystem::compute_slab(std::size_t slab, double history_dt) {
   slab_sums_[slab].reset();
   // The default law without driven particles goes through the SIMD kernel; every other combination through
   // the scalar reference kernel.
-  if (!kAdhesion && !kRolling && !has_kinematic_ && use_batch_kernel_) {
-    compute_slab_pairs_batched<kLedger>(slab, history_dt);
+  if (!has_kinematic_ && use_batch_kernel_) {
+    compute_slab_pairs_batched<kAdhesion, kRolling, kLedger>(slab, history_dt);
   } else {
     compute_slab_pairs_reference<kAdhesion, kRolling, kLedger>(slab, history_dt);
   }
@@ -687,8 +733,9 @@ EnergyLedger DemSystem::energy() const {
       const Index j = pairs_.partners[k];
       const double touch = p.radius[i] + p.radius[j];
       const double gap = norm(p.position[j] - p.position[i]) - touch;
+      const RollingHistory roll = rolling ? pair_history_.get_rolling(pair_eval_[k]) : RollingHistory{};
       add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law,
-                         pair_history_.get(pair_eval_[k]), rolling ? &pair_rolling_[k] : nullptr));
+                         pair_history_.get(pair_eval_[k]), rolling ? &roll : nullptr));
     }
     for (std::size_t k = 0; k < n_walls; ++k) {
       const std::size_t slot = k * n + i;

@@ -144,8 +144,9 @@ class DemSystem {
   void compute_forces(double history_dt);
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab(std::size_t slab, double history_dt);
-  /// The slab's pairs through the SIMD kernel (default law, no driven particles).
-  template <bool kLedger>
+  /// The slab's pairs through the chunk kernels (no driven particles): the AVX-512 one for the default law,
+  /// the general one with adhesion or rolling resistance.
+  template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_pairs_batched(std::size_t slab, double history_dt);
   /// The slab's pairs through the scalar reference kernel.
   template <bool kAdhesion, bool kRolling, bool kLedger>
@@ -183,19 +184,17 @@ class DemSystem {
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
   // The per-pair arrays below are in evaluation order (pair_eval_): in each slab the pairs that touched at
-  // the list build first, then the others; pair_rolling_ is in list order.
+  // the list build first, then the others.
   std::vector<std::uint32_t> pair_eval_;      ///< evaluation index of list pair k
   std::vector<std::uint32_t> slab_live_end_;  ///< per slab: where its pairs apart at the build begin
   std::vector<Index> pair_owner_;             ///< i of each pair (the row of the CSR list)
   std::vector<Index> pair_partner_;           ///< j of each pair
   PairHistoryColumns pair_history_;
-  std::vector<RollingHistory> pair_rolling_;  ///< only with rolling resistance
   /// Set between a change of the particle set and the next list build: the index each particle had when the
   /// current list was built (kNoIndex for a new one); empty when the set has not changed.
   std::vector<Index> index_at_build_;
   PairList spare_pairs_;  ///< the previous list and histories, kept for their storage
   PairHistoryColumns spare_history_;
-  std::vector<RollingHistory> spare_rolling_;
   std::vector<std::uint32_t> spare_eval_;
   std::vector<double> pair_damping_;  ///< d_N of each pair, from its m_eff
   std::vector<double> wall_damping_;  ///< d_N of each particle against a wall (m_eff = m_i)

@@ -19,17 +19,41 @@ struct PairHistoryColumns {
   std::vector<double> repulsion, gap;
   std::vector<std::uint8_t> engaged;
   // "Touching at the last evaluation" is gap <= 0, as evaluate_contact defines it, so it needs no column.
+  // With rolling resistance only (empty otherwise): theta_R and m_R.
+  std::vector<double> rax, ray, raz, rmx, rmy, rmz;
 
   std::size_t size() const { return gap.size(); }
+  bool has_rolling() const { return rolling_; }
   static constexpr int kDoubleColumns = 8;
+  static constexpr int kRollingColumns = 6;
   /// The double columns, in one fixed order (for code that treats them alike).
   std::array<std::vector<double>*, kDoubleColumns> doubles() {
     return {&gtx, &gty, &gtz, &ftx, &fty, &ftz, &repulsion, &gap};
   }
-  /// Resizes to n pairs, all cleared.
-  void assign(std::size_t n) {
+  std::array<std::vector<double>*, kRollingColumns> rolling_doubles() {
+    return {&rax, &ray, &raz, &rmx, &rmy, &rmz};
+  }
+  /// Resizes to n pairs, all cleared; the rolling columns too when `with_rolling`.
+  void assign(std::size_t n, bool with_rolling = false) {
     for (auto* c : doubles()) c->assign(n, 0.0);
     engaged.assign(n, 0);
+    rolling_ = with_rolling;
+    for (auto* c : rolling_doubles()) {
+      if (with_rolling) {
+        c->assign(n, 0.0);
+      } else {
+        c->clear();
+      }
+    }
+  }
+  /// Marks the rolling columns as in use (their sizes set by the caller) or not.
+  void set_rolling_flag(bool on) { rolling_ = on; }
+  RollingHistory get_rolling(std::size_t k) const {
+    return {{rax[k], ray[k], raz[k]}, {rmx[k], rmy[k], rmz[k]}};
+  }
+  void set_rolling(std::size_t k, const RollingHistory& h) {
+    rax[k] = h.angle.x, ray[k] = h.angle.y, raz[k] = h.angle.z;
+    rmx[k] = h.torque.x, rmy[k] = h.torque.y, rmz[k] = h.torque.z;
   }
   bool touching(std::size_t k) const { return gap[k] <= 0.0; }
   bool active(std::size_t k) const { return touching(k) || engaged[k] != 0; }
@@ -51,6 +75,9 @@ struct PairHistoryColumns {
     gap[k] = h.gap;
     engaged[k] = h.engaged;
   }
+
+ private:
+  bool rolling_ = false;
 };
 
 }  // namespace pdamp::dem

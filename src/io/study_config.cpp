@@ -294,7 +294,10 @@ std::string expand_label(const std::string& pattern, const std::vector<VariedKey
     out += pattern.substr(pos, open - pos);
     const std::size_t close = pattern.find('}', open);
     if (close == std::string::npos) throw Error(fmt::format("label: '{}', a '{{' without '}}'", pattern));
-    const std::string name = pattern.substr(open + 1, close - open - 1);
+    std::string name = pattern.substr(open + 1, close - open - 1);
+    // {key|stem}: the stem of a file name value (packing_phi0.500 of .../packing_phi0.500.csv).
+    const bool stem = name.size() > 5 && name.substr(name.size() - 5) == "|stem";
+    if (stem) name.resize(name.size() - 5);
     if (name == "index") {
       out += fmt::format("{:0{}}", index + 1, fmt::format("{}", n_variants).size());
     } else if (name == "seed") {
@@ -309,7 +312,8 @@ std::string expand_label(const std::string& pattern, const std::vector<VariedKey
         throw Error(fmt::format("label: '{{{}}}' is not a varied key; allowed in braces: {}", name,
                                 fmt::join(names, ", ")));
       }
-      out += key->texts[choice[static_cast<std::size_t>(key - keys.begin())]];
+      const std::string& text = key->texts[choice[static_cast<std::size_t>(key - keys.begin())]];
+      out += stem ? fs::path(text).stem().string() : text;
     }
     pos = close + 1;
   }
@@ -398,8 +402,8 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
   try {
     MapReader top(study, "", resolved);
     // Unknown keys first: a misspelt `collect` must not surface as an error about the plot's keys.
-    const std::vector<std::string> allowed{"base", "collect",  "combine", "kind", "label",
-                                           "plot", "seed_key", "seeds",   "vary"};
+    const std::vector<std::string> allowed{"base", "collect", "combine",  "kind",  "label",
+                                           "plot", "prepare", "seed_key", "seeds", "vary"};
     for (auto it = study.begin(); it != study.end(); ++it) {
       if (std::find(allowed.begin(), allowed.end(), it->first.Scalar()) == allowed.end())
         top.fail(it->first.Scalar(), fmt::format("unknown key; allowed here: {}", fmt::join(allowed, ", ")));
@@ -407,6 +411,17 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
     top.choice("kind", "", {"study"});
     top.allow("base");
     resolved["base"] = config.base_file;
+    if (top.has("prepare")) {
+      fs::path prepare = top.text("prepare");
+      if (prepare.is_relative()) prepare = study_dir / prepare;
+      prepare = prepare.lexically_normal();
+      if (!fs::is_regular_file(prepare))
+        top.fail("prepare", fmt::format("'{}': no such file", prepare.string()));
+      if (case_kind(load_yaml_file(prepare.string()), prepare.string()) != "packing")
+        top.fail("prepare", fmt::format("'{}' is not a kind: packing case", prepare.string()));
+      config.prepare_file = prepare.string();
+      resolved["prepare"] = config.prepare_file;
+    }
     const std::vector<VariedKey> keys = read_vary(top, base, base_file, study_dir, resolved["vary"]);
     for (const VariedKey& key : keys) config.varied_keys.push_back(key.path);
     config.combine = top.choice("combine", "product", {"product", "zip"});
@@ -504,11 +519,27 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
     }
 
     MapReader plot = top.map("plot", false);
-    config.plot.x = plot.text("x", keys[0].path);
-    if (std::find(config.varied_keys.begin(), config.varied_keys.end(), config.plot.x) ==
-        config.varied_keys.end())
-      plot.fail("x", fmt::format("'{}' is not a varied key; varied: {}", config.plot.x,
-                                 fmt::join(config.varied_keys, ", ")));
+    // x: a varied key, or a collected one (the packing density a packing file gives, say); a list draws one
+    // trend plot per entry.
+    std::vector<std::string> xs;
+    if (plot.has("x") && plot.node()["x"].IsSequence()) {
+      xs = text_list(plot, "x", {}, resolved["plot"]);
+      if (xs.empty()) plot.fail("x", "an empty list, expected at least one key");
+    } else {
+      xs = {plot.text("x", keys[0].path)};
+    }
+    for (std::size_t k = 0; k < xs.size(); ++k) {
+      const bool varied =
+          std::find(config.varied_keys.begin(), config.varied_keys.end(), xs[k]) != config.varied_keys.end();
+      const bool collected =
+          std::find(config.collect.begin(), config.collect.end(), xs[k]) != config.collect.end();
+      if (!varied && !collected)
+        plot.fail(xs.size() > 1 ? fmt::format("x[{}]", k) : "x",
+                  fmt::format("'{}' is neither a varied nor a collected key; varied: {}; collected: {}",
+                              xs[k], fmt::join(config.varied_keys, ", "), fmt::join(config.collect, ", ")));
+    }
+    config.plot.x = xs.front();
+    config.plot.more_x.assign(xs.begin() + 1, xs.end());
     std::vector<std::string> zetas;
     for (const std::string& name : config.collect) {
       if (name.rfind("zeta", 0) == 0) zetas.push_back(name);

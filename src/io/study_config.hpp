@@ -33,9 +33,10 @@ inline constexpr const char* kMonitorPeakPrefix = "monitor.peak_";
 const std::vector<std::string>& default_collect_keys();
 
 struct StudyPlotOptions {
-  std::string x;                 ///< varied key path on the x axis of the trend plot
-  std::vector<std::string> y;    ///< collected keys plotted against x
-  std::string component = "ux";  ///< monitor.csv column of the decay plot
+  std::string x;                    ///< varied key path, or collected key, on the x axis of the trend plot
+  std::vector<std::string> more_x;  ///< further x axes (collected keys): one more trend plot each
+  std::vector<std::string> y;       ///< collected keys plotted against x
+  std::string component = "ux";     ///< monitor.csv column of the decay plot
 };
 
 /// One point of the study: a complete case file and where its values came from.
@@ -57,7 +58,13 @@ struct StudyConfig {
   StudyPlotOptions plot;
   std::vector<StudyVariant> variants;
   YAML::Node resolved;  ///< the study with defaults filled in, for study.resolved.yaml
+  /// `prepare:`: a packing case (absolute path) that the study prepares once, into <out>/packings, before its
+  /// variants run; `{prepared}` in their values names that folder. Empty without.
+  std::string prepare_file;
 };
+
+/// The placeholder of the prepared packings' folder in a study's values.
+inline constexpr const char* kPreparedPlaceholder = "{prepared}";
 
 /// Reads and validates a study and expands it into variants. `study_file` and `base_file` only name the files
 /// (for messages and for resolving relative paths); the trees are given.

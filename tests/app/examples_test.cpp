@@ -1,5 +1,6 @@
 // Every shipped example under examples/ loads and validates: cases through `pdamp check`, studies through
-// `pdamp study --dry-run` (which checks every variant), packings through `pdamp check` as well. A new example
+// `pdamp study --dry-run` (which checks every variant, or, for a study that prepares its packings first, the
+// packing case), packings through `pdamp check` as well. A new example
 // is picked up without touching this test.
 #include <fstream>
 #include <regex>
@@ -34,7 +35,9 @@ TEST_F(Examples, EveryExampleLoadsAndValidates) {
     const std::string kind = kind_of(file);
     ASSERT_FALSE(kind.empty()) << file << " has no kind";
     CommandResult r;
-    if (kind == "study") {
+    if (kind != "study" && read_file(file).find("{prepared}") != std::string::npos) {
+      continue;  // a study's base that names the study's prepared packings: validated by that study
+    } else if (kind == "study") {
       r = pdamp("study " + quoted(file.string()) + " --dry-run --out " + quoted((dir_ / "study").string()));
       ++studies;
     } else {

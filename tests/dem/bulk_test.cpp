@@ -389,3 +389,210 @@ TEST(PairChunkKernel, Avx512FormMatchesReferenceLawLaneByLane) {
 
 }  // namespace
 }  // namespace pdamp::dem
+
+namespace pdamp::dem {
+namespace {
+
+/// The general chunk kernel (adhesion, rolling resistance) lane by lane against evaluate_contact, on random
+/// pairs in every regime: apart, sticking, sliding, separating, held in the adhesive tail, snapping off, and
+/// rolling that sticks or slips. Each regime must occur more than 50 times.
+template <bool kAdhesion, bool kRolling>
+void expect_general_kernel_matches_reference() {
+  std::mt19937_64 rng(kAdhesion * 2 + kRolling + 7);
+  std::uniform_real_distribution<double> uniform(-1.0, 1.0);
+  ContactLaw law = testing::make_law(0.4, 0.4);
+  if (kAdhesion) law.surface_energy = 0.34, law.adhesion_distance = 1.4e-5;
+  if (kRolling) law.rolling_friction = 0.1;
+  const double dt = 2.5e-6;
+  constexpr int kParticles = 2 * kPairLanes;
+  std::vector<double> x(3 * kParticles), v(3 * kParticles), w(3 * kParticles), r(kParticles);
+  // apart, sticking, sliding, separated, adhesive tail, snap-off, rolling sticks, rolling slips
+  int regimes[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int trial = 0; trial < 600; ++trial) {
+    alignas(64) Index owner[kPairLanes], partner[kPairLanes];
+    alignas(64) double damping[kPairLanes], col[14][kPairLanes];
+    alignas(64) std::uint8_t engaged[kPairLanes];
+    std::vector<ContactHistory> before(kPairLanes);
+    std::vector<RollingHistory> rolling_before(kPairLanes);
+    for (int l = 0; l < kPairLanes; ++l) {
+      const int a = 2 * l, b = 2 * l + 1;
+      owner[l] = static_cast<Index>(a), partner[l] = static_cast<Index>(b);
+      r[a] = 0.5e-3 * (1.0 + 0.4 * uniform(rng)), r[b] = 0.5e-3 * (1.0 + 0.4 * uniform(rng));
+      Vec3 n{uniform(rng), uniform(rng), uniform(rng)};
+      n = (1.0 / norm(n)) * n;
+      // overlaps up to 2 % of D50, or apart; with adhesion often inside or just beyond the tail
+      const double g =
+          kAdhesion && uniform(rng) > 0.3 ? 2e-5 * (0.5 + 0.6 * uniform(rng)) : 2e-5 * uniform(rng);
+      for (int c = 0; c < 3; ++c) {
+        x[3 * a + c] = 1e-3 * uniform(rng);
+        x[3 * b + c] = x[3 * a + c] + (r[a] + r[b] + g) * n[c];
+        v[3 * a + c] = 0.05 * uniform(rng), v[3 * b + c] = 0.05 * uniform(rng);
+        w[3 * a + c] = 50.0 * uniform(rng), w[3 * b + c] = 50.0 * uniform(rng);
+      }
+      damping[l] = normal_damping(law, 0.5 * 4.0e-6);
+      ContactHistory h;
+      RollingHistory roll;
+      if (uniform(rng) > -0.4) {  // was in contact at the last step
+        h.touching = 1;
+        h.gap = std::min(g + 1e-7 * uniform(rng), -1e-10);
+        h.repulsion = 0.1 * (1.0 + uniform(rng));
+        const double scale = uniform(rng) > 0.0 ? 1e-5 : 1e-8;  // large ones slide
+        h.tangential = {scale * uniform(rng), scale * uniform(rng), scale * uniform(rng)};
+        h.tangential_force = {0.01 * uniform(rng), 0.01 * uniform(rng), 0.01 * uniform(rng)};
+        const double angle = uniform(rng) > 0.0 ? 1e-1 : 1e-5;  // large ones roll and slip
+        roll.angle = {angle * uniform(rng), angle * uniform(rng), angle * uniform(rng)};
+        roll.torque = {1e-6 * uniform(rng), 1e-6 * uniform(rng), 1e-6 * uniform(rng)};
+      }
+      if (kAdhesion) h.engaged = h.touching || uniform(rng) > 0.0;  // touched before, still in range
+      if (!h.touching) {
+        Vec3 d_before;
+        for (int c = 0; c < 3; ++c)
+          d_before[c] = x[3 * b + c] - x[3 * a + c] - dt * (v[3 * b + c] - v[3 * a + c]);
+        h.gap = norm(d_before) - (r[a] + r[b]);
+        if (kAdhesion && h.engaged && h.gap <= 0.0) h.gap = 1e-9;  // engaged apart: in the tail
+      }
+      before[l] = h;
+      rolling_before[l] = roll;
+      const double values[14] = {
+          h.tangential.x,       h.tangential.y, h.tangential.z, h.tangential_force.x, h.tangential_force.y,
+          h.tangential_force.z, h.repulsion,    h.gap,          roll.angle.x,         roll.angle.y,
+          roll.angle.z,         roll.torque.x,  roll.torque.y,  roll.torque.z};
+      for (int c = 0; c < 14; ++c) col[c][l] = values[c];
+      engaged[l] = h.engaged;
+    }
+    const ParticleArrays arrays{x.data(), v.data(), w.data(), r.data()};
+    PairChunk chunk{owner, partner, damping, col[0], col[1], col[2], col[3], col[4], col[5], col[6], col[7]};
+    chunk.engaged = engaged;
+    chunk.rax = col[8], chunk.ray = col[9], chunk.raz = col[10];
+    chunk.rmx = col[11], chunk.rmy = col[12], chunk.rmz = col[13];
+    ChunkResult out;
+    const unsigned mask = evaluate_pair_chunk_general<kAdhesion, kRolling, true>(arrays, chunk, law, dt, out);
+    for (int l = 0; l < kPairLanes; ++l) {
+      const Index a = owner[l], b = partner[l];
+      const Vec3 xa{x[3 * a], x[3 * a + 1], x[3 * a + 2]}, xb{x[3 * b], x[3 * b + 1], x[3 * b + 2]};
+      const Vec3 va{v[3 * a], v[3 * a + 1], v[3 * a + 2]}, vb{v[3 * b], v[3 * b + 1], v[3 * b + 2]};
+      const Vec3 wa{w[3 * a], w[3 * a + 1], w[3 * a + 2]}, wb{w[3 * b], w[3 * b + 1], w[3 * b + 2]};
+      const Vec3 d = xb - xa;
+      const double dist = norm(d), touch = r[a] + r[b];
+      ContactGeometry geo;
+      geo.normal = (1.0 / dist) * d;
+      geo.gap = dist - touch;
+      geo.lever_i = r[a] + 0.5 * geo.gap;
+      geo.lever_j = r[b] + 0.5 * geo.gap;
+      geo.relative_velocity =
+          va - vb + cross(wa, geo.lever_i * geo.normal) + cross(wb, geo.lever_j * geo.normal);
+      geo.relative_spin = wa - wb;
+      geo.damping = damping[l];
+      geo.effective_radius = r[a] * r[b] / touch;
+      ContactHistory h = before[l];
+      RollingHistory roll = rolling_before[l];
+      const ContactResult ref =
+          evaluate_contact<kAdhesion, kRolling, true>(geo, law, h, &roll, before[l].gap, dt);
+      const bool touches = geo.gap <= 0.0;
+      ASSERT_EQ(((mask >> l) & 1u) != 0, touches || h.engaged != 0) << "lane " << l;
+      if (kAdhesion) ASSERT_EQ(engaged[l], h.engaged) << "lane " << l;
+      if (!touches) ++regimes[before[l].touching ? 3 : 0];
+      if (touches) ++regimes[norm(h.tangential_force) < 0.999 * law.friction * h.repulsion ? 1 : 2];
+      if (!touches && h.engaged) ++regimes[4];
+      if (!touches && before[l].engaged && !h.engaged) ++regimes[5];
+      if (touches && kRolling)
+        ++regimes[norm(roll.torque) < 0.999 * law.rolling_friction * geo.effective_radius * h.repulsion ? 6
+                                                                                                        : 7];
+      auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };
+      const double f_scale = 1e-12 + norm(ref.force_on_i), t_scale = 1e-15 + norm(ref.torque_on_i);
+      EXPECT_TRUE(near(out.fx[l], ref.force_on_i.x, f_scale) && near(out.fy[l], ref.force_on_i.y, f_scale) &&
+                  near(out.fz[l], ref.force_on_i.z, f_scale))
+          << "force, lane " << l;
+      EXPECT_TRUE(near(out.tix[l], ref.torque_on_i.x, t_scale) &&
+                  near(out.tiy[l], ref.torque_on_i.y, t_scale) &&
+                  near(out.tjz[l], ref.torque_on_j.z, 1e-15 + norm(ref.torque_on_j)))
+          << "torque, lane " << l;
+      const double g_scale = 1e-20 + norm(h.tangential);
+      EXPECT_TRUE(near(col[0][l], h.tangential.x, g_scale) && near(col[1][l], h.tangential.y, g_scale) &&
+                  near(col[2][l], h.tangential.z, g_scale))
+          << "tangential history, lane " << l;
+      if (kRolling) {
+        const double a_scale = 1e-20 + norm(roll.angle), m_scale = 1e-20 + norm(roll.torque);
+        EXPECT_TRUE(near(col[8][l], roll.angle.x, a_scale) && near(col[10][l], roll.angle.z, a_scale) &&
+                    near(col[11][l], roll.torque.x, m_scale) && near(col[13][l], roll.torque.z, m_scale))
+            << "rolling history, lane " << l;
+      }
+      const double e_scale = 1e-18 + std::abs(ref.dissipated.normal) + std::abs(ref.dissipated.friction) +
+                             std::abs(ref.dissipated.rolling) + std::abs(ref.dissipated.adhesion);
+      const double gap_rounding = 16.0 * std::numeric_limits<double>::epsilon() * touch;
+      const double rounding =
+          (law.normal_stiffness * (std::abs(geo.gap) + std::abs(before[l].gap)) + before[l].repulsion +
+           h.repulsion + (kAdhesion ? 4.0 * 3.15 * law.surface_energy * geo.effective_radius : 0.0)) *
+          gap_rounding;
+      EXPECT_LE(std::abs(out.dissipated_normal[l] - ref.dissipated.normal), 1e-11 * e_scale + rounding)
+          << "lane " << l;
+      EXPECT_TRUE(near(out.dissipated_friction[l], ref.dissipated.friction, e_scale)) << "lane " << l;
+      if (kRolling)
+        EXPECT_TRUE(near(out.dissipated_rolling[l], ref.dissipated.rolling, e_scale)) << "lane " << l;
+      if (kAdhesion)
+        EXPECT_LE(std::abs(out.dissipated_adhesion[l] - ref.dissipated.adhesion), 1e-11 * e_scale + rounding)
+            << "lane " << l;
+    }
+  }
+  for (int k = 0; k < 4; ++k) EXPECT_GT(regimes[k], 50) << "regime " << k;
+  if (kAdhesion) {
+    EXPECT_GT(regimes[4], 50);
+    EXPECT_GT(regimes[5], 50);
+  }
+  if (kRolling) {
+    EXPECT_GT(regimes[6], 50);
+    EXPECT_GT(regimes[7], 50);
+  }
+}
+
+TEST(PairChunkKernel, GeneralFormMatchesReferenceLawLaneByLane) {
+  expect_general_kernel_matches_reference<false, false>();
+  expect_general_kernel_matches_reference<true, false>();
+  expect_general_kernel_matches_reference<false, true>();
+  expect_general_kernel_matches_reference<true, true>();
+}
+
+// The engine with the general chunk kernel against the scalar reference kernel, on a cohesive bed that
+// resists rolling: the same trajectories to round-off and the same dissipation by kind.
+TEST(BatchKernel, GeneralKernelAgreesWithScalarReferenceOnACohesiveRollingBed) {
+  const Vec3 lo{0, 0, 0}, hi{10e-3, 10e-3, 10e-3};
+  GenerationParams gen;
+  gen.distribution = {1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
+  gen.seed = 12;
+  gen.arrangement = Arrangement::random;
+  gen.region_min = lo;
+  gen.region_max = hi;
+  gen.count = 400;
+  gen.random_velocity = 0.3;
+  const std::vector<ParticleInit> inits = generate_particles(gen);
+  ContactLaw law = testing::make_law(0.4, 0.4);
+  law.surface_energy = 0.34;
+  law.adhesion_distance = 1.4e-5;
+  law.rolling_friction = 0.1;
+  auto run = [&](bool batch) {
+    DemSystem system(testing::make_params(law, 2.5e-6, {0, 0, -9.81}), testing::make_store(inits),
+                     testing::make_box(lo, hi));
+    system.use_batch_kernel(batch);
+    for (int s = 0; s < 400; ++s) system.step();
+    std::vector<Vec3> x(system.particles().size());
+    for (Index i = 0; i < system.particles().size(); ++i)
+      x[system.particles().id[i]] = system.particles().position[i];
+    return std::make_pair(x, system.energy());
+  };
+  const auto [x_batch, e_batch] = run(true);
+  const auto [x_reference, e_reference] = run(false);
+  double worst = 0.0;
+  for (std::size_t k = 0; k < x_batch.size(); ++k) worst = std::max(worst, norm(x_batch[k] - x_reference[k]));
+  EXPECT_LT(worst, 1e-12);  // [m]
+  EXPECT_GT(e_reference.dissipated_rolling, 0.0);
+  EXPECT_GT(e_reference.dissipated_adhesion, 0.0);
+  for (auto [got, want] : {std::pair{e_batch.dissipated_normal, e_reference.dissipated_normal},
+                           std::pair{e_batch.dissipated_friction, e_reference.dissipated_friction},
+                           std::pair{e_batch.dissipated_rolling, e_reference.dissipated_rolling},
+                           std::pair{e_batch.dissipated_adhesion, e_reference.dissipated_adhesion}})
+    EXPECT_NEAR(got, want, 1e-9 * std::abs(want));
+  EXPECT_LT(std::abs(e_batch.closure()), 1e-3 * e_batch.dissipated_total());
+}
+
+}  // namespace
+}  // namespace pdamp::dem

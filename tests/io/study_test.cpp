@@ -151,7 +151,7 @@ TEST(StudyExpansion, RefusalsNameTheKeyPathAndWhatWasExpected) {
                 .find("collect[0]: 'monitor.peak_ax'"),
             std::string::npos);
   EXPECT_NE(error_of(head + "vary: {powder.friction: [0.1]}\nplot: {x: powder.restitution}")
-                .find("plot.x: 'powder.restitution' is not a varied key"),
+                .find("plot.x: 'powder.restitution' is neither a varied nor a collected key"),
             std::string::npos);
   EXPECT_NE(error_of(head + "vary: {}").find("vary: expected a mapping of key paths"), std::string::npos);
   EXPECT_EQ(error_of(head + "vary: {powder.friction: [0.1]}").rfind("no error", 0), 0u);

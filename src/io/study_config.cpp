@@ -132,12 +132,14 @@ bool is_file_key(const std::string& key) {
 /// Makes relative file names absolute, so that a case written elsewhere still finds its files. A value counts
 /// as a file name when its key says so (file, gmsh, *_file), or when it looks like one (has a '.' or '/', is
 /// not a number) and names an existing file next to the case; the latter covers keys of case kinds this code
-/// does not know.
+/// does not know. Names starting with {prepared} are left as they are.
 YAML::Node with_absolute_files(const YAML::Node& node, const std::string& key, const fs::path& dir) {
   if (node.IsScalar()) {
     const std::string& text = node.Scalar();
     const fs::path path(text);
     if (text.empty() || path.is_absolute() || type_of(node) != ValueType::text) return node;
+    // A file of the study's prepared packings: absolute once the placeholder names the folder.
+    if (text.rfind(kPreparedPlaceholder, 0) == 0) return node;
     const bool looks_like_file =
         text.find_first_of("./") != std::string::npos && fs::is_regular_file(dir / path);
     if (is_file_key(key) || looks_like_file) return YAML::Node((dir / path).lexically_normal().string());

@@ -307,6 +307,58 @@ collect: [status, n_particles, energy.dissipated_total]
   EXPECT_NE(read_file(dir_ / "out" / "study.md").find("## Over seeds"), std::string::npos);
 }
 
+// A study that prepares its packings once: two targets from one bed (D50 2 mm, a 14 x 14 x 28 mm cavity),
+// then a powder case per packing that reads its file from {prepared}. The rerun skips the preparation.
+TEST_F(StudyCli, PreparesThePackingsOnceAndEachVariantReadsItsFile) {
+  write("cases/packing.yaml", R"(kind: packing
+packing_density: [0.57, 0.59]
+threads: 1
+cavity: {size: [0.014, 0.014, 0.028]}
+preparation: {compression: {friction: 0.1}, closing_strain: 0.15}
+powder:
+  distribution: {d50: 2.0e-3}
+)");
+  write("cases/settle.yaml", R"(kind: dem
+time: {dt: 5.0e-6, duration: 2.0e-4}
+powder: {stiffness: 11284, restitution: 0.4, friction: 0.4}
+particles: {file: "{prepared}/packing_phi0.570.csv", max_initial_overlap: 0.2}
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+  - {name: top, point: [0, 0, 0.028], normal: [0, 0, -1]}
+  - {name: x_min, point: [0, 0, 0], normal: [1, 0, 0]}
+  - {name: x_max, point: [0.014, 0, 0], normal: [-1, 0, 0]}
+  - {name: y_min, point: [0, 0, 0], normal: [0, 1, 0]}
+  - {name: y_max, point: [0, 0.014, 0], normal: [0, -1, 0]}
+output: {snapshot_interval: 0}
+)");
+  write("prepared.yaml", R"(kind: study
+base: cases/settle.yaml
+prepare: cases/packing.yaml
+vary:
+  particles.file: ["{prepared}/packing_phi0.570.csv", "{prepared}/packing_phi0.590.csv"]
+label: "{particles.file|stem}"
+collect: [status, n_particles]
+)");
+  const CommandResult first = pdamp("study prepared.yaml --out out --no-plot");
+  ASSERT_EQ(first.exit_code, 0) << first.err << first.out;
+  EXPECT_NE(first.err.find("preparing the packings of"), std::string::npos) << first.err;
+  for (const char* name : {"packing_phi0.570.csv", "packing_phi0.590.csv", "summary.json", "case.yaml"})
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "packings" / name)) << name;
+  const std::string table = read_file(dir_ / "out" / "study.csv");
+  EXPECT_NE(table.find("packing_phi0.570,"), std::string::npos) << table;
+  EXPECT_NE(table.find("packing_phi0.590,"), std::string::npos) << table;
+  // The denser packing holds more particles: each variant read its own file.
+  std::istringstream rows(table);
+  std::string header, row1, row2;
+  std::getline(rows, header), std::getline(rows, row1), std::getline(rows, row2);
+  auto count_of = [](const std::string& row) { return std::stod(row.substr(row.rfind(',') + 1)); };
+  EXPECT_GT(count_of(row2), count_of(row1)) << table;
+  const CommandResult second = pdamp("study prepared.yaml --out out --no-plot");
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(second.err.find("skip the preparation (done before, case unchanged)"), std::string::npos)
+      << second.err;
+}
+
 TEST_F(StudyCli, DryRunListsTheVariantsAndWritesNothing) {
   const CommandResult r = pdamp("study loads.yaml --out out --dry-run");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -74,8 +74,13 @@ PairContacts pair_contacts(const dem::DemSystem& system) {
 /// Drives the system step by step through the phases, with progress reports and the overall time limit.
 class PhaseRunner {
  public:
-  PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time)
-      : system_(system), observer_(observer), max_time_(max_time), start_(clock::now()) {}
+  using clock = std::chrono::steady_clock;
+  /// `start`: when the preparation began (a packing's runner continues the bed's clock, so that the progress
+  /// line and the wall times run on).
+  PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time,
+              clock::time_point start = clock::now())
+      : system_(system), observer_(observer), max_time_(max_time), start_(start) {}
+  clock::time_point start() const { return start_; }
 
   /// One step; `remaining_estimate` is the number of steps still expected, for the progress line's ETA.
   /// `extra_forces`, if given, adds forces between the engine's begin_step() and finish_step().
@@ -95,7 +100,6 @@ class PhaseRunner {
   double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
  private:
-  using clock = std::chrono::steady_clock;
   dem::DemSystem& system_;
   DemObserver& observer_;
   double max_time_;
@@ -556,7 +560,8 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
 /// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
 /// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
 PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
-                                const PreparationResult& result, PackingObserver& observer) {
+                                const PreparationResult& result, PackingObserver& observer,
+                                PhaseRunner::clock::time_point start) {
   dem::DemSystem system = bed;
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
@@ -594,7 +599,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   system.set_wall_motion(
       kPlate, compression_motion(t0, dt, z_plate, std::max(z_top, size.z) + 0.01 * dist.smallest_radius(),
                                  size.z, p.compression_speed, p.deceleration_time, plate_ref));
-  PhaseRunner run(system, observer, p.max_time);
+  PhaseRunner run(system, observer, p.max_time, start);
   const double t_contact =
       shortest_contact_time(system.params().law, system.params().density, dist.smallest_radius());
   const double relax_min = p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact;
@@ -770,7 +775,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     }
     while (k < targets.size() && below >= targets[k] * area * size.z) {
       observer.on_phase_end(PackingPhase::compressed, system);
-      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer));
+      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run.start()));
       CompressionRow row;
       const PreparedPacking& made = result.packings.back();
       row.time = system.time();

@@ -248,14 +248,12 @@ inline unsigned evaluate_pair_chunk_general(const ParticleArrays& p, const PairC
     const bool slip = force2 > bound * bound;
     const double limit = slip ? bound / std::sqrt(force2 > 0.0 ? force2 : 1.0) : 1.0;
     fx *= limit, fy *= limit, fz *= limit;
-    if (slip) {
-      gx = -inverse_k_t * (fx + d * vtx), gy = -inverse_k_t * (fy + d * vty),
-      gz = -inverse_k_t * (fz + d * vtz);
-    }
-    if (!touching) {
-      gx = gy = gz = 0.0;
-      fx = fy = fz = 0.0;
-    }
+    // Selects rather than branches, so that the loop vectorises.
+    gx = slip ? -inverse_k_t * (fx + d * vtx) : gx;
+    gy = slip ? -inverse_k_t * (fy + d * vty) : gy;
+    gz = slip ? -inverse_k_t * (fz + d * vtz) : gz;
+    gx = touching ? gx : 0.0, gy = touching ? gy : 0.0, gz = touching ? gz : 0.0;
+    fx = touching ? fx : 0.0, fy = touching ? fy : 0.0, fz = touching ? fz : 0.0;
     const double cx = ny * fz - nz * fy, cy = nz * fx - nx * fz, cz = nx * fy - ny * fx;
     double tix = lever_i * cx, tiy = lever_i * cy, tiz = lever_i * cz;
     double tjx = lever_j * cx, tjy = lever_j * cy, tjz = lever_j * cz;
@@ -285,12 +283,12 @@ inline unsigned evaluate_pair_chunk_general(const ParticleArrays& p, const PairC
       const bool roll_slip = m2 > m_bound * m_bound;
       const double m_limit = roll_slip ? m_bound / std::sqrt(m2 > 0.0 ? m2 : 1.0) : 1.0;
       mx *= m_limit, my *= m_limit, mz *= m_limit;
-      if (roll_slip) {
-        const double inverse_k_r = 1.0 / k_r;
-        rx = -inverse_k_r * (mx + d_r * stx), ry = -inverse_k_r * (my + d_r * sty),
-        rz = -inverse_k_r * (mz + d_r * stz);
-      }
-      if (!touching) rx = ry = rz = mx = my = mz = 0.0;
+      const double inverse_k_r = inverse_k_t / r2;
+      rx = roll_slip ? -inverse_k_r * (mx + d_r * stx) : rx;
+      ry = roll_slip ? -inverse_k_r * (my + d_r * sty) : ry;
+      rz = roll_slip ? -inverse_k_r * (mz + d_r * stz) : rz;
+      rx = touching ? rx : 0.0, ry = touching ? ry : 0.0, rz = touching ? rz : 0.0;
+      mx = touching ? mx : 0.0, my = touching ? my : 0.0, mz = touching ? mz : 0.0;
       tix += mx, tiy += my, tiz += mz;
       tjx -= mx, tjy -= my, tjz -= mz;
       hax[l] = rx, hay[l] = ry, haz[l] = rz;

@@ -620,8 +620,16 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   while (true) {
     const double so_far = system.time() - t1;
     run.step(steps_for(std::max(relax_min - so_far, so_far)) + kCheckEvery);
-    if (system.step_count() % kCheckEvery == 0 && system.time() - t1 >= relax_min && at_rest(system, p, true))
-      break;
+    if (system.step_count() % kCheckEvery != 0) continue;
+    if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
+    if (so_far > p.max_relaxation_time) {
+      fail(
+          "packing_density {}: the closed box did not come to rest within preparation.max_relaxation_time = {} "
+          "s (kinetic energy {:.3g} J, plate pressure {:.4g} Pa): the compression law does not hold this "
+          "density at rest, it creeps; docs/prepare.md",
+          target, p.max_relaxation_time, kinetic_energy(system.particles()),
+          std::abs(system.wall_force(kPlate).z) / area);
+    }
   }
   PreparedPacking out;
   out.params = pk;
@@ -765,9 +773,10 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
           "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} in the cavity's box) "
           "the "
           "largest overlap is {:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50: the bed is "
-          "jammed. A denser packing needs a lower preparation.friction (now {}); docs/prepare.md",
+          "jammed. A denser packing needs a lower preparation.compression.friction (now {}) or less rolling "
+          "resistance, preparation.compression.rolling_friction (now {}); docs/prepare.md",
           targets[k], system.walls()[kPlate].point_at(system.time()).z, phi, overlap, overlap / dist.d50,
-          p.max_overlap, params.law.friction);
+          p.max_overlap, system.params().law.friction, system.params().law.rolling_friction);
     }
     if (phi - last_row_phi >= 0.001 || below >= targets[k] * area * size.z) {
       result.compression.push_back(bed_row(system, p));

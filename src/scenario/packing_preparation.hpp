@@ -93,6 +93,7 @@ struct PackingParams {
   double compression_speed = 0.05;   ///< plate speed [m/s]
   double deceleration_time = 0.02;   ///< the plate slows down to rest over this time [s]
   double min_relaxation_time = 0.0;  ///< at least this long at the fixed plate [s]; 0: 50 contact times
+  double max_relaxation_time = 0.25; ///< a packing that is not at rest after this long fails [s]
   double max_overlap = 0.05;         ///< largest overlap allowed while compressing, / D50
   double max_time = 2.0;             ///< simulated time limit of the whole preparation [s]
   int profile_slices = 10;           ///< slices of the density profile along the cavity's length

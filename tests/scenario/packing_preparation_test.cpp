@@ -329,7 +329,7 @@ TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
     const std::string message = e.what();
     EXPECT_NE(message.find("packing_density 0.7 is out of reach"), std::string::npos) << message;
     EXPECT_NE(message.find("preparation.max_overlap"), std::string::npos) << message;
-    EXPECT_NE(message.find("lower preparation.friction"), std::string::npos) << message;
+    EXPECT_NE(message.find("lower preparation.compression.friction"), std::string::npos) << message;
   }
   EXPECT_EQ(recorder.phases.size(), 1u) << "it settles, then fails while compressing";
 }

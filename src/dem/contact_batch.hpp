@@ -485,6 +485,195 @@ inline unsigned evaluate_pair_chunk_avx512(const ParticleArrays& p, const PairCh
   return touching;
 }
 
+/// The general kernel (adhesion, rolling resistance) with AVX-512 intrinsics: the formulas of
+/// evaluate_pair_chunk_general, eight lanes in one register. tests/dem check it lane by lane against
+/// evaluate_contact.
+template <bool kAdhesion, bool kRolling, bool kLedger>
+inline unsigned evaluate_pair_chunk_general_avx512(const ParticleArrays& p, const PairChunk& c,
+                                                   const ContactLaw& law, double dt, ChunkResult& out) {
+  const __m512d zero = _mm512_setzero_pd(), one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5);
+  const __m512d k_n = _mm512_set1_pd(law.normal_stiffness), k_t = _mm512_set1_pd(law.tangential_stiffness);
+  const __m512d mu = _mm512_set1_pd(law.friction), step = _mm512_set1_pd(dt);
+  const __m512d inverse_k_t = _mm512_set1_pd(1.0 / law.tangential_stiffness);
+  const ChunkGeometry q = chunk_geometry_avx512(p, c.owner, c.partner);
+  const __m256i a3 = q.a3, b3 = q.b3;
+  auto gather = [](const double* base, __m256i index) { return _mm512_i32gather_pd(index, base, 8); };
+  auto mul = [](__m512d u, __m512d w) { return _mm512_mul_pd(u, w); };
+  auto add = [](__m512d u, __m512d w) { return _mm512_add_pd(u, w); };
+  auto sub = [](__m512d u, __m512d w) { return _mm512_sub_pd(u, w); };
+  auto fma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmadd_pd(u, w, s); };    // u w + s
+  auto fms = [](__m512d u, __m512d w, __m512d s) { return _mm512_fmsub_pd(u, w, s); };    // u w - s
+  auto fnma = [](__m512d u, __m512d w, __m512d s) { return _mm512_fnmadd_pd(u, w, s); };  // s - u w
+  auto dot3 = [&](__m512d ux, __m512d uy, __m512d uz, __m512d wx, __m512d wy, __m512d wz) {
+    return fma(ux, wx, fma(uy, wy, mul(uz, wz)));
+  };
+  // sqrt(a / b) where b > 0, else 0 (the rescale of a history rotated into the tangent plane).
+  auto rescale = [&](__m512d a, __m512d b) {
+    const __mmask8 positive = _mm512_cmp_pd_mask(b, zero, _CMP_GT_OQ);
+    return _mm512_maskz_sqrt_pd(positive, _mm512_div_pd(a, _mm512_mask_mov_pd(one, positive, b)));
+  };
+
+  const __m512d dx = q.dx, dy = q.dy, dz = q.dz, r_i = q.r_i, r_j = q.r_j, g = q.g;
+  const __m512d inverse = _mm512_div_pd(one, q.dist);
+  const __m512d nx = mul(inverse, dx), ny = mul(inverse, dy), nz = mul(inverse, dz);
+  const __m512d lever_i = fma(half, g, r_i), lever_j = fma(half, g, r_j);
+  const __m512d ax = mul(lever_i, nx), ay = mul(lever_i, ny), az = mul(lever_i, nz);
+  const __m512d bx = mul(lever_j, nx), by = mul(lever_j, ny), bz = mul(lever_j, nz);
+  const __m512d vx = sub(gather(p.v, a3), gather(p.v, b3));
+  const __m512d vy = sub(gather(p.v + 1, a3), gather(p.v + 1, b3));
+  const __m512d vz = sub(gather(p.v + 2, a3), gather(p.v + 2, b3));
+  const __m512d wix = gather(p.w, a3), wiy = gather(p.w + 1, a3), wiz = gather(p.w + 2, a3);
+  const __m512d wjx = gather(p.w, b3), wjy = gather(p.w + 1, b3), wjz = gather(p.w + 2, b3);
+  const __m512d vrx = add(add(vx, fms(wiy, az, mul(wiz, ay))), fms(wjy, bz, mul(wjz, by)));
+  const __m512d vry = add(add(vy, fms(wiz, ax, mul(wix, az))), fms(wjz, bx, mul(wjx, bz)));
+  const __m512d vrz = add(add(vz, fms(wix, ay, mul(wiy, ax))), fms(wjx, by, mul(wjy, bx)));
+  const __m512d v_n = dot3(vrx, vry, vrz, nx, ny, nz);
+  const __m512d vtx = fnma(v_n, nx, vrx), vty = fnma(v_n, ny, vry), vtz = fnma(v_n, nz, vrz);
+  const __mmask8 touching = _mm512_cmp_pd_mask(g, zero, _CMP_LE_OQ);
+  const __m512d d = _mm512_loadu_pd(c.damping);
+  const __m512d r_eff = _mm512_div_pd(mul(r_i, r_j), add(r_i, r_j));
+  const __m512d gap_before = _mm512_loadu_pd(c.gap);
+
+  // Normal law with the tension cut-off.
+  const __m512d spring_dashpot = fms(k_n, g, mul(d, v_n));
+  const __mmask8 pushing = touching & _mm512_cmp_pd_mask(spring_dashpot, zero, _CMP_LT_OQ);
+  const __m512d repulsion = _mm512_maskz_sub_pd(pushing, zero, spring_dashpot);
+
+  // Tangential history.
+  const __m512d hx = _mm512_loadu_pd(c.gtx), hy = _mm512_loadu_pd(c.gty), hz = _mm512_loadu_pd(c.gtz);
+  const __m512d length2 = dot3(hx, hy, hz, hx, hy, hz);
+  const __m512d h_n = dot3(hx, hy, hz, nx, ny, nz);
+  const __m512d px = fnma(h_n, nx, hx), py = fnma(h_n, ny, hy), pz = fnma(h_n, nz, hz);
+  const __m512d scale = rescale(length2, dot3(px, py, pz, px, py, pz));
+  __m512d gx = fma(scale, px, mul(step, vtx)), gy = fma(scale, py, mul(step, vty)),
+          gz = fma(scale, pz, mul(step, vtz));
+  __m512d fx = _mm512_sub_pd(zero, fma(k_t, gx, mul(d, vtx)));
+  __m512d fy = _mm512_sub_pd(zero, fma(k_t, gy, mul(d, vty)));
+  __m512d fz = _mm512_sub_pd(zero, fma(k_t, gz, mul(d, vtz)));
+  const __m512d force2 = dot3(fx, fy, fz, fx, fy, fz);
+  const __m512d bound = mul(mu, repulsion);
+  const __mmask8 slip = _mm512_cmp_pd_mask(force2, mul(bound, bound), _CMP_GT_OQ);
+  const __mmask8 positive = _mm512_cmp_pd_mask(force2, zero, _CMP_GT_OQ);
+  const __m512d limit =
+      _mm512_mask_div_pd(one, slip, bound, _mm512_sqrt_pd(_mm512_mask_mov_pd(one, positive, force2)));
+  fx = mul(fx, limit), fy = mul(fy, limit), fz = mul(fz, limit);
+  gx = _mm512_mask_mul_pd(gx, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vtx, fx));
+  gy = _mm512_mask_mul_pd(gy, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vty, fy));
+  gz = _mm512_mask_mul_pd(gz, slip, _mm512_sub_pd(zero, inverse_k_t), fma(d, vtz, fz));
+  gx = _mm512_maskz_mov_pd(touching, gx), gy = _mm512_maskz_mov_pd(touching, gy),
+  gz = _mm512_maskz_mov_pd(touching, gz);
+  fx = _mm512_maskz_mov_pd(touching, fx), fy = _mm512_maskz_mov_pd(touching, fy),
+  fz = _mm512_maskz_mov_pd(touching, fz);
+  const __m512d cx = fms(ny, fz, mul(nz, fy)), cy = fms(nz, fx, mul(nx, fz)), cz = fms(nx, fy, mul(ny, fx));
+  __m512d tix = mul(lever_i, cx), tiy = mul(lever_i, cy), tiz = mul(lever_i, cz);
+  __m512d tjx = mul(lever_j, cx), tjy = mul(lever_j, cy), tjz = mul(lever_j, cz);
+
+  // Rolling resistance: the spring-dashpot on theta_R, driven by the tangential part of the relative spin.
+  [[maybe_unused]] __m512d dissipated_rolling = zero;
+  if constexpr (kRolling) {
+    const __m512d mu_r = _mm512_set1_pd(law.rolling_friction);
+    const __m512d sx = sub(wix, wjx), sy = sub(wiy, wjy), sz = sub(wiz, wjz);
+    const __m512d qx = _mm512_loadu_pd(c.rax), qy = _mm512_loadu_pd(c.ray), qz = _mm512_loadu_pd(c.raz);
+    const __m512d mbx = _mm512_loadu_pd(c.rmx), mby = _mm512_loadu_pd(c.rmy), mbz = _mm512_loadu_pd(c.rmz);
+    const __m512d angle2 = dot3(qx, qy, qz, qx, qy, qz);
+    const __m512d q_n = dot3(qx, qy, qz, nx, ny, nz);
+    const __m512d ux = fnma(q_n, nx, qx), uy = fnma(q_n, ny, qy), uz = fnma(q_n, nz, qz);
+    const __m512d angle_scale = rescale(angle2, dot3(ux, uy, uz, ux, uy, uz));
+    const __m512d s_n = dot3(sx, sy, sz, nx, ny, nz);
+    const __m512d stx = fnma(s_n, nx, sx), sty = fnma(s_n, ny, sy), stz = fnma(s_n, nz, sz);
+    const __m512d r2 = mul(r_eff, r_eff);
+    const __m512d k_r = mul(k_t, r2), d_r = mul(d, r2);
+    __m512d rx = fma(angle_scale, ux, mul(step, stx)), ry = fma(angle_scale, uy, mul(step, sty)),
+            rz = fma(angle_scale, uz, mul(step, stz));
+    __m512d mx = _mm512_sub_pd(zero, fma(k_r, rx, mul(d_r, stx)));
+    __m512d my = _mm512_sub_pd(zero, fma(k_r, ry, mul(d_r, sty)));
+    __m512d mz = _mm512_sub_pd(zero, fma(k_r, rz, mul(d_r, stz)));
+    const __m512d m2 = dot3(mx, my, mz, mx, my, mz);
+    const __m512d m_bound = mul(mul(mu_r, r_eff), repulsion);
+    const __mmask8 roll_slip = _mm512_cmp_pd_mask(m2, mul(m_bound, m_bound), _CMP_GT_OQ);
+    const __mmask8 m_positive = _mm512_cmp_pd_mask(m2, zero, _CMP_GT_OQ);
+    const __m512d m_limit =
+        _mm512_mask_div_pd(one, roll_slip, m_bound, _mm512_sqrt_pd(_mm512_mask_mov_pd(one, m_positive, m2)));
+    mx = mul(mx, m_limit), my = mul(my, m_limit), mz = mul(mz, m_limit);
+    const __m512d minus_inverse_k_r = _mm512_sub_pd(zero, _mm512_div_pd(inverse_k_t, r2));
+    rx = _mm512_mask_mul_pd(rx, roll_slip, minus_inverse_k_r, fma(d_r, stx, mx));
+    ry = _mm512_mask_mul_pd(ry, roll_slip, minus_inverse_k_r, fma(d_r, sty, my));
+    rz = _mm512_mask_mul_pd(rz, roll_slip, minus_inverse_k_r, fma(d_r, stz, mz));
+    rx = _mm512_maskz_mov_pd(touching, rx), ry = _mm512_maskz_mov_pd(touching, ry),
+    rz = _mm512_maskz_mov_pd(touching, rz);
+    mx = _mm512_maskz_mov_pd(touching, mx), my = _mm512_maskz_mov_pd(touching, my),
+    mz = _mm512_maskz_mov_pd(touching, mz);
+    tix = add(tix, mx), tiy = add(tiy, my), tiz = add(tiz, mz);
+    tjx = sub(tjx, mx), tjy = sub(tjy, my), tjz = sub(tjz, mz);
+    _mm512_storeu_pd(c.rax, rx), _mm512_storeu_pd(c.ray, ry), _mm512_storeu_pd(c.raz, rz);
+    _mm512_storeu_pd(c.rmx, mx), _mm512_storeu_pd(c.rmy, my), _mm512_storeu_pd(c.rmz, mz);
+    if constexpr (kLedger) {
+      const __m512d work = dot3(add(mbx, mx), add(mby, my), add(mbz, mz), sx, sy, sz);
+      const __m512d stored = mul(mul(half, k_r), sub(dot3(rx, ry, rz, rx, ry, rz), angle2));
+      dissipated_rolling = sub(_mm512_sub_pd(zero, mul(mul(half, step), work)), stored);
+    }
+  }
+
+  // Adhesion: engaged by a touch, released at the end of the range; F_po (1 - g / d_adh) in the tail.
+  __m512d attraction = zero;
+  __mmask8 engaged = 0;
+  [[maybe_unused]] __m512d dissipated_adhesion = zero;
+  if constexpr (kAdhesion) {
+    const __m512d d_adh = _mm512_set1_pd(law.adhesion_distance);
+    const __m512d inverse_d_adh = _mm512_set1_pd(1.0 / law.adhesion_distance);
+    __mmask8 engaged_before = 0;
+    for (int l = 0; l < kPairLanes; ++l) engaged_before |= static_cast<__mmask8>((c.engaged[l] != 0 ? 1u : 0u) << l);
+    engaged = touching | (engaged_before & _mm512_cmp_pd_mask(g, d_adh, _CMP_LT_OQ));
+    const __m512d pull_off = mul(_mm512_set1_pd(4.0 * 3.14159265358979323846 * law.surface_energy), r_eff);
+    // F_po (1 - tail / d_adh) and F_po (tail - tail^2 / (2 d_adh)) for tail = min(gap, d_adh) > 0; F_po and
+    // F_po gap in contact; zero when not engaged.
+    auto state = [&](__m512d gap, __mmask8 on, __m512d& force, __m512d& potential) {
+      const __mmask8 in_contact = _mm512_cmp_pd_mask(gap, zero, _CMP_LE_OQ);
+      const __m512d tail = _mm512_min_pd(gap, d_adh);
+      const __m512d tail_force = mul(pull_off, fnma(tail, inverse_d_adh, one));
+      const __m512d tail_potential = mul(pull_off, fnma(mul(half, mul(tail, tail)), inverse_d_adh, tail));
+      force = _mm512_maskz_mov_pd(on, _mm512_mask_mov_pd(tail_force, in_contact, pull_off));
+      potential = _mm512_maskz_mov_pd(on, _mm512_mask_mov_pd(tail_potential, in_contact, mul(pull_off, gap)));
+    };
+    __m512d potential;
+    state(g, engaged, attraction, potential);
+    if constexpr (kLedger) {
+      __m512d attraction_before, potential_before;
+      state(gap_before, engaged_before, attraction_before, potential_before);
+      dissipated_adhesion =
+          sub(mul(mul(half, add(attraction_before, attraction)), sub(g, gap_before)), sub(potential, potential_before));
+    }
+    for (int l = 0; l < kPairLanes; ++l) c.engaged[l] = static_cast<std::uint8_t>((engaged >> l) & 1u);
+  }
+
+  if constexpr (kLedger) {
+    const __m512d overlap = _mm512_min_pd(g, zero), overlap_before = _mm512_min_pd(gap_before, zero);
+    const __m512d mean_repulsion = mul(half, add(_mm512_loadu_pd(c.repulsion), repulsion));
+    const __m512d stored_normal =
+        mul(mul(half, k_n), fms(overlap, overlap, mul(overlap_before, overlap_before)));
+    _mm512_store_pd(out.dissipated_normal,
+                    sub(_mm512_sub_pd(zero, mul(mean_repulsion, sub(g, gap_before))), stored_normal));
+    const __m512d work = dot3(add(_mm512_loadu_pd(c.ftx), fx), add(_mm512_loadu_pd(c.fty), fy),
+                              add(_mm512_loadu_pd(c.ftz), fz), vrx, vry, vrz);
+    const __m512d stored_tangential = mul(mul(half, k_t), sub(dot3(gx, gy, gz, gx, gy, gz), length2));
+    _mm512_store_pd(out.dissipated_friction,
+                    sub(_mm512_sub_pd(zero, mul(mul(half, step), work)), stored_tangential));
+    if constexpr (kRolling) _mm512_store_pd(out.dissipated_rolling, dissipated_rolling);
+    if constexpr (kAdhesion) _mm512_store_pd(out.dissipated_adhesion, dissipated_adhesion);
+  }
+  const __m512d normal_force = sub(attraction, repulsion);
+  _mm512_store_pd(out.fx, fma(normal_force, nx, fx));
+  _mm512_store_pd(out.fy, fma(normal_force, ny, fy));
+  _mm512_store_pd(out.fz, fma(normal_force, nz, fz));
+  _mm512_store_pd(out.tix, tix), _mm512_store_pd(out.tiy, tiy), _mm512_store_pd(out.tiz, tiz);
+  _mm512_store_pd(out.tjx, tjx), _mm512_store_pd(out.tjy, tjy), _mm512_store_pd(out.tjz, tjz);
+  _mm512_storeu_pd(c.gtx, gx), _mm512_storeu_pd(c.gty, gy), _mm512_storeu_pd(c.gtz, gz);
+  _mm512_storeu_pd(c.ftx, fx), _mm512_storeu_pd(c.fty, fy), _mm512_storeu_pd(c.ftz, fz);
+  _mm512_storeu_pd(c.repulsion, repulsion);
+  _mm512_storeu_pd(c.gap, g);
+  return touching | engaged;
+}
+
 /// For a chunk of pairs that were apart at the list build: when all eight are apart now and were apart at
 /// the last step, stores their gaps (chunk_geometry_avx512, as evaluate_pair_chunk_avx512 computes them) and
 /// returns true. Such pairs have no force, no history and no dissipation, so this is all that the full
@@ -509,6 +698,17 @@ inline bool skip_apart_chunk(const ParticleArrays& p, const Index* owner, const 
 #else
   (void)p, (void)owner, (void)partner, (void)gap;
   return false;
+#endif
+}
+
+/// The general kernel the engine uses: the AVX-512 form where the build has it, the portable form otherwise.
+template <bool kAdhesion, bool kRolling, bool kLedger>
+inline unsigned evaluate_pair_chunk_any(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law, double dt,
+                                        ChunkResult& out) {
+#if PDAMP_PAIR_KERNEL_AVX512
+  return evaluate_pair_chunk_general_avx512<kAdhesion, kRolling, kLedger>(p, c, law, dt, out);
+#else
+  return evaluate_pair_chunk_general<kAdhesion, kRolling, kLedger>(p, c, law, dt, out);
 #endif
 }
 

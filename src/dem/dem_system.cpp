@@ -406,7 +406,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     if constexpr (kDefault) {
       return evaluate_pair_chunk<kLedger>(arrays, c, params_.law, history_dt, out);
     } else {
-      return evaluate_pair_chunk_general<kAdhesion, kRolling, kLedger>(arrays, c, params_.law, history_dt,
+      return evaluate_pair_chunk_any<kAdhesion, kRolling, kLedger>(arrays, c, params_.law, history_dt,
                                                                        out);
     }
   };

@@ -396,7 +396,7 @@ namespace {
 /// The general chunk kernel (adhesion, rolling resistance) lane by lane against evaluate_contact, on random
 /// pairs in every regime: apart, sticking, sliding, separating, held in the adhesive tail, snapping off, and
 /// rolling that sticks or slips. Each regime must occur more than 50 times.
-template <bool kAdhesion, bool kRolling>
+template <bool kAdhesion, bool kRolling, bool kAvx512>
 void expect_general_kernel_matches_reference() {
   std::mt19937_64 rng(kAdhesion * 2 + kRolling + 7);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
@@ -466,7 +466,14 @@ void expect_general_kernel_matches_reference() {
     chunk.rax = col[8], chunk.ray = col[9], chunk.raz = col[10];
     chunk.rmx = col[11], chunk.rmy = col[12], chunk.rmz = col[13];
     ChunkResult out;
-    const unsigned mask = evaluate_pair_chunk_general<kAdhesion, kRolling, true>(arrays, chunk, law, dt, out);
+    unsigned mask = 0;
+    if constexpr (kAvx512) {
+#if PDAMP_PAIR_KERNEL_AVX512
+      mask = evaluate_pair_chunk_general_avx512<kAdhesion, kRolling, true>(arrays, chunk, law, dt, out);
+#endif
+    } else {
+      mask = evaluate_pair_chunk_general<kAdhesion, kRolling, true>(arrays, chunk, law, dt, out);
+    }
     for (int l = 0; l < kPairLanes; ++l) {
       const Index a = owner[l], b = partner[l];
       const Vec3 xa{x[3 * a], x[3 * a + 1], x[3 * a + 2]}, xb{x[3 * b], x[3 * b + 1], x[3 * b + 2]};
@@ -499,27 +506,38 @@ void expect_general_kernel_matches_reference() {
         ++regimes[norm(roll.torque) < 0.999 * law.rolling_friction * geo.effective_radius * h.repulsion ? 6
                                                                                                         : 7];
       auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };
-      const double f_scale = 1e-12 + norm(ref.force_on_i), t_scale = 1e-15 + norm(ref.torque_on_i);
+      // Rounding that no order of operations avoids: the gap, a difference of distances of order r_i + r_j,
+      // is rounded to about 16 eps (r_i + r_j), which the adhesive tail's slope F_po / d_adh turns into a force;
+      // the spin's tangential part, s - (s . n) n, to about eps |s|, which the rolling spring turns into a
+      // torque over a step.
+      const double gap_rounding = 16.0 * std::numeric_limits<double>::epsilon() * touch;
+      const double tail_slope = kAdhesion ? 4.0 * 3.15 * law.surface_energy * geo.effective_radius / law.adhesion_distance : 0.0;
+      const double spin = norm(geo.relative_spin);
+      const double k_r = law.tangential_stiffness * geo.effective_radius * geo.effective_radius;
+      const double f_scale = 1e-12 + norm(ref.force_on_i) + 1e11 * tail_slope * gap_rounding;
+      const double t_scale = 1e-15 + norm(ref.torque_on_i) + (kRolling ? k_r * dt * spin : 0.0);
       EXPECT_TRUE(near(out.fx[l], ref.force_on_i.x, f_scale) && near(out.fy[l], ref.force_on_i.y, f_scale) &&
                   near(out.fz[l], ref.force_on_i.z, f_scale))
           << "force, lane " << l;
       EXPECT_TRUE(near(out.tix[l], ref.torque_on_i.x, t_scale) &&
                   near(out.tiy[l], ref.torque_on_i.y, t_scale) &&
-                  near(out.tjz[l], ref.torque_on_j.z, 1e-15 + norm(ref.torque_on_j)))
+                  near(out.tjz[l], ref.torque_on_j.z, t_scale - norm(ref.torque_on_i) + norm(ref.torque_on_j)))
           << "torque, lane " << l;
-      const double g_scale = 1e-20 + norm(h.tangential);
+      // The history advances by dt v_T, v_T = v_rel - (v_rel . n) n: when the normal part dominates, the
+      // difference is rounded to about eps |v_rel| in each form, whatever the order of its operations.
+      const double g_scale = 1e-20 + norm(h.tangential) + dt * norm(geo.relative_velocity);
       EXPECT_TRUE(near(col[0][l], h.tangential.x, g_scale) && near(col[1][l], h.tangential.y, g_scale) &&
                   near(col[2][l], h.tangential.z, g_scale))
           << "tangential history, lane " << l;
       if (kRolling) {
-        const double a_scale = 1e-20 + norm(roll.angle), m_scale = 1e-20 + norm(roll.torque);
+        const double a_scale = 1e-20 + norm(roll.angle) + dt * spin;
+        const double m_scale = 1e-20 + norm(roll.torque) + k_r * dt * spin;
         EXPECT_TRUE(near(col[8][l], roll.angle.x, a_scale) && near(col[10][l], roll.angle.z, a_scale) &&
                     near(col[11][l], roll.torque.x, m_scale) && near(col[13][l], roll.torque.z, m_scale))
             << "rolling history, lane " << l;
       }
       const double e_scale = 1e-18 + std::abs(ref.dissipated.normal) + std::abs(ref.dissipated.friction) +
                              std::abs(ref.dissipated.rolling) + std::abs(ref.dissipated.adhesion);
-      const double gap_rounding = 16.0 * std::numeric_limits<double>::epsilon() * touch;
       const double rounding =
           (law.normal_stiffness * (std::abs(geo.gap) + std::abs(before[l].gap)) + before[l].repulsion +
            h.repulsion + (kAdhesion ? 4.0 * 3.15 * law.surface_energy * geo.effective_radius : 0.0)) *
@@ -546,11 +564,26 @@ void expect_general_kernel_matches_reference() {
 }
 
 TEST(PairChunkKernel, GeneralFormMatchesReferenceLawLaneByLane) {
-  expect_general_kernel_matches_reference<false, false>();
-  expect_general_kernel_matches_reference<true, false>();
-  expect_general_kernel_matches_reference<false, true>();
-  expect_general_kernel_matches_reference<true, true>();
+  expect_general_kernel_matches_reference<false, false, false>();
+  expect_general_kernel_matches_reference<true, false, false>();
+  expect_general_kernel_matches_reference<false, true, false>();
+  expect_general_kernel_matches_reference<true, true, false>();
 }
+
+#if PDAMP_PAIR_KERNEL_AVX512
+TEST(PairChunkKernel, GeneralAvx512FormMatchesReferenceLawLaneByLane) {
+  expect_general_kernel_matches_reference<false, false, true>();
+}
+TEST(PairChunkKernel, GeneralAvx512FormWithAdhesionMatchesReferenceLawLaneByLane) {
+  expect_general_kernel_matches_reference<true, false, true>();
+}
+TEST(PairChunkKernel, GeneralAvx512FormWithRollingMatchesReferenceLawLaneByLane) {
+  expect_general_kernel_matches_reference<false, true, true>();
+}
+TEST(PairChunkKernel, GeneralAvx512FormWithAdhesionAndRollingMatchesReferenceLawLaneByLane) {
+  expect_general_kernel_matches_reference<true, true, true>();
+}
+#endif
 
 // The engine with the general chunk kernel against the scalar reference kernel, on a cohesive bed that
 // resists rolling: the same trajectories to round-off and the same dissipation by kind.

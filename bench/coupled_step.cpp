@@ -9,6 +9,8 @@
 // with the paper's load ramp; the overhead is median(C) - median(A) - median(B).
 //
 // Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2] [substeps=1]
+// Environment: PDAMP_D50_MM scales the powder (D50 in mm, default 1: k_N and dt scale with it, docs/model.md
+// section 5); PDAMP_WRITE_PACKING=FILE keeps a jammed packing as a CSV.
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
 // jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression
 // without gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in
@@ -55,9 +57,21 @@ void time_steps(int n, std::vector<double>& out, F&& step) {
 }
 
 /// The paper's powder at packing density phi in the box [0, size], compressed isotropically (see the header).
-std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::Vec3 size, int threads) {
+/// The paper's powder scaled to D50 `size_scale` mm (docs/model.md section 5): r_min, r_max, k_N and dt scale
+/// with the size, so that relative overlaps and the steps per contact stay.
+pdamp::dem::DemParams scaled_powder_params(double size_scale) {
+  pdamp::dem::DemParams dp = pdamp::scenario::paper_powder_params();
+  dp.law.normal_stiffness *= size_scale;
+  dp.law.tangential_stiffness *= size_scale;
+  dp.dt *= size_scale;
+  dp.skin *= size_scale;
+  return dp;
+}
+
+std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::Vec3 size, int threads,
+                                                            double size_scale) {
   using namespace pdamp;
-  dem::SizeDistribution dist{1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
+  dem::SizeDistribution dist{1.0e-3 * size_scale, 0.2707, 0.353414e-3 * size_scale, 0.707385e-3 * size_scale};
   const std::vector<double> radii = scenario::radii_for_volume(dist, 1, phi * size.x * size.y * size.z);
   // A lattice of pitch 2 r_max in a box of the cavity's proportions holding every particle.
   const double pitch = 2.0 * dist.r_max;
@@ -94,14 +108,16 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
     w.motion.times = {0.0, 0.03};
     w.motion.displacements = {Vec3{}, dot(target - w.point, w.normal) * w.normal};
   }
-  dem::DemParams dp = scenario::paper_powder_params();
+  dem::DemParams dp = scaled_powder_params(size_scale);
   dp.gravity = {};  // compressed without gravity
   dp.n_threads = threads;
   dem::ParticleStore store;
   for (const auto& p : particles) store.add(p, dp.density);
   dem::DemSystem system(dp, std::move(store), walls);
   const auto t0 = Clock::now();
-  for (int k = 0; k < 16000; ++k) system.step();
+  // 30 ms of compression and 10 ms of rest, in steps of the scaled dt.
+  const int n_compress = static_cast<int>(std::lround(0.04 / dp.dt));
+  for (int k = 0; k < n_compress; ++k) system.step();
   std::vector<dem::ParticleInit> out;
   for (dem::Index i = 0; i < system.particles().size(); ++i) {
     dem::ParticleInit p;
@@ -134,8 +150,11 @@ int main(int argc, char** argv) {
     const Vec3 cavity_lo{0.001, 0.001, 0.002}, cavity_hi{0.019, 0.019, 0.112};
     const std::string source = argv[1];
     std::vector<dem::ParticleInit> particles;
+    // D50 in mm through PDAMP_D50_MM (default 1): the powder, k_N and dt scaled with it.
+    const double size_scale = std::getenv("PDAMP_D50_MM") ? std::atof(std::getenv("PDAMP_D50_MM")) : 1.0;
     if (source.rfind("jammed:", 0) == 0) {
-      particles = jammed_cavity_packing(std::atof(source.c_str() + 7), cavity_hi - cavity_lo, threads);
+      particles =
+          jammed_cavity_packing(std::atof(source.c_str() + 7), cavity_hi - cavity_lo, threads, size_scale);
       // PDAMP_WRITE_PACKING=FILE keeps the packing, as a CSV that `packing: {file: FILE}` reads.
       if (const char* path = std::getenv("PDAMP_WRITE_PACKING")) {
         std::FILE* f = std::fopen(path, "w");
@@ -157,7 +176,7 @@ int main(int argc, char** argv) {
     }
     phi /= 0.018 * 0.018 * 0.110;
 
-    dem::DemParams dp = scenario::paper_powder_params();
+    dem::DemParams dp = scaled_powder_params(size_scale);
     dp.skin = 0.2 * r_min;
     dp.n_threads = threads;
     auto store = [&] {
@@ -170,6 +189,7 @@ int main(int argc, char** argv) {
     sp.gravity = {0, 0, -9.81};
     const fem::StructuralModel model(fem::make_box_mesh(fem::BoxMeshParams{}), sp);
     fem::DynamicsParams dyn;
+    dyn.dt = dp.dt;
 
     // A: powder alone.
     dem::DemSystem powder_alone(dp, store(), scenario::box_walls(cavity_lo, cavity_hi));

@@ -2,7 +2,8 @@
 # 18 x 18 x 110 mm from z = 2 mm, hex8 of 1 mm, clamped at z = 0) completely filled with powder of D50 = 1 mm
 # at Phi = 58 % (about 32,000 particles), upright (gravity -z). A side load of 1e5 Pa on x = 0 is ramped over
 # 5 ms, held 1 ms and released at 6 ms; the beam then rings down freely until 30 ms. The packing is prepared
-# first (pdamp prepare's procedure, docs/prepare.md) and cached in results/packings/.
+# first (pdamp prepare's procedure, docs/prepare.md) and cached in results/packings/ (about 10 minutes on two
+# cores; the packing-density study prepares its eleven packings from one bed, examples/studies/phi_d50_1mm.yaml).
 kind: damper
 threads: 2
 orientation: upright
@@ -28,11 +29,15 @@ packing:
     seed: 1
     powder:
       distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
-    # The bed settles with the cohesion of the real powder, 4 gamma_0 (gamma_0 = 85 mJ/m^2 is its 0.06 mJ/m^2
-    # scaled with the size squared, docs/model.md section 7): the dropped 110 mm bed settles at Phi = 0.595 without
-    # adhesion and at 0.583 with 2 gamma_0, both above the target; with 4 gamma_0 it settles at 0.5775 and is
-    # compressed to 0.58 (measured, docs/prepare.md, examples/packing_default.yaml). The damper itself runs with
-    # the powder above (surface_energy 0).
-    preparation: {surface_energy: 0.34}
+    # The protocol of the paper's studies (docs/prepare.md, examples/packing_phi.yaml): a bed rained with the
+    # cohesion of a fine metal powder (4 gamma_0 = 0.34 J/m^2; gamma_0 = 85 mJ/m^2 is the real powder's
+    # 0.06 mJ/m^2 scaled with the size squared) and rolling resistance 0.1, compressed with 4 gamma_0, friction
+    # 0.15 and rolling resistance 0.03. The damper itself runs with the powder above (no adhesion).
+    time: {dt: 4.948e-6, max_duration: 8}
+    preparation:
+      deposition: rain
+      surface_energy: 0.34
+      rolling_friction: 0.1
+      compression: {surface_energy: 0.34, rolling_friction: 0.03, friction: 0.15}
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

@@ -1,13 +1,15 @@
 # The paper's packing (docs/model.md section 5, step 1): D50 = 1 mm powder of 316L, k_N 5642 N/m, e 0.4, mu 0.4,
-# at packing density 0.58 in the 18 x 18 x 110 mm cavity: 34,256 particles. Everything not given is the paper's
-# default (docs/prepare.md). About 40 min on one core.
-#
-# Without adhesion this powder settles to 0.595 in the cavity, and with 2 gamma_0 to 0.583: both above the
-# target. So the bed settles with 4 gamma_0, the cohesion of a fine metal powder (gamma_0 = 85 mJ/m^2 is the real
-# powder's 0.06 mJ/m^2 scaled to D50 = 1 mm, docs/model.md section 7), to 0.5775, and the plate compresses it to 0.58.
-# The packing file records this preparation; the damper run uses the powder's own law (no adhesion).
+# at packing density 0.58 in the 18 x 18 x 110 mm cavity. Everything not given is the paper's default
+# (docs/prepare.md); the preparation is the protocol of the paper's studies (examples/packing_phi.yaml) with one
+# target: a bed rained with 4 gamma_0 and rolling resistance 0.1, compressed with 4 gamma_0, friction 0.15 and
+# rolling resistance 0.03. The packing file records this preparation; the damper run uses the powder's own law.
 #   pdamp prepare examples/packing_default.yaml --out results/packing_default.csv
 kind: packing
 packing_density: 0.58
+threads: 2
+time: {dt: 4.948e-6, max_duration: 8}
 preparation:
-  surface_energy: 0.34   # J/m^2 (4 gamma_0), adhesion while the bed settles and is compressed
+  deposition: rain
+  surface_energy: 0.34
+  rolling_friction: 0.1
+  compression: {surface_energy: 0.34, rolling_friction: 0.03, friction: 0.15}

@@ -176,11 +176,14 @@ std::vector<std::string> plot_study(const io::StudyConfig& config,
   return written;
 }
 
+/// What the study's preparation did.
+enum class Preparation { kDoneBefore, kRan, kFailed };
+
 /// The study's `prepare:` case, run once into `folder` (pdamp prepare); done before when its summary says ok
-/// and the case is byte for byte the one prepared then (kept as folder/case.yaml). Returns false, with the
-/// reason printed, when the preparation failed.
-bool prepare_packings(const io::StudyConfig& config, const fs::path& folder, const std::string& executable,
-                      int threads, bool dry_run) {
+/// and the case is byte for byte the one prepared then (kept as folder/case.yaml). A failure prints the
+/// reason.
+Preparation prepare_packings(const io::StudyConfig& config, const fs::path& folder,
+                             const std::string& executable, int threads, bool dry_run) {
   const std::string case_text = read_text(config.prepare_file);
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   const bool done = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
@@ -198,12 +201,12 @@ bool prepare_packings(const io::StudyConfig& config, const fs::path& folder, con
     if (!valid) throw Error(fmt::format("{}: prepare: {}", config.file, last_line(log)));
     fmt::print("  {:<8} packings of {} into {}\n", done ? "done" : "prepare", config.prepare_file,
                folder.string());
-    return true;
+    return done ? Preparation::kDoneBefore : Preparation::kRan;
   }
   if (done) {
     fmt::print(stderr, "pdamp study: skip the preparation (done before, case unchanged): {}\n",
                folder.string());
-    return true;
+    return Preparation::kDoneBefore;
   }
   fs::remove_all(folder);
   fs::create_directories(folder.parent_path());
@@ -222,7 +225,7 @@ bool prepare_packings(const io::StudyConfig& config, const fs::path& folder, con
                ok ? "ok" : "FAILED, see " + prepare.log_file, outcome.wall_seconds);
   });
   if (ok) io::write_text_file((folder / "case.yaml").string(), case_text);
-  return ok;
+  return ok ? Preparation::kRan : Preparation::kFailed;
 }
 
 int run_study(const StudyOptions& options) {
@@ -234,22 +237,29 @@ int run_study(const StudyOptions& options) {
   const std::string executable = fs::read_symlink("/proc/self/exe").string();
   // The prepared packings' folder in the variants' values.
   const fs::path prepared = fs::absolute(out_dir / "packings").lexically_normal();
+  const std::string placeholder = io::kPreparedPlaceholder;
   for (io::StudyVariant& variant : config.variants) {
-    for (std::size_t at = variant.case_text.find(io::kPreparedPlaceholder); at != std::string::npos;
-         at = variant.case_text.find(io::kPreparedPlaceholder, at)) {
-      variant.case_text.replace(at, std::string(io::kPreparedPlaceholder).size(), prepared.string());
+    for (std::size_t at = variant.case_text.find(placeholder); at != std::string::npos;
+         at = variant.case_text.find(placeholder, at + prepared.string().size())) {
+      variant.case_text.replace(at, placeholder.size(), prepared.string());
     }
   }
+  // Packings prepared anew invalidate every variant run on the earlier ones, although their case files (which
+  // only name the folder) are unchanged.
+  bool packings_new = false;
   if (!config.prepare_file.empty()) {
     if (options.dry_run) fmt::print("{}: prepares once before its variants:\n", config.file);
-    if (!prepare_packings(config, prepared, executable, cores, options.dry_run)) return kExitRunFailed;
+    const Preparation done =
+        prepare_packings(config, prepared, executable, threads * options.jobs, options.dry_run);
+    if (done == Preparation::kFailed) return kExitRunFailed;
+    packings_new = done == Preparation::kRan;
   }
   if (!options.dry_run || config.prepare_file.empty()) check_variants(config, executable, options.jobs);
 
   const std::size_t n_variants = config.variants.size();
   std::vector<bool> done(n_variants);
   for (std::size_t v = 0; v < n_variants; ++v)
-    done[v] = is_done(out_dir / "variants" / config.variants[v].label, config.variants[v]);
+    done[v] = !packings_new && is_done(out_dir / "variants" / config.variants[v].label, config.variants[v]);
   const std::size_t n_done_before = static_cast<std::size_t>(std::count(done.begin(), done.end(), true));
 
   if (options.dry_run) {

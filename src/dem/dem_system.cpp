@@ -188,6 +188,8 @@ void DemSystem::remove_particles(const std::vector<std::uint64_t>& ids) {
     v->resize(keep.size());
   particles_.id.resize(keep.size());
   particles_.kinematic.resize(keep.size());
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
+                               [](std::uint8_t k) { return k != 0; });
   reindex(keep, n_before, energy_before);
 }
 
@@ -406,8 +408,7 @@ void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) 
     if constexpr (kDefault) {
       return evaluate_pair_chunk<kLedger>(arrays, c, params_.law, history_dt, out);
     } else {
-      return evaluate_pair_chunk_any<kAdhesion, kRolling, kLedger>(arrays, c, params_.law, history_dt,
-                                                                       out);
+      return evaluate_pair_chunk_any<kAdhesion, kRolling, kLedger>(arrays, c, params_.law, history_dt, out);
     }
   };
   // An engaged pair acts apart too: a chunk is skipped only when none of its pairs is.

@@ -184,6 +184,9 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.deceleration_time = prep.number("deceleration_time", 0.02, at_least(0.0));
   p.min_relaxation_time = prep.number("min_relaxation_time", 50.0 * t_contact, at_least(0.0));
   p.max_relaxation_time = prep.number("max_relaxation_time", 0.25, greater_than(0.0));
+  if (p.max_relaxation_time <= p.min_relaxation_time)
+    prep.fail("max_relaxation_time", fmt::format("{}, must exceed min_relaxation_time ({})",
+                                                 p.max_relaxation_time, p.min_relaxation_time));
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
   p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));

@@ -419,8 +419,14 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
       prepare = prepare.lexically_normal();
       if (!fs::is_regular_file(prepare))
         top.fail("prepare", fmt::format("'{}': no such file", prepare.string()));
-      if (case_kind(load_yaml_file(prepare.string()), prepare.string()) != "packing")
+      const YAML::Node packing = load_yaml_file(prepare.string());
+      if (case_kind(packing, prepare.string()) != "packing")
         top.fail("prepare", fmt::format("'{}' is not a kind: packing case", prepare.string()));
+      if (!packing["packing_density"] || !packing["packing_density"].IsSequence())
+        top.fail("prepare",
+                 fmt::format("'{}': packing_density must be a list of targets (the study's packings "
+                             "go into one folder)",
+                             prepare.string()));
       config.prepare_file = prepare.string();
       resolved["prepare"] = config.prepare_file;
     }

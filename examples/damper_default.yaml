@@ -33,7 +33,7 @@ packing:
     # cohesion of a fine metal powder (4 gamma_0 = 0.34 J/m^2; gamma_0 = 85 mJ/m^2 is the real powder's
     # 0.06 mJ/m^2 scaled with the size squared) and rolling resistance 0.1, compressed with 4 gamma_0, friction
     # 0.15 and rolling resistance 0.03. The damper itself runs with the powder above (no adhesion).
-    time: {dt: 4.948e-6, max_duration: 8}
+    time: {steps_per_contact: 7.5, max_duration: 8}
     preparation:
       deposition: rain
       surface_energy: 0.34

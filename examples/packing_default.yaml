@@ -7,7 +7,7 @@
 kind: packing
 packing_density: 0.58
 threads: 2
-time: {dt: 4.948e-6, max_duration: 8}
+time: {steps_per_contact: 7.5, max_duration: 8}
 preparation:
   deposition: rain
   surface_energy: 0.34

@@ -13,7 +13,7 @@
 kind: packing
 packing_density: [0.50, 0.51, 0.52, 0.53, 0.54, 0.55, 0.56, 0.57, 0.58, 0.59, 0.60]
 threads: 2
-time: {dt: 4.948e-6, max_duration: 8}
+time: {steps_per_contact: 7.5, max_duration: 8}
 preparation:
   deposition: rain
   surface_energy: 0.34

@@ -136,8 +136,18 @@ PackingConfig read_packing_case(const YAML::Node& root) {
 
   const double t_contact = scenario::shortest_contact_time(p.params.law, p.params.density, r_min);
   MapReader time = top.map("time", false);
-  p.params.dt = time.number("dt", scenario::default_time_step(p.params.law, p.params.density, r_min),
-                            greater_than(0.0));
+  // dt may be given as a number of steps per shortest contact, which stays valid when a study scales the powder
+  // (its size or stiffness) under a fixed preparation case.
+  if (time.has("dt") && time.has("steps_per_contact")) {
+    time.fail("steps_per_contact", "give either time.dt or time.steps_per_contact, not both");
+  }
+  if (time.has("steps_per_contact")) {
+    const double n = time.number("steps_per_contact", at_least(5.0));
+    p.params.dt = t_contact / n;
+  } else {
+    p.params.dt = time.number("dt", scenario::default_time_step(p.params.law, p.params.density, r_min),
+                              greater_than(0.0));
+  }
   if (p.params.dt > t_contact / 5.0) {
     time.fail("dt",
               fmt::format("{}, must be <= {:.4g} s: the shortest contact (two particles of radius {:.4g} m) "

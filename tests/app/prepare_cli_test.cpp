@@ -129,4 +129,25 @@ TEST_F(PrepareCli, CheckPrintsThePlanWithoutRunning) {
   }
 }
 
+// The step as a number of steps per shortest contact: it follows the powder (a study that scales its size or
+// stiffness keeps the preparation valid), never fewer than 5, and never together with dt.
+TEST_F(PrepareCli, StepsPerContactSetsTheStepFromTheShortestContact) {
+  auto with_time = [](const std::string& time) {
+    std::string text = kSmallCase;
+    return text.insert(text.find("cavity:"), "time: {" + time + "}\n");
+  };
+  std::ofstream(dir_ / "a.yaml") << with_time("steps_per_contact: 7.5");
+  const CommandResult r = pdamp("prepare a.yaml --check");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(7.5 per shortest contact)"), std::string::npos) << r.out;
+  std::ofstream(dir_ / "few.yaml") << with_time("steps_per_contact: 4");
+  const CommandResult few = pdamp("prepare few.yaml --check");
+  EXPECT_EQ(few.exit_code, 2);
+  EXPECT_NE(few.err.find("time.steps_per_contact: 4, must be >= 5"), std::string::npos) << few.err;
+  std::ofstream(dir_ / "both.yaml") << with_time("steps_per_contact: 7.5, dt: 1.0e-6");
+  const CommandResult both = pdamp("prepare both.yaml --check");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.err.find("give either time.dt or time.steps_per_contact"), std::string::npos) << both.err;
+}
+
 }  // namespace

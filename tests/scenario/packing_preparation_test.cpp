@@ -249,6 +249,9 @@ TEST(PackingPreparation, OneCompressionPassesEveryTargetAndRecordsEachPacking) {
   scenario::PackingParams params = small_case(0.57, 0.4);
   params.targets = {0.57, 0.585, 0.60};
   params.compression_friction = 0.0;
+  // Frictionless, the bed at 0.57 is far below its jamming density: in the closed box it settles away from the
+  // plate (4.6 Pa) and takes about 0.3 s to come to rest, more than the default limit allows.
+  params.max_relaxation_time = 1.0;
   Recorder recorder;
   const scenario::PreparationResult result = scenario::prepare_packings(params, recorder);
   ASSERT_EQ(result.packings.size(), 3u);

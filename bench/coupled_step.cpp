@@ -10,7 +10,8 @@
 //
 // Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2] [substeps=1]
 // Environment: PDAMP_D50_MM scales the powder (D50 in mm, default 1: k_N and dt scale with it, docs/model.md
-// section 5); PDAMP_WRITE_PACKING=FILE keeps a jammed packing as a CSV.
+// section 5); PDAMP_MESH_MM sets the element size (default 1; above 1 mm the walls are one element thick);
+// PDAMP_WRITE_PACKING=FILE keeps a jammed packing as a CSV.
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
 // jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression
 // without gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in
@@ -147,7 +148,14 @@ int main(int argc, char** argv) {
   const int substeps = argc > 5 ? std::atoi(argv[5]) : 1;
   omp_set_num_threads(threads);
   try {
-    const Vec3 cavity_lo{0.001, 0.001, 0.002}, cavity_hi{0.019, 0.019, 0.112};
+    // PDAMP_MESH_MM: the element size in mm (default 1). The 1 mm wall cannot be meshed coarser, so above 1 mm
+    // the side walls are one element thick and the cavity narrower (2 mm: 16 x 16 x 110 mm).
+    const double h = (std::getenv("PDAMP_MESH_MM") ? std::atof(std::getenv("PDAMP_MESH_MM")) : 1.0) * 1e-3;
+    const double wall = std::max(0.001, h);
+    const Vec3 cavity_lo{wall, wall, 0.002}, cavity_hi{0.020 - wall, 0.020 - wall, 0.112};
+    fem::BoxMeshParams mesh_params;
+    mesh_params.element_size = h;
+    mesh_params.cavities = {fem::BoxCavity{cavity_lo, cavity_hi - cavity_lo}};
     const std::string source = argv[1];
     std::vector<dem::ParticleInit> particles;
     // D50 in mm through PDAMP_D50_MM (default 1): the powder, k_N and dt scaled with it.
@@ -174,7 +182,7 @@ int main(int argc, char** argv) {
       r_min = std::min(r_min, p.radius);
       phi += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
     }
-    phi /= 0.018 * 0.018 * 0.110;
+    phi /= (cavity_hi.x - cavity_lo.x) * (cavity_hi.y - cavity_lo.y) * (cavity_hi.z - cavity_lo.z);
 
     dem::DemParams dp = scaled_powder_params(size_scale);
     dp.skin = 0.2 * r_min;
@@ -187,7 +195,7 @@ int main(int argc, char** argv) {
 
     fem::StructureParams sp = fem::paper_beam_params();
     sp.gravity = {0, 0, -9.81};
-    const fem::StructuralModel model(fem::make_box_mesh(fem::BoxMeshParams{}), sp);
+    const fem::StructuralModel model(fem::make_box_mesh(mesh_params), sp);
     fem::DynamicsParams dyn;
     dyn.dt = dp.dt;
 

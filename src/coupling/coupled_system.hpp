@@ -105,7 +105,11 @@ class CoupledSystem {
 
   const CouplingStepReport& report() const { return report_; }
   const CouplingStatistics& statistics() const { return statistics_; }
-  void reset_statistics() { statistics_ = {}; }
+  /// Clears the statistics and the face contacts' timings (a benchmark's warm-up).
+  void reset_statistics() {
+    statistics_ = {};
+    faces_.reset_timings();
+  }
   const InterfaceEnergy& interface_energy() const { return interface_energy_; }
   const FaceContactField& faces() const { return faces_; }
   const CouplingParams& params() const { return params_; }

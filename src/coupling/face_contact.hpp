@@ -132,6 +132,7 @@ class FaceContactField {
   std::int64_t n_list_builds() const { return n_list_builds_; }
   std::size_t n_candidates() const { return near_.faces.size(); }
   const FaceContactTimings& timings() const { return timings_; }
+  void reset_timings() { timings_ = {}; }
 
  private:
   struct Grid {

@@ -13,6 +13,7 @@
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "io/config_reader.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
@@ -224,7 +225,10 @@ int prepare(const PrepareOptions& o) {
   }
   std::vector<io::JsonObject> packings;
   for (const scenario::PreparedPacking& packing : result.packings) packings.push_back(packing_json(packing));
-  summary.set("status", "ok").set("reason", "").set("packing_files", observer.written());
+  summary.set("status", "ok")
+      .set("reason", "")
+      .set("packing_files", observer.written())
+      .set("peak_rss_mb", peak_rss_mb());
   if (layout.folder) {
     summary.set("packings", packings);
   } else {

@@ -12,6 +12,7 @@
 #include "analysis/damping.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "fem/modes.hpp"
 #include "io/config_reader.hpp"
 #include "io/damper_config.hpp"
@@ -108,6 +109,7 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
         .set("steps_per_second", steps_per_second)
         .set("particle_steps_per_second", steps_per_second * static_cast<double>(result.n_particles))
         .set("n_list_builds", result.n_list_builds)
+        .set("peak_rss_mb", peak_rss_mb())
         .set("n_contacts", result.n_contacts)
         .set("max_overlap_m", result.max_overlap)
         .set("energy", ledger_json(result.final_energy))
@@ -177,6 +179,7 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
         .set("simulated_time_s", n_steps * config.dynamics.dt)
         .set("wall_s", wall)
         .set("steps_per_second", n_steps / std::max(wall, 1e-9))
+        .set("peak_rss_mb", peak_rss_mb())
         .set("solver", solver);
     if (!options.quiet) {
       fmt::print("pdamp run: {} elements, {} free DOFs, {} steps in {:.1f} s ({:.2f} ms/step)\n",
@@ -185,16 +188,6 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
       fmt::print("pdamp run: results in {}\n", out_dir.string());
     }
   });
-}
-
-/// Peak resident memory of this process [MB] (VmHWM), or 0 where /proc is not available.
-double peak_rss_mb() {
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return 0.0;
 }
 
 /// A particle damper: the structure with its powder, coupled (docs/model.md sections 4 and 5).

@@ -110,6 +110,7 @@ TEST_F(Cli, RunWritesCompleteOutputFolderWithClosingLedger) {
   std::ofstream(dir_ / "summary.py")
       << "import json,sys\n"
          "d = json.load(open(sys.argv[1]))\n"
+         "assert 1 < d['peak_rss_mb'] < 24 * 1024, d['peak_rss_mb']\n"
          "print(d['status'], d['n_particles'], d['n_steps'],\n"
          "      d['closure_relative_to_dissipated'], d['energy']['dissipated_total'])\n";
   const CommandResult s = shell(python() + " summary.py out/summary.json");

@@ -62,6 +62,7 @@ TEST_F(PrepareCli, WritesPackingFileAtTargetDensityThatPdampRunLoads) {
   EXPECT_NE(packing.find("\nid,x,y,z,r\n"), std::string::npos);
   const std::string summary = read_file(dir_ / "out" / "small.summary.json");
   EXPECT_NE(summary.find("\"status\": \"ok\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\"peak_rss_mb\": "), std::string::npos) << summary;
 
   // A powder case takes the file as it is: the particles in a closed box of the cavity's size.
   std::ofstream(dir_ / "settle.yaml") << R"(kind: dem

@@ -59,6 +59,7 @@ TEST_F(StructureCli, FreeVibrationInMonitorMatchesModesAndOutputIsComplete) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
   EXPECT_NE(read_file(out / "summary.json").find("\"status\": \"ok\""), std::string::npos);
+  EXPECT_NE(read_file(out / "summary.json").find("\"peak_rss_mb\": "), std::string::npos);
   EXPECT_NE(read_file(out / "mesh_00000.vtu").find("Name=\"displacement\""), std::string::npos);
 
   // monitor.csv: a header and one row per step (1400 steps plus the initial state).

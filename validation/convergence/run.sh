@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# Validation (not in CI; about 2.5 h on 2 threads): the convergence of the default damper's damping figures.
+# Validation (not in CI; about 2 h on 2 threads): the convergence of the default damper's damping figures.
 #   validation/convergence/run.sh [PACKINGS] [OUT]
-# PACKINGS: the packings/ folder of a packing-density study (examples/studies/phi_d50_1mm.yaml) to reuse; without
-# it the convergence study prepares its own. OUT (default results/convergence_default) receives convergence/
-# (coupling tolerance, dt, Newton; about 25 min) and seeds/ (three packing seeds, each prepared; about 1.5 h).
-# Both are studies, so a rerun resumes where the last one stopped.
+# PACKINGS: the packings/ folder of the packing-density study (examples/studies/phi_d50_1mm.yaml, seed 1) to
+# reuse; without it the convergence study prepares its own. OUT (default results/convergence_default) receives:
+# - convergence/: coupling tolerance 1e-5, dt 1.25 us, strict Newton tolerances, one at a time, on the 0.58
+#   packing (validation/convergence/convergence.yaml; about 25 min). Its reference is the packing-density
+#   study's 0.58 variant.
+# - seed2/, seed3/: examples/packing_phi.yaml prepared with seeds 2 and 3 (sizes, grid offsets, initial
+#   velocities; all eleven targets, about 30 min each), and the default damper on each one's 0.58 packing
+#   (about 6 min each). The other targets' packings are there for the seed spread of the whole curve.
+# All are studies, so a rerun resumes where the last one stopped.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+root=$(pwd)
 pdamp=${PDAMP:-build/pdamp}
 [ "$pdamp" = build/pdamp ] && make build > /dev/null
 packings=${1:-}
@@ -14,4 +20,21 @@ out=${2:-results/convergence_default}
 mkdir -p "$out/convergence"
 if [ -n "$packings" ] && [ ! -e "$out/convergence/packings" ]; then cp -r "$packings" "$out/convergence/packings"; fi
 "$pdamp" study validation/convergence/convergence.yaml --out "$out/convergence"
-"$pdamp" study validation/convergence/seeds.yaml --out "$out/seeds"
+for seed in 2 3; do
+  dir="$out/seed$seed"
+  mkdir -p "$dir"
+  sed "s/^kind: packing$/kind: packing\nseed: $seed/" examples/packing_phi.yaml > "$dir/packing_phi.yaml"
+  cat > "$dir/study.yaml" <<YAML
+# The packing-density protocol with packing seed $seed; the default damper on its 0.58 packing.
+kind: study
+base: $root/examples/studies/damper_prepared_base.yaml
+prepare: packing_phi.yaml
+vary:
+  packing.file: ["{prepared}/packing_phi0.580.csv"]
+label: "seed${seed}_{packing.file|stem}"
+collect: [phi, packing_meta.top_pressure_pa, packing_meta.mean_coordination, packing_meta.sliding_fraction,
+          zeta_1, zeta_2, zeta_bar_5, frequency_hz, tip_release_m, energy.dissipated_friction,
+          energy.dissipated_normal, coupling_iterations_mean, wall_s, status]
+YAML
+  "$pdamp" study "$dir/study.yaml" --out "$dir/study"
+done

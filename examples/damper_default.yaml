@@ -31,13 +31,15 @@ packing:
       distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
     # The protocol of the paper's studies (docs/prepare.md, examples/packing_phi.yaml): a bed rained with the
     # cohesion of a fine metal powder (4 gamma_0 = 0.34 J/m^2; gamma_0 = 85 mJ/m^2 is the real powder's
-    # 0.06 mJ/m^2 scaled with the size squared) and rolling resistance 0.1, compressed with 4 gamma_0, friction
-    # 0.15 and rolling resistance 0.03. The damper itself runs with the powder above (no adhesion).
+    # 0.06 mJ/m^2 scaled with the size squared) and rolling resistance 0.1, compressed without gravity with
+    # 4 gamma_0, friction 0.15 and rolling resistance 0.03, at rest in the closed box with gravity and the
+    # deposition's law. The damper itself runs with the powder above (no adhesion).
     time: {steps_per_contact: 7.5, max_duration: 8}
     preparation:
       deposition: rain
       surface_energy: 0.34
       rolling_friction: 0.1
-      compression: {surface_energy: 0.34, rolling_friction: 0.03, friction: 0.15}
+      compression: {surface_energy: 0.34, rolling_friction: 0.03, friction: 0.15, gravity: false}
+      relaxation_law: deposition
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

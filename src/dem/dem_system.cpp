@@ -130,6 +130,12 @@ void DemSystem::set_contact_law(const ContactLaw& law) {
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
+void DemSystem::set_gravity(const Vec3& gravity) {
+  const double energy_before = energy().current_total();
+  params_.gravity = gravity;
+  accumulated_.initial_total += energy().current_total() - energy_before;
+}
+
 bool DemSystem::walls_moved_half_skin() const {
   const double limit2 = 0.25 * params_.skin * params_.skin;
   for (std::size_t k = 0; k < walls_.size(); ++k) {

@@ -96,6 +96,9 @@ class DemSystem {
   /// tangential spring carries over (re-capped at the new friction by its next evaluation), adhesion switched
   /// off leaves engaged pairs without attraction, rolling resistance switched on starts from zero.
   void set_contact_law(const ContactLaw& law);
+  /// Replaces the gravity from the next step on (a preparation that compresses without weight). The
+  /// ledger's initial total takes the jump of the gravitational potential, as for set_contact_law.
+  void set_gravity(const Vec3& gravity);
   /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests). Choose
   /// before the first step: the reference kernel leaves the stored gaps of pairs that stay apart untouched,
   /// which the batch kernel's ledger would read.

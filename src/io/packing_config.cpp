@@ -185,7 +185,10 @@ PackingConfig read_packing_case(const YAML::Node& root) {
       compression.number("surface_energy", p.params.law.surface_energy, at_least(0.0));
   p.compression_rolling_friction =
       compression.number("rolling_friction", p.params.law.rolling_friction, at_least(0.0));
+  p.compression_gravity = compression.boolean("gravity", true);
   compression.finish();
+  p.relax_with_deposition_law =
+      prep.choice("relaxation_law", "compression", {"compression", "deposition"}) == "deposition";
   p.wall_friction = prep.number("side_wall_friction", 0.0, at_least(0.0));
   p.random_velocity = prep.number("random_velocity", 0.05, at_least(0.0));
   p.kinetic_energy_ratio = prep.number("rest_kinetic_energy", 1e-5, greater_than(0.0));

@@ -140,6 +140,9 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
            {{"friction", compression.friction},
             {"surface_energy", compression.surface_energy},
             {"rolling_friction", compression.rolling_friction}});
+  e << YAML::Key << "compression_gravity" << YAML::Value << p.compression_gravity;
+  e << YAML::Key << "relaxation_law" << YAML::Value
+    << (p.relax_with_deposition_law ? "deposition" : "compression");
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},
@@ -295,6 +298,9 @@ scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std:
       p.compression_surface_energy = c["surface_energy"].as<double>();
       p.compression_rolling_friction = c["rolling_friction"].as<double>();
     }
+    p.relax_with_deposition_law =
+        meta["relaxation_law"] && meta["relaxation_law"].as<std::string>() == "deposition";
+    p.compression_gravity = !meta["compression_gravity"] || meta["compression_gravity"].as<bool>();
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: incomplete packing header: {}", path, e.what()));
   }

@@ -616,6 +616,9 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
           target, size.z, system.max_overlap(), system.max_overlap() / dist.d50, p.max_overlap);
     }
   }
+  // The closed box rests with the deposition's law if so asked: the plate closed it with the compression's.
+  if (p.relax_with_deposition_law) system.set_contact_law(p.params.law);
+  if (!p.compression_gravity) system.set_gravity(Vec3{0.0, 0.0, -p.gravity});
   const double t1 = system.time();
   while (true) {
     const double so_far = system.time() - t1;
@@ -750,6 +753,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   system.set_wall_motion(kPlate,
                          compression_motion(t0, dt, plate_start, approach, z_end, p.compression_speed, 0.0));
   system.set_contact_law(p.compression_law());
+  if (!p.compression_gravity) system.set_gravity(Vec3{});
   const double t_end = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
   const double relax_guess =

@@ -112,6 +112,16 @@ struct PackingParams {
   double compression_surface_energy = NAN;  ///< [J/m^2]
   double compression_rolling_friction = NAN;
 
+  /// The law of each packing's rest in its closed box, once the closing plate has stopped: the compression's
+  /// (false) or the deposition's (true). A weakened compression law that lets the plate reach the dense
+  /// targets can let a loose packing slump under its own weight in a tall cavity; the deposition's law holds
+  /// it as the plate left it. The closing itself always uses the compression's law.
+  bool relax_with_deposition_law = false;
+  /// Gravity during the compression and the closing of each box (true), or none (false): with frictionless
+  /// side walls and no weight the axial stress is the same all along the column, so the plate compacts it
+  /// evenly, and the loose bed cannot slump under its own weight. The closed box rests with gravity.
+  bool compression_gravity = true;
+
   /// params.law with the compression's friction, surface energy and rolling resistance.
   dem::ContactLaw compression_law() const {
     dem::ContactLaw law = params.law;

@@ -323,6 +323,45 @@ TEST(PackingPreparation, CohesiveRainSettlesALooseBedAtRest) {
       loose.box_density, loose.coordination, dense.box_density, dense.coordination);
 }
 
+// The loose end of the protocol in a tall column (the paper's 110 mm, D50 2 mm, a 10 mm wide cavity): with
+// gravity during the compression the weakened compression law cannot carry the overburden, the bed slumps and
+// the 0.50 packing is a denser bed under an empty top; compressed and closed without gravity, at rest with
+// gravity and the deposition's law, the packing fills the box evenly.
+TEST(PackingPreparation, WeightlessCompressionFillsATallBoxEvenlyAtALooseTarget) {
+  auto prepared = [](bool weightless) {
+    scenario::PackingParams params = small_case(0.50, 0.4);
+    params.cavity_size = {0.010, 0.010, 0.110};
+    params.closing_strain = 0.02;
+    params.profile_slices = 10;
+    params.deposition = scenario::DepositionMethod::rain;
+    params.params.law.surface_energy = 1.36;
+    params.params.law.adhesion_distance = 0.02 * params.distribution.r_max;
+    params.params.law.rolling_friction = 0.1;
+    params.compression_friction = 0.15;
+    params.compression_surface_energy = 1.36;
+    params.compression_rolling_friction = 0.03;
+    params.compression_gravity = !weightless;
+    params.relax_with_deposition_law = weightless;
+    params.max_relaxation_time = 1.0;
+    params.max_time = 8.0;  // the rain into a 110 mm column takes about 2 s
+    Recorder recorder;
+    return scenario::prepare_packings(params, recorder).packings.at(0);
+  };
+  const scenario::PreparedPacking even = prepared(true), slumped = prepared(false);
+  ASSERT_EQ(even.density_profile.size(), 10u);
+  EXPECT_NEAR(even.packing_density, 0.50, 1e-3);
+  EXPECT_NEAR(slumped.packing_density, 0.50, 1e-3);
+  // Every slice but the two end slices (the wall layers at floor and plate) within 0.04 of the target, the
+  // slice under the plate within 0.06.
+  for (std::size_t k = 1; k + 1 < 10; ++k) EXPECT_NEAR(even.density_profile[k], 0.50, 0.04) << "slice " << k;
+  EXPECT_GT(even.density_profile[9], 0.44);
+  EXPECT_GT(even.top_pressure, 0.0);
+  // Slumped, the slice under the plate is far below the even packing's (measured: 0.35 against 0.48).
+  EXPECT_LT(slumped.density_profile[9], even.density_profile[9] - 0.08);
+  std::printf("0.50 in a tall box, top slice: weightless compression %.3f (plate %.3g Pa), with gravity %.3f\n",
+              even.density_profile[9], even.top_pressure, slumped.density_profile[9]);
+}
+
 TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
   Recorder recorder;
   try {

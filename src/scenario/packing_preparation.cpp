@@ -628,10 +628,13 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
     if (so_far > p.max_relaxation_time) {
       fail(
           "packing_density {}: the closed box did not come to rest within preparation.max_relaxation_time = {} "
-          "s (kinetic energy {:.3g} J, plate pressure {:.4g} Pa): the compression law does not hold this "
-          "density at rest, it creeps; docs/prepare.md",
+          "s (kinetic energy {:.3g} J, at rest below {:.3g} J; plate pressure {:.4g} Pa): the {} law does not "
+          "hold this density at rest, it creeps, or it needs a longer preparation.max_relaxation_time; "
+          "docs/prepare.md",
           target, p.max_relaxation_time, kinetic_energy(system.particles()),
-          std::abs(system.wall_force(kPlate).z) / area);
+          p.kinetic_energy_ratio * rest_criterion(system, p).energy_scale,
+          std::abs(system.wall_force(kPlate).z) / area,
+          p.relax_with_deposition_law ? "deposition's" : "compression's");
     }
   }
   PreparedPacking out;

@@ -23,4 +23,4 @@ preparation:
   rolling_friction: 0.1
   compression: {surface_energy: 0.34, rolling_friction: 0.03, friction: 0.15, gravity: false}
   relaxation_law: deposition
-  max_relaxation_time: 1.0   # the weight put back on a dense box takes up to 0.3 s to settle
+  max_relaxation_time: 1.0   # the weight put back on a dense box takes 0.3 s and more to settle

@@ -148,8 +148,8 @@ int main(int argc, char** argv) {
   const int substeps = argc > 5 ? std::atoi(argv[5]) : 1;
   omp_set_num_threads(threads);
   try {
-    // PDAMP_MESH_MM: the element size in mm (default 1). The 1 mm wall cannot be meshed coarser, so above 1 mm
-    // the side walls are one element thick and the cavity narrower (2 mm: 16 x 16 x 110 mm).
+    // PDAMP_MESH_MM: the element size in mm (default 1). The 1 mm wall cannot be meshed coarser, so above 1
+    // mm the side walls are one element thick and the cavity narrower (2 mm: 16 x 16 x 110 mm).
     const double h = (std::getenv("PDAMP_MESH_MM") ? std::atof(std::getenv("PDAMP_MESH_MM")) : 1.0) * 1e-3;
     const double wall = std::max(0.001, h);
     const Vec3 cavity_lo{wall, wall, 0.002}, cavity_hi{0.020 - wall, 0.020 - wall, 0.112};

@@ -136,8 +136,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
 
   const double t_contact = scenario::shortest_contact_time(p.params.law, p.params.density, r_min);
   MapReader time = top.map("time", false);
-  // dt may be given as a number of steps per shortest contact, which stays valid when a study scales the powder
-  // (its size or stiffness) under a fixed preparation case.
+  // dt may be given as a number of steps per shortest contact, which stays valid when a study scales the
+  // powder (its size or stiffness) under a fixed preparation case.
   if (time.has("dt") && time.has("steps_per_contact")) {
     time.fail("steps_per_contact", "give either time.dt or time.steps_per_contact, not both");
   }

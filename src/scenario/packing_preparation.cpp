@@ -627,10 +627,10 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
     if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
     if (so_far > p.max_relaxation_time) {
       fail(
-          "packing_density {}: the closed box did not come to rest within preparation.max_relaxation_time = {} "
-          "s (kinetic energy {:.3g} J, at rest below {:.3g} J; plate pressure {:.4g} Pa): the {} law does not "
-          "hold this density at rest, it creeps, or it needs a longer preparation.max_relaxation_time; "
-          "docs/prepare.md",
+          "packing_density {}: the closed box did not come to rest within "
+          "preparation.max_relaxation_time = {} s (kinetic energy {:.3g} J, at rest below {:.3g} J; plate "
+          "pressure {:.4g} Pa): the {} law does not hold this density at rest, it creeps, or it needs a "
+          "longer preparation.max_relaxation_time; docs/prepare.md",
           target, p.max_relaxation_time, kinetic_energy(system.particles()),
           p.kinetic_energy_ratio * rest_criterion(system, p).energy_scale,
           std::abs(system.wall_force(kPlate).z) / area,

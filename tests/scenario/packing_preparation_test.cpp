@@ -249,8 +249,8 @@ TEST(PackingPreparation, OneCompressionPassesEveryTargetAndRecordsEachPacking) {
   scenario::PackingParams params = small_case(0.57, 0.4);
   params.targets = {0.57, 0.585, 0.60};
   params.compression_friction = 0.0;
-  // Frictionless, the bed at 0.57 is far below its jamming density: in the closed box it settles away from the
-  // plate (4.6 Pa) and takes about 0.3 s to come to rest, more than the default limit allows.
+  // Frictionless, the bed at 0.57 is far below its jamming density: in the closed box it settles away from
+  // the plate (4.6 Pa) and takes about 0.3 s to come to rest, more than the default limit allows.
   params.max_relaxation_time = 1.0;
   Recorder recorder;
   const scenario::PreparationResult result = scenario::prepare_packings(params, recorder);
@@ -358,8 +358,9 @@ TEST(PackingPreparation, WeightlessCompressionFillsATallBoxEvenlyAtALooseTarget)
   EXPECT_GT(even.top_pressure, 0.0);
   // Slumped, the slice under the plate is far below the even packing's (measured: 0.35 against 0.48).
   EXPECT_LT(slumped.density_profile[9], even.density_profile[9] - 0.08);
-  std::printf("0.50 in a tall box, top slice: weightless compression %.3f (plate %.3g Pa), with gravity %.3f\n",
-              even.density_profile[9], even.top_pressure, slumped.density_profile[9]);
+  std::printf(
+      "0.50 in a tall box, top slice: weightless compression %.3f (plate %.3g Pa), with gravity %.3f\n",
+      even.density_profile[9], even.top_pressure, slumped.density_profile[9]);
 }
 
 TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {

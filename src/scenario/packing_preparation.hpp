@@ -106,8 +106,9 @@ struct PackingParams {
   /// Each packing is taken as the particles below L (1 + closing_strain) once they hold the target's volume,
   /// and the closing plate compresses them by that strain into the box [0, L].
   double closing_strain = 0.02;
-  /// The law of the compression and of the packings' relaxation: params.law (the deposition's) with these
-  /// three replaced where they are not NaN.
+  /// The law of the compression and of closing each packing's box (and of its rest, unless
+  /// relax_with_deposition_law): params.law (the deposition's) with these three replaced where they are not
+  /// NaN.
   double compression_friction = NAN;
   double compression_surface_energy = NAN;  ///< [J/m^2]
   double compression_rolling_friction = NAN;

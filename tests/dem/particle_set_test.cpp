@@ -114,27 +114,28 @@ TEST(ParticleSet, AddedLayerFallsOntoTheBedAndTheLedgerStillCloses) {
 }
 
 // Gravity switched off and on again (a preparation that compresses without weight): the ledger's closure is
-// unchanged by each switch, the weightless bed rises a little as its weight's elastic compression springs
-// back, and with gravity back it carries its weight on the floor again.
+// unchanged by each switch, the weightless bed presses on no wall, and with gravity back the walls carry its
+// weight again.
 TEST(ParticleSet, GravitySwitchedOffAndOnKeepsTheLedgerClosed) {
   DemSystem bed = settled_bed(make_law(0.4, 0.4), 20000);
   const auto closure_before = bed.energy().closure();
   const double dissipated_before = bed.energy().dissipated_total();
+  auto carried = [&bed] {  // upward force of the walls on the particles [N]
+    double f = 0.0;
+    for (std::size_t w = 0; w < bed.walls().size(); ++w) f -= bed.wall_force(w).z;
+    return f;
+  };
+  double weight = 0.0;
+  for (Index i = 0; i < bed.particles().size(); ++i) weight += bed.particles().mass[i] * 9.81;
   bed.set_gravity(Vec3{});
   EXPECT_NEAR(bed.energy().closure(), closure_before, 1e-15);
   for (int s = 0; s < 10000; ++s) bed.step();
-  double floor_force = 0.0;
-  for (std::size_t w = 0; w < bed.walls().size(); ++w) floor_force += bed.wall_force(w).z;
-  double weight = 0.0;
-  for (Index i = 0; i < bed.particles().size(); ++i) weight += bed.particles().mass[i] * 9.81;
-  EXPECT_LT(std::abs(floor_force), 0.05 * weight);  // nothing to carry
+  EXPECT_LT(std::abs(carried()), 0.05 * weight);  // nothing to carry
   const auto closure_off = bed.energy().closure();
   bed.set_gravity(Vec3{0.0, 0.0, -9.81});
   EXPECT_NEAR(bed.energy().closure(), closure_off, 1e-15);
   for (int s = 0; s < 20000; ++s) bed.step();
-  floor_force = 0.0;
-  for (std::size_t w = 0; w < bed.walls().size(); ++w) floor_force -= bed.wall_force(w).z;
-  EXPECT_NEAR(floor_force, weight, 0.05 * weight);
+  EXPECT_NEAR(carried(), weight, 0.05 * weight);
   const double dissipated = bed.energy().dissipated_total() - dissipated_before;
   EXPECT_GT(dissipated, 0.0);
   EXPECT_LT(std::abs(bed.energy().closure() - closure_before), 1e-3 * dissipated);

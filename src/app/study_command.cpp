@@ -10,6 +10,8 @@
 #include <iterator>
 #include <thread>
 
+#include <yaml-cpp/yaml.h>
+
 #include "app/commands.hpp"
 #include "app/process_pool.hpp"
 #include "core/error.hpp"
@@ -37,6 +39,18 @@ struct StudyOptions {
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+/// Whether two case files say the same: equal YAML trees, so that an edited comment or a re-indented line
+/// does not make a finished run (a preparation of half an hour, a variant of minutes) count as not done.
+/// Text that does not parse is compared byte for byte.
+bool same_case(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  try {
+    return YAML::Dump(YAML::Load(a)) == YAML::Dump(YAML::Load(b));
+  } catch (const YAML::Exception&) {
+    return false;
+  }
 }
 
 std::string shell_quoted(const std::string& text) {
@@ -117,11 +131,11 @@ void check_variants(const io::StudyConfig& config, const std::string& executable
   }
 }
 
-/// A variant is done when its summary.json says ok and its case.yaml is the one the study would write now.
+/// A variant is done when its summary.json says ok and its case.yaml says what the study would write now.
 bool is_done(const fs::path& folder, const io::StudyVariant& variant) {
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   return status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
-         read_text(folder / "case.yaml") == variant.case_text;
+         same_case(read_text(folder / "case.yaml"), variant.case_text);
 }
 
 /// Renders decay.png and trend.png where their data exist; returns the plots written.
@@ -180,14 +194,14 @@ std::vector<std::string> plot_study(const io::StudyConfig& config,
 enum class Preparation { kDoneBefore, kRan, kFailed };
 
 /// The study's `prepare:` case, run once into `folder` (pdamp prepare); done before when its summary says ok
-/// and the case is byte for byte the one prepared then (kept as folder/case.yaml). A failure prints the
-/// reason.
+/// and the case says what the one prepared then said (kept as folder/case.yaml; comments and layout do not
+/// count). A failure prints the reason.
 Preparation prepare_packings(const io::StudyConfig& config, const fs::path& folder,
                              const std::string& executable, int threads, bool dry_run) {
   const std::string case_text = read_text(config.prepare_file);
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
-  const bool done = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
-                    read_text(folder / "case.yaml") == case_text;
+  const bool finished = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml");
+  const bool done = finished && same_case(read_text(folder / "case.yaml"), case_text);
   if (dry_run) {
     // The packing case is checked; the variants, which read its files, can be checked only once they exist.
     std::vector<ChildProcess> check{
@@ -207,6 +221,12 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
     fmt::print(stderr, "pdamp study: skip the preparation (done before, case unchanged): {}\n",
                folder.string());
     return Preparation::kDoneBefore;
+  }
+  if (finished) {
+    fmt::print(stderr,
+               "pdamp study: {} changed since the packings in {} were prepared: preparing them again, and "
+               "running every variant again\n",
+               config.prepare_file, folder.string());
   }
   fs::remove_all(folder);
   fs::create_directories(folder.parent_path());

@@ -357,6 +357,19 @@ collect: [status, n_particles]
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.err.find("skip the preparation (done before, case unchanged)"), std::string::npos)
       << second.err;
+  // An edited comment and layout leave the case as it was: still done. A changed value does not.
+  const std::string packing = read_file(dir_ / "cases" / "packing.yaml");
+  write("cases/packing.yaml", "# the cavity of the small test\n" + packing + "\n\n");
+  const CommandResult commented = pdamp("study prepared.yaml --out out --dry-run");
+  ASSERT_EQ(commented.exit_code, 0) << commented.err;
+  EXPECT_NE(commented.out.find("done     packings of"), std::string::npos) << commented.out;
+  EXPECT_NE(commented.out.find("2 done; would run 0"), std::string::npos) << commented.out;
+  std::string changed = packing;
+  changed.replace(changed.find("friction: 0.1"), 13, "friction: 0.12");
+  write("cases/packing.yaml", changed);
+  const CommandResult edited = pdamp("study prepared.yaml --out out --dry-run");
+  ASSERT_EQ(edited.exit_code, 0) << edited.err;
+  EXPECT_NE(edited.out.find("prepare  packings of"), std::string::npos) << edited.out;
 }
 
 TEST_F(StudyCli, DryRunListsTheVariantsAndWritesNothing) {

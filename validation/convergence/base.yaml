@@ -23,5 +23,5 @@ powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4, poisso
 newton: {residual_tolerance: 1.0e-2, increment_tolerance: 1.0e-5}
 packing:
   file: "{prepared}/packing_phi0.580.csv"   # the study's prepared packings; each variant names its own
-coupling: {tolerance: 1.0e-3, predictor: taylor}
+coupling: {tolerance: 1.0e-3, predictor: taylor, substeps: 1}
 output: {snapshot_interval: 1.5e-3}

@@ -9,19 +9,25 @@
 # - seed2/, seed3/: examples/packing_phi.yaml prepared with seeds 2 and 3 (sizes, grid offsets, initial
 #   velocities; all eleven targets, about 30 min each), and the default damper on each one's 0.58 packing
 #   (about 6 min each). The other targets' packings are there for the seed spread of the whole curve.
-# All are studies, so a rerun resumes where the last one stopped.
+# All are studies, so a rerun resumes where the last one stopped. JOBS=2 runs two cases side by side with one
+# thread each (the convergence variants, then both seeds at once): about a quarter more cases per hour than
+# one case on two threads, with the wall times of the runs no longer those of a quiet machine.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
 pdamp=${PDAMP:-build/pdamp}
 [ "$pdamp" = build/pdamp ] && make build > /dev/null
+jobs=${JOBS:-1}
+threads=$((2 / jobs))
+[ "$threads" -ge 1 ] || threads=1
 packings=${1:-}
 out=${2:-results/convergence_default}
 mkdir -p "$out/convergence"
 if [ -n "$packings" ] && [ ! -e "$out/convergence/packings" ]; then cp -r "$packings" "$out/convergence/packings"; fi
-"$pdamp" study validation/convergence/convergence.yaml --out "$out/convergence"
-for seed in 2 3; do
-  dir="$out/seed$seed"
+"$pdamp" study validation/convergence/convergence.yaml --out "$out/convergence" --jobs "$jobs" --threads "$threads"
+seed_study() {
+  local seed=$1
+  local dir="$out/seed$seed"
   mkdir -p "$dir"
   sed "s/^kind: packing$/kind: packing\nseed: $seed/" examples/packing_phi.yaml > "$dir/packing_phi.yaml"
   cat > "$dir/study.yaml" <<YAML
@@ -36,5 +42,11 @@ collect: [phi, packing_meta.top_pressure_pa, packing_meta.mean_coordination, pac
           zeta_1, zeta_2, zeta_bar_5, frequency_hz, tip_release_m, energy.dissipated_friction,
           energy.dissipated_normal, coupling_iterations_mean, wall_s, status]
 YAML
-  "$pdamp" study "$dir/study.yaml" --out "$dir/study"
-done
+  "$pdamp" study "$dir/study.yaml" --out "$dir/study" --threads "$threads" > "$dir/study.log" 2>&1
+}
+if [ "$jobs" -ge 2 ]; then
+  seed_study 2 & seed_study 3 & wait
+else
+  seed_study 2; seed_study 3
+fi
+tail -n 3 "$out"/seed*/study.log

@@ -22,9 +22,12 @@ void ProgressLine::update(const scenario::Progress& p) {
   const double interval = terminal_ ? 0.5 : 10.0;
   if (p.wall_seconds - last_print_ < interval && p.step < p.n_steps) return;
   last_print_ = p.wall_seconds;
-  const double fraction = static_cast<double>(p.step) / static_cast<double>(p.n_steps);
+  const bool by_work = p.work_total > 0.0;
+  const double fraction =
+      by_work ? p.work_done / p.work_total : static_cast<double>(p.step) / static_cast<double>(p.n_steps);
   const double rate = p.step / std::max(p.wall_seconds, 1e-9);
-  const double eta = (p.n_steps - p.step) / std::max(rate, 1e-9);
+  const double eta = by_work ? (p.work_total - p.work_done) / std::max(p.work_done / p.wall_seconds, 1e-9)
+                             : (p.n_steps - p.step) / std::max(rate, 1e-9);
   const std::string line =
       fmt::format("{}: {:5.1f}% | step {}/{} | t = {:.4e} s | {:.0f} steps/s | ETA {}", label_,
                   100.0 * fraction, p.step, p.n_steps, p.time, rate, format_duration(eta));

@@ -14,6 +14,11 @@ struct Progress {
   std::int64_t n_steps = 0;
   double time = 0.0;          ///< simulated time [s]
   double wall_seconds = 0.0;  ///< since the run started
+  /// Optional measure of the work, for runs whose steps differ in cost (a preparation's rain adds particles,
+  /// its rests step copies of fewer): when work_total > 0, the fraction done and the ETA come from these
+  /// (particle-steps) rather than from the steps.
+  double work_done = 0.0;
+  double work_total = 0.0;
 };
 
 class DemObserver {

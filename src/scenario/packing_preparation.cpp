@@ -71,30 +71,50 @@ PairContacts pair_contacts(const dem::DemSystem& system) {
   return out;
 }
 
+/// The work of a whole preparation, shared by the bed's runner and every packing's (whose rests step copies
+/// of the bed): steps and particle-steps done, so that one progress line moves forward through all the
+/// phases, and its ETA weighs a step by its particles (the first rained layers cost little, the full bed
+/// much).
+struct WorkTally {
+  std::int64_t steps = 0;
+  double particle_steps = 0.0;
+};
+
 /// Drives the system step by step through the phases, with progress reports and the overall time limit.
 class PhaseRunner {
  public:
   using clock = std::chrono::steady_clock;
   /// `start`: when the preparation began (a packing's runner continues the bed's clock, so that the progress
   /// line and the wall times run on).
-  PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time,
+  PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time, WorkTally& tally,
               clock::time_point start = clock::now())
-      : system_(system), observer_(observer), max_time_(max_time), start_(start) {}
+      : system_(system), observer_(observer), max_time_(max_time), tally_(tally), start_(start) {}
   clock::time_point start() const { return start_; }
+  WorkTally& tally() const { return tally_; }
 
-  /// One step; `remaining_estimate` is the number of steps still expected, for the progress line's ETA.
-  /// `extra_forces`, if given, adds forces between the engine's begin_step() and finish_step().
-  void step(std::int64_t remaining_estimate, const std::function<void()>& extra_forces = {}) {
+  /// One step; `remaining_work` is the particle-steps still expected after it, in every phase to come, for
+  /// the progress line's ETA. `extra_forces`, if given, adds forces between the engine's begin_step() and
+  /// finish_step().
+  void step(double remaining_work, const std::function<void()>& extra_forces = {}) {
     if (system_.time() + 0.5 * system_.params().dt > max_time_) {
       fail("the preparation did not finish within time.max_duration = {} s of simulated time", max_time_);
     }
     system_.begin_step();
     if (extra_forces) extra_forces();
     system_.finish_step();
-    const std::int64_t s = system_.step_count();
-    if (s % 200 == 0) {
-      observer_.on_progress(
-          {s, s + std::max<std::int64_t>(remaining_estimate, 1), system_.time(), seconds()});
+    const double n = static_cast<double>(std::max<dem::Index>(system_.particles().size(), 1));
+    ++tally_.steps;
+    tally_.particle_steps += n;
+    if (tally_.steps % 200 == 0) {
+      const double rest = std::max(remaining_work, n);
+      Progress progress;
+      progress.step = tally_.steps;
+      progress.n_steps = tally_.steps + std::max<std::int64_t>(std::llround(rest / n), 1);
+      progress.time = system_.time();
+      progress.wall_seconds = seconds();
+      progress.work_done = tally_.particle_steps;
+      progress.work_total = tally_.particle_steps + rest;
+      observer_.on_progress(progress);
     }
   }
   double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
@@ -103,6 +123,7 @@ class PhaseRunner {
   dem::DemSystem& system_;
   DemObserver& observer_;
   double max_time_;
+  WorkTally& tally_;
   clock::time_point start_;
 };
 
@@ -355,9 +376,11 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
       system.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
     }
   };
-  PhaseRunner run(system, observer, p.max_time);
+  WorkTally tally;
+  PhaseRunner run(system, observer, p.max_time, tally);
+  const auto n_particles = static_cast<double>(system.particles().size());
   for (std::int64_t s = 1; s <= n_steps; ++s) {
-    run.step(n_steps - s, thermostat);
+    run.step(static_cast<double>(n_steps - s) * n_particles, thermostat);
     if (s % 50 != 0 && s != n_steps) continue;
     const double overlap = system.max_overlap();
     if (overlap > overlap_limit) {
@@ -524,7 +547,7 @@ dem::ParticleStore whole_grid(const PackingParams& p, const LayerGrid& g, const 
 /// particle lies below that height, moving down at rain_speed. Returns once all are in.
 void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid& g,
                  const std::vector<double>& radii, Jitter& jitter, PhaseRunner& run, double plate_z,
-                 const std::function<std::int64_t()>& remaining) {
+                 const std::function<double()>& remaining) {
   const double r_max = p.distribution.largest_radius();
   const double drop = p.drop_height > 0.0 ? p.drop_height : 2.0 * r_max;
   const double landed_speed2 = 0.25 * p.rain_speed * p.rain_speed;
@@ -559,9 +582,16 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
 
 /// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
 /// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
+/// What the progress line expects of a packing's closing and rest: the rest's length [s] (measured on the
+/// packings before, or guessed), and the particle-steps of everything after this packing.
+struct RestPlan {
+  double rest_time = 0.0;
+  double work_after = 0.0;
+};
+
 PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
-                                PhaseRunner::clock::time_point start) {
+                                const PhaseRunner& bed_run, const RestPlan& plan) {
   dem::DemSystem system = bed;
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
@@ -599,16 +629,20 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   system.set_wall_motion(
       kPlate, compression_motion(t0, dt, z_plate, std::max(z_top, size.z) + 0.01 * dist.smallest_radius(),
                                  size.z, p.compression_speed, p.deceleration_time, plate_ref));
-  PhaseRunner run(system, observer, p.max_time, start);
+  PhaseRunner run(system, observer, p.max_time, bed_run.tally(), bed_run.start());
+  const auto n_kept = static_cast<double>(system.particles().size());
   const double t_contact =
       shortest_contact_time(system.params().law, system.params().density, dist.smallest_radius());
   const double relax_min = p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact;
   const double t_stop = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
   constexpr std::int64_t kCheckEvery = 50;
-  auto steps_for = [dt](double duration) { return static_cast<std::int64_t>(std::ceil(duration / dt)); };
+  auto steps_for = [dt](double duration) {
+    return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
+  };
   while (system.time() < t_stop) {
-    run.step(steps_for(t_stop - system.time() + relax_min));
+    run.step(n_kept * steps_for(t_stop - system.time() + std::max(relax_min, plan.rest_time)) +
+             plan.work_after);
     if (system.step_count() % kCheckEvery == 0 && system.max_overlap() > overlap_limit) {
       fail(
           "packing_density {}: closing the box at z = {:.4g} m the largest overlap reached {:.3g} m = {:.3g} "
@@ -622,7 +656,8 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t1 = system.time();
   while (true) {
     const double so_far = system.time() - t1;
-    run.step(steps_for(std::max(relax_min - so_far, so_far)) + kCheckEvery);
+    run.step(n_kept * (steps_for(std::max(relax_min, plan.rest_time) - so_far) + kCheckEvery) +
+             plan.work_after);
     if (system.step_count() % kCheckEvery != 0) continue;
     if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
     if (so_far > p.max_relaxation_time) {
@@ -699,26 +734,57 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   params.gravity = {0.0, 0.0, -p.gravity};
   dem::DemSystem system(params, std::move(store), container_walls(p, plate_start));
   const double dt = params.dt;
-  auto steps_for = [dt](double duration) { return static_cast<std::int64_t>(std::ceil(duration / dt)); };
+  auto steps_for = [dt](double duration) {
+    return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
+  };
   const double t_contact = shortest_contact_time(params.law, params.density, r_min);
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
-  PhaseRunner run(system, observer, p.max_time);
+  WorkTally tally;
+  PhaseRunner run(system, observer, p.max_time, tally);
   PreparationResult result;
+
+  // The work still ahead, for the progress line's ETA (particle-steps): the compression from plate height
+  // plate_z to the last target's (about (L + headroom)(1 + closing strain), where the bed below the closing
+  // height holds the last target's volume), and the closing and rest of each target from k on, at the mean
+  // rest of the packings made so far (before the first, a quarter of max_relaxation_time: the rests of the
+  // paper's cavity take 0.13 to 0.36 s of the protocol's 1 s, docs/prepare.md).
+  const auto n_total = static_cast<double>(radii.size());
+  const double mean_particle_volume = particle_volume / n_total;
+  const double relax_guess =
+      2.0 * (p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact) + 0.03;
+  const double last_plate = (size.z + headroom) * (1.0 + p.closing_strain);
+  auto rest_estimate = [&] {
+    if (result.packings.empty()) return std::max(relax_guess, 0.25 * p.max_relaxation_time);
+    double sum = 0.0;
+    for (const PreparedPacking& made : result.packings) sum += made.relaxation_time;
+    return sum / static_cast<double>(result.packings.size());
+  };
+  auto work_ahead = [&](std::size_t k_from, double plate_z) {
+    double work = n_total * steps_for((plate_z - last_plate) / p.compression_speed);
+    for (std::size_t j = k_from; j < targets.size(); ++j)
+      work +=
+          std::min(n_total, targets[j] * area * size.z / mean_particle_volume) * steps_for(rest_estimate());
+    return work;
+  };
 
   // 1. Deposition, then rest: for the grid no earlier than the free-fall time of its top.
   const double fall_time = std::sqrt(2.0 * grid_height / p.gravity);
   const double expected_bed = particle_volume / (0.5 * area);
-  const double compress_guess = std::max(0.0, expected_bed - size.z - headroom) / p.compression_speed +
-                                0.05 * static_cast<double>(targets.size());
   if (p.deposition == DepositionMethod::rain) {
     const double rain_time = static_cast<double>(n_layers) * grid.pitch / p.rain_speed;
-    rain_layers(system, p, grid, radii, jitter, run, plate_start,
-                [&] { return steps_for(std::max(0.0, rain_time - system.time()) + compress_guess); });
+    // The particles in the container grow about linearly during the rain.
+    rain_layers(system, p, grid, radii, jitter, run, plate_start, [&] {
+      const double falling = 0.5 * (static_cast<double>(system.particles().size()) + n_total);
+      return falling * steps_for(rain_time - system.time()) + work_ahead(0, expected_bed);
+    });
   }
   const double min_settle = p.deposition == DepositionMethod::grid ? fall_time : 0.0;
   while (true) {
-    run.step(steps_for(std::max(1.5 * min_settle, 2.0 * system.time()) - system.time() + compress_guess));
+    // The rest after the deposition: for the grid about half its fall time more; past that, a fifth longer
+    // than so far.
+    run.step(n_total * steps_for(std::max(1.5 * min_settle, 1.2 * system.time()) - system.time()) +
+             work_ahead(0, expected_bed));
     if (system.step_count() % kCheckEvery == 0 && system.time() >= min_settle && at_rest(system, p, false))
       break;
   }
@@ -759,14 +825,11 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   if (!p.compression_gravity) system.set_gravity(Vec3{});
   const double t_end = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
-  const double relax_guess =
-      2.0 * (p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact) + 0.03;
   std::size_t k = 0;
   double last_row_phi = -1.0;
   const double closing_height = size.z * (1.0 + p.closing_strain);
   while (k < targets.size()) {
-    run.step(steps_for(std::max(0.0, t_end - system.time()) * 0.8 +
-                       relax_guess * static_cast<double>(targets.size() - k)));
+    run.step(work_ahead(k, system.walls()[kPlate].point_at(system.time()).z));
     if (system.step_count() % kCheckEvery != 0) continue;
     const double overlap = system.max_overlap();
     const dem::ParticleStore& s = system.particles();
@@ -791,7 +854,9 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     }
     while (k < targets.size() && below >= targets[k] * area * size.z) {
       observer.on_phase_end(PackingPhase::compressed, system);
-      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run.start()));
+      const RestPlan plan{rest_estimate(),
+                          work_ahead(k + 1, system.walls()[kPlate].point_at(system.time()).z)};
+      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run, plan));
       CompressionRow row;
       const PreparedPacking& made = result.packings.back();
       row.time = system.time();

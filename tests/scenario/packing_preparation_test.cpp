@@ -143,6 +143,8 @@ struct Recorder : scenario::PackingObserver {
   std::vector<scenario::PackingPhase> phases;
   bool deposited = false;
   double box_density = 0.0, coordination = 0.0, kinetic_ratio = 0.0;
+  std::vector<scenario::Progress> progress;
+  void on_progress(const scenario::Progress& p) override { progress.push_back(p); }
   void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
     phases.push_back(phase);
     if (phase != scenario::PackingPhase::settled) return;
@@ -289,6 +291,25 @@ TEST(PackingPreparation, OneCompressionPassesEveryTargetAndRecordsEachPacking) {
   }
   // The last packing was taken once the particles below L (1 + closing strain) held its volume.
   EXPECT_GE(phi, 0.60 / (1.0 + params.closing_strain) - 0.005);
+
+  // One progress line through the bed's phases and the three packings' rests (which step copies of the
+  // bed): its steps and its work only move forward, and once a quarter of the work is done the expected
+  // total lies within a factor 1.5 of the work the preparation took.
+  ASSERT_GT(recorder.progress.size(), 10u);
+  for (std::size_t k = 1; k < recorder.progress.size(); ++k) {
+    ASSERT_GT(recorder.progress[k].step, recorder.progress[k - 1].step) << "report " << k;
+    ASSERT_GT(recorder.progress[k].work_done, recorder.progress[k - 1].work_done) << "report " << k;
+  }
+  const double work = recorder.progress.back().work_done;
+  double worst = 1.0;
+  for (const scenario::Progress& p : recorder.progress) {
+    if (p.work_done < 0.25 * work) continue;
+    const double ratio = p.work_total / work;
+    worst = std::abs(std::log(ratio)) > std::abs(std::log(worst)) ? ratio : worst;
+  }
+  EXPECT_LT(std::abs(std::log(worst)), std::log(1.5)) << "expected total / work done at the end: " << worst;
+  std::printf("progress: %zu reports, worst expected total / actual work after a quarter: %.3f\n",
+              recorder.progress.size(), worst);
 }
 
 // A loose bed: the cohesive powder (four times the scaled surface energy gamma_0, 1.36 J/m^2 at D50 = 2 mm),

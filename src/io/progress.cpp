@@ -28,9 +28,11 @@ void ProgressLine::update(const scenario::Progress& p) {
   const double rate = p.step / std::max(p.wall_seconds, 1e-9);
   const double eta = by_work ? (p.work_total - p.work_done) / std::max(p.work_done / p.wall_seconds, 1e-9)
                              : (p.n_steps - p.step) / std::max(rate, 1e-9);
-  const std::string line =
-      fmt::format("{}: {:5.1f}% | step {}/{} | t = {:.4e} s | {:.0f} steps/s | ETA {}", label_,
-                  100.0 * fraction, p.step, p.n_steps, p.time, rate, format_duration(eta));
+  // Measured by work, the steps still to come are only a guess: the line names the steps done.
+  const std::string steps =
+      by_work ? fmt::format("step {}", p.step) : fmt::format("step {}/{}", p.step, p.n_steps);
+  const std::string line = fmt::format("{}: {:5.1f}% | {} | t = {:.4e} s | {:.0f} steps/s | ETA {}", label_,
+                                       100.0 * fraction, steps, p.time, rate, format_duration(eta));
   if (terminal_) {
     fmt::print(stderr, "\r{}\x1b[K", line);
   } else {

@@ -24,7 +24,6 @@ packings=${1:-}
 out=${2:-results/convergence_default}
 mkdir -p "$out/convergence"
 if [ -n "$packings" ] && [ ! -e "$out/convergence/packings" ]; then cp -r "$packings" "$out/convergence/packings"; fi
-"$pdamp" study validation/convergence/convergence.yaml --out "$out/convergence" --jobs "$jobs" --threads "$threads"
 seed_study() {
   local seed=$1
   local dir="$out/seed$seed"
@@ -50,3 +49,6 @@ else
   seed_study 2; seed_study 3
 fi
 tail -n 3 "$out"/seed*/study.log
+# The convergence study after the seeds: its variants are short and resume one by one, the seeds' preparations
+# are long and start again from the beginning when stopped.
+"$pdamp" study validation/convergence/convergence.yaml --out "$out/convergence" --jobs "$jobs" --threads "$threads"

@@ -8,6 +8,8 @@ base: damper_prepared_base.yaml
 prepare: ../packing_phi.yaml
 vary:
   powder.surface_energy: [0.0, 0.0425, 0.085, 0.170]
+  packing.file: ["{prepared}/packing_phi0.560.csv", "{prepared}/packing_phi0.580.csv"]
+label: "gamma{powder.surface_energy}_{packing.file|stem}"
 collect: [phi, packing_meta.top_pressure_pa, zeta_1, zeta_2, zeta_bar_5, frequency_hz, tip_release_m,
           energy.dissipated_friction, energy.dissipated_normal, energy.dissipated_adhesion,
           coupling_iterations_mean, wall_s, status]

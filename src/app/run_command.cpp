@@ -306,6 +306,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("coupling", coupling)
         .set("wall_s", result.wall_seconds)
         .set("setup_s", result.setup_seconds)
+        .set("output_s", result.output_seconds)
         .set("packing_s", packing_seconds)
         .set("ms_per_step",
              1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))

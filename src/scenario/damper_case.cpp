@@ -49,9 +49,11 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   observer.on_snapshot(view, snapshot++);
   result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto t_run = Clock::now();
+  Clock::duration in_output{};
   for (std::int64_t k = 1; k <= n_steps; ++k) {
     system.step();
     record();
+    const auto t_output = Clock::now();
     observer.on_step(view);
     if (k % series_every == 0 || k == n_steps) observer.on_series(view);
     if (k % snapshot_every == 0 || k == n_steps) observer.on_snapshot(view, snapshot++);
@@ -59,7 +61,9 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
       observer.on_progress(
           {k, n_steps, structure.state().time, std::chrono::duration<double>(Clock::now() - t_run).count()});
     }
+    in_output += Clock::now() - t_output;
   }
+  result.output_seconds = std::chrono::duration<double>(in_output).count();
   result.n_steps = n_steps;
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   result.coupling = system.statistics();

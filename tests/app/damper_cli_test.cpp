@@ -57,6 +57,11 @@ assert 1.0 <= s["coupling_iterations_mean"] <= 3.0, s["coupling_iterations_mean"
 assert s["coupling_iterations_max"] >= 1 and s["coupling_steps_at_cap"] == 0
 assert abs(s["tip_release_m"]) > 1e-8, s["tip_release_m"]
 assert s["peak_rss_mb"] > 0
+# The split of the wall time: set-up, the coupled step's parts and the output, none larger than the whole.
+c = s["coupling"]
+parts = c["particle_s"] + c["face_s"] + c["structure_s"] + c["restore_s"]
+assert s["output_s"] > 0 and s["setup_s"] > 0, (s["output_s"], s["setup_s"])
+assert s["setup_s"] + parts + s["output_s"] <= 1.01 * s["wall_s"], (s["setup_s"], parts, s["output_s"], s["wall_s"])
 rows = list(csv.DictReader(open("out/energy.csv")))
 last = rows[-1]
 moved = abs(float(last["interface_work_on_particles"]))

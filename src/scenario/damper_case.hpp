@@ -50,7 +50,7 @@ class DamperObserver {
 struct DamperRunResult {
   std::int64_t n_steps = 0;
   double wall_seconds = 0.0;
-  double setup_seconds = 0.0;  ///< model set-up and the factor's analysis, before the first step
+  double setup_seconds = 0.0;   ///< model set-up and the factor's analysis, before the first step
   double output_seconds = 0.0;  ///< in the observer during the steps: series, snapshots, progress
   std::size_t n_particles = 0;
   std::int32_t n_free_dofs = 0;

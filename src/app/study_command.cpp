@@ -10,8 +10,6 @@
 #include <iterator>
 #include <thread>
 
-#include <yaml-cpp/yaml.h>
-
 #include "app/commands.hpp"
 #include "app/process_pool.hpp"
 #include "core/error.hpp"
@@ -39,18 +37,6 @@ struct StudyOptions {
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-/// Whether two case files say the same: equal YAML trees, so that an edited comment or a re-indented line
-/// does not make a finished run (a preparation of half an hour, a variant of minutes) count as not done.
-/// Text that does not parse is compared byte for byte.
-bool same_case(const std::string& a, const std::string& b) {
-  if (a == b) return true;
-  try {
-    return YAML::Dump(YAML::Load(a)) == YAML::Dump(YAML::Load(b));
-  } catch (const YAML::Exception&) {
-    return false;
-  }
 }
 
 std::string shell_quoted(const std::string& text) {
@@ -135,7 +121,7 @@ void check_variants(const io::StudyConfig& config, const std::string& executable
 bool is_done(const fs::path& folder, const io::StudyVariant& variant) {
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   return status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
-         same_case(read_text(folder / "case.yaml"), variant.case_text);
+         io::same_case_text(read_text(folder / "case.yaml"), variant.case_text);
 }
 
 /// Renders decay.png and trend.png where their data exist; returns the plots written.
@@ -201,9 +187,8 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
   const std::string case_text = read_text(config.prepare_file);
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   const bool finished = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml");
-  const bool done = finished && same_case(read_text(folder / "case.yaml"), case_text);
-  if (dry_run) {
-    // The packing case is checked; the variants, which read its files, can be checked only once they exist.
+  const bool done = finished && io::same_case_text(read_text(folder / "case.yaml"), case_text);
+  auto check_case = [&] {
     std::vector<ChildProcess> check{
         {{executable, "prepare", config.prepare_file, "--check"},
          (fs::temp_directory_path() / fmt::format("pdamp_prepare_check_{}.log", ::getpid())).string()}};
@@ -213,6 +198,10 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
     const std::string log = read_text(check[0].log_file);
     fs::remove(check[0].log_file);
     if (!valid) throw Error(fmt::format("{}: prepare: {}", config.file, last_line(log)));
+  };
+  if (dry_run) {
+    // The packing case is checked; the variants, which read its files, can be checked only once they exist.
+    check_case();
     fmt::print("  {:<8} packings of {} into {}\n", done ? "done" : "prepare", config.prepare_file,
                folder.string());
     return done ? Preparation::kDoneBefore : Preparation::kRan;
@@ -222,6 +211,8 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
                folder.string());
     return Preparation::kDoneBefore;
   }
+  // An edited case that is not valid must not cost the packings prepared before: it is checked first.
+  check_case();
   if (finished) {
     fmt::print(stderr,
                "pdamp study: {} changed since the packings in {} were prepared: preparing them again, and "

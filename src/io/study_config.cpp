@@ -588,4 +588,46 @@ StudyConfig read_study_file(const std::string& study_file) {
   return read_study(study, study_file, load_yaml_file(base_file.string()), base_file.string());
 }
 
+namespace {
+
+bool same_tree(const YAML::Node& a, const YAML::Node& b) {
+  if (a.Type() != b.Type()) return false;
+  switch (a.Type()) {
+    case YAML::NodeType::Scalar: {
+      if (a.Scalar() == b.Scalar()) return true;
+      double x = 0.0, y = 0.0;
+      return YAML::convert<double>::decode(a, x) && YAML::convert<double>::decode(b, y) && x == y;
+    }
+    case YAML::NodeType::Sequence: {
+      if (a.size() != b.size()) return false;
+      for (std::size_t k = 0; k < a.size(); ++k)
+        if (!same_tree(a[k], b[k])) return false;
+      return true;
+    }
+    case YAML::NodeType::Map: {
+      if (a.size() != b.size()) return false;
+      for (const auto& entry : a) {
+        const YAML::Node key = entry.first;
+        if (!key.IsScalar()) return false;  // cases have text keys only
+        const YAML::Node other = b[key.Scalar()];
+        if (!other.IsDefined() || !same_tree(entry.second, other)) return false;
+      }
+      return true;
+    }
+    default:  // null, undefined
+      return true;
+  }
+}
+
+}  // namespace
+
+bool same_case_text(const std::string& a, const std::string& b) {
+  if (a == b) return true;
+  try {
+    return same_tree(YAML::Load(a), YAML::Load(b));
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
 }  // namespace pdamp::io

@@ -77,4 +77,10 @@ StudyConfig read_study_file(const std::string& study_file);
 /// A YAML value as one line of text: the scalar as written, or a flow sequence or mapping.
 std::string value_text(const YAML::Node& value);
 
+/// Whether two case files say the same, so that a study does not redo a finished run (a preparation of half
+/// an hour) after an edit that changed nothing: equal trees, whatever the comments, layout (flow or block),
+/// key order and number spelling (0.1, 0.10 and 1.0e-1 are one value). Scalars compare as numbers where both
+/// read as numbers, otherwise as text. Text that does not parse compares byte for byte.
+bool same_case_text(const std::string& a, const std::string& b);
+
 }  // namespace pdamp::io

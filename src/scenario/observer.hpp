@@ -16,7 +16,7 @@ struct Progress {
   double wall_seconds = 0.0;  ///< since the run started
   /// Optional measure of the work, for runs whose steps differ in cost (a preparation's rain adds particles,
   /// its rests step copies of fewer): when work_total > 0, the fraction done and the ETA come from these
-  /// (particle-steps) rather than from the steps.
+  /// (particle-steps) rather than from the steps. n_steps must still be > 0 for the report to show.
   double work_done = 0.0;
   double work_total = 0.0;
 };

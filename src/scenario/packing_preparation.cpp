@@ -90,7 +90,7 @@ class PhaseRunner {
               clock::time_point start = clock::now())
       : system_(system), observer_(observer), max_time_(max_time), tally_(tally), start_(start) {}
   clock::time_point start() const { return start_; }
-  WorkTally& tally() const { return tally_; }
+  WorkTally& tally() { return tally_; }
 
   /// One step; `remaining_work` is the particle-steps still expected after it, in every phase to come, for
   /// the progress line's ETA. `extra_forces`, if given, adds forces between the engine's begin_step() and
@@ -580,18 +580,19 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
   }
 }
 
-/// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
-/// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
-/// What the progress line expects of a packing's closing and rest: the rest's length [s] (measured on the
+/// What the progress line expects of a packing's closing and rest: their length [s] (the mean measured on the
 /// packings before, or guessed), and the particle-steps of everything after this packing.
 struct RestPlan {
   double rest_time = 0.0;
   double work_after = 0.0;
 };
 
+/// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
+/// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
+
 PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
-                                const PhaseRunner& bed_run, const RestPlan& plan) {
+                                PhaseRunner& bed_run, const RestPlan& plan) {
   dem::DemSystem system = bed;
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
@@ -641,7 +642,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
   };
   while (system.time() < t_stop) {
-    run.step(n_kept * steps_for(t_stop - system.time() + std::max(relax_min, plan.rest_time)) +
+    run.step(n_kept * steps_for(std::max(t_stop + relax_min, t0 + plan.rest_time) - system.time()) +
              plan.work_after);
     if (system.step_count() % kCheckEvery == 0 && system.max_overlap() > overlap_limit) {
       fail(
@@ -656,7 +657,8 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t1 = system.time();
   while (true) {
     const double so_far = system.time() - t1;
-    run.step(n_kept * (steps_for(std::max(relax_min, plan.rest_time) - so_far) + kCheckEvery) +
+    run.step(n_kept * (steps_for(std::max(t1 + relax_min, t0 + plan.rest_time) - system.time()) +
+                       kCheckEvery) +
              plan.work_after);
     if (system.step_count() % kCheckEvery != 0) continue;
     if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
@@ -746,9 +748,10 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
 
   // The work still ahead, for the progress line's ETA (particle-steps): the compression from plate height
   // plate_z to the last target's (about (L + headroom)(1 + closing strain), where the bed below the closing
-  // height holds the last target's volume), and the closing and rest of each target from k on, at the mean
-  // rest of the packings made so far (before the first, a quarter of max_relaxation_time: the rests of the
-  // paper's cavity take 0.13 to 0.36 s of the protocol's 1 s, docs/prepare.md).
+  // height holds the last target's volume), and the closing and rest of each target from k on, as long as
+  // the mean of the packings made so far (before the first, a quarter of max_relaxation_time, or the shortest
+  // rest's guess if longer: the rests of the paper's cavity take 0.13 to 0.36 s of the protocol's 1 s,
+  // docs/prepare.md).
   const auto n_total = static_cast<double>(radii.size());
   const double mean_particle_volume = particle_volume / n_total;
   const double relax_guess =
@@ -762,9 +765,9 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   };
   auto work_ahead = [&](std::size_t k_from, double plate_z) {
     double work = n_total * steps_for((plate_z - last_plate) / p.compression_speed);
+    const auto rest_steps = static_cast<double>(steps_for(rest_estimate()));
     for (std::size_t j = k_from; j < targets.size(); ++j)
-      work +=
-          std::min(n_total, targets[j] * area * size.z / mean_particle_volume) * steps_for(rest_estimate());
+      work += std::min(n_total, targets[j] * area * size.z / mean_particle_volume) * rest_steps;
     return work;
   };
 

@@ -357,19 +357,43 @@ collect: [status, n_particles]
   ASSERT_EQ(second.exit_code, 0) << second.err;
   EXPECT_NE(second.err.find("skip the preparation (done before, case unchanged)"), std::string::npos)
       << second.err;
-  // An edited comment and layout leave the case as it was: still done. A changed value does not.
+  // (The checks of what counts as an edit share this test's preparation, which takes most of its time.)
+  // Comments, block instead of flow layout, another key order and another spelling of a number leave the
+  // case as it was: still done, the variants too.
+  write("cases/packing.yaml", R"(# the small test's cavity, the same case written differently
+packing_density: [0.57, 0.59]
+kind: packing
+threads: 1
+cavity:
+  size: [0.014, 0.014, 0.028]
+preparation:
+  closing_strain: 0.150
+  compression:
+    friction: 1.0e-1
+powder:
+  distribution: {d50: 2.0e-3}
+)");
+  const CommandResult rewritten = pdamp("study prepared.yaml --out out --dry-run");
+  ASSERT_EQ(rewritten.exit_code, 0) << rewritten.err;
+  EXPECT_NE(rewritten.out.find("done     packings of"), std::string::npos) << rewritten.out;
+  EXPECT_NE(rewritten.out.find("2 done; would run 0"), std::string::npos) << rewritten.out;
+  // A changed value: the packings and every variant are redone.
   const std::string packing = read_file(dir_ / "cases" / "packing.yaml");
-  write("cases/packing.yaml", "# the cavity of the small test\n" + packing + "\n\n");
-  const CommandResult commented = pdamp("study prepared.yaml --out out --dry-run");
-  ASSERT_EQ(commented.exit_code, 0) << commented.err;
-  EXPECT_NE(commented.out.find("done     packings of"), std::string::npos) << commented.out;
-  EXPECT_NE(commented.out.find("2 done; would run 0"), std::string::npos) << commented.out;
   std::string changed = packing;
-  changed.replace(changed.find("friction: 0.1"), 13, "friction: 0.12");
+  changed.replace(changed.find("friction: 1.0e-1"), 16, "friction: 0.12");
   write("cases/packing.yaml", changed);
   const CommandResult edited = pdamp("study prepared.yaml --out out --dry-run");
   ASSERT_EQ(edited.exit_code, 0) << edited.err;
   EXPECT_NE(edited.out.find("prepare  packings of"), std::string::npos) << edited.out;
+  EXPECT_NE(edited.out.find("0 done; would run 2"), std::string::npos) << edited.out;
+  // An edit that makes the case invalid is refused before the packings prepared earlier are removed.
+  std::string invalid = packing;
+  invalid.replace(invalid.find("friction: 1.0e-1"), 16, "friction: -0.1");
+  write("cases/packing.yaml", invalid);
+  const CommandResult refused = pdamp("study prepared.yaml --out out --no-plot");
+  EXPECT_NE(refused.exit_code, 0) << refused.err;
+  EXPECT_NE(refused.err.find("friction"), std::string::npos) << refused.err;
+  EXPECT_TRUE(fs::is_regular_file(dir_ / "out" / "packings" / "packing_phi0.570.csv"));
 }
 
 TEST_F(StudyCli, DryRunListsTheVariantsAndWritesNothing) {

@@ -97,6 +97,12 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
     if not x_numeric:
         bottom.set_xticks(range(len(categories)))
         bottom.set_xticklabels(categories, rotation=20, fontsize=8)
+    else:
+        # Positive values over more than two decades (plate pressures from 30 Pa to 30 kPa): a log axis, so
+        # that the small ones do not crowd at zero.
+        xs = [number(r[x_key]) for r in rows]
+        if xs and min(xs) > 0 and max(xs) > 100 * min(xs):
+            bottom.set_xscale("log")
     axes[0, 0].set_title(f"against {x_key}" + (" (mean, min to max over seeds)" if "seed" in rows[0] else ""))
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)

@@ -14,11 +14,12 @@ base: base.yaml
 prepare: ../../examples/packing_phi.yaml
 combine: zip
 vary:
-  coupling.tolerance: [1.0e-5, 1.0e-3, 1.0e-3, 1.0e-3]
-  time.dt: [2.5e-6, 1.25e-6, 2.5e-6, 2.5e-6]
+  # in the order of their cost: the multi-rate run first, the halved dt (twice the steps) last
+  coupling.tolerance: [1.0e-3, 1.0e-5, 1.0e-3, 1.0e-3]
+  time.dt: [2.5e-6, 2.5e-6, 2.5e-6, 1.25e-6]
   newton.residual_tolerance: [1.0e-2, 1.0e-2, 1.0e-4, 1.0e-2]
   newton.increment_tolerance: [1.0e-5, 1.0e-5, 1.0e-9, 1.0e-5]
-  coupling.substeps: [1, 1, 1, 4]
+  coupling.substeps: [4, 1, 1, 1]
 label: "tol{coupling.tolerance}_dt{time.dt}_newton{newton.residual_tolerance}_m{coupling.substeps}"
 collect: [phi, substeps, zeta_1, zeta_2, zeta_bar_5, frequency_hz, tip_release_m, coupling_iterations_mean,
           energy.dissipated_friction, energy.dissipated_normal, wall_s, status]

@@ -187,4 +187,22 @@ collect: [zeta_1, solver.iterations, monitor.peak_ux, reason, status]
   fs::remove_all(dir);
 }
 
+// A resumed study keeps what is done when the case says the same: layout, key order and number spelling do
+// not count; a changed value, a missing key or another list order do.
+TEST(StudyResume, CasesCompareAsTrees) {
+  const std::string flow =
+      "kind: packing\npreparation: {compression: {friction: 0.1}, closing_strain: 0.15}\n";
+  EXPECT_TRUE(pdamp::io::same_case_text(flow,
+                                        "# comment\npreparation:\n  closing_strain: 0.150\n  compression:\n"
+                                        "    friction: 1.0e-1\nkind: packing\n"));
+  EXPECT_FALSE(pdamp::io::same_case_text(flow,
+                                         "kind: packing\npreparation: {compression: {friction: 0.12}, "
+                                         "closing_strain: 0.15}\n"));
+  EXPECT_FALSE(
+      pdamp::io::same_case_text(flow, "kind: packing\npreparation: {compression: {friction: 0.1}}\n"));
+  EXPECT_FALSE(pdamp::io::same_case_text("targets: [0.5, 0.6]\n", "targets: [0.6, 0.5]\n"));
+  EXPECT_FALSE(pdamp::io::same_case_text("kind: packing\n", "kind: damper\n"));
+  EXPECT_FALSE(pdamp::io::same_case_text("a: [1, 2\n", "a: [1, 2]\n"));  // does not parse: byte for byte
+}
+
 }  // namespace

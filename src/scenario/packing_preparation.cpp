@@ -657,8 +657,8 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t1 = system.time();
   while (true) {
     const double so_far = system.time() - t1;
-    run.step(n_kept * (steps_for(std::max(t1 + relax_min, t0 + plan.rest_time) - system.time()) +
-                       kCheckEvery) +
+    run.step(n_kept *
+                 (steps_for(std::max(t1 + relax_min, t0 + plan.rest_time) - system.time()) + kCheckEvery) +
              plan.work_after);
     if (system.step_count() % kCheckEvery != 0) continue;
     if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;

@@ -92,10 +92,11 @@ class PhaseRunner {
   clock::time_point start() const { return start_; }
   WorkTally& tally() { return tally_; }
 
-  /// One step; `remaining_work` is the particle-steps still expected after it, in every phase to come, for
-  /// the progress line's ETA. `extra_forces`, if given, adds forces between the engine's begin_step() and
-  /// finish_step().
-  void step(double remaining_work, const std::function<void()>& extra_forces = {}) {
+  /// One step; `remaining_work` gives the particle-steps still expected after it, in every phase to come, for
+  /// the progress line's ETA (asked only when a report is due). `extra_forces`, if given, adds forces between
+  /// the engine's begin_step() and finish_step().
+  template <typename RemainingWork>
+  void step(const RemainingWork& remaining_work, const std::function<void()>& extra_forces = {}) {
     if (system_.time() + 0.5 * system_.params().dt > max_time_) {
       fail("the preparation did not finish within time.max_duration = {} s of simulated time", max_time_);
     }
@@ -106,7 +107,7 @@ class PhaseRunner {
     ++tally_.steps;
     tally_.particle_steps += n;
     if (tally_.steps % 200 == 0) {
-      const double rest = std::max(remaining_work, n);
+      const double rest = std::max(remaining_work(), n);
       Progress progress;
       progress.step = tally_.steps;
       progress.n_steps = tally_.steps + std::max<std::int64_t>(std::llround(rest / n), 1);
@@ -380,7 +381,7 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
   PhaseRunner run(system, observer, p.max_time, tally);
   const auto n_particles = static_cast<double>(system.particles().size());
   for (std::int64_t s = 1; s <= n_steps; ++s) {
-    run.step(static_cast<double>(n_steps - s) * n_particles, thermostat);
+    run.step([&] { return static_cast<double>(n_steps - s) * n_particles; }, thermostat);
     if (s % 50 != 0 && s != n_steps) continue;
     const double overlap = system.max_overlap();
     if (overlap > overlap_limit) {
@@ -555,7 +556,7 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
   std::size_t next = std::min(radii.size(), g.per_layer());  // the first layer is in already
   constexpr std::int64_t kCheckEvery = 20;
   while (next < radii.size()) {
-    run.step(remaining());
+    run.step(remaining);
     if (system.step_count() % kCheckEvery != 0) continue;
     // The bed's highest landed point, and the highest point of what is still falling: the next layer goes in
     // once the falling particles are below drop_height over the bed.
@@ -642,8 +643,10 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
   };
   while (system.time() < t_stop) {
-    run.step(n_kept * steps_for(std::max(t_stop + relax_min, t0 + plan.rest_time) - system.time()) +
-             plan.work_after);
+    run.step([&] {
+      return n_kept * steps_for(std::max(t_stop + relax_min, t0 + plan.rest_time) - system.time()) +
+             plan.work_after;
+    });
     if (system.step_count() % kCheckEvery == 0 && system.max_overlap() > overlap_limit) {
       fail(
           "packing_density {}: closing the box at z = {:.4g} m the largest overlap reached {:.3g} m = {:.3g} "
@@ -657,9 +660,11 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t1 = system.time();
   while (true) {
     const double so_far = system.time() - t1;
-    run.step(n_kept *
+    run.step([&] {
+      return n_kept *
                  (steps_for(std::max(t1 + relax_min, t0 + plan.rest_time) - system.time()) + kCheckEvery) +
-             plan.work_after);
+             plan.work_after;
+    });
     if (system.step_count() % kCheckEvery != 0) continue;
     if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
     if (so_far > p.max_relaxation_time) {
@@ -786,8 +791,10 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   while (true) {
     // The rest after the deposition: for the grid about half its fall time more; past that, a fifth longer
     // than so far.
-    run.step(n_total * steps_for(std::max(1.5 * min_settle, 1.2 * system.time()) - system.time()) +
-             work_ahead(0, expected_bed));
+    run.step([&] {
+      return n_total * steps_for(std::max(1.5 * min_settle, 1.2 * system.time()) - system.time()) +
+             work_ahead(0, expected_bed);
+    });
     if (system.step_count() % kCheckEvery == 0 && system.time() >= min_settle && at_rest(system, p, false))
       break;
   }
@@ -832,7 +839,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   double last_row_phi = -1.0;
   const double closing_height = size.z * (1.0 + p.closing_strain);
   while (k < targets.size()) {
-    run.step(work_ahead(k, system.walls()[kPlate].point_at(system.time()).z));
+    run.step([&] { return work_ahead(k, system.walls()[kPlate].point_at(system.time()).z); });
     if (system.step_count() % kCheckEvery != 0) continue;
     const double overlap = system.max_overlap();
     const dem::ParticleStore& s = system.particles();

@@ -379,17 +379,18 @@ powder:
   EXPECT_NE(rewritten.out.find("2 done; would run 0"), std::string::npos) << rewritten.out;
   // A changed value: the packings and every variant are redone.
   const std::string packing = read_file(dir_ / "cases" / "packing.yaml");
-  std::string changed = packing;
-  changed.replace(changed.find("friction: 1.0e-1"), 16, "friction: 0.12");
-  write("cases/packing.yaml", changed);
+  auto write_with_friction = [&](const std::string& value) {
+    std::string edited = packing;
+    edited.replace(edited.find("friction: 1.0e-1"), 16, "friction: " + value);
+    write("cases/packing.yaml", edited);
+  };
+  write_with_friction("0.12");
   const CommandResult edited = pdamp("study prepared.yaml --out out --dry-run");
   ASSERT_EQ(edited.exit_code, 0) << edited.err;
   EXPECT_NE(edited.out.find("prepare  packings of"), std::string::npos) << edited.out;
   EXPECT_NE(edited.out.find("0 done; would run 2"), std::string::npos) << edited.out;
   // An edit that makes the case invalid is refused before the packings prepared earlier are removed.
-  std::string invalid = packing;
-  invalid.replace(invalid.find("friction: 1.0e-1"), 16, "friction: -0.1");
-  write("cases/packing.yaml", invalid);
+  write_with_friction("-0.1");
   const CommandResult refused = pdamp("study prepared.yaml --out out --no-plot");
   EXPECT_NE(refused.exit_code, 0) << refused.err;
   EXPECT_NE(refused.err.find("friction"), std::string::npos) << refused.err;

@@ -4,6 +4,9 @@
 --decay FILE  the monitor displacement against time of every variant, overlaid (variants/<label>/monitor.csv)
 --trend FILE  each --y key against the varied key --x: one line per combination of the --group keys, the mean
               over the rows sharing an x (seeds) with min/max error bars
+--spread K=V  (with --trend) a seed spread measured elsewhere, e.g. zeta_1=0.0128,zeta_bar_5=0.0112 (the largest
+              minus the smallest of three packing seeds, docs/results/README.md): a point of one realisation gets
+              an error bar of that length, centred on it
 Rows whose status is not ok are left out when study.csv has a status column.
 """
 import argparse
@@ -56,7 +59,20 @@ def plot_decay(plt, rows, variants_dir, component, png_path):
     plt.close(fig)
 
 
-def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
+def error_bars(by_x, xs, spread=None):
+    """Mean, and the distances down to the smallest and up to the largest value, of the values at each x of xs;
+    a point of one value gets half the given seed spread on either side, when one is given."""
+    mean = [sum(by_x[x]) / len(by_x[x]) for x in xs]
+    low = [m - min(by_x[x]) for m, x in zip(mean, xs)]
+    high = [max(by_x[x]) - m for m, x in zip(mean, xs)]
+    if spread is not None:
+        low = [spread / 2 if len(by_x[x]) == 1 else d for d, x in zip(low, xs)]
+        high = [spread / 2 if len(by_x[x]) == 1 else d for d, x in zip(high, xs)]
+    return mean, low, high
+
+
+def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path, spread=None):
+    spread = spread or {}
     rows = ok_rows(rows)
     x_numeric = all(number(r[x_key]) is not None for r in rows)
     categories = []  # x values in order of appearance when they are not numbers (e.g. gravity vectors)
@@ -76,9 +92,7 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
             groups.setdefault(group, {}).setdefault(r[x_key], []).append(y)
         for group, by_x in groups.items():
             xs = sorted(by_x, key=x_of)
-            mean = [sum(by_x[x]) / len(by_x[x]) for x in xs]
-            low = [m - min(by_x[x]) for m, x in zip(mean, xs)]
-            high = [max(by_x[x]) - m for m, x in zip(mean, xs)]
+            mean, low, high = error_bars(by_x, xs, spread.get(y_key))
             label = ", ".join(f"{k} = {v}" for k, v in zip(group_keys, group)) or None
             # Categories (e.g. gravity vectors) have no order between them: markers only, no connecting line.
             ax.errorbar([x_of(x) for x in xs], mean, yerr=[low, high], marker="o", capsize=3, label=label,
@@ -103,10 +117,23 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path):
         xs = [number(r[x_key]) for r in rows]
         if xs and min(xs) > 0 and max(xs) > 100 * min(xs):
             bottom.set_xscale("log")
-    axes[0, 0].set_title(f"against {x_key}" + (" (mean, min to max over seeds)" if "seed" in rows[0] else ""))
+    note = " (mean, min to max over seeds)" if "seed" in rows[0] else ""
+    if spread:
+        note = " (error bars: the seed spread of " + ", ".join(spread) + ")"
+    axes[0, 0].set_title(f"against {x_key}" + note)
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)
     plt.close(fig)
+
+
+def parse_spread(text):
+    spread = {}
+    for item in filter(None, text.split(",")):
+        key, _, value = item.partition("=")
+        if number(value) is None or number(value) < 0:
+            raise SystemExit(f"plot_study.py: --spread {item!r}: expected KEY=VALUE with VALUE a number >= 0")
+        spread[key] = number(value)
+    return spread
 
 
 def main():
@@ -119,7 +146,9 @@ def main():
     parser.add_argument("--component", default="ux", help="monitor.csv column of the decay plot")
     parser.add_argument("--decay", help="PNG of the decay curves")
     parser.add_argument("--trend", help="PNG of the collected values against x")
+    parser.add_argument("--spread", default="", help="KEY=VALUE,...: seed spreads for single-realisation points")
     args = parser.parse_args()
+    spread = parse_spread(args.spread)
     try:
         import matplotlib
 
@@ -138,7 +167,7 @@ def main():
         plot_decay(plt, rows, args.variants_dir, args.component, args.decay)
     if args.trend and args.y:
         plot_trend(plt, rows, args.x, [k for k in args.y.split(",") if k],
-                   [k for k in args.group.split(",") if k], args.trend)
+                   [k for k in args.group.split(",") if k], args.trend, spread)
     return 0
 
 

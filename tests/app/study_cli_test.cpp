@@ -405,4 +405,30 @@ TEST_F(StudyCli, DryRunListsTheVariantsAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
+// scripts/plot_study.py's error bars: several seeds at an x span their smallest to largest value; a single
+// realisation gets the seed spread given by --spread, centred on it; a spread that is not a number is
+// refused.
+TEST_F(StudyCli, PlotErrorBarsSpanTheSeedsOrTheGivenSpread) {
+  const std::string script = std::string(PDAMP_SOURCE_DIR) + "/scripts";
+  write("bars.py", "import sys\nsys.path.insert(0, " + quoted(script) + R"()
+import plot_study as p
+by_x = {"0.5": [1.0, 2.0, 6.0], "0.6": [4.0]}
+mean, low, high = p.error_bars(by_x, ["0.5", "0.6"])
+assert mean == [3.0, 4.0] and low == [2.0, 0.0] and high == [3.0, 0.0], (mean, low, high)
+mean, low, high = p.error_bars(by_x, ["0.5", "0.6"], 0.5)
+assert mean == [3.0, 4.0] and low == [2.0, 0.25] and high == [3.0, 0.25], (mean, low, high)
+assert p.parse_spread("zeta_1=0.0128,zeta_bar_5=0.0112") == {"zeta_1": 0.0128, "zeta_bar_5": 0.0112}
+print("bars ok")
+)");
+  const CommandResult bars = shell(python() + " bars.py");
+  ASSERT_EQ(bars.exit_code, 0) << bars.out << bars.err;
+  EXPECT_NE(bars.out.find("bars ok"), std::string::npos);
+  write("study.csv", "label,phi,zeta_1,status\na,0.5,0.1,ok\n");
+  const CommandResult bad = shell(python() + " " + quoted(script + "/plot_study.py") +
+                                  " study.csv variants --x phi --y zeta_1 --trend t.png --spread zeta_1=abc");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--spread 'zeta_1=abc'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "t.png"));
+}
+
 }  // namespace

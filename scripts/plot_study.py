@@ -119,7 +119,7 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path, spread=None):
             bottom.set_xscale("log")
     note = " (mean, min to max over seeds)" if "seed" in rows[0] else ""
     if spread:
-        note = " (error bars: the seed spread of " + ", ".join(spread) + ")"
+        note = " (error bars: a seed spread measured elsewhere)"
     axes[0, 0].set_title(f"against {x_key}" + note)
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)

@@ -590,7 +590,6 @@ struct RestPlan {
 
 /// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
 /// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
-
 PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
                                 PhaseRunner& bed_run, const RestPlan& plan) {

@@ -130,6 +130,34 @@ void DemSystem::set_contact_law(const ContactLaw& law) {
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
+void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) {
+  PDAMP_REQUIRE(normal_stiffness > 0.0 && tangential_stiffness > 0.0 && dt > 0.0,
+                "set_stiffness: k_N {}, k_T {} and dt {} must be > 0", normal_stiffness, tangential_stiffness,
+                dt);
+  ContactLaw& law = params_.law;
+  if (normal_stiffness == law.normal_stiffness && tangential_stiffness == law.tangential_stiffness &&
+      dt == params_.dt)
+    return;
+  const double energy_before = energy().current_total();
+  const double scale = law.tangential_stiffness / tangential_stiffness;
+  for (auto* column : {&pair_history_.gtx, &pair_history_.gty, &pair_history_.gtz})
+    for (double& g : *column) g *= scale;
+  if (pair_history_.has_rolling())
+    for (auto* column : {&pair_history_.rax, &pair_history_.ray, &pair_history_.raz})
+      for (double& a : *column) a *= scale;
+  for (ContactHistory& h : wall_history_) h.tangential = scale * h.tangential;
+  for (RollingHistory& h : wall_rolling_) h.angle = scale * h.angle;
+  law.normal_stiffness = normal_stiffness;
+  law.tangential_stiffness = tangential_stiffness;
+  params_.dt = dt;
+  choose_laws();
+  rebuild_neighbour_list();  // the pair and wall dashpots follow k_N
+  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
+  (this->*compute_initial_)(0.0);
+  accumulated_.initial_total += energy().current_total() - energy_before;
+}
+
 void DemSystem::set_gravity(const Vec3& gravity) {
   const double energy_before = energy().current_total();
   params_.gravity = gravity;

@@ -141,9 +141,13 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   if (time.has("dt") && time.has("steps_per_contact")) {
     time.fail("steps_per_contact", "give either time.dt or time.steps_per_contact, not both");
   }
+  // How dt follows a contact law: the deposition may have its own stiffness (preparation.stiffness), and
+  // then its own dt by the same rule, unless dt is given.
+  double steps_per_contact = 0.0;
+  const bool dt_given = time.has("dt");
   if (time.has("steps_per_contact")) {
-    const double n = time.number("steps_per_contact", at_least(5.0));
-    p.params.dt = t_contact / n;
+    steps_per_contact = time.number("steps_per_contact", at_least(5.0));
+    p.params.dt = t_contact / steps_per_contact;
   } else {
     p.params.dt = time.number("dt", scenario::default_time_step(p.params.law, p.params.density, r_min),
                               greater_than(0.0));
@@ -171,6 +175,27 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   }
   p.powder_rolling_friction = p.params.law.rolling_friction;
   p.params.law.rolling_friction = prep.number("rolling_friction", p.powder_rolling_friction, at_least(0.0));
+  // Read only when given, so that the resolved tree (and the packing cache's key) of a case without it stays
+  // as it was.
+  const double deposition_stiffness = prep.has("stiffness")
+                                          ? prep.number("stiffness", greater_than(0.0))
+                                          : p.params.law.normal_stiffness;
+  if (deposition_stiffness != p.params.law.normal_stiffness) {
+    p.deposition_stiffness = deposition_stiffness;
+    const dem::ContactLaw law = p.deposition_law();
+    const double t_deposit = scenario::shortest_contact_time(law, p.params.density, r_min);
+    if (steps_per_contact > 0.0) {
+      p.deposition_dt = t_deposit / steps_per_contact;
+    } else if (!dt_given) {
+      p.deposition_dt = scenario::default_time_step(law, p.params.density, r_min);
+    } else if (p.params.dt > t_deposit / 5.0) {
+      prep.fail("stiffness",
+                fmt::format("{}: time.dt = {} s leaves the deposition's shortest contact ({:.4g} s) fewer "
+                            "than 5 steps; give time.steps_per_contact, so that each phase's dt follows its "
+                            "own stiffness",
+                            deposition_stiffness, p.params.dt, t_deposit));
+    }
+  }
   p.deposition = prep.choice("deposition", "grid", {"grid", "rain"}) == "rain"
                      ? scenario::DepositionMethod::rain
                      : scenario::DepositionMethod::grid;
@@ -203,6 +228,15 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
   p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));
+  if (prep.has("bed_target")) {
+    const double densest = p.targets.empty() ? p.packing_density : p.targets.back();
+    p.bed_target = prep.number("bed_target", greater_than(0.0));
+    if (p.bed_target < densest || p.bed_target >= 1.0) {
+      prep.fail("bed_target", fmt::format("{}, must lie in [{}, 1): the bed holds at least the densest "
+                                          "target's powder",
+                                          p.bed_target, densest));
+    }
+  }
   p.fill_time = prep.number("fill_time", 0.05, greater_than(0.0));
   p.gas_velocity = prep.number("gas_velocity", 0.2, greater_than(0.0));
   prep.finish();
@@ -213,7 +247,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   // The settle protocol's bed holds the densest target's particles in the cavity plus the headroom.
   const double bed_volume = p.method == scenario::PackingMethod::fill
                                 ? p.packing_density * box_volume
-                                : p.targets.back() * box_volume * (1.0 + p.headroom / p.cavity_size.z);
+                                : (std::isnan(p.bed_target) ? p.targets.back() : p.bed_target) *
+                                      box_volume * (1.0 + p.headroom / p.cavity_size.z);
   const std::size_t n_particles = scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size();
   const double pitch = 2.0 * r_max;
   const double per_layer = std::floor(p.cavity_size.x / pitch) * std::floor(p.cavity_size.y / pitch);
@@ -232,6 +267,10 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   derived["damping_factor"] = p.params.law.damping_factor;
   derived["shortest_contact_time"] = t_contact;
   derived["steps_per_shortest_contact"] = t_contact / p.params.dt;
+  if (p.deposition_differs()) {
+    derived["deposition_normal_stiffness"] = p.deposition_law().normal_stiffness;
+    derived["deposition_dt"] = p.deposition_dt > 0.0 ? p.deposition_dt : p.params.dt;
+  }
   return config;
 }
 

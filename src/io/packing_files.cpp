@@ -143,6 +143,13 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
   e << YAML::Key << "compression_gravity" << YAML::Value << p.compression_gravity;
   e << YAML::Key << "relaxation_law" << YAML::Value
     << (p.relax_with_deposition_law ? "deposition" : "compression");
+  // Written only when the preparation had them, so that other files keep their header.
+  if (p.deposition_differs()) {
+    flow_map(e, "deposition_contact",
+             {{"normal_stiffness", p.deposition_law().normal_stiffness},
+              {"dt", p.deposition_dt > 0.0 ? p.deposition_dt : p.params.dt}});
+  }
+  if (!std::isnan(p.bed_target)) e << YAML::Key << "bed_target" << YAML::Value << p.bed_target;
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},
@@ -301,6 +308,11 @@ scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std:
     p.relax_with_deposition_law =
         meta["relaxation_law"] && meta["relaxation_law"].as<std::string>() == "deposition";
     p.compression_gravity = !meta["compression_gravity"] || meta["compression_gravity"].as<bool>();
+    if (const YAML::Node d = meta["deposition_contact"]) {
+      p.deposition_stiffness = d["normal_stiffness"].as<double>();
+      p.deposition_dt = d["dt"].as<double>();
+    }
+    if (meta["bed_target"]) p.bed_target = number("bed_target");
   } catch (const YAML::Exception& e) {
     throw Error(fmt::format("{}: incomplete packing header: {}", path, e.what()));
   }

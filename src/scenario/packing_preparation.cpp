@@ -711,8 +711,11 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const auto start = std::chrono::steady_clock::now();
 
   // The powder of the densest target's bed, L + headroom high at that density.
+  const double bed_target = std::isnan(p.bed_target) ? targets.back() : p.bed_target;
+  PDAMP_REQUIRE(bed_target >= targets.back() && bed_target < 1.0,
+                "packing: bed_target {} must lie in [{}, 1), the densest target", bed_target, targets.back());
   const std::vector<double> radii =
-      radii_for_volume(dist, p.seed, targets.back() * area * (size.z + headroom));
+      radii_for_volume(dist, p.seed, bed_target * area * (size.z + headroom));
   double particle_volume = 0.0;
   for (double r : radii) particle_volume += sphere_volume(r);
   const LayerGrid grid = layer_grid(p);
@@ -738,12 +741,14 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   }
   dem::DemParams params = p.params;
   params.gravity = {0.0, 0.0, -p.gravity};
+  params.law = p.deposition_law();
+  if (p.deposition_dt > 0.0) params.dt = p.deposition_dt;
   dem::DemSystem system(params, std::move(store), container_walls(p, plate_start));
-  const double dt = params.dt;
-  auto steps_for = [dt](double duration) {
-    return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
+  // Steps ahead at the step the system takes now (the deposition's, then the compression's).
+  auto steps_for = [&system](double duration) {
+    return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / system.params().dt));
   };
-  const double t_contact = shortest_contact_time(params.law, params.density, r_min);
+  const double t_contact = shortest_contact_time(p.params.law, params.density, r_min);
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
   WorkTally tally;
@@ -828,8 +833,10 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
                 "packing: the deposited bed's top {:.4g} m lies below the cavity's length "
                 "plus half the headroom, {:.4g} m",
                 approach, z_end);
-  system.set_wall_motion(kPlate,
-                         compression_motion(t0, dt, plate_start, approach, z_end, p.compression_speed, 0.0));
+  // From here on the powder's stiffness and dt (the deposition's may differ).
+  system.set_stiffness(p.params.law.normal_stiffness, p.params.law.tangential_stiffness, p.params.dt);
+  system.set_wall_motion(kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end,
+                                                    p.compression_speed, 0.0));
   system.set_contact_law(p.compression_law());
   if (!p.compression_gravity) system.set_gravity(Vec3{});
   const double t_end = system.walls()[kPlate].motion.times.back();

@@ -109,6 +109,16 @@ struct PackingParams {
   /// The law of the compression and of closing each packing's box (and of its rest, unless
   /// relax_with_deposition_law): params.law (the deposition's) with these three replaced where they are not
   /// NaN.
+  /// The deposition's k_N and dt (docs/prepare.md, "The deposition's stiffness"): NaN and 0 deposit with
+  /// params.law's stiffness and params.dt. The compression, the closing and every rest switch to params.law's
+  /// k_N and k_T and to params.dt (DemSystem::set_stiffness), so that the packings' overlaps are the powder's.
+  /// A deposition at a fixed stiffness gives every powder stiffness the same loose bed.
+  double deposition_stiffness = NAN;  ///< [N/m]
+  double deposition_dt = 0.0;         ///< [s]
+  /// The density the bed's powder is counted for (Phi x cross-section x (L + headroom)); NaN: the densest
+  /// target. A larger value deposits the bed of a longer list of targets, so that a target taken alone gets
+  /// the packing that list gives it.
+  double bed_target = NAN;
   double compression_friction = NAN;
   double compression_surface_energy = NAN;  ///< [J/m^2]
   double compression_rolling_friction = NAN;
@@ -131,6 +141,22 @@ struct PackingParams {
     if (!std::isnan(compression_rolling_friction)) law.rolling_friction = compression_rolling_friction;
     if (law.has_adhesion() && law.adhesion_distance == 0.0) law.adhesion_distance = 0.02 * distribution.r_max;
     return law;
+  }
+
+  /// The deposition's contact law: params.law with deposition_stiffness (k_T in proportion), if set.
+  dem::ContactLaw deposition_law() const {
+    dem::ContactLaw law = params.law;
+    if (!std::isnan(deposition_stiffness)) {
+      law.tangential_stiffness *= deposition_stiffness / law.normal_stiffness;
+      law.normal_stiffness = deposition_stiffness;
+    }
+    return law;
+  }
+  /// Whether the deposition's stiffness or dt differ from the compression's.
+  bool deposition_differs() const {
+    const dem::ContactLaw law = deposition_law();
+    return law.normal_stiffness != params.law.normal_stiffness ||
+           (deposition_dt > 0.0 && deposition_dt != params.dt);
   }
 
   /// `targets`, or {packing_density} when it is empty.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "dem_fixtures.hpp"
@@ -139,6 +140,57 @@ TEST(ParticleSet, GravitySwitchedOffAndOnKeepsTheLedgerClosed) {
   const double dissipated = bed.energy().dissipated_total() - dissipated_before;
   EXPECT_GT(dissipated, 0.0);
   EXPECT_LT(std::abs(bed.energy().closure() - closure_before), 1e-3 * dissipated);
+}
+
+// A stiffer contact law and a shorter step switched in on a settled bed (a preparation that deposits with one
+// stiffness and compresses with another): every tangential spring keeps its force, so its energy falls with
+// k_T,old / k_T,new; the normal springs keep their overlaps, so theirs grows with k_N,new / k_N,old; the
+// ledger's closure is unchanged by the switch. Resting under the stiffer law, the bed's overlaps shrink with
+// k_N (linear springs under the same weight) and the floor still carries that weight. The bed must be at rest:
+// a contact sliding under its dashpot's force is re-capped by the next evaluation, whatever the switch did.
+TEST(ParticleSet, StiffnessSwitchKeepsEachSpringsForceAndTheLedgerClosed) {
+  DemSystem bed = settled_bed(make_law(0.4, 0.4), 100000);
+  const ContactLaw law = bed.params().law;
+  const double dt = bed.params().dt;
+  // The same state with its forces recomputed and no switch: the reference for the springs.
+  DemSystem reference = bed;
+  reference.add_particles({});
+  const EnergyLedger before = reference.energy();
+  const double overlap_before = bed.max_overlap();
+  const double closure_before = bed.energy().closure();
+  const double dissipated_before = bed.energy().dissipated_total();
+  bed.set_stiffness(4.0 * law.normal_stiffness, 4.0 * law.tangential_stiffness, 0.5 * dt);
+  EXPECT_EQ(bed.params().law.normal_stiffness, 4.0 * law.normal_stiffness);
+  EXPECT_EQ(bed.params().dt, 0.5 * dt);
+  EXPECT_NEAR(bed.energy().closure(), closure_before, 1e-15);
+  ASSERT_GT(before.normal_spring, 0.0);
+  ASSERT_GT(before.tangential_spring, 0.0);
+  EXPECT_NEAR(bed.energy().normal_spring / before.normal_spring, 4.0, 1e-9);
+  EXPECT_NEAR(bed.energy().tangential_spring / before.tangential_spring, 0.25, 1e-6);
+  for (int s = 0; s < 40000; ++s) bed.step();  // 0.05 s at the new dt
+  const double ratio = bed.max_overlap() / overlap_before;
+  EXPECT_GT(ratio, 0.2);
+  EXPECT_LT(ratio, 0.32);
+  double weight = 0.0, carried = 0.0;
+  for (Index i = 0; i < bed.particles().size(); ++i) weight += bed.particles().mass[i] * 9.81;
+  for (std::size_t w = 0; w < bed.walls().size(); ++w) carried -= bed.wall_force(w).z;
+  EXPECT_NEAR(carried, weight, 0.05 * weight);
+  const double dissipated = bed.energy().dissipated_total() - dissipated_before;
+  EXPECT_GT(dissipated, 0.0);
+  EXPECT_LT(std::abs(bed.energy().closure() - closure_before), 1e-3 * dissipated);
+  std::printf("largest overlap after / before the switch to 4 k_N: %.4f\n", ratio);
+}
+
+TEST(ParticleSet, StiffnessSwitchToTheSameValuesChangesNothing) {
+  DemSystem bed = settled_bed(make_law(0.4, 0.4), 5000);
+  DemSystem same = bed;
+  same.set_stiffness(bed.params().law.normal_stiffness, bed.params().law.tangential_stiffness,
+                     bed.params().dt);
+  for (int s = 0; s < 500; ++s) bed.step(), same.step();
+  for (Index i = 0; i < bed.particles().size(); ++i) {
+    ASSERT_EQ(bed.particles().position[i], same.particles().position[i]) << "particle " << i;
+    ASSERT_EQ(bed.particles().velocity[i], same.particles().velocity[i]) << "particle " << i;
+  }
 }
 
 }  // namespace

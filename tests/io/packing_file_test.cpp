@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -56,6 +57,28 @@ TEST(PackingCase, ScaledDistributionScalesCutOffsAndStiffness) {
   EXPECT_NEAR(c.params.params.dt, 1.25e-6, 0.05e-6);
 }
 
+// A deposition at its own stiffness (docs/prepare.md): with steps_per_contact each phase's dt follows its own
+// stiffness; the bed may be counted for a denser target than the case's.
+TEST(PackingCase, DepositionStiffnessGetsItsOwnStepAndTheBedItsOwnTarget) {
+  const io::PackingConfig c = io::read_packing_case(YAML::Load(
+      "kind: packing\npacking_density: 0.58\npowder: {stiffness: 22568}\ntime: {steps_per_contact: 7.5}\n"
+      "preparation: {stiffness: 5642, bed_target: 0.60}\n"));
+  const scenario::PackingParams& p = c.params;
+  EXPECT_DOUBLE_EQ(p.params.law.normal_stiffness, 22568.0);
+  EXPECT_DOUBLE_EQ(p.deposition_law().normal_stiffness, 5642.0);
+  EXPECT_DOUBLE_EQ(p.deposition_law().tangential_stiffness / 5642.0,
+                   p.params.law.tangential_stiffness / 22568.0);
+  EXPECT_NEAR(p.deposition_dt / p.params.dt, 2.0, 1e-12) << "the contact time goes with 1/sqrt(k_N)";
+  EXPECT_TRUE(p.deposition_differs());
+  EXPECT_DOUBLE_EQ(p.bed_target, 0.60);
+  EXPECT_DOUBLE_EQ(c.resolved["derived"]["deposition_normal_stiffness"].as<double>(), 5642.0);
+  // Without the keys nothing changes, and the resolved tree does not grow.
+  const io::PackingConfig plain = io::read_packing_case(YAML::Load("kind: packing\npacking_density: 0.58\n"));
+  EXPECT_FALSE(plain.params.deposition_differs());
+  EXPECT_TRUE(std::isnan(plain.params.bed_target));
+  EXPECT_FALSE(plain.resolved["preparation"]["stiffness"].IsDefined());
+}
+
 struct Malformed {
   std::string yaml, expected;
 };
@@ -91,6 +114,10 @@ TEST(PackingCase, MalformedCasesNameKeyValueAndExpectation) {
        "packing_density: entry 1 (0.5) must exceed entry 0 (0.52): the targets ascend"},
       {"kind: packing\npacking_density: [0.50, 0.76]\n", "packing_density: 0.76, must be < 0.74"},
       {base + "gravty: 9.81\n", "gravty: unknown key; allowed here:"},
+      {base + "preparation: {stiffness: 0}\n", "preparation.stiffness: 0, must be > 0"},
+      {base + "powder: {stiffness: 5642}\ntime: {dt: 2.5e-6}\npreparation: {stiffness: 90000}\n",
+       "preparation.stiffness: 90000: time.dt = 2.5e-06 s leaves the deposition's shortest contact"},
+      {base + "preparation: {bed_target: 0.55}\n", "preparation.bed_target: 0.55, must lie in [0.58, 1)"},
   };
   for (const Malformed& c : cases) {
     const std::string message = message_of(c.yaml);
@@ -133,6 +160,22 @@ TEST(PackingFile, RoundTripsParticlesAndMetadataAndReadsAsParticleCsv) {
   EXPECT_DOUBLE_EQ(back.params.params.law.friction, 0.4);
   EXPECT_EQ(back.density_profile, packing.density_profile);
   EXPECT_EQ(back.params.method, scenario::PackingMethod::settle);
+
+  EXPECT_FALSE(back.params.deposition_differs());
+  EXPECT_TRUE(std::isnan(back.params.bed_target));
+
+  // A deposition at its own stiffness and a bed counted for a denser target are recorded.
+  packing.params.deposition_stiffness = 2000.0;
+  packing.params.deposition_dt = 4.0e-6;
+  packing.params.bed_target = 0.6;
+  io::write_packing_file(file.string(), packing);
+  const scenario::PreparedPacking own = io::read_packing_file(file.string());
+  EXPECT_EQ(own.params.deposition_stiffness, 2000.0);
+  EXPECT_EQ(own.params.deposition_dt, 4.0e-6);
+  EXPECT_EQ(own.params.bed_target, 0.6);
+  packing.params.deposition_stiffness = NAN;
+  packing.params.deposition_dt = 0.0;
+  packing.params.bed_target = NAN;
 
   // A gas-filled packing says so, with its expansion and fill time.
   packing.params.method = scenario::PackingMethod::fill;

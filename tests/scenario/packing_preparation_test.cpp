@@ -312,6 +312,60 @@ TEST(PackingPreparation, OneCompressionPassesEveryTargetAndRecordsEachPacking) {
               recorder.progress.size(), worst);
 }
 
+// A target taken alone, with the bed counted for the densest target of a list (bed_target), gets the very
+// packing the list gives it: the same bed, the same compression up to it, its rest on a copy.
+TEST(PackingPreparation, ATargetAloneWithItsListsBedGetsTheListsPacking) {
+  scenario::PackingParams params = small_case(0.57, 0.4);
+  params.compression_friction = 0.0;
+  params.max_relaxation_time = 1.0;
+  params.targets = {0.57, 0.60};
+  Recorder list_recorder, alone_recorder;
+  const scenario::PreparationResult list = scenario::prepare_packings(params, list_recorder);
+  params.targets = {0.57};
+  params.bed_target = 0.60;
+  const scenario::PreparationResult alone = scenario::prepare_packings(params, alone_recorder);
+  ASSERT_EQ(list.packings.size(), 2u);
+  ASSERT_EQ(alone.packings.size(), 1u);
+  const scenario::PreparedPacking &a = list.packings[0], &b = alone.packings[0];
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles[i].id, b.particles[i].id) << "particle " << i;
+    ASSERT_EQ(a.particles[i].position, b.particles[i].position) << "particle " << i;
+  }
+  EXPECT_EQ(a.top_pressure, b.top_pressure);
+  EXPECT_EQ(a.mean_coordination, b.mean_coordination);
+}
+
+// The deposition at its own stiffness (docs/prepare.md): a powder four times as stiff, deposited at the base
+// stiffness and dt, gets exactly the base powder's bed. Compressed and relaxed at its own stiffness to the
+// same density, far above jamming, it has about the same overlaps (a jammed packing's overlaps are set by its
+// geometry), so its contacts, and the plate, carry about four times the force.
+TEST(PackingPreparation, DepositionAtItsOwnStiffnessGivesAStifferPowderTheSameBed) {
+  scenario::PackingParams base = small_case(0.58, 0.4);
+  base.compression_friction = 0.2;
+  scenario::PackingParams stiff = base;
+  stiff.params.law.normal_stiffness *= 4.0;
+  stiff.params.law.tangential_stiffness *= 4.0;
+  stiff.params.dt = 0.5 * base.params.dt;
+  stiff.deposition_stiffness = base.params.law.normal_stiffness;
+  stiff.deposition_dt = base.params.dt;
+  Recorder base_recorder, stiff_recorder;
+  const scenario::PreparationResult soft = scenario::prepare_packings(base, base_recorder);
+  const scenario::PreparationResult hard = scenario::prepare_packings(stiff, stiff_recorder);
+  EXPECT_EQ(hard.deposited_box_density, soft.deposited_box_density);
+  EXPECT_EQ(hard.deposited_profile, soft.deposited_profile);
+  EXPECT_EQ(hard.deposition_time, soft.deposition_time);
+  const scenario::PreparedPacking &s = soft.packings[0], &h = hard.packings[0];
+  EXPECT_NEAR(h.packing_density, 0.58, 1e-3);
+  EXPECT_NEAR(h.max_overlap_pair / s.max_overlap_pair, 1.0, 0.3);
+  EXPECT_NEAR(h.top_pressure / s.top_pressure, 4.0, 1.0);
+  EXPECT_NEAR(h.mean_coordination, s.mean_coordination, 0.1);
+  std::printf("4 k_N: largest overlap %.4g m against %.4g m, plate pressure %.4g Pa against %.4g Pa, "
+              "coordination %.3f against %.3f\n",
+              h.max_overlap_pair, s.max_overlap_pair, h.top_pressure, s.top_pressure, h.mean_coordination,
+              s.mean_coordination);
+}
+
 // A loose bed: the cohesive powder (four times the scaled surface energy gamma_0, 1.36 J/m^2 at D50 = 2 mm),
 // resisting rolling (mu_r 0.1), rained in grid layers from just above the bed, settles far looser than the
 // cohesionless powder dropped from the grid, and comes to rest.

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "core/vec3.hpp"
+#include "dem/contact_law.hpp"
 #include "dem/dem_system.hpp"
 #include "dem/particle_generation.hpp"
 #include "dem/plane_wall.hpp"
@@ -143,12 +144,14 @@ struct PackingParams {
     return law;
   }
 
-  /// The deposition's contact law: params.law with deposition_stiffness (k_T in proportion), if set.
+  /// The deposition's contact law: params.law with deposition_stiffness, if set, and k_T from it by the
+  /// powder's Poisson ratio (as the powder's own k_T is made, so that a deposition at a powder's stiffness is
+  /// that powder's to the last bit).
   dem::ContactLaw deposition_law() const {
     dem::ContactLaw law = params.law;
     if (!std::isnan(deposition_stiffness)) {
-      law.tangential_stiffness *= deposition_stiffness / law.normal_stiffness;
       law.normal_stiffness = deposition_stiffness;
+      law.tangential_stiffness = dem::tangential_stiffness_from_poisson(deposition_stiffness, poisson);
     }
     return law;
   }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "dem/contact_law.hpp"
 #include "io/dem_config.hpp"
 #include "io/packing_config.hpp"
 #include "io/packing_files.hpp"
@@ -66,8 +67,7 @@ TEST(PackingCase, DepositionStiffnessGetsItsOwnStepAndTheBedItsOwnTarget) {
   const scenario::PackingParams& p = c.params;
   EXPECT_DOUBLE_EQ(p.params.law.normal_stiffness, 22568.0);
   EXPECT_DOUBLE_EQ(p.deposition_law().normal_stiffness, 5642.0);
-  EXPECT_DOUBLE_EQ(p.deposition_law().tangential_stiffness / 5642.0,
-                   p.params.law.tangential_stiffness / 22568.0);
+  EXPECT_EQ(p.deposition_law().tangential_stiffness, dem::tangential_stiffness_from_poisson(5642.0, 0.27));
   EXPECT_NEAR(p.deposition_dt / p.params.dt, 2.0, 1e-12) << "the contact time goes with 1/sqrt(k_N)";
   EXPECT_TRUE(p.deposition_differs());
   EXPECT_DOUBLE_EQ(p.bed_target, 0.60);

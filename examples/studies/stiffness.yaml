@@ -3,9 +3,9 @@
 # preparation's dt follows it (steps_per_contact), and the run's dt is halved for x 8 and x 16 so that the
 # shortest contact keeps at least 5 steps. Each packing is the packing-density protocol's at the variant's
 # stiffness, from the protocol's own bed (damper_stiffness_base.yaml, docs/prepare.md "A deposition at its
-# own stiffness"): the compression and the rest at 0.58 take 1.4 to 4 times the steps of the default's, and
-# the bed is deposited again for each variant (about 15 minutes on two cores). Packings are cached in
-# results/packings/.
+# own stiffness"): the compression and the rest at 0.58 take 1.4 to 4 times the steps of the default's. The
+# bed is rained once, by the first variant (about 15 minutes on two cores), and read by the others from
+# results/packings/ (docs/prepare.md, "The bed cache"), where the packings are cached too.
 kind: study
 base: damper_stiffness_base.yaml
 combine: zip

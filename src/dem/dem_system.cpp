@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <unordered_map>
 
 #include "core/error.hpp"
 #include "dem/contact_batch.hpp"
@@ -156,6 +157,83 @@ void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffne
   std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
   (this->*compute_initial_)(0.0);
   accumulated_.initial_total += energy().current_total() - energy_before;
+}
+
+ContactState DemSystem::contact_state() const {
+  ContactState state;
+  state.time = time_;
+  state.step_count = step_count_;
+  const auto& id = particles_.id;
+  const Index n = particles_.size();
+  const bool rolling = pair_history_.has_rolling();
+  for (Index a = 0; a < n; ++a) {
+    for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+      const std::uint32_t e = pair_eval_[k];
+      if (!pair_history_.active(e)) continue;
+      const Index b = pairs_.partners[k];
+      const bool a_lower = id[a] < id[b];
+      const ContactHistory h = pair_history_.get(e);
+      const RollingHistory roll = rolling ? pair_history_.get_rolling(e) : RollingHistory{};
+      state.pairs.push_back({a_lower ? id[a] : id[b], a_lower ? id[b] : id[a], a_lower ? h : mirrored(h),
+                             a_lower ? roll : mirrored(roll)});
+    }
+  }
+  for (Index i = 0; i < n; ++i) state.bodies.push_back({id[i], particles_.force[i], particles_.torque[i]});
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    for (Index i = 0; i < n; ++i) {
+      const std::size_t slot = w * n + i;
+      if (!wall_active_[slot]) continue;
+      state.walls.push_back({static_cast<std::uint32_t>(w), id[i], wall_history_[slot],
+                             wall_rolling_.empty() ? RollingHistory{} : wall_rolling_[slot]});
+    }
+  }
+  return state;
+}
+
+void DemSystem::restore_contact_state(const ContactState& state) {
+  const Index n = particles_.size();
+  std::unordered_map<std::uint64_t, Index> index;
+  index.reserve(n);
+  for (Index i = 0; i < n; ++i) index.emplace(particles_.id[i], i);
+  auto find = [&](std::uint64_t id) {
+    const auto it = index.find(id);
+    PDAMP_REQUIRE(it != index.end(), "restore_contact_state: particle {} is not in the engine", id);
+    return it->second;
+  };
+  const bool rolling = pair_history_.has_rolling();
+  for (const ContactState::Pair& saved : state.pairs) {
+    Index a = find(saved.id_lower), b = find(saved.id_upper);
+    const bool swapped = a > b;
+    if (swapped) std::swap(a, b);
+    const auto begin = pairs_.partners.begin() + pairs_.offsets[a];
+    const auto end = pairs_.partners.begin() + pairs_.offsets[a + 1];
+    const auto found = std::lower_bound(begin, end, b);
+    PDAMP_REQUIRE(found != end && *found == b,
+                  "restore_contact_state: the active pair {} - {} is not in the neighbour list", saved.id_lower,
+                  saved.id_upper);
+    const std::uint32_t e = pair_eval_[static_cast<std::size_t>(found - pairs_.partners.begin())];
+    pair_history_.set(e, swapped ? mirrored(saved.history) : saved.history);
+    if (rolling) pair_history_.set_rolling(e, swapped ? mirrored(saved.rolling) : saved.rolling);
+  }
+  for (const ContactState::Wall& saved : state.walls) {
+    PDAMP_REQUIRE(saved.wall < walls_.size(), "restore_contact_state: wall {} of {}", saved.wall,
+                  walls_.size());
+    const std::size_t slot = saved.wall * n + find(saved.id);
+    wall_history_[slot] = saved.history;
+    wall_active_[slot] = 1;
+    if (!wall_rolling_.empty()) wall_rolling_[slot] = saved.rolling;
+  }
+  PDAMP_REQUIRE(state.bodies.size() == static_cast<std::size_t>(n),
+                "restore_contact_state: {} saved forces for {} particles", state.bodies.size(), n);
+  for (const ContactState::Body& body : state.bodies) {
+    const Index i = find(body.id);
+    particles_.force[i] = body.force;
+    particles_.torque[i] = body.torque;
+  }
+  time_ = state.time;
+  step_count_ = state.step_count;
+  accumulated_ = EnergyLedger{};
+  accumulated_.initial_total = energy().current_total();
 }
 
 void DemSystem::set_gravity(const Vec3& gravity) {

@@ -39,6 +39,34 @@ struct DemParams {
   int n_threads = 1;
 };
 
+/// The contact state of an engine between steps, keyed by particle ids (DemSystem::contact_state): every
+/// active pair history (touching, or engaged by adhesion) with the pair's lower id first, every active wall
+/// history, the clock. With the particles (ParticleStore, in the engine's order) and the walls it is what a
+/// saved bed holds (scenario::save_bed).
+struct ContactState {
+  struct Pair {
+    std::uint64_t id_lower = 0, id_upper = 0;
+    ContactHistory history;  ///< as seen from the lower id's particle
+    RollingHistory rolling;
+  };
+  struct Wall {
+    std::uint32_t wall = 0;
+    std::uint64_t id = 0;
+    ContactHistory history;
+    RollingHistory rolling;
+  };
+  /// The forces of the last evaluation, which the next half kick uses.
+  struct Body {
+    std::uint64_t id = 0;
+    Vec3 force, torque;
+  };
+  std::vector<Pair> pairs;
+  std::vector<Wall> walls;
+  std::vector<Body> bodies;
+  double time = 0.0;
+  std::int64_t step_count = 0;
+};
+
 class DemSystem {
  public:
   DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls);
@@ -104,6 +132,15 @@ class DemSystem {
   /// booked) and the ledger's initial total takes the jump of the stored energy, as for set_contact_law. The
   /// same stiffnesses and dt change nothing.
   void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt);
+  /// The contact state now (see ContactState).
+  ContactState contact_state() const;
+  /// Puts a saved contact state into an engine just built from the saved particles, walls and params: the
+  /// clock, the forces, and each saved history into its pair of the current list and its wall slot (the
+  /// list holds every active pair: they lie within the margin). No contact is evaluated, so the histories are
+  /// the saved ones to the bit; the ledger starts afresh. Stepping on is not bit-identical to the saved run,
+  /// whose list was built earlier (its order decides the sums' rounding); once both rebuild their lists at
+  /// the same state, as set_stiffness does, it is.
+  void restore_contact_state(const ContactState& state);
   /// Replaces the gravity from the next step on (a preparation that compresses without weight). The
   /// ledger's initial total takes the jump of the gravitational potential, as for set_contact_law.
   void set_gravity(const Vec3& gravity);

@@ -87,6 +87,7 @@ void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int 
   } else {
     scenario::PackingParams params = config.packing_params;
     params.params.n_threads = threads;
+    params.bed_cache_dir = cache_dir;  // a deposition at its own stiffness is saved and shared there
     PackingProgress observer(progress);
     packing = scenario::prepare_packing(params, observer);
     if (progress) progress->finish();

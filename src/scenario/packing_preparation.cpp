@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <numbers>
 #include <random>
 
 #include "core/error.hpp"
+#include "scenario/bed_cache.hpp"
 #include "scenario/dem_case.hpp"
 #include "scenario/jammed_box.hpp"
 
@@ -726,9 +728,19 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
                                                                      : particle_volume / (0.25 * area)) +
                              grid.pitch;
 
-  Jitter jitter(p.seed);
+  // A deposition at its own stiffness may come from the bed cache (docs/prepare.md, "The bed cache").
+  const bool cache_bed = !p.bed_cache_dir.empty() && p.deposition_differs();
+  const std::string bed_key = cache_bed ? deposition_key(p) : std::string();
+  const std::string bed_path =
+      cache_bed ? (std::filesystem::path(p.bed_cache_dir) / bed_file_name(bed_key)).string() : std::string();
   dem::ParticleStore store;
-  if (p.deposition == DepositionMethod::grid) {
+  dem::ContactState saved_contacts;
+  const bool from_cache = cache_bed && load_bed(bed_path, bed_key, store, saved_contacts);
+
+  Jitter jitter(p.seed);
+  if (from_cache) {
+    // The saved bed's particles, in the order its engine had them.
+  } else if (p.deposition == DepositionMethod::grid) {
     store = whole_grid(p, grid, radii, jitter);
   } else {
     std::vector<std::size_t> cells(grid.per_layer());
@@ -744,6 +756,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   params.law = p.deposition_law();
   if (p.deposition_dt > 0.0) params.dt = p.deposition_dt;
   dem::DemSystem system(params, std::move(store), container_walls(p, plate_start));
+  if (from_cache) system.restore_contact_state(saved_contacts);
   // Steps ahead at the step the system takes now (the deposition's, then the compression's).
   auto steps_for = [&system](double duration) {
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / system.params().dt));
@@ -783,7 +796,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   // 1. Deposition, then rest: for the grid no earlier than the free-fall time of its top.
   const double fall_time = std::sqrt(2.0 * grid_height / p.gravity);
   const double expected_bed = particle_volume / (0.5 * area);
-  if (p.deposition == DepositionMethod::rain) {
+  if (p.deposition == DepositionMethod::rain && !from_cache) {
     const double rain_time = static_cast<double>(n_layers) * grid.pitch / p.rain_speed;
     // The particles in the container grow about linearly during the rain.
     rain_layers(system, p, grid, radii, jitter, run, plate_start, [&] {
@@ -792,7 +805,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     });
   }
   const double min_settle = p.deposition == DepositionMethod::grid ? fall_time : 0.0;
-  while (true) {
+  while (!from_cache) {
     // The rest after the deposition: for the grid about half its fall time more; past that, a fifth longer
     // than so far.
     run.step([&] {
@@ -802,7 +815,12 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     if (system.step_count() % kCheckEvery == 0 && system.time() >= min_settle && at_rest(system, p, false))
       break;
   }
+  if (cache_bed && !from_cache) {
+    std::filesystem::create_directories(p.bed_cache_dir);
+    save_bed(bed_path, bed_key, system.particles(), system.contact_state());
+  }
   result.deposition_time = system.time();
+  result.bed_from_cache = from_cache;
   observer.on_phase_end(PackingPhase::settled, system);
   {
     const dem::ParticleStore& s = system.particles();

@@ -120,6 +120,11 @@ struct PackingParams {
   /// target. A larger value deposits the bed of a longer list of targets, so that a target taken alone gets
   /// the packing that list gives it.
   double bed_target = NAN;
+  /// A folder for saved beds (docs/prepare.md, "The bed cache"), or empty for none. Used only by a deposition
+  /// at its own stiffness, whose bed does not depend on the powder's: the first preparation saves it, the
+  /// others with the same deposition read it and go on from the switch to the powder's stiffness, bit for bit
+  /// as if they had deposited it.
+  std::string bed_cache_dir;
   double compression_friction = NAN;
   double compression_surface_energy = NAN;  ///< [J/m^2]
   double compression_rolling_friction = NAN;
@@ -218,6 +223,7 @@ struct PreparationResult {
   double deposited_height = 0.0;       ///< m
   double deposited_coordination = 0.0;
   double deposition_time = 0.0;           ///< s simulated
+  bool bed_from_cache = false;            ///< the bed was read from PackingParams::bed_cache_dir
   std::vector<double> deposited_profile;  ///< Phi of profile_slices slices of the deposited bed
   std::int64_t n_steps = 0;               ///< of the main bed (the branches not counted)
   double wall_seconds = 0.0;

@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 
 #include "core/error.hpp"
 #include "dem/contact_law.hpp"
+#include "scenario/bed_cache.hpp"
 #include "scenario/dem_case.hpp"
 #include "scenario/packing_preparation.hpp"
 
@@ -360,10 +362,92 @@ TEST(PackingPreparation, DepositionAtItsOwnStiffnessGivesAStifferPowderTheSameBe
   EXPECT_NEAR(h.max_overlap_pair / s.max_overlap_pair, 1.0, 0.3);
   EXPECT_NEAR(h.top_pressure / s.top_pressure, 4.0, 1.0);
   EXPECT_NEAR(h.mean_coordination, s.mean_coordination, 0.1);
+
+  // The bed cache: the first preparation saves the bed, the second reads it and goes on from the switch to
+  // the powder's stiffness, and both packings are the one made without the cache, bit for bit.
+  const std::filesystem::path cache = std::filesystem::temp_directory_path() / "pdamp_bed_cache_test";
+  std::filesystem::remove_all(cache);
+  stiff.bed_cache_dir = cache.string();
+  Recorder first_recorder, second_recorder;
+  const scenario::PreparationResult first = scenario::prepare_packings(stiff, first_recorder);
+  const scenario::PreparationResult second = scenario::prepare_packings(stiff, second_recorder);
+  EXPECT_FALSE(first.bed_from_cache);
+  EXPECT_TRUE(second.bed_from_cache);
+  for (const scenario::PreparationResult* made : {&first, &second}) {
+    const scenario::PreparedPacking& m = made->packings[0];
+    const char* which = made == &first ? "saving the bed" : "reading the bed";
+    EXPECT_EQ(made->deposited_box_density, hard.deposited_box_density) << which;
+    EXPECT_EQ(made->deposited_profile, hard.deposited_profile) << which;
+    EXPECT_EQ(made->n_steps, hard.n_steps) << which;
+    ASSERT_EQ(m.particles.size(), h.particles.size()) << which;
+    for (std::size_t i = 0; i < h.particles.size(); ++i) {
+      ASSERT_EQ(m.particles[i].id, h.particles[i].id) << which << ", particle " << i;
+      ASSERT_EQ(m.particles[i].position, h.particles[i].position) << which << ", particle " << i;
+    }
+    EXPECT_EQ(m.top_pressure, h.top_pressure) << which;
+  }
+  // Another deposition (another seed) has another key: it deposits its own bed.
+  stiff.seed = 2;
+  Recorder other_recorder;
+  EXPECT_FALSE(scenario::prepare_packings(stiff, other_recorder).bed_from_cache);
+  std::filesystem::remove_all(cache);
   std::printf("4 k_N: largest overlap %.4g m against %.4g m, plate pressure %.4g Pa against %.4g Pa, "
               "coordination %.3f against %.3f\n",
               h.max_overlap_pair, s.max_overlap_pair, h.top_pressure, s.top_pressure, h.mean_coordination,
               s.mean_coordination);
+}
+
+// A saved bed reads back as written; a file with another key is not read; a file cut short is an error.
+TEST(BedCache, ReadsBackWhatWasSavedUnderItsKeyOnly) {
+  dem::ParticleStore s;
+  s.add({7, {1e-3, 2e-3, 3e-3}, {0.1, 0.0, -0.2}, {1.0, 2.0, 3.0}, 0.5e-3, false}, 8000.0);
+  s.add({3, {1.0 / 3.0, 1e-3 / 7.0, 0.1}, {}, {}, 0.7e-3, false}, 8000.0);
+  s.force = {{1.0, 2.0, 3.0}, {-1.0, -2.0, -3.0}};
+  s.torque = {{0.5, 0.0, 0.0}, {0.0, 0.5, 0.0}};
+  dem::ContactState c;
+  c.time = 1.25;
+  c.step_count = 250000;
+  dem::ContactHistory h;
+  h.tangential = {1e-7, -2e-7, 0.0};
+  h.repulsion = 0.01;
+  h.gap = -1e-6;
+  h.engaged = 1;
+  c.pairs.push_back({3, 7, h, {}});
+  c.walls.push_back({4, 7, h, {}});
+  c.bodies = {{7, s.force[0], s.torque[0]}, {3, s.force[1], s.torque[1]}};
+  const std::filesystem::path file = std::filesystem::temp_directory_path() / "pdamp_bed_cache_unit.bin";
+  scenario::save_bed(file.string(), "key A", s, c);
+  dem::ParticleStore s2;
+  dem::ContactState c2;
+  EXPECT_FALSE(scenario::load_bed(file.string(), "key B", s2, c2));
+  EXPECT_EQ(s2.size(), 0u);
+  ASSERT_TRUE(scenario::load_bed(file.string(), "key A", s2, c2));
+  ASSERT_EQ(s2.size(), 2u);
+  EXPECT_EQ(s2.position, s.position);
+  EXPECT_EQ(s2.angular_velocity, s.angular_velocity);
+  EXPECT_EQ(s2.mass, s.mass);
+  EXPECT_EQ(s2.id, s.id);
+  EXPECT_EQ(c2.time, 1.25);
+  EXPECT_EQ(c2.step_count, 250000);
+  ASSERT_EQ(c2.pairs.size(), 1u);
+  EXPECT_EQ(c2.pairs[0].id_lower, 3u);
+  EXPECT_EQ(c2.pairs[0].history.tangential, h.tangential);
+  EXPECT_EQ(c2.pairs[0].history.engaged, 1);
+  ASSERT_EQ(c2.walls.size(), 1u);
+  EXPECT_EQ(c2.walls[0].wall, 4u);
+  ASSERT_EQ(c2.bodies.size(), 2u);
+  EXPECT_EQ(c2.bodies[1].force, s.force[1]);
+  EXPECT_EQ(scenario::bed_file_name("key A").size(), std::string("bed_0123456789abcdef.bin").size());
+  EXPECT_NE(scenario::bed_file_name("key A"), scenario::bed_file_name("key B"));
+  std::filesystem::resize_file(file, std::filesystem::file_size(file) - 8);
+  try {
+    scenario::load_bed(file.string(), "key A", s2, c2);
+    ADD_FAILURE() << "a bed cut short was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut short"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+  EXPECT_FALSE(scenario::load_bed(file.string(), "key A", s2, c2)) << "no file: no bed";
 }
 
 // A loose bed: the cohesive powder (four times the scaled surface energy gamma_0, 1.36 J/m^2 at D50 = 2 mm),

@@ -291,18 +291,55 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
       result.extrema.resize(keep);
     }
   }
-  for (const Extremum& e : result.extrema) (e.is_minimum ? result.n_minima : result.n_maxima) += 1;
+  auto count_extrema = [&result] {
+    result.n_minima = result.n_maxima = 0;
+    for (const Extremum& e : result.extrema) (e.is_minimum ? result.n_minima : result.n_maxima) += 1;
+  };
+  count_extrema();
   PDAMP_REQUIRE(result.n_minima >= 2,
                 "{} after t = {:.9g} s, zeta_1 needs 2: the signal is too short or does not oscillate",
                 count_of_minima(result.n_minima), result.start_time);
 
-  if (options.equilibrium_method == EquilibriumMethod::kGiven) {
-    PDAMP_REQUIRE(std::isfinite(options.equilibrium), "decay analysis: given equilibrium {} is not finite",
-                  options.equilibrium);
-    result.equilibrium = options.equilibrium;
-  } else {
-    result.equilibrium = fit_equilibrium(result.extrema, options.equilibrium_difference_order);
+  auto fit = [&] {
+    if (options.equilibrium_method == EquilibriumMethod::kGiven) {
+      PDAMP_REQUIRE(std::isfinite(options.equilibrium), "decay analysis: given equilibrium {} is not finite",
+                    options.equilibrium);
+      result.equilibrium = options.equilibrium;
+    } else {
+      result.equilibrium = fit_equilibrium(result.extrema, options.equilibrium_difference_order);
+    }
+  };
+  fit();
+  // The noise floor (docs/analysis.md): from the first extremum whose amplitude about x_eq falls below it (or
+  // that lies on the wrong side of x_eq) on, the extrema are noise and are left out; x_eq is fitted again to
+  // those above, which may move the floor's cut, so twice more at most. Amplitude ratios do not depend on the
+  // smoothing's gain, applied below.
+  PDAMP_REQUIRE(options.amplitude_floor_fraction >= 0.0 && options.amplitude_floor_fraction < 1.0,
+                "decay analysis: amplitude floor fraction {}, must lie in [0, 1)",
+                options.amplitude_floor_fraction);
+  std::size_t found = result.extrema.size();
+  double floor_amplitude = 0.0, floor_stop = 0.0;
+  for (int pass = 0; pass < 3 && options.amplitude_floor_fraction > 0.0; ++pass) {
+    const std::vector<Extremum>& ex = result.extrema;
+    const double x_eq = result.equilibrium;
+    const double floor = options.amplitude_floor_fraction * std::abs(ex.front().x - x_eq);
+    std::size_t above = ex.size(), minima_above = 0;
+    for (std::size_t k = 0; k < ex.size(); ++k) {
+      const double amplitude = ex[k].is_minimum ? x_eq - ex[k].x : ex[k].x - x_eq;
+      if (amplitude < floor) {
+        above = k;
+        break;
+      }
+      minima_above += ex[k].is_minimum ? 1 : 0;
+    }
+    if (above == ex.size() || minima_above < 2 || above < 3) break;
+    if (pass == 0) found = ex.size();
+    floor_amplitude = floor;
+    floor_stop = ex[above].t;
+    result.extrema.resize(above);
+    fit();
   }
+  count_extrema();
   const double x_eq = result.equilibrium;
   for (const Extremum& e : result.extrema) {
     PDAMP_REQUIRE(e.is_minimum ? e.x < x_eq : e.x > x_eq,
@@ -360,20 +397,27 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   }
   for (const Extremum& e : result.extrema)
     if (e.is_minimum) result.minima_amplitudes.push_back(x_eq - e.x);
+  if (floor_amplitude > 0.0) {
+    result.notes.push_back(fmt::format(
+        "analysis stops at t = {:.6g} s: from there the amplitudes lie below the noise floor, {} of the "
+        "first ({:.3g} m); {} of {} extrema used",
+        floor_stop, options.amplitude_floor_fraction, floor_amplitude / result.smoothing_gain, ex.size(), found));
+  }
 
   const std::vector<double>& a = result.minima_amplitudes;
+  const char* above_floor = floor_amplitude > 0.0 ? " above the noise floor" : "";
   result.zeta_1 = damping_ratio_from_decrement(log_decrement(a[0], a[1], 1));
   if (a.size() >= 3) {
     result.zeta_2 = damping_ratio_from_decrement(log_decrement(a[1], a[2], 1));
   } else {
-    result.notes.push_back(fmt::format("zeta_2: needs 3 local minima after t = {:.9g} s, found {}",
-                                       result.start_time, a.size()));
+    result.notes.push_back(fmt::format("zeta_2: needs 3 local minima after t = {:.9g} s, found {}{}",
+                                       result.start_time, a.size(), above_floor));
   }
   if (a.size() >= 6) {
     result.zeta_bar_5 = damping_ratio_from_decrement(log_decrement(a[0], a[5], 5));
   } else {
-    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {:.9g} s, found {}",
-                                       result.start_time, a.size()));
+    result.notes.push_back(fmt::format("zeta_bar_5: needs 6 local minima after t = {:.9g} s, found {}{}",
+                                       result.start_time, a.size(), above_floor));
   }
 
   // One damping ratio per full cycle, on the minima side and on the maxima side.

@@ -320,14 +320,17 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
     for (std::size_t k = 0; k < x.size(); ++k) x[k] = result.monitor_displacement[k][component];
     io::JsonObject damping;
     double zeta_1 = NAN, zeta_2 = NAN, zeta_bar_5 = NAN, frequency = NAN;
+    std::vector<std::string> notes;  // why a value is NaN, where the analysis stopped
     try {
       analysis::DecayOptions decay;
       decay.start_time = config.analysis_from;
       const analysis::DampingResult d = analysis::analyse_decay(result.time, x, decay);
       io::add_damping_json(damping, d);
       zeta_1 = d.zeta_1, zeta_2 = d.zeta_2, zeta_bar_5 = d.zeta_bar_5, frequency = d.frequency_hz;
+      notes = d.notes;
     } catch (const Error& e) {
-      damping.set("notes", std::vector<std::string>{fmt::format("no damping analysis: {}", e.what())});
+      notes = {fmt::format("no damping analysis: {}", e.what())};
+      damping.set("notes", notes);
     }
     summary.set("zeta_1", zeta_1)
         .set("zeta_2", zeta_2)
@@ -337,6 +340,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
     if (!options.quiet) {
       fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n",
                  zeta_1, zeta_2, zeta_bar_5, frequency);
+      for (const std::string& note : notes) fmt::print("pdamp run: analysis note: {}\n", note);
       fmt::print(
           "pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
           result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());

@@ -4,6 +4,7 @@
 // signals.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -71,7 +72,11 @@ TEST(DecayAnalysis, RecoversViscousDampingRatioFrequencyAndEquilibrium) {
     for (int draw = 0; draw < 4; ++draw) {
       const double p = phase(random);
       const Series s = viscous_decay(zeta, p, 8.0 / kNaturalHz);
-      const DampingResult r = analyse_decay(s.t, s.x);
+      // An exact signal, with no noise: every extremum counts, however small (at zeta 0.3 the last are
+      // 1e-6 of the first).
+      DecayOptions exact;
+      exact.amplitude_floor_fraction = 0.0;
+      const DampingResult r = analyse_decay(s.t, s.x, exact);
       SCOPED_TRACE(testing::Message() << "zeta " << zeta << ", phase " << p);
       ASSERT_GE(r.n_minima, 6u);
       EXPECT_TRUE(r.notes.empty());
@@ -164,6 +169,44 @@ TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
   EXPECT_NEAR(r.zeta_2, zeta, 1e-3);
   EXPECT_NEAR(r.zeta_bar_5, zeta, 2e-4);
   EXPECT_NEAR(r.frequency_hz, damped_hz(zeta), 1e-3 * damped_hz(zeta));
+}
+
+// A decay that sinks into noise (white noise of 1e-5 of the first amplitude, as a damper's tip carries the
+// powder's jitter): the per-cycle table and the frequency stop at the noise floor, 3e-3 of the first amplitude,
+// and a note says where; above it every cycle has the decay's ratio. Without the floor the last cycles, at
+// noise-level amplitudes, scatter far from it (so the test can fail).
+TEST(DecayAnalysis, StopsAtTheNoiseFloorAndSaysSo) {
+  const double zeta = 0.15;
+  Series s = viscous_decay(zeta, 0.3, 12.0 / kNaturalHz);
+  std::mt19937 random(11);
+  std::normal_distribution<double> noise(0.0, 1e-5 * kAmplitude);
+  for (double& x : s.x) x += noise(random);
+  auto worst_cycle = [zeta](const DampingResult& r) {
+    double worst = 0.0;
+    for (const CycleDamping& c : r.zeta_of_amplitude) worst = std::max(worst, std::abs(c.zeta - zeta));
+    return worst;
+  };
+  const DampingResult r = analyse_decay(s.t, s.x);
+  // The tail of pure noise also has extrema on one side of any level: that rule stops the analysis first.
+  const auto floor_note = std::find_if(r.notes.begin(), r.notes.end(), [](const std::string& note) {
+    return note.find("lie below the noise floor") != std::string::npos;
+  });
+  ASSERT_NE(floor_note, r.notes.end());
+  EXPECT_NE(floor_note->find("noise floor, 0.003 of the first"), std::string::npos) << *floor_note;
+  const double first = std::abs(r.extrema.front().x - r.equilibrium);
+  for (const CycleDamping& c : r.zeta_of_amplitude) EXPECT_GE(c.amplitude, 3e-3 * first);
+  EXPECT_EQ(r.zeta_of_amplitude.size(), r.extrema.size() - 2);
+  EXPECT_LT(std::abs(r.extrema.back().x - r.equilibrium), 0.02 * first) << "the decay's own extrema are kept";
+  EXPECT_LT(worst_cycle(r), 0.01);
+  EXPECT_NEAR(r.frequency_hz, damped_hz(zeta), 1e-3 * damped_hz(zeta));
+  EXPECT_NEAR(r.zeta_bar_5, zeta, 1e-3);
+  DecayOptions no_floor;
+  no_floor.amplitude_floor_fraction = 0.0;
+  const DampingResult all = analyse_decay(s.t, s.x, no_floor);
+  EXPECT_GT(all.zeta_of_amplitude.size(), r.zeta_of_amplitude.size());
+  EXPECT_GT(worst_cycle(all), 0.05);
+  std::printf("noise floor: %zu of %zu extrema kept; worst per-cycle error %.2g (without the floor %.2g)\n",
+              r.extrema.size(), all.extrema.size(), worst_cycle(r), worst_cycle(all));
 }
 
 // The free decay of the FEM beam carries its second bending mode (6.27 times the fundamental) at 2 % of the

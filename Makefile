@@ -20,7 +20,7 @@ build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
 run: build
-	@$(BUILD_DIR)/pdamp run $(DEMO) --out $(DEMO_OUT)
+	@$(BUILD_DIR)/pdamp run $(DEMO) --out $(DEMO_OUT) --force
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 1500

@@ -401,7 +401,8 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     result.notes.push_back(fmt::format(
         "analysis stops at t = {:.6g} s: from there the amplitudes lie below the noise floor, {} of the "
         "first ({:.3g} m); {} of {} extrema used",
-        floor_stop, options.amplitude_floor_fraction, floor_amplitude / result.smoothing_gain, ex.size(), found));
+        floor_stop, options.amplitude_floor_fraction, floor_amplitude / result.smoothing_gain, ex.size(),
+        found));
   }
 
   const std::vector<double>& a = result.minima_amplitudes;

@@ -27,9 +27,9 @@ struct DecayOptions {
   double reversal_fraction = 0.1;
   /// Absolute noise floor of reversals, as a fraction of the peak-to-peak range of x after start_time.
   double noise_floor_fraction = 1e-6;
-  /// Amplitudes (about x_eq) below this fraction of the first extremum's are noise (docs/analysis.md, step 4):
-  /// the analysis stops before the first extremum below it, x_eq is fitted to the extrema before, and a note
-  /// says where; a ratio that needs more minima than lie above it is NaN, with its note. 0: no floor.
+  /// Amplitudes (about x_eq) below this fraction of the first extremum's are noise (docs/analysis.md, step
+  /// 4): the analysis stops before the first extremum below it, x_eq is fitted to the extrema before, and a
+  /// note says where; a ratio that needs more minima than lie above it is NaN, with its note. 0: no floor.
   double amplitude_floor_fraction = 3e-3;
   /// analyse_decay smooths the signal before it looks for extrema: two centred moving averages, each over
   /// this fraction of the period (estimated from the raw extrema); 0: no smoothing. find_extrema does not.

@@ -183,6 +183,19 @@ int prepare(const PrepareOptions& o) {
       o.out_file.empty()
           ? fs::path("results") / (fs::path(o.case_file).stem().string() + (layout.folder ? "" : ".csv"))
           : fs::path(o.out_file);
+  // The target is checked before anything runs: a preparation of half an hour must not fail on its rename.
+  if (layout.folder && fs::exists(layout.out) && !fs::is_directory(layout.out)) {
+    throw Error(
+        fmt::format("--out {}: a file of that name exists; a list of targets writes a folder of packing "
+                    "files",
+                    layout.out.string()));
+  }
+  if (!layout.folder && fs::is_directory(layout.out)) {
+    throw Error(
+        fmt::format("--out {}: a folder; a single target writes one packing file: give its name, e.g. "
+                    "--out {}",
+                    layout.out.string(), (layout.out / "packing.csv").string()));
+  }
   if (layout.folder) {
     fs::create_directories(layout.out);
     layout.summary = layout.out / "summary.json";

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <regex>
 
 #include "analysis/damping.hpp"
 #include "app/commands.hpp"
@@ -36,7 +37,46 @@ struct RunOptions {
   int threads = 0;
   bool quiet = false;
   bool plot = true;
+  bool force = false;
 };
+
+/// Whether a file in a run folder is one pdamp run writes (docs/workflow.md, "The output folder"): its
+/// tables, record, plots and ParaView files. `--force` removes these and nothing else.
+bool written_by_a_run(const std::string& name) {
+  static const std::regex pattern(
+      R"((summary\.json|config\.resolved\.yaml|(monitor|energy|coupling|trajectories|powder_column)\.csv|)"
+      R"((decay|energy)\.png|(particles|mesh|damper)\.pvd|(particles|mesh)_[0-9]+\.vtu))");
+  return std::regex_match(name, pattern);
+}
+
+/// The output folder before a run (docs/workflow.md, "The output folder"): a file of that name is a usage
+/// error; a folder holding an earlier run (its summary.json or config.resolved.yaml) is refused unless
+/// `force`, which removes that run's files (written_by_a_run) and keeps everything else.
+void claim_out_folder(const std::filesystem::path& out_dir, bool force, bool quiet) {
+  namespace fs = std::filesystem;
+  if (fs::exists(out_dir) && !fs::is_directory(out_dir))
+    throw Error(
+        fmt::format("--out {}: a file of that name exists; the output is a folder", out_dir.string()));
+  if (!fs::is_directory(out_dir)) return;
+  const bool holds_run = fs::exists(out_dir / "summary.json") || fs::exists(out_dir / "config.resolved.yaml");
+  if (!holds_run) return;
+  if (!force) {
+    throw Error(
+        fmt::format("--out {}: holds an earlier run (summary.json, config.resolved.yaml); give another "
+                    "folder, or --force "
+                    "to remove that run's files first (pdamp's outputs only; other files stay)",
+                    out_dir.string()));
+  }
+  std::size_t removed = 0;
+  for (const fs::directory_entry& entry : fs::directory_iterator(out_dir)) {
+    if (entry.is_regular_file() && written_by_a_run(entry.path().filename().string())) {
+      fs::remove(entry.path());
+      ++removed;
+    }
+  }
+  if (!quiet)
+    fmt::print("pdamp run: --force: removed {} files of the earlier run in {}\n", removed, out_dir.string());
+}
 
 io::JsonObject ledger_json(const dem::EnergyLedger& e) {
   io::JsonObject j;
@@ -369,6 +409,8 @@ int run_case(const RunOptions& options) {
   std::filesystem::path out_dir = options.out_dir;
   if (out_dir.empty())
     out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
+  if (kind == "dem" || kind == "structure" || kind == "damper")
+    claim_out_folder(out_dir, options.force, options.quiet);
   if (kind == "dem") return run_dem(root, options, out_dir);
   if (kind == "structure") return run_structure(root, options, out_dir);
   if (kind == "damper") return run_damper(root, options, out_dir);
@@ -464,6 +506,8 @@ void add_run_command(CLI::App& app, Action& action) {
       ->check(CLI::Range(1, 1024));
   run->add_flag("--quiet", options->quiet, "No progress line or closing message");
   run->add_flag("!--no-plot", options->plot, "Do not render PNG plots");
+  run->add_flag("--force", options->force,
+                "Replace an earlier run in the output folder (removes its files, keeps any others)");
   run->callback([options, &action] { action = [options] { return run_case(*options); }; });
 }
 

@@ -209,8 +209,8 @@ void DemSystem::restore_contact_state(const ContactState& state) {
     const auto end = pairs_.partners.begin() + pairs_.offsets[a + 1];
     const auto found = std::lower_bound(begin, end, b);
     PDAMP_REQUIRE(found != end && *found == b,
-                  "restore_contact_state: the active pair {} - {} is not in the neighbour list", saved.id_lower,
-                  saved.id_upper);
+                  "restore_contact_state: the active pair {} - {} is not in the neighbour list",
+                  saved.id_lower, saved.id_upper);
     const std::uint32_t e = pair_eval_[static_cast<std::size_t>(found - pairs_.partners.begin())];
     pair_history_.set(e, swapped ? mirrored(saved.history) : saved.history);
     if (rolling) pair_history_.set_rolling(e, swapped ? mirrored(saved.rolling) : saved.rolling);

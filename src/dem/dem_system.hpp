@@ -124,9 +124,9 @@ class DemSystem {
   /// tangential spring carries over (re-capped at the new friction by its next evaluation), adhesion switched
   /// off leaves engaged pairs without attraction, rolling resistance switched on starts from zero.
   void set_contact_law(const ContactLaw& law);
-  /// Replaces the contact stiffnesses k_N and k_T and the time step from the next step on (a preparation whose
-  /// deposition uses another stiffness than its compression, docs/prepare.md). Every stored tangential gap
-  /// and rolling angle is scaled by k_T,old / k_T,new, so that each spring keeps the force or moment it
+  /// Replaces the contact stiffnesses k_N and k_T and the time step from the next step on (a preparation
+  /// whose deposition uses another stiffness than its compression, docs/prepare.md). Every stored tangential
+  /// gap and rolling angle is scaled by k_T,old / k_T,new, so that each spring keeps the force or moment it
   /// carries; the normal forces follow the new k_N at the current overlaps. The dashpots are resized (a list
   /// rebuild, histories kept), the forces at the current state recomputed (histories not advanced, nothing
   /// booked) and the ledger's initial total takes the jump of the stored energy, as for set_contact_law. The

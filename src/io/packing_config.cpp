@@ -177,9 +177,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   p.params.law.rolling_friction = prep.number("rolling_friction", p.powder_rolling_friction, at_least(0.0));
   // Read only when given, so that the resolved tree (and the packing cache's key) of a case without it stays
   // as it was.
-  const double deposition_stiffness = prep.has("stiffness")
-                                          ? prep.number("stiffness", greater_than(0.0))
-                                          : p.params.law.normal_stiffness;
+  const double deposition_stiffness =
+      prep.has("stiffness") ? prep.number("stiffness", greater_than(0.0)) : p.params.law.normal_stiffness;
   if (deposition_stiffness != p.params.law.normal_stiffness) {
     p.deposition_stiffness = deposition_stiffness;
     const dem::ContactLaw law = p.deposition_law();
@@ -247,8 +246,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   // The settle protocol's bed holds the densest target's particles in the cavity plus the headroom.
   const double bed_volume = p.method == scenario::PackingMethod::fill
                                 ? p.packing_density * box_volume
-                                : (std::isnan(p.bed_target) ? p.targets.back() : p.bed_target) *
-                                      box_volume * (1.0 + p.headroom / p.cavity_size.z);
+                                : (std::isnan(p.bed_target) ? p.targets.back() : p.bed_target) * box_volume *
+                                      (1.0 + p.headroom / p.cavity_size.z);
   const std::size_t n_particles = scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size();
   const double pitch = 2.0 * r_max;
   const double per_layer = std::floor(p.cavity_size.x / pitch) * std::floor(p.cavity_size.y / pitch);

@@ -76,8 +76,8 @@ std::string deposition_key(const PackingParams& p) {
       p.deposition == DepositionMethod::rain ? "rain" : "grid", p.seed, d.d50, d.sigma, d.r_min, d.r_max,
       p.params.density, p.cavity_size.x, p.cavity_size.y, p.cavity_size.z, bed_target, headroom,
       law.normal_stiffness, law.tangential_stiffness, law.damping_factor, law.friction, law.surface_energy,
-      law.adhesion_distance, law.rolling_friction, dt, p.params.skin, p.gravity, p.wall_friction, p.rain_speed,
-      p.drop_height, p.random_velocity, p.kinetic_energy_ratio, p.force_balance, p.max_time);
+      law.adhesion_distance, law.rolling_friction, dt, p.params.skin, p.gravity, p.wall_friction,
+      p.rain_speed, p.drop_height, p.random_velocity, p.kinetic_energy_ratio, p.force_balance, p.max_time);
 }
 
 std::string bed_file_name(const std::string& key) {

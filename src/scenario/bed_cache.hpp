@@ -1,10 +1,10 @@
 #pragma once
-// The deposited bed of a preparation saved to a file and read back (docs/prepare.md, "The bed cache"): a study
-// whose variants differ only after the deposition (the powder's stiffness under a fixed deposition stiffness)
-// deposits the bed once. The file holds the particles in the engine's order with every array as stored, and
-// the contact state keyed by ids (dem::ContactState), in the machine's binary layout: a cache, not an
-// exchange format. It is found by the key of the deposition's inputs (deposition_key), whose text the file
-// also holds, so that a stale or colliding file is never read as the bed asked for.
+// The deposited bed of a preparation saved to a file and read back (docs/prepare.md, "The bed cache"): a
+// study whose variants differ only after the deposition (the powder's stiffness under a fixed deposition
+// stiffness) deposits the bed once. The file holds the particles in the engine's order with every array as
+// stored, and the contact state keyed by ids (dem::ContactState), in the machine's binary layout: a cache,
+// not an exchange format. It is found by the key of the deposition's inputs (deposition_key), whose text the
+// file also holds, so that a stale or colliding file is never read as the bed asked for.
 #include <string>
 
 #include "dem/dem_system.hpp"

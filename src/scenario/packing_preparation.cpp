@@ -716,8 +716,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const double bed_target = std::isnan(p.bed_target) ? targets.back() : p.bed_target;
   PDAMP_REQUIRE(bed_target >= targets.back() && bed_target < 1.0,
                 "packing: bed_target {} must lie in [{}, 1), the densest target", bed_target, targets.back());
-  const std::vector<double> radii =
-      radii_for_volume(dist, p.seed, bed_target * area * (size.z + headroom));
+  const std::vector<double> radii = radii_for_volume(dist, p.seed, bed_target * area * (size.z + headroom));
   double particle_volume = 0.0;
   for (double r : radii) particle_volume += sphere_volume(r);
   const LayerGrid grid = layer_grid(p);
@@ -853,8 +852,8 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
                 approach, z_end);
   // From here on the powder's stiffness and dt (the deposition's may differ).
   system.set_stiffness(p.params.law.normal_stiffness, p.params.law.tangential_stiffness, p.params.dt);
-  system.set_wall_motion(kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end,
-                                                    p.compression_speed, 0.0));
+  system.set_wall_motion(
+      kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end, p.compression_speed, 0.0));
   system.set_contact_law(p.compression_law());
   if (!p.compression_gravity) system.set_gravity(Vec3{});
   const double t_end = system.walls()[kPlate].motion.times.back();

@@ -112,8 +112,8 @@ struct PackingParams {
   /// NaN.
   /// The deposition's k_N and dt (docs/prepare.md, "The deposition's stiffness"): NaN and 0 deposit with
   /// params.law's stiffness and params.dt. The compression, the closing and every rest switch to params.law's
-  /// k_N and k_T and to params.dt (DemSystem::set_stiffness), so that the packings' overlaps are the powder's.
-  /// A deposition at a fixed stiffness gives every powder stiffness the same loose bed.
+  /// k_N and k_T and to params.dt (DemSystem::set_stiffness), so that the packings' overlaps are the
+  /// powder's. A deposition at a fixed stiffness gives every powder stiffness the same loose bed.
   double deposition_stiffness = NAN;  ///< [N/m]
   double deposition_dt = 0.0;         ///< [s]
   /// The density the bed's powder is counted for (Phi x cross-section x (L + headroom)); NaN: the densest

@@ -172,9 +172,9 @@ TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
 }
 
 // A decay that sinks into noise (white noise of 1e-5 of the first amplitude, as a damper's tip carries the
-// powder's jitter): the per-cycle table and the frequency stop at the noise floor, 3e-3 of the first amplitude,
-// and a note says where; above it every cycle has the decay's ratio. Without the floor the last cycles, at
-// noise-level amplitudes, scatter far from it (so the test can fail).
+// powder's jitter): the per-cycle table and the frequency stop at the noise floor, 3e-3 of the first
+// amplitude, and a note says where; above it every cycle has the decay's ratio. Without the floor the last
+// cycles, at noise-level amplitudes, scatter far from it (so the test can fail).
 TEST(DecayAnalysis, StopsAtTheNoiseFloorAndSaysSo) {
   const double zeta = 0.15;
   Series s = viscous_decay(zeta, 0.3, 12.0 / kNaturalHz);

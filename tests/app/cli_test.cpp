@@ -152,6 +152,40 @@ TEST_F(Cli, RunWritesCompleteOutputFolderWithClosingLedger) {
   EXPECT_EQ(n_datasets, n_vtu) << pvd.out;
 }
 
+// A folder that holds a run is not run into again by accident (issue 13, item 1): a second run is refused
+// naming --force, and writes nothing; with --force the first run's files go (its extra snapshots and
+// trajectories.csv too) and files that are not pdamp's stay. A file given as --out is a usage error.
+TEST_F(Cli, AFolderHoldingARunIsRefusedUnlessForcedAndForceRemovesOnlyPdampsFiles) {
+  ASSERT_EQ(pdamp("run good.yaml --out out --quiet --no-plot").exit_code, 0);
+  const fs::path out = dir_ / "out";
+  write("out/notes.txt", "mine");
+  write("out/particles_99999.vtu", "a snapshot of the first run that the second does not write");
+  const std::string summary_before = read_file(out / "summary.json");
+
+  const CommandResult again = pdamp("run good.yaml --out out --quiet --no-plot");
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("--out out: holds an earlier run"), std::string::npos) << again.err;
+  EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+  EXPECT_EQ(read_file(out / "summary.json"), summary_before) << "a refused run writes nothing";
+
+  std::string no_trace = kGoodCase;
+  no_trace.erase(no_trace.find("  trace: [0, 7]\n"));
+  write("no_trace.yaml", no_trace);
+  const CommandResult forced = pdamp("run no_trace.yaml --out out --force --no-plot");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_NE(forced.out.find("--force: removed"), std::string::npos) << forced.out;
+  EXPECT_FALSE(fs::exists(out / "particles_99999.vtu"));
+  EXPECT_FALSE(fs::exists(out / "trajectories.csv")) << "the first run's trace must not stay";
+  EXPECT_TRUE(fs::exists(out / "summary.json"));
+  EXPECT_EQ(read_file(out / "notes.txt"), "mine");
+
+  write("a_file", "x");
+  const CommandResult file = pdamp("run good.yaml --out a_file --quiet");
+  EXPECT_EQ(file.exit_code, 2);
+  EXPECT_NE(file.err.find("--out a_file: a file of that name exists"), std::string::npos) << file.err;
+  EXPECT_EQ(file.err.find("internal error"), std::string::npos) << file.err;
+}
+
 TEST_F(Cli, BadCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
   const CommandResult r = pdamp("run bad.yaml --out out --quiet");
   EXPECT_EQ(r.exit_code, 2);

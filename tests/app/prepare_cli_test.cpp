@@ -117,6 +117,27 @@ TEST_F(PrepareCli, MalformedCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "results"));
 }
 
+// The target is checked before the preparation runs (issue 13, item 7): a folder given for one target's
+// file, or a file given for a list's folder, is a usage error, and nothing is written.
+TEST_F(PrepareCli, AnOutOfTheWrongKindIsRefusedBeforeTheRun) {
+  std::ofstream(dir_ / "small.yaml") << kSmallCase;
+  fs::create_directories(dir_ / "existing");
+  const CommandResult folder = pdamp("prepare small.yaml --out existing --quiet");
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_NE(folder.err.find("--out existing: a folder; a single target writes one packing file"),
+            std::string::npos)
+      << folder.err;
+  EXPECT_TRUE(fs::is_empty(dir_ / "existing"));
+  EXPECT_FALSE(fs::exists(dir_ / "existing.summary.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "existing.resolved.yaml"));
+
+  std::ofstream(dir_ / "list.yaml") << with_density("[0.57, 0.58]");
+  std::ofstream(dir_ / "a_file") << "x";
+  const CommandResult file = pdamp("prepare list.yaml --out a_file --quiet");
+  EXPECT_EQ(file.exit_code, 2);
+  EXPECT_NE(file.err.find("--out a_file: a file of that name exists"), std::string::npos) << file.err;
+}
+
 TEST_F(PrepareCli, CheckPrintsThePlanWithoutRunning) {
   std::ofstream(dir_ / "small.yaml") << kSmallCase;
   const CommandResult r = pdamp("prepare small.yaml --check");

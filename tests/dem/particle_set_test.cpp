@@ -146,8 +146,9 @@ TEST(ParticleSet, GravitySwitchedOffAndOnKeepsTheLedgerClosed) {
 // stiffness and compresses with another): every tangential spring keeps its force, so its energy falls with
 // k_T,old / k_T,new; the normal springs keep their overlaps, so theirs grows with k_N,new / k_N,old; the
 // ledger's closure is unchanged by the switch. Resting under the stiffer law, the bed's overlaps shrink with
-// k_N (linear springs under the same weight) and the floor still carries that weight. The bed must be at rest:
-// a contact sliding under its dashpot's force is re-capped by the next evaluation, whatever the switch did.
+// k_N (linear springs under the same weight) and the floor still carries that weight. The bed must be at
+// rest: a contact sliding under its dashpot's force is re-capped by the next evaluation, whatever the switch
+// did.
 TEST(ParticleSet, StiffnessSwitchKeepsEachSpringsForceAndTheLedgerClosed) {
   DemSystem bed = settled_bed(make_law(0.4, 0.4), 100000);
   const ContactLaw law = bed.params().law;

@@ -391,10 +391,11 @@ TEST(PackingPreparation, DepositionAtItsOwnStiffnessGivesAStifferPowderTheSameBe
   Recorder other_recorder;
   EXPECT_FALSE(scenario::prepare_packings(stiff, other_recorder).bed_from_cache);
   std::filesystem::remove_all(cache);
-  std::printf("4 k_N: largest overlap %.4g m against %.4g m, plate pressure %.4g Pa against %.4g Pa, "
-              "coordination %.3f against %.3f\n",
-              h.max_overlap_pair, s.max_overlap_pair, h.top_pressure, s.top_pressure, h.mean_coordination,
-              s.mean_coordination);
+  std::printf(
+      "4 k_N: largest overlap %.4g m against %.4g m, plate pressure %.4g Pa against %.4g Pa, "
+      "coordination %.3f against %.3f\n",
+      h.max_overlap_pair, s.max_overlap_pair, h.top_pressure, s.top_pressure, h.mean_coordination,
+      s.mean_coordination);
 }
 
 // A saved bed reads back as written; a file with another key is not read; a file cut short is an error.

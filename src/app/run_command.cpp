@@ -44,7 +44,7 @@ struct RunOptions {
 /// tables, record, plots and ParaView files. `--force` removes these and nothing else.
 bool written_by_a_run(const std::string& name) {
   static const std::regex pattern(
-      R"((summary\.json|config\.resolved\.yaml|(monitor|energy|coupling|trajectories|powder_column)\.csv|)"
+      R"((summary\.json|config\.resolved\.yaml|(monitor|energy|coupling|trajectories|walls|powder_column)\.csv|)"
       R"((decay|energy)\.png|(particles|mesh|damper)\.pvd|(particles|mesh)_[0-9]+\.vtu))");
   return std::regex_match(name, pattern);
 }

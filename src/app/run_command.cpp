@@ -499,7 +499,9 @@ int modes(const std::string& file, int count, int threads) {
 void add_run_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run =
-      app.add_subcommand("run", "Run a case: powder only (kind: dem) or structure only (kind: structure)");
+      app.add_subcommand("run",
+                         "Run a case: powder only (kind: dem), structure only (kind: structure) or "
+                         "the coupled damper (kind: damper)");
   run->add_option("case", options->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")

@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <unordered_map>
 
 #include "dem/contact_law.hpp"
 #include "dem/neighbour_search.hpp"
@@ -213,6 +215,7 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
     }
   }
   std::vector<dem::ParticleInit> out;
+  std::unordered_map<std::uint64_t, int> id_line;  // where each id was first seen
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty() || line[0] == '#') continue;
@@ -231,6 +234,9 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
       if (used == 0 || used != cell.size()) {
         throw Error(fmt::format("{}:{}: '{}' is not a number", file, line_number, cell));
       }
+      if (!std::isfinite(value)) {
+        throw Error(fmt::format("{}:{}: '{}' is not a finite number", file, line_number, cell));
+      }
       values.push_back(value);
     }
     if (values.size() != column.size()) {
@@ -242,7 +248,15 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
       return it == column.end() ? fallback : values[it->second];
     };
     dem::ParticleInit p;
-    p.id = static_cast<std::uint64_t>(get("id", static_cast<double>(out.size())));
+    const double id = get("id", static_cast<double>(out.size()));
+    if (!(id >= 0.0 && id == std::floor(id) && id < 9.0e15)) {
+      throw Error(fmt::format("{}:{}: id {}, must be a whole number >= 0", file, line_number, id));
+    }
+    p.id = static_cast<std::uint64_t>(id);
+    if (const auto [seen, fresh] = id_line.emplace(p.id, line_number); !fresh) {
+      throw Error(fmt::format("{}:{}: id {} again (first on line {}); every particle needs its own id", file,
+                              line_number, p.id, seen->second));
+    }
     p.position = {get("x", 0), get("y", 0), get("z", 0)};
     p.velocity = {get("vx", 0), get("vy", 0), get("vz", 0)};
     p.angular_velocity = {get("wx", 0), get("wy", 0), get("wz", 0)};

@@ -427,6 +427,27 @@ TEST_F(ParticleCsv, NonPositiveRadiusNamesLine) {
   EXPECT_NE(message_of(path).find(path + ":3: radius 0, must be > 0"), std::string::npos) << message_of(path);
 }
 
+// A coordinate of nan or inf is refused (issue 13, item 2): std::stod reads them, a packing must not hold
+// them.
+TEST_F(ParticleCsv, NonFiniteNumberNamesLine) {
+  for (const char* bad : {"nan", "inf", "-inf", "NaN"}) {
+    const std::string path = write("nan.csv", std::string("x,y,z,r\n0,0,0,5e-4\n0,") + bad + ",0.01,5e-4\n");
+    EXPECT_NE(message_of(path).find(path + ":3: '" + bad + "' is not a finite number"), std::string::npos)
+        << message_of(path);
+  }
+}
+
+// Two particles with one id would share contact histories and trajectories (issue 13, item 10).
+TEST_F(ParticleCsv, DuplicateIdNamesBothLines) {
+  const std::string path = write("dup.csv", "id,x,y,z,r\n4,0,0,0,5e-4\n7,0.002,0,0,5e-4\n4,0,0.002,0,5e-4\n");
+  EXPECT_NE(message_of(path).find(path + ":4: id 4 again (first on line 2)"), std::string::npos)
+      << message_of(path);
+  const std::string fraction = write("frac.csv", "id,x,y,z,r\n1.5,0,0,0,5e-4\n");
+  EXPECT_NE(message_of(fraction).find(fraction + ":2: id 1.5, must be a whole number >= 0"),
+            std::string::npos)
+      << message_of(fraction);
+}
+
 TEST_F(ParticleCsv, RelativeFileResolvesAgainstCaseFolder) {
   write("pack.csv", "x,y,z,r\n0.001,0,0.001,5e-4\n0.003,0,0.001,5e-4\n");
   const std::string text = with_particle_file("pack.csv");

@@ -1,7 +1,7 @@
 # A coarse variant of beam_empty.yaml (hex8 of 2 mm, 2 mm walls) for quick checks: the hollow beam with its
 # 18 x 18 x 110 mm cavity from z = 2 mm, clamped at z = 0, loaded by 1e5 Pa on the face x = 0 (ramp 5 ms, hold
-# 1 ms, release at 6 ms), then free oscillation until 12 ms (4.7 periods of its first mode, 788 Hz: five
-# minima, so zeta_bar_5 stays null; `pdamp analyze --partial` reads it).
+# 1 ms, release at 6 ms), then free oscillation until 12 ms (4.7 periods of its first mode, 788 Hz: fewer
+# than the six minima zeta_bar_5 needs, so it stays null; `pdamp analyze --partial` reads the rest).
 kind: structure
 threads: 2
 time:

@@ -1,10 +1,16 @@
 #include "io/config_reader.hpp"
 
 #include <fmt/format.h>
+#include <yaml-cpp/eventhandler.h>
+#include <yaml-cpp/parser.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "io/json.hpp"
 
@@ -262,9 +268,72 @@ void MapReader::finish() const {
   }
 }
 
+namespace {
+
+/// Walks a YAML document's events and refuses a mapping that holds one key twice, which YAML::Load accepts,
+/// keeping the first value (issue 13, item 6). Only scalar keys are compared; lines are 1-based.
+class DuplicateKeyCheck : public YAML::EventHandler {
+ public:
+  explicit DuplicateKeyCheck(std::string file) : file_(std::move(file)) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, nullptr); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, nullptr); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                const std::string& value) override {
+    node(mark, &value);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    node(mark, nullptr);
+    frames_.push_back(Frame{false});
+  }
+  void OnSequenceEnd() override { frames_.pop_back(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    node(mark, nullptr);
+    frames_.push_back(Frame{true});
+  }
+  void OnMapEnd() override { frames_.pop_back(); }
+
+ private:
+  struct Frame {
+    bool is_map = false;
+    bool expecting_key = true;
+    std::map<std::string, int> key_line;
+  };
+  /// A node begins: in a mapping it is a key or a value, in turn.
+  void node(const YAML::Mark& mark, const std::string* scalar) {
+    if (frames_.empty() || !frames_.back().is_map) return;
+    Frame& map = frames_.back();
+    const bool is_key = map.expecting_key;
+    map.expecting_key = !map.expecting_key;
+    if (!is_key || scalar == nullptr) return;
+    const int line = mark.line + 1;
+    const auto [seen, fresh] = map.key_line.emplace(*scalar, line);
+    if (!fresh) {
+      throw Error(
+          fmt::format("{}:{}: key '{}' appears twice in one mapping (first on line {}); YAML would keep "
+                      "the first value silently",
+                      file_, line, *scalar, seen->second));
+    }
+  }
+  std::string file_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
 YAML::Node load_yaml_file(const std::string& file) {
   if (!std::filesystem::exists(file)) throw Error(fmt::format("{}: no such file", file));
   try {
+    {
+      std::ifstream in(file);
+      YAML::Parser parser(in);
+      DuplicateKeyCheck check(file);
+      while (parser.HandleNextDocument(check)) {
+      }
+    }
     return YAML::LoadFile(file);
   } catch (const YAML::ParserException& e) {
     throw Error(

@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "dem/contact_theory.hpp"
+#include "io/config_reader.hpp"
 #include "io/dem_config.hpp"
 
 namespace {
@@ -425,6 +426,36 @@ TEST_F(ParticleCsv, ShortRowNamesLineAndCounts) {
 TEST_F(ParticleCsv, NonPositiveRadiusNamesLine) {
   const std::string path = write("r0.csv", "x,y,z,r\n0,0,0,5e-4\n0,0,0.01,0\n");
   EXPECT_NE(message_of(path).find(path + ":3: radius 0, must be > 0"), std::string::npos) << message_of(path);
+}
+
+// A key given twice in one mapping is refused with both lines (issue 13, item 6): YAML::Load would keep the
+// first value without a word. The same key in sibling mappings (walls, list entries) is no duplicate.
+TEST_F(ParticleCsv, DuplicateYamlKeyNamesBothLines) {
+  auto message = [](const std::string& path) {
+    try {
+      pdamp::io::load_yaml_file(path);
+    } catch (const pdamp::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const std::string nested =
+      write("nested.yaml", "kind: dem\ntime:\n  dt: 1e-6\n  duration: 1\n  dt: 2e-6\n");
+  EXPECT_NE(message(nested).find(nested + ":5: key 'dt' appears twice in one mapping (first on line 3)"),
+            std::string::npos)
+      << message(nested);
+  const std::string flow = write("flow.yaml", "kind: dem\npowder: {friction: 0.4, friction: 0.2}\n");
+  EXPECT_NE(message(flow).find(flow + ":2: key 'friction' appears twice"), std::string::npos)
+      << message(flow);
+  const std::string top = write("top.yaml", "kind: dem\ngravity: [0, 0, -9.81]\nkind: structure\n");
+  EXPECT_NE(message(top).find(top + ":3: key 'kind' appears twice in one mapping (first on line 1)"),
+            std::string::npos)
+      << message(top);
+  const std::string siblings =
+      write("siblings.yaml",
+            "kind: dem\nwalls:\n  - {name: a, point: [0, 0, 0]}\n  - {name: b, point: [0, 0, 1]}\n"
+            "m:\n  x: {k: 1}\n  y: {k: 2}\n");
+  EXPECT_EQ(message(siblings), "(accepted)");
 }
 
 // A coordinate of nan or inf is refused (issue 13, item 2): std::stod reads them, a packing must not hold

@@ -1,5 +1,7 @@
 #include "dem/particles.hpp"
 
+#include <cmath>
+
 #include <numbers>
 
 #include "core/error.hpp"
@@ -64,6 +66,16 @@ void ParticleStore::permute(const std::vector<Index>& order) {
   apply(id, order, ids);
   std::vector<std::uint8_t> flags;
   apply(kinematic, order, flags);
+}
+
+Index first_non_finite(const ParticleStore& particles) {
+  auto finite = [](const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+  for (Index i = 0; i < particles.size(); ++i) {
+    if (!finite(particles.position[i]) || !finite(particles.velocity[i]) ||
+        !finite(particles.angular_velocity[i]))
+      return i;
+  }
+  return particles.size();
 }
 
 }  // namespace pdamp::dem

@@ -47,4 +47,8 @@ class ParticleStore {
   std::vector<std::uint8_t> kinematic;
 };
 
+/// Index of the first particle whose position, velocity or angular velocity is not finite, or size() if
+/// every one is (a run stops there, docs/reliability.md).
+Index first_non_finite(const ParticleStore& particles);
+
 }  // namespace pdamp::dem

@@ -1,8 +1,13 @@
 #include "scenario/damper_case.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <vector>
 
+#include "core/error.hpp"
 #include "scenario/dem_case.hpp"
 
 namespace pdamp::scenario {
@@ -50,8 +55,26 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto t_run = Clock::now();
   Clock::duration in_output{};
+  auto last_snapshot = [&] {
+    observer.on_series(view);
+    observer.on_snapshot(view, snapshot);
+    return snapshot++;
+  };
   for (std::int64_t k = 1; k <= n_steps; ++k) {
     system.step();
+    // A state that is no longer finite stops the run within its step (docs/reliability.md).
+    stop_if_not_finite(powder.particles(), k, structure.state().time, last_snapshot);
+    for (const std::vector<double>* field : {&structure.state().displacement, &structure.state().velocity}) {
+      const auto bad = std::find_if(field->begin(), field->end(), [](double u) { return !std::isfinite(u); });
+      if (bad == field->end()) continue;
+      const int shot = last_snapshot();
+      const auto dof = static_cast<std::size_t>(bad - field->begin());
+      throw Error(fmt::format(
+          "the state is not finite at step {} (t = {:.6g} s): the structure's {} of DOF {} (node {}, "
+          "component {}) is {}; snapshot {} holds the state",
+          k, structure.state().time, field == &structure.state().displacement ? "displacement" : "velocity",
+          dof, dof / 3, "xyz"[dof % 3], *bad, shot));
+    }
     record();
     const auto t_output = Clock::now();
     observer.on_step(view);

@@ -1,10 +1,13 @@
 #include "scenario/dem_case.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numbers>
 
+#include "core/error.hpp"
 #include "dem/contact_theory.hpp"
 
 namespace pdamp::scenario {
@@ -33,6 +36,20 @@ double shortest_contact_time(const dem::ContactLaw& law, double density, double 
   return dem::head_on_impact(law.normal_stiffness, 0.5 * m, beta).contact_duration;
 }
 
+void stop_if_not_finite(const dem::ParticleStore& particles, std::int64_t step, double time,
+                        const std::function<int()>& last_snapshot) {
+  const dem::Index bad = dem::first_non_finite(particles);
+  if (bad == particles.size()) return;
+  const int snapshot = last_snapshot();
+  const Vec3 x = particles.position[bad], v = particles.velocity[bad], w = particles.angular_velocity[bad];
+  throw Error(fmt::format(
+      "the state is not finite at step {} (t = {:.6g} s): particle {} has position ({}, {}, {}) m, velocity "
+      "({}, {}, {}) m/s, angular velocity ({}, {}, {}) 1/s; snapshot {} holds the state. A time step too "
+      "long "
+      "for the contacts, or an input value far out of range, does this",
+      step, time, particles.id[bad], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, snapshot));
+}
+
 DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
@@ -56,6 +73,11 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
   auto seconds = [&]() { return std::chrono::duration<double>(clock::now() - start).count(); };
   for (std::int64_t s = 1; s <= n_steps; ++s) {
     system.step();
+    stop_if_not_finite(system.particles(), s, system.time(), [&] {
+      observer.on_series(system);
+      observer.on_snapshot(system, snapshot);
+      return snapshot++;
+    });
     if (s % series_every == 0 || s == n_steps) observer.on_series(system);
     if (s % snapshot_every == 0 || s == n_steps) observer.on_snapshot(system, snapshot++);
     if (s % 200 == 0 || s == n_steps) observer.on_progress({s, n_steps, system.time(), seconds()});

@@ -1,6 +1,7 @@
 #pragma once
 // A powder-only case: particles, plane walls and a duration, run with output at fixed intervals.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "dem/dem_system.hpp"
@@ -31,6 +32,12 @@ struct DemRunResult {
 
 /// Number of steps for a duration: round(duration / dt), at least 1.
 std::int64_t step_count(double duration, double dt);
+
+/// Stops a run whose particles' state is no longer finite (docs/reliability.md), within the step it went:
+/// `last_snapshot()` writes the state as it is and returns that snapshot's number; then an Error names the
+/// step, the time, the particle and its state. The run's summary.json says failed, with that reason.
+void stop_if_not_finite(const dem::ParticleStore& particles, std::int64_t step, double time,
+                        const std::function<int()>& last_snapshot);
 
 /// Runs the case to its end, reporting to the observer.
 DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer);

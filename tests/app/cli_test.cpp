@@ -186,6 +186,32 @@ TEST_F(Cli, AFolderHoldingARunIsRefusedUnlessForcedAndForceRemovesOnlyPdampsFile
   EXPECT_EQ(file.err.find("internal error"), std::string::npos) << file.err;
 }
 
+// A state that is no longer finite ends the run within the step (issue 13, item 2): a particle thrown at
+// 1e300 m/s overflows its wall contact's force. Exit 1, summary.json failed with the step, the time and the
+// particle, a last snapshot, and no "ok".
+TEST_F(Cli, AStateThatIsNoLongerFiniteStopsTheRunNamingStepAndParticle) {
+  write("thrown.csv", "id,x,y,z,r,vx\n0,0.001,0.003,0.003,5e-4,1e300\n1,0.004,0.003,0.003,5e-4,0\n");
+  write("thrown.yaml", R"(kind: dem
+time: {dt: 2.5e-6, duration: 2.5e-4}
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+particles: {file: thrown.csv}
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+  - {name: x_max, point: [0.006, 0, 0], normal: [-1, 0, 0]}
+output: {series_interval: 2.5e-6, snapshot_interval: 1.0e-4}
+)");
+  const CommandResult r = pdamp("run thrown.yaml --out out --quiet --no-plot");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const std::string summary = read_file(dir_ / "out" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"failed\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("the state is not finite at step 2 (t = 5e-06 s): particle 0"), std::string::npos)
+      << summary;
+  EXPECT_NE(r.err.find("the state is not finite"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "particles_00001.vtu")) << "the last state's snapshot";
+  const std::string energy = read_file(dir_ / "out" / "energy.csv");
+  EXPECT_LT(count_lines(energy), 6u) << "the series stops with the run";
+}
+
 TEST_F(Cli, BadCaseExitsTwoNamingKeyAndValueAndWritesNothing) {
   const CommandResult r = pdamp("run bad.yaml --out out --quiet");
   EXPECT_EQ(r.exit_code, 2);

@@ -39,6 +39,14 @@ Series viscous_decay(double zeta, double phase, double duration, double dt = kDt
   return s;
 }
 
+/// The series with white noise of standard deviation `sigma` [m] added, from a seeded generator.
+Series with_noise(Series s, double sigma, unsigned seed) {
+  std::mt19937 random(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (double& x : s.x) x += noise(random);
+  return s;
+}
+
 double damped_hz(double zeta) {
   return kNaturalHz * std::sqrt(1.0 - zeta * zeta);
 }
@@ -156,10 +164,7 @@ TEST(DecayAnalysis, ParabolaRefinementHandlesCoarseSampling) {
 // damping ratios within 1e-3.
 TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
   const double zeta = 0.02;
-  Series s = viscous_decay(zeta, 0.3, 8.0 / kNaturalHz);
-  std::mt19937 random(7);
-  std::normal_distribution<double> noise(0.0, 1e-3 * kAmplitude);
-  for (double& x : s.x) x += noise(random);
+  const Series s = with_noise(viscous_decay(zeta, 0.3, 8.0 / kNaturalHz), 1e-3 * kAmplitude, 7);
   DecayOptions options;
   options.vertex_half_window = 25;  // +-25 samples: +-4 % of a period
   const DampingResult r = analyse_decay(s.t, s.x, options);
@@ -177,10 +182,7 @@ TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
 // cycles, at noise-level amplitudes, scatter far from it (so the test can fail).
 TEST(DecayAnalysis, StopsAtTheNoiseFloorAndSaysSo) {
   const double zeta = 0.15;
-  Series s = viscous_decay(zeta, 0.3, 12.0 / kNaturalHz);
-  std::mt19937 random(11);
-  std::normal_distribution<double> noise(0.0, 1e-5 * kAmplitude);
-  for (double& x : s.x) x += noise(random);
+  const Series s = with_noise(viscous_decay(zeta, 0.3, 12.0 / kNaturalHz), 1e-5 * kAmplitude, 11);
   auto worst_cycle = [zeta](const DampingResult& r) {
     double worst = 0.0;
     for (const CycleDamping& c : r.zeta_of_amplitude) worst = std::max(worst, std::abs(c.zeta - zeta));

@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+
+#include "core/error.hpp"
 
 namespace pdamp::io {
 namespace {
@@ -47,12 +50,27 @@ void StructureOutput::operator()(const fem::StepView& view) {
   monitor_csv_->row({s.time, u.x, u.y, u.z});
   energy_csv_->row({s.time, s.kinetic_energy, s.strain_energy, s.external_work,
                     s.external_work - s.kinetic_energy - s.strain_energy});
-  if (s.step % snapshot_every_ == 0 || s.step == n_steps_) {
+  // A state that is no longer finite ends the run at this step, with its snapshot (docs/reliability.md).
+  std::size_t bad = s.displacement.size();
+  const char* field = "displacement";
+  for (std::size_t k = 0; k < s.displacement.size() && bad == s.displacement.size(); ++k) {
+    if (!std::isfinite(s.displacement[k])) bad = k;
+    if (!std::isfinite(s.velocity[k])) bad = k, field = "velocity";
+  }
+  const bool finite = bad == s.displacement.size();
+  if (s.step % snapshot_every_ == 0 || s.step == n_steps_ || !finite) {
     const std::string name = fmt::format("mesh_{:05d}.vtu", snapshot_++);
     write_mesh_vtu((std::filesystem::path(directory_) / name).string(), view.model.mesh(), s.displacement,
                    s.velocity);
     pvd_.add(s.time, name);
     pvd_.write();
+  }
+  if (!finite) {
+    throw Error(fmt::format(
+        "the state is not finite at step {} (t = {:.6g} s): the {} of DOF {} (node {}, component {}) is {}; "
+        "snapshot {} holds the state",
+        s.step, s.time, field, bad, bad / 3, "xyz"[bad % 3],
+        field[0] == 'd' ? s.displacement[bad] : s.velocity[bad], snapshot_ - 1));
   }
   if (progress_ && (s.step % 50 == 0 || s.step == n_steps_)) {
     progress_->update({s.step, n_steps_, s.time, now_seconds() - start_seconds_});

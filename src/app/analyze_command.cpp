@@ -25,6 +25,7 @@ struct AnalyzeOptions {
   std::string component = "ux";
   double from = analysis::kNotAvailable;
   double equilibrium = analysis::kNotAvailable;
+  double noise_floor = analysis::DecayOptions{}.amplitude_floor_fraction;
   std::string empty;
   bool partial = false;
 };
@@ -100,6 +101,7 @@ Monitor read_monitor(const std::string& file, const std::string& component, doub
 
 analysis::DampingResult analyse_monitor(const std::string& file, const AnalyzeOptions& o, const Monitor& m) {
   analysis::DecayOptions options;
+  options.amplitude_floor_fraction = o.noise_floor;
   options.start_time = m.start;
   if (std::isfinite(o.equilibrium)) {
     options.equilibrium_method = analysis::EquilibriumMethod::kGiven;
@@ -218,6 +220,11 @@ void add_analyze_commands(CLI::App& app, Action& action) {
   analyze_cmd->add_option("--equilibrium", a->equilibrium,
                           "Equilibrium position [m] (default: fitted to the decay of the extrema)");
   analyze_cmd->add_flag("--partial", a->partial, "Print null for what needs more minima instead of failing");
+  analyze_cmd
+      ->add_option("--noise-floor", a->noise_floor,
+                   "Amplitudes below this fraction of the first are noise: the analysis stops there (default "
+                   "0.003; 0: no floor; docs/analysis.md)")
+      ->check(CLI::Range(0.0, 0.999));
   analyze_cmd->callback([a, &action] { action = [a] { return analyze(*a); }; });
 
   auto m = std::make_shared<AnalyticOptions>();

@@ -133,6 +133,18 @@ TEST_F(AnalyzeCli, BadInputIsRefusedNamingTheThingAndValue) {
   }
 }
 
+// The noise floor (docs/analysis.md) is an option: a fraction in [0, 1), 0 for none.
+TEST_F(AnalyzeCli, NoiseFloorIsAnOptionInItsRange) {
+  const MergedCommand bad = run_merged("analyze " + monitor() + " --noise-floor 2");
+  EXPECT_EQ(bad.status, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--noise-floor: Value 2 not in range"), std::string::npos) << bad.output;
+  const MergedCommand none = run_merged("analyze " + monitor() + " --noise-floor 0");
+  ASSERT_EQ(none.status, 0) << none.output;
+  EXPECT_NEAR(number_after(none.output, "zeta_1"),
+              number_after(run_merged("analyze " + monitor()).output, "zeta_1"), 1e-6)
+      << "this clean decay stays above the floor";
+}
+
 TEST_F(AnalyzeCli, PartialPrintsNullForWhatNeedsMoreMinima) {
   const MergedCommand c = run_merged("analyze " + monitor() + " --from 0.0195 --partial");
   ASSERT_EQ(c.status, 0) << c.output;

@@ -333,7 +333,6 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
       minima_above += ex[k].is_minimum ? 1 : 0;
     }
     if (above == ex.size() || minima_above < 2 || above < 3) break;
-    if (pass == 0) found = ex.size();
     floor_amplitude = floor;
     floor_stop = ex[above].t;
     result.extrema.resize(above);

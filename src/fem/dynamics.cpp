@@ -34,6 +34,18 @@ void resize_state(StructureState& s, std::int32_t n) {
 Vec3 StructureState::node_displacement(std::int32_t node) const {
   return {displacement[3 * node], displacement[3 * node + 1], displacement[3 * node + 2]};
 }
+std::string StructureState::first_non_finite() const {
+  for (const std::vector<double>* field : {&displacement, &velocity}) {
+    const auto bad = std::find_if(field->begin(), field->end(), [](double u) { return !std::isfinite(u); });
+    if (bad == field->end()) continue;
+    const auto dof = static_cast<std::size_t>(bad - field->begin());
+    return fmt::format("the {} of DOF {} (node {}, component {}) is {}",
+                       field == &displacement ? "displacement" : "velocity", dof, dof / 3, "xyz"[dof % 3],
+                       *bad);
+  }
+  return {};
+}
+
 Vec3 StructureState::node_velocity(std::int32_t node) const {
   return {velocity[3 * node], velocity[3 * node + 1], velocity[3 * node + 2]};
 }

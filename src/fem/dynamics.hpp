@@ -39,6 +39,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace pdamp::fem {
@@ -86,6 +87,9 @@ struct StructureState {
 
   Vec3 node_displacement(std::int32_t node) const;
   Vec3 node_velocity(std::int32_t node) const;
+  /// Empty while every displacement and velocity is finite; else which is not: "the displacement of DOF 12
+  /// (node 4, component x) is nan" (a run stops on it, docs/reliability.md).
+  std::string first_non_finite() const;
 };
 
 /// How solve_step() and set_initial_state() read the interface force (see the header).

@@ -51,13 +51,8 @@ void StructureOutput::operator()(const fem::StepView& view) {
   energy_csv_->row({s.time, s.kinetic_energy, s.strain_energy, s.external_work,
                     s.external_work - s.kinetic_energy - s.strain_energy});
   // A state that is no longer finite ends the run at this step, with its snapshot (docs/reliability.md).
-  std::size_t bad = s.displacement.size();
-  const char* field = "displacement";
-  for (std::size_t k = 0; k < s.displacement.size() && bad == s.displacement.size(); ++k) {
-    if (!std::isfinite(s.displacement[k])) bad = k;
-    if (!std::isfinite(s.velocity[k])) bad = k, field = "velocity";
-  }
-  const bool finite = bad == s.displacement.size();
+  const std::string bad = s.first_non_finite();
+  const bool finite = bad.empty();
   if (s.step % snapshot_every_ == 0 || s.step == n_steps_ || !finite) {
     const std::string name = fmt::format("mesh_{:05d}.vtu", snapshot_++);
     write_mesh_vtu((std::filesystem::path(directory_) / name).string(), view.model.mesh(), s.displacement,
@@ -66,11 +61,9 @@ void StructureOutput::operator()(const fem::StepView& view) {
     pvd_.write();
   }
   if (!finite) {
-    throw Error(fmt::format(
-        "the state is not finite at step {} (t = {:.6g} s): the {} of DOF {} (node {}, component {}) is {}; "
-        "snapshot {} holds the state",
-        s.step, s.time, field, bad, bad / 3, "xyz"[bad % 3],
-        field[0] == 'd' ? s.displacement[bad] : s.velocity[bad], snapshot_ - 1));
+    throw Error(
+        fmt::format("the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state",
+                    s.step, s.time, bad, snapshot_ - 1));
   }
   if (progress_ && (s.step % 50 == 0 || s.step == n_steps_)) {
     progress_->update({s.step, n_steps_, s.time, now_seconds() - start_seconds_});

@@ -39,10 +39,14 @@ class Reader {
     check();
     return value;
   }
+  /// A column as save_bed writes it (its length, then its entries); `expected` checks the length unless it is
+  /// kAnyLength.
+  static constexpr std::uint64_t kAnyLength = ~std::uint64_t{0};
   template <class T>
-  std::vector<T> get_vector(std::uint64_t expected) {
+  std::vector<T> get_vector(std::uint64_t expected = kAnyLength) {
     const auto n = get<std::uint64_t>();
-    PDAMP_REQUIRE(n == expected, "{}: a column of {} entries where {} were expected", path_, n, expected);
+    PDAMP_REQUIRE(expected == kAnyLength || n == expected,
+                  "{}: a column of {} entries where {} were expected", path_, n, expected);
     std::vector<T> v(n);
     in_.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     check();
@@ -146,16 +150,8 @@ bool load_bed(const std::string& path, const std::string& key, dem::ParticleStor
   dem::ContactState c;
   c.time = r.get<double>();
   c.step_count = r.get<std::int64_t>();
-  const auto n_pairs = r.get<std::uint64_t>();
-  c.pairs.resize(n_pairs);
-  in.read(reinterpret_cast<char*>(c.pairs.data()),
-          static_cast<std::streamsize>(n_pairs * sizeof(dem::ContactState::Pair)));
-  PDAMP_REQUIRE(in.good(), "{}: the saved bed is cut short", path);
-  const auto n_walls = r.get<std::uint64_t>();
-  c.walls.resize(n_walls);
-  in.read(reinterpret_cast<char*>(c.walls.data()),
-          static_cast<std::streamsize>(n_walls * sizeof(dem::ContactState::Wall)));
-  PDAMP_REQUIRE(in.good(), "{}: the saved bed is cut short", path);
+  c.pairs = r.get_vector<dem::ContactState::Pair>();
+  c.walls = r.get_vector<dem::ContactState::Wall>();
   c.bodies = r.get_vector<dem::ContactState::Body>(n);
   particles = std::move(s);
   state = std::move(c);

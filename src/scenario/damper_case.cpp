@@ -64,16 +64,12 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
     system.step();
     // A state that is no longer finite stops the run within its step (docs/reliability.md).
     stop_if_not_finite(powder.particles(), k, structure.state().time, last_snapshot);
-    for (const std::vector<double>* field : {&structure.state().displacement, &structure.state().velocity}) {
-      const auto bad = std::find_if(field->begin(), field->end(), [](double u) { return !std::isfinite(u); });
-      if (bad == field->end()) continue;
+    if (const std::string bad = structure.state().first_non_finite(); !bad.empty()) {
       const int shot = last_snapshot();
-      const auto dof = static_cast<std::size_t>(bad - field->begin());
-      throw Error(fmt::format(
-          "the state is not finite at step {} (t = {:.6g} s): the structure's {} of DOF {} (node {}, "
-          "component {}) is {}; snapshot {} holds the state",
-          k, structure.state().time, field == &structure.state().displacement ? "displacement" : "velocity",
-          dof, dof / 3, "xyz"[dof % 3], *bad, shot));
+      throw Error(
+          fmt::format("the state is not finite at step {} (t = {:.6g} s): the structure's {}; snapshot {} "
+                      "holds the state",
+                      k, structure.state().time, bad.substr(4), shot));
     }
     record();
     const auto t_output = Clock::now();

@@ -66,6 +66,7 @@ endfunction()
 
 pdamp_module(core)
 pdamp_link(core fmt::fmt OpenMP::OpenMP_CXX)
+target_compile_definitions(pdamp_core PUBLIC PDAMP_VERSION="${PROJECT_VERSION}")
 pdamp_module(dem)
 pdamp_link(dem pdamp_core)
 pdamp_module(fem)

@@ -10,7 +10,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"pdamp: DEM-FEM simulation of particle dampers", "pdamp"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "pdamp 0.1.0");
+  app.set_version_flag("--version", "pdamp " PDAMP_VERSION);
   pdamp::app::Action action;
   pdamp::app::add_run_command(app, action);
   pdamp::app::add_check_command(app, action);

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -13,8 +14,12 @@
 #include "analysis/damping.hpp"
 #include "app/commands.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/memory.hpp"
+#include "core/run_control.hpp"
+#include "core/stop_signals.hpp"
 #include "fem/modes.hpp"
+#include "io/checkpoint_file.hpp"
 #include "io/config_reader.hpp"
 #include "io/damper_config.hpp"
 #include "io/damper_output.hpp"
@@ -34,17 +39,82 @@ namespace {
 struct RunOptions {
   std::string case_file;
   std::string out_dir;
+  std::string resume_dir;
   int threads = 0;
   bool quiet = false;
   bool plot = true;
   bool force = false;
+  std::int64_t stop_after_step = 0;  ///< fault injection: act as if SIGINT arrived after this step
 };
+
+/// The case a run reads: from its file, or from the checkpoint of a run that goes on.
+struct CaseSource {
+  YAML::Node root;
+  std::string file;  ///< as given, for messages
+  std::string dir;   ///< absolute folder that relative paths in the case are read from
+  std::string text;  ///< the file's text (kept in checkpoints)
+  io::CheckpointReader* resume = nullptr;  ///< the checkpoint to go on from, or null
+};
+
+/// The checkpoints and the stop on signals of a run in `out_dir` (docs/reliability.md, "Restart and
+/// interruption"): a checkpoint every `every` steps and on a stop, into out_dir/checkpoint.bin; going on from
+/// `source.resume` when set, once its case hash matches `hash`.
+RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHeader& header,
+                        const CaseSource& source, std::uint64_t hash, std::int64_t every,
+                        const RunOptions& options) {
+  header.case_hash = hash;
+  header.case_file = source.file;
+  header.case_dir = source.dir;
+  header.case_text = source.text;
+  RunControl control;
+  control.checkpoint_every = every;
+  const std::string path = (out_dir / io::kCheckpointName).string();
+  control.checkpoint = [path, &header](std::int64_t step, double time,
+                                       const std::function<void(ArchiveWriter&)>& body) {
+    header.step = step;
+    header.time = time;
+    io::write_checkpoint(path, header, body);
+  };
+  const std::int64_t stop_after = options.stop_after_step;
+  control.stop_requested = [stop_after](std::int64_t step) {
+    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
+    return StopSignals::requested();
+  };
+  if (source.resume) {
+    source.resume->expect_case(hash);
+    control.resume = &source.resume->archive();
+    io::CheckpointReader* reader = source.resume;
+    control.on_resumed = [reader] { reader->expect_end(); };
+    if (!options.quiet)
+      fmt::print("pdamp run: going on from {} at step {} (t = {:.6g} s)\n", path, reader->header().step,
+                 reader->header().time);
+  }
+  return control;
+}
+
+std::int64_t steps_between(double interval, double dt) {
+  return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : 0;
+}
+
+/// The numbers of the particles, for the case hash (field by field: structs have padding).
+std::uint64_t particles_hash(const std::vector<dem::ParticleInit>& particles, Fnv1a hash = {}) {
+  for (const dem::ParticleInit& p : particles) {
+    const double v[] = {p.position.x, p.position.y, p.position.z, p.velocity.x, p.velocity.y, p.velocity.z,
+                        p.angular_velocity.x, p.angular_velocity.y, p.angular_velocity.z, p.radius};
+    hash.add(&p.id, sizeof p.id).add(v, sizeof v).add(&p.kinematic, sizeof p.kinematic);
+  }
+  return hash.value();
+}
+
+std::uint64_t mesh_hash(const fem::Mesh& mesh, Fnv1a hash = {}) {
+  return hash.add(mesh.nodes).add(mesh.hexes).value();
+}
 
 /// Whether a file in a run folder is one pdamp run writes (docs/workflow.md, "The output folder"): its
 /// tables, record, plots and ParaView files. `--force` removes these and nothing else.
 bool written_by_a_run(const std::string& name) {
   static const std::regex pattern(
-      R"((summary\.json|config\.resolved\.yaml|(monitor|energy|coupling|trajectories|walls|powder_column)\.csv|)"
+      R"((summary\.json|config\.resolved\.yaml|checkpoint\.bin(\.tmp)?|(monitor|energy|coupling|trajectories|walls|powder_column)\.csv|)"
       R"((decay|energy)\.png|(particles|mesh|damper)\.pvd|(particles|mesh)_[0-9]+\.vtu))");
   return std::regex_match(name, pattern);
 }
@@ -111,7 +181,20 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
   try {
     body(summary);
     io::write_text_file(summary_path.string(), summary.dump());
+    // A finished run needs no checkpoint (docs/reliability.md): it cannot go on.
+    std::filesystem::remove(out_dir / io::kCheckpointName);
     return 0;
+  } catch (const Interrupted& e) {
+    const std::string how = e.checkpointed()
+                                ? fmt::format("pdamp run --resume {}", out_dir.string())
+                                : "the same command again (nothing was checkpointed before the first step)";
+    summary.set("status", "interrupted")
+        .set("reason", fmt::format("{}; go on with: {}", e.what(), how))
+        .set("checkpoint", e.checkpointed() ? (out_dir / io::kCheckpointName).string() : "")
+        .set("checkpoint_step", e.step());
+    io::write_text_file(summary_path.string(), summary.dump());
+    fmt::print(stderr, "\npdamp run: interrupted: {}\npdamp run: go on with: {}\n", e.what(), how);
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     summary.set("status", "failed").set("reason", e.what());
     io::write_text_file(summary_path.string(), summary.dump());
@@ -122,20 +205,24 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
 
 /// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder
 /// exists leaves summary.json with status "failed" and the reason.
-int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
-  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+int run_dem(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir) {
   io::DemCaseConfig config =
-      read_or_name_file(options.case_file, [&] { return io::read_dem_case(root, base_dir); });
+      read_or_name_file(source.file, [&] { return io::read_dem_case(source.root, source.dir); });
   const int threads = options.threads > 0 ? options.threads : config.threads;
   config.dem_case.params.n_threads = threads;
   config.resolved["threads"] = threads;
 
   io::JsonObject summary;
-  summary.set("kind", "dem").set("case", options.case_file).set("threads", threads);
+  summary.set("kind", "dem").set("case", source.file).set("threads", threads);
+  io::CheckpointHeader header;
+  header.kind = "dem";
+  const RunControl control =
+      make_control(out_dir, header, source, io::case_hash(config.resolved, particles_hash(config.dem_case.particles)),
+                   steps_between(config.checkpoint_interval, config.dem_case.params.dt), options);
   return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     io::ProgressLine progress("pdamp run", options.quiet);
     io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
-    const scenario::DemRunResult result = scenario::run_dem_case(config.dem_case, output);
+    const scenario::DemRunResult result = scenario::run_dem_case(config.dem_case, output, control);
     progress.finish();
     const double steps_per_second = result.n_steps / std::max(result.wall_seconds, 1e-9);
     summary.set("status", "ok")
@@ -143,6 +230,7 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
         .set("n_particles", result.n_particles)
         .set("n_walls", config.dem_case.walls.size())
         .set("n_steps", result.n_steps)
+        .set("resumed_from_step", result.resumed_from_step)
         .set("dt_s", config.dem_case.params.dt)
         .set("simulated_time_s", result.n_steps * config.dem_case.params.dt)
         .set("wall_s", result.wall_seconds)
@@ -151,7 +239,8 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
         .set("n_list_builds", result.n_list_builds)
         .set("peak_rss_mb", peak_rss_mb())
         .set("n_contacts", result.n_contacts)
-        .set("max_overlap_m", result.max_overlap)
+        .set("max_overlap_m", result.max_overlap_run)
+        .set("max_overlap_end_m", result.max_overlap)
         .set("energy", ledger_json(result.final_energy))
         .set("closure_relative_to_dissipated",
              result.final_energy.dissipated_total() > 0.0
@@ -173,16 +262,20 @@ int run_dem(const YAML::Node& root, const RunOptions& options, const std::filesy
 }
 
 /// A structure-only case: the empty beam excited as in docs/model.md section 5, or any mesh and loads.
-int run_structure(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
-  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+int run_structure(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir) {
   io::StructureCaseConfig config =
-      read_or_name_file(options.case_file, [&] { return io::read_structure_case(root, base_dir); });
+      read_or_name_file(source.file, [&] { return io::read_structure_case(source.root, source.dir); });
   const int threads = options.threads > 0 ? options.threads : config.threads;
   config.resolved["threads"] = threads;
   omp_set_num_threads(threads);  // the element loops use the OpenMP default team size
 
   io::JsonObject summary;
-  summary.set("kind", "structure").set("case", options.case_file).set("threads", threads);
+  summary.set("kind", "structure").set("case", source.file).set("threads", threads);
+  io::CheckpointHeader header;
+  header.kind = "structure";
+  const RunControl control =
+      make_control(out_dir, header, source, io::case_hash(config.resolved, mesh_hash(config.mesh)),
+                   steps_between(config.checkpoint_interval, config.dynamics.dt), options);
   return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     const auto t0 = std::chrono::steady_clock::now();
     const std::int32_t monitor = config.mesh.single_node(config.monitor);
@@ -193,8 +286,13 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
             ? std::max<std::int64_t>(1, std::llround(config.snapshot_interval / config.dynamics.dt))
             : n_steps;
     io::ProgressLine progress("pdamp run", options.quiet);
-    io::StructureOutput output(out_dir.string(), monitor, snapshot_every, n_steps, &progress);
-    const fem::RunSummary result = fem::run_structure(model, config.dynamics, n_steps, std::ref(output));
+    io::StructureOutput output(out_dir.string(), monitor, snapshot_every, n_steps, &progress,
+                               source.resume != nullptr);
+    if (source.resume) output.set_steps_before(source.resume->header().step);
+    const fem::OutputArchive archive{[&](ArchiveWriter& a) { output.save_output(a); },
+                                     [&](ArchiveReader& a) { output.resume_output(a); }};
+    const fem::RunSummary result =
+        fem::run_structure(model, config.dynamics, n_steps, std::ref(output), control, archive);
     progress.finish();
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const fem::SolverStatistics& st = result.statistics;
@@ -215,6 +313,7 @@ int run_structure(const YAML::Node& root, const RunOptions& options, const std::
         .set("n_free_dofs", model.n_free_dofs())
         .set("mass_kg", model.total_mass())
         .set("n_steps", n_steps)
+        .set("resumed_from_step", result.resumed_from_step)
         .set("dt_s", config.dynamics.dt)
         .set("simulated_time_s", n_steps * config.dynamics.dt)
         .set("wall_s", wall)
@@ -261,17 +360,18 @@ io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
   return j;
 }
 
-int run_damper(const YAML::Node& root, const RunOptions& options, const std::filesystem::path& out_dir) {
-  const std::string base_dir = std::filesystem::path(options.case_file).parent_path().string();
+int run_damper(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir) {
   io::DamperCaseConfig config =
-      read_or_name_file(options.case_file, [&] { return io::read_damper_case(root, base_dir); });
+      read_or_name_file(source.file, [&] { return io::read_damper_case(source.root, source.dir); });
   const int threads = options.threads > 0 ? options.threads : config.threads;
   config.damper.powder.n_threads = threads;
   config.resolved["threads"] = threads;
   omp_set_num_threads(threads);
 
   io::JsonObject summary;
-  summary.set("kind", "damper").set("case", options.case_file).set("threads", threads);
+  summary.set("kind", "damper").set("case", source.file).set("threads", threads);
+  io::CheckpointHeader header;
+  header.kind = "damper";
   const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     double packing_seconds = 0.0;
     if (config.prepare) {
@@ -289,9 +389,15 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
                    config.damper.particles.size(), config.packing_density);
     }
+    // The case hash covers the packing, known only now when it is prepared at run time.
+    const RunControl control = make_control(
+        out_dir, header, source,
+        io::case_hash(config.resolved,
+                      particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
+        steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
     io::ProgressLine progress("pdamp run", options.quiet);
-    io::DamperOutput output(out_dir.string(), &progress);
-    const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output);
+    io::DamperOutput output(out_dir.string(), &progress, source.resume != nullptr);
+    const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
     const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
     // The tip displacement at release: the monitor sample nearest to the release time.
@@ -333,6 +439,7 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
         .set("n_free_dofs", result.n_free_dofs)
         .set("structure_mass_kg", result.structure_mass)
         .set("n_steps", result.n_steps)
+        .set("resumed_from_step", result.resumed_from_step)
         .set("dt_s", config.damper.dynamics.dt)
         .set("powder_dt_s", config.damper.powder.dt)
         .set("substeps", config.damper.coupling.substeps)
@@ -403,7 +510,40 @@ int run_damper(const YAML::Node& root, const RunOptions& options, const std::fil
   return 0;
 }
 
+/// The case of `pdamp run --resume DIR`: the checkpoint's, with its folder as the output.
+int resume_case(const RunOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path dir = options.resume_dir;
+  if (!options.case_file.empty())
+    throw Error(fmt::format("--resume {}: give the folder only; the case is the checkpoint's ({} was given too)",
+                            dir.string(), options.case_file));
+  if (!options.out_dir.empty())
+    throw Error(fmt::format("--resume {}: the run goes on in its own folder; --out {} is not for a resume",
+                            dir.string(), options.out_dir));
+  if (!fs::is_directory(dir)) throw Error(fmt::format("--resume {}: no such folder", dir.string()));
+  if (!fs::exists(dir / io::kCheckpointName)) {
+    const bool finished = fs::exists(dir / "summary.json") &&
+                          io::read_text_file((dir / "summary.json").string()).find("\"status\": \"ok\"") !=
+                              std::string::npos;
+    throw Error(fmt::format("--resume {}: {}", dir.string(),
+                            finished ? "the run there finished; there is nothing to go on with"
+                                     : "no checkpoint.bin there (the run wrote none: output.checkpoint_interval "
+                                       "0 and no stop signal, or it was not a pdamp run)"));
+  }
+  io::CheckpointReader reader((dir / io::kCheckpointName).string());
+  const io::CheckpointHeader& h = reader.header();
+  CaseSource source{YAML::Load(h.case_text), h.case_file, h.case_dir, h.case_text, &reader};
+  if (h.kind == "dem") return run_dem(source, options, dir);
+  if (h.kind == "structure") return run_structure(source, options, dir);
+  if (h.kind == "damper") return run_damper(source, options, dir);
+  throw Error(fmt::format("{}: a checkpoint of kind '{}', which this version cannot run", reader.archive().source(),
+                          h.kind));
+}
+
 int run_case(const RunOptions& options) {
+  const StopSignals signals;  // SIGINT, SIGTERM: finish the step, checkpoint, summary "interrupted"
+  if (!options.resume_dir.empty()) return resume_case(options);
+  if (options.case_file.empty()) throw Error("pdamp run: give a case file, or --resume DIR");
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = io::case_kind(root, options.case_file);
   std::filesystem::path out_dir = options.out_dir;
@@ -411,9 +551,13 @@ int run_case(const RunOptions& options) {
     out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
   if (kind == "dem" || kind == "structure" || kind == "damper")
     claim_out_folder(out_dir, options.force, options.quiet);
-  if (kind == "dem") return run_dem(root, options, out_dir);
-  if (kind == "structure") return run_structure(root, options, out_dir);
-  if (kind == "damper") return run_damper(root, options, out_dir);
+  const CaseSource source{
+      root, options.case_file,
+      std::filesystem::absolute(std::filesystem::path(options.case_file)).parent_path().string(),
+      io::read_text_file(options.case_file), nullptr};
+  if (kind == "dem") return run_dem(source, options, out_dir);
+  if (kind == "structure") return run_structure(source, options, out_dir);
+  if (kind == "damper") return run_damper(source, options, out_dir);
   if (kind == "packing")
     throw Error(fmt::format("{}: a packing case; prepare it with pdamp prepare {} --out packing.csv",
                             options.case_file, options.case_file));
@@ -502,7 +646,7 @@ void add_run_command(CLI::App& app, Action& action) {
       app.add_subcommand("run",
                          "Run a case: powder only (kind: dem), structure only (kind: structure) or "
                          "the coupled damper (kind: damper)");
-  run->add_option("case", options->case_file, "Case file (YAML)")->required()->check(CLI::ExistingFile);
+  run->add_option("case", options->case_file, "Case file (YAML); not with --resume")->check(CLI::ExistingFile);
   run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
       ->check(CLI::Range(1, 1024));
@@ -510,6 +654,12 @@ void add_run_command(CLI::App& app, Action& action) {
   run->add_flag("!--no-plot", options->plot, "Do not render PNG plots");
   run->add_flag("--force", options->force,
                 "Replace an earlier run in the output folder (removes its files, keeps any others)");
+  run->add_option("--resume", options->resume_dir,
+                  "Go on with the interrupted run in this folder from its checkpoint.bin (the case is the "
+                  "checkpoint's)");
+  run->add_option("--stop-after-step", options->stop_after_step,
+                  "Fault injection (tests): stop after this step as on SIGINT, with a checkpoint")
+      ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
   run->callback([options, &action] { action = [options] { return run_case(*options); }; });
 }
 

@@ -13,6 +13,8 @@
 #include "app/commands.hpp"
 #include "app/process_pool.hpp"
 #include "core/error.hpp"
+#include "core/stop_signals.hpp"
+#include "io/checkpoint_file.hpp"
 #include "io/config_reader.hpp"
 #include "io/json.hpp"
 #include "io/plot.hpp"
@@ -121,6 +123,12 @@ void check_variants(const io::StudyConfig& config, const std::string& executable
 bool is_done(const fs::path& folder, const io::StudyVariant& variant) {
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   return status && *status == "ok" && fs::is_regular_file(folder / "case.yaml") &&
+         io::same_case_text(read_text(folder / "case.yaml"), variant.case_text);
+}
+
+/// An unfinished variant goes on from its checkpoint when the study's case for it is unchanged.
+bool can_resume(const fs::path& folder, const io::StudyVariant& variant) {
+  return fs::is_regular_file(folder / io::kCheckpointName) && fs::is_regular_file(folder / "case.yaml") &&
          io::same_case_text(read_text(folder / "case.yaml"), variant.case_text);
 }
 
@@ -289,6 +297,7 @@ int run_study(const StudyOptions& options) {
   io::write_yaml_file((out_dir / "study.resolved.yaml").string(), config.resolved);
   std::vector<ChildProcess> runs;
   std::vector<std::size_t> run_variant;  // the variant of each run
+  std::vector<std::size_t> resumed;      // variants that go on from their checkpoints
   for (std::size_t v = 0; v < n_variants; ++v) {
     const io::StudyVariant& variant = config.variants[v];
     const fs::path folder = out_dir / "variants" / variant.label;
@@ -296,26 +305,37 @@ int run_study(const StudyOptions& options) {
       fmt::print(stderr, "pdamp study: skip {} (done before, case unchanged)\n", variant.label);
       continue;
     }
-    // A clean folder: files of an earlier, different or failed run must not mix with the new ones.
-    fs::remove_all(folder);
-    fs::create_directories(folder);
-    io::write_text_file((folder / "case.yaml").string(), variant.case_text);
     ChildProcess run;
     // Not --quiet: without a terminal the progress line prints every 10 s, so run.log shows how far a
     // long variant has come (and how its packing is being prepared).
-    run.argv = {executable,      "run",       (folder / "case.yaml").string(), "--out",
-                folder.string(), "--threads", std::to_string(threads)};
+    if (!packings_new && can_resume(folder, variant)) {
+      // An interrupted run of the same case goes on from its checkpoint; its log goes on too.
+      fmt::print(stderr, "pdamp study: {} goes on from its checkpoint\n", variant.label);
+      run.argv = {executable, "run", "--resume", folder.string(), "--threads", std::to_string(threads)};
+      run.append_log = true;
+      resumed.push_back(v);
+    } else {
+      // A clean folder: files of an earlier, different or failed run must not mix with the new ones.
+      fs::remove_all(folder);
+      fs::create_directories(folder);
+      io::write_text_file((folder / "case.yaml").string(), variant.case_text);
+      run.argv = {executable,      "run",       (folder / "case.yaml").string(), "--out",
+                  folder.string(), "--threads", std::to_string(threads)};
+    }
     if (!options.plot) run.argv.push_back("--no-plot");
     run.log_file = (folder / "run.log").string();
     runs.push_back(std::move(run));
     run_variant.push_back(v);
   }
   fmt::print(stderr,
-             "pdamp study: {} variants, {} done before; running {} ({} at a time, {} threads each) into {}\n",
-             n_variants, n_done_before, runs.size(), options.jobs, threads, out_dir.string());
+             "pdamp study: {} variants, {} done before; running {} ({} going on from checkpoints; {} at a time, {} "
+             "thread{} each) into {}\n",
+             n_variants, n_done_before, runs.size(), resumed.size(), options.jobs, threads, threads == 1 ? "" : "s",
+             out_dir.string());
 
   const auto start = std::chrono::steady_clock::now();
-  std::size_t n_finished = 0, n_failed = 0;
+  std::size_t n_finished = 0, n_failed = 0, n_interrupted = 0;
+  const StopSignals signals;  // passed on to the running variants, which checkpoint
   run_processes(runs, options.jobs, [&](std::size_t index, const ChildOutcome& outcome) {
     const std::size_t v = run_variant[index];
     const io::StudyVariant& variant = config.variants[v];
@@ -326,15 +346,26 @@ int run_study(const StudyOptions& options) {
     n_failed += !ok;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double eta = elapsed / n_finished * (runs.size() - n_finished);
-    const std::string how = ok ? "ok"
-                               : fmt::format("FAILED ({}), see {}",
+    const bool stopped = status && *status == "interrupted";
+    n_failed -= stopped;
+    n_interrupted += stopped;
+    const std::string how = ok        ? "ok"
+                            : stopped ? fmt::format("interrupted, checkpointed (exit {})", outcome.exit_code)
+                                      : fmt::format("FAILED ({}), see {}",
                                              outcome.signal ? fmt::format("signal {}", outcome.signal)
                                                             : fmt::format("exit {}", outcome.exit_code),
                                              runs[index].log_file);
     fmt::print(stderr, "pdamp study: [{}/{}] {} {} in {:.1f} s{} | ETA {}\n", n_done_before + n_finished,
                n_variants, variant.label, how, outcome.wall_seconds,
                n_failed ? fmt::format(" | {} failed", n_failed) : "", io::ProgressLine::format_duration(eta));
-  });
+  }, [] { return StopSignals::requested(); });
+  if (const int signal = StopSignals::requested(); signal != 0) {
+    fmt::print(stderr,
+               "pdamp study: stopped by {} after {} of {} runs; {} interrupted with checkpoints. Run the same "
+               "command again to go on.\n",
+               signal_name(signal), n_finished - n_interrupted, runs.size(), n_interrupted);
+    return 128 + signal;
+  }
 
   std::vector<io::VariantResult> results;
   std::vector<std::string> failed;

@@ -126,6 +126,22 @@ class CoupledSystem {
   /// Touching contacts per particle index, faces included.
   std::vector<int> contact_counts() const;
 
+  /// Reads or writes the whole coupled state between steps (core/archive.hpp): the powder, the structure, the
+  /// face contacts, the interface force and the iteration's history, the statistics and energies. A system
+  /// built from the same case and given the archive steps on bit for bit (CheckpointTest).
+  template <class Archive>
+  void archive_state(Archive& a) {
+    powder_.archive_state(a);
+    structure_.archive_state(a);
+    faces_.archive_state(a);
+    a("coupling.report", report_), a("coupling.statistics", statistics_), a("coupling.energy", interface_energy_);
+    a("coupling.interface_force", interface_force_), a("coupling.trial_force", trial_force_);
+    a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
+    a("coupling.d_start", d_start_), a("coupling.d_ps", d_ps_), a("coupling.d_new", d_new_);
+    a("coupling.residual", residual_), a("coupling.residual_before", residual_before_);
+    a("coupling.node_force_sum", node_force_sum_);
+  }
+
  private:
   void interface_displacement(const fem::StructureState& state, std::vector<double>& d) const;
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);

@@ -133,6 +133,25 @@ class FaceContactField {
   std::size_t n_candidates() const { return near_.faces.size(); }
   const FaceContactTimings& timings() const { return timings_; }
   void reset_timings() { timings_ = {}; }
+  /// Reads or writes every member that changes while the field runs (core/archive.hpp): the grid, the slots,
+  /// the near-wall list and its committed and trial contacts, the last evaluation's results.
+  template <class Archive>
+  void archive_state(Archive& a) {
+    a("faces.grid.lo", grid_.lo), a("faces.grid.cell", grid_.cell), a("faces.grid.dims", grid_.dims);
+    a("faces.grid.offsets", grid_.offsets), a("faces.grid.faces", grid_.faces);
+    a("faces.face_box", face_box_), a("faces.face_geometry", face_geometry_);
+    a("faces.n_grid_builds", n_grid_builds_), a("faces.n_list_builds", n_list_builds_);
+    a("faces.id_to_slot", id_to_slot_), a("faces.slot_ids", slot_ids_), a("faces.slot_entry", slot_entry_);
+    a("faces.near.particle", near_.particle), a("faces.near.slot", near_.slot);
+    a("faces.near.offsets", near_.offsets), a("faces.near.faces", near_.faces);
+    a("faces.list_positions", list_positions_), a("faces.list_epoch", list_epoch_);
+    a("faces.list_n_particles", list_n_particles_), a("faces.committed", committed_), a("faces.trial", trial_);
+    a("faces.committed_count", committed_count_), a("faces.trial_count", trial_count_);
+    a("faces.trial_written", trial_written_), a("faces.particle_force", particle_force_);
+    a("faces.particle_torque", particle_torque_), a("faces.entry_dissipated", entry_dissipated_);
+    a("faces.entry_wall_work", entry_wall_work_), a("faces.node_force", node_force_);
+    a("faces.dissipated", dissipated_), a("faces.wall_work", wall_work_), a("faces.timings", timings_);
+  }
 
  private:
   struct Grid {

@@ -923,4 +923,12 @@ double DemSystem::max_overlap() const {
   return overlap;
 }
 
+double DemSystem::max_overlap_evaluated() const {
+  double overlap = 0.0;
+  for (const double gap : pair_history_.gap) overlap = std::max(overlap, -gap);
+  for (std::size_t slot = 0; slot < wall_history_.size(); ++slot)
+    if (wall_active_[slot]) overlap = std::max(overlap, -wall_history_[slot].gap);
+  return overlap;
+}
+
 }  // namespace pdamp::dem

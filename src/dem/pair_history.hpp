@@ -48,6 +48,16 @@ struct PairHistoryColumns {
   }
   /// Marks the rolling columns as in use (their sizes set by the caller) or not.
   void set_rolling_flag(bool on) { rolling_ = on; }
+  /// Every column and the rolling flag (core/archive.hpp).
+  template <class Archive>
+  void archive_state(Archive& a) {
+    a("pairs.gtx", gtx), a("pairs.gty", gty), a("pairs.gtz", gtz);
+    a("pairs.ftx", ftx), a("pairs.fty", fty), a("pairs.ftz", ftz);
+    a("pairs.repulsion", repulsion), a("pairs.gap", gap), a("pairs.engaged", engaged);
+    a("pairs.rax", rax), a("pairs.ray", ray), a("pairs.raz", raz);
+    a("pairs.rmx", rmx), a("pairs.rmy", rmy), a("pairs.rmz", rmz);
+    a("pairs.rolling", rolling_);
+  }
   RollingHistory get_rolling(std::size_t k) const {
     return {{rax[k], ray[k], raz[k]}, {rmx[k], rmy[k], rmz[k]}};
   }

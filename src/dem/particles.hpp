@@ -45,6 +45,15 @@ class ParticleStore {
   std::vector<double> inverse_inertia;  ///< 0 for kinematic particles
   std::vector<std::uint64_t> id;
   std::vector<std::uint8_t> kinematic;
+
+  /// Every array, in order (core/archive.hpp).
+  template <class Archive>
+  void archive_state(Archive& a) {
+    a("particle.position", position), a("particle.velocity", velocity);
+    a("particle.angular_velocity", angular_velocity), a("particle.force", force), a("particle.torque", torque);
+    a("particle.radius", radius), a("particle.mass", mass), a("particle.inverse_mass", inverse_mass);
+    a("particle.inverse_inertia", inverse_inertia), a("particle.id", id), a("particle.kinematic", kinematic);
+  }
 };
 
 /// Index of the first particle whose position, velocity or angular velocity is not finite, or size() if

@@ -174,6 +174,7 @@ void StructuralDynamics::refactor(std::span<const double> d) {
   ++statistics_.n_factorizations;
   ++report_.factorizations;
   factor_valid_ = true;
+  factor_displacement_.assign(d.begin(), d.end());
 }
 
 double StructuralDynamics::residual(const StructureState& start, StructureState& next, double* f_ref) {

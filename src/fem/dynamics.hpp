@@ -35,6 +35,7 @@
 #include "fem/generalized_alpha.hpp"
 #include "fem/sparse_cholesky.hpp"
 #include "fem/structure.hpp"
+#include "core/error.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -90,6 +91,15 @@ struct StructureState {
   /// Empty while every displacement and velocity is finite; else which is not: "the displacement of DOF 12
   /// (node 4, component x) is nan" (a run stops on it, docs/reliability.md).
   std::string first_non_finite() const;
+
+  template <class Archive>
+  void archive_state(Archive& a) {
+    a("structure.step", step), a("structure.time", time), a("structure.displacement", displacement);
+    a("structure.velocity", velocity), a("structure.acceleration", acceleration);
+    a("structure.internal_force", internal_force), a("structure.external_force", external_force);
+    a("structure.kinetic_energy", kinetic_energy), a("structure.strain_energy", strain_energy);
+    a("structure.external_work", external_work);
+  }
 };
 
 /// How solve_step() and set_initial_state() read the interface force (see the header).
@@ -149,6 +159,11 @@ class StructuralDynamics {
   void reset_statistics() { statistics_ = {}; }
   /// The CHOLMOD factor (analysed at construction): nonzeros, ordering, timings.
   const SparseCholesky& factor() const { return *factor_; }
+  /// Reads or writes the committed state and the solver's history (core/archive.hpp): the displacement at
+  /// which the reused factor was built (a reader rebuilds that factor, so that the next steps take the same
+  /// Newton path), the statistics and the last step's report. Between steps only.
+  template <class Archive>
+  void archive_state(Archive& a);
 
  private:
   const StructuralModel& model_;
@@ -160,6 +175,7 @@ class StructuralDynamics {
   std::unique_ptr<SparseCholesky> factor_;
   bool factor_valid_ = false;
   std::vector<double> keff_values_, k0_values_;
+  std::vector<double> factor_displacement_;  ///< d at which the current factor was built
   InternalForceWorkspace workspace_;
   StepReport report_;
   SolverStatistics statistics_;
@@ -173,5 +189,20 @@ class StructuralDynamics {
   double residual(const StructureState& start, StructureState& next, double* f_ref);
   void damping_force(std::span<const double> v, std::span<double> f);
 };
+
+template <class Archive>
+void StructuralDynamics::archive_state(Archive& a) {
+  PDAMP_REQUIRE(!has_trial_, "structure: a state is archived between steps only");
+  committed_.archive_state(a);
+  a("structure.start_time", start_time_), a("structure.factor_valid", factor_valid_);
+  a("structure.factor_displacement", factor_displacement_);
+  if constexpr (Archive::kReading) {
+    if (factor_valid_) refactor(factor_displacement_);
+  }
+  a("structure.statistics", statistics_);
+  a("structure.report.iterations", report_.iterations), a("structure.report.factorizations", report_.factorizations);
+  a("structure.report.relative_residuals", report_.relative_residuals);
+  a("structure.report.increments", report_.increments);
+}
 
 }  // namespace pdamp::fem

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
+
 #include "core/error.hpp"
 
 namespace pdamp::io {
@@ -12,6 +14,24 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& co
   if (file_ == nullptr) throw Error(fmt::format("{}: cannot write", path));
   fmt::print(file_, "{}\n", fmt::join(columns, ","));
   std::fflush(file_);
+}
+
+CsvWriter::CsvWriter(const std::string& path, std::size_t n_columns, std::uint64_t length)
+    : path_(path), n_columns_(n_columns) {
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (error || size < length)
+    throw Error(fmt::format("{}: {} than when the checkpoint was written ({} bytes); the run cannot go on", path,
+                            error ? "missing or unreadable, and so shorter" : "shorter", length));
+  std::filesystem::resize_file(path, length);
+  file_ = std::fopen(path.c_str(), "a");
+  if (file_ == nullptr) throw Error(fmt::format("{}: cannot write", path));
+}
+
+std::uint64_t CsvWriter::length() const {
+  const long at = std::ftell(file_);
+  if (at < 0) throw Error(fmt::format("{}: cannot tell its length", path_));
+  return static_cast<std::uint64_t>(at);
 }
 
 CsvWriter::~CsvWriter() {

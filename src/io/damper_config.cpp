@@ -8,6 +8,9 @@
 
 #include <unistd.h>
 
+#include "core/hash.hpp"
+#include "core/run_control.hpp"
+#include "core/stop_signals.hpp"
 #include "io/dem_config.hpp"
 #include "io/packing_config.hpp"
 #include "io/packing_files.hpp"
@@ -54,10 +57,7 @@ std::string packing_key(const YAML::Node& resolved) {
   key.remove("derived");
   YAML::Emitter out;
   out << key;
-  std::uint64_t hash = 1469598103934665603ull;
-  for (const char c : std::string(out.c_str()))
-    hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  return fmt::format("{:016x}", hash);
+  return fmt::format("{:016x}", Fnv1a().add(out.c_str()).value());
 }
 
 class PackingProgress : public scenario::PackingObserver {
@@ -65,6 +65,9 @@ class PackingProgress : public scenario::PackingObserver {
   explicit PackingProgress(ProgressLine* line) : line_(line) {}
   void on_progress(const scenario::Progress& progress) override {
     if (line_) line_->update(progress);
+    // A stop signal ends the preparation (no checkpoint; the same case prepares again, from its cached bed if any).
+    if (const int signal = StopSignals::requested(); signal != 0)
+      throw Interrupted(signal, progress.step, progress.time, false);
   }
 
  private:
@@ -281,6 +284,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   d.series_interval =
       output.number("series_interval", std::max(d.dynamics.dt, d.duration / 1000.0), greater_than(0.0));
   d.snapshot_interval = output.number("snapshot_interval", d.duration / 20.0, at_least(0.0));
+  config.checkpoint_interval = output.number("checkpoint_interval", d.duration / 10.0, at_least(0.0));
   if (output.has("measured")) {
     std::filesystem::path measured = output.text("measured");
     if (measured.is_relative()) measured = std::filesystem::path(base_dir) / measured;

@@ -17,6 +17,7 @@ namespace pdamp::io {
 struct DamperCaseConfig {
   scenario::DamperCase damper;
   YAML::Node resolved;
+  double checkpoint_interval = 0.0;  ///< s of simulated time between checkpoints; 0: none
   int threads = 1;
   std::string orientation;       ///< upright, upside_down, horizontal, or custom (gravity given)
   double release_time = 0.0;     ///< s: when the last load drops to zero (the start of the damping analysis)

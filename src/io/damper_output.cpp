@@ -22,10 +22,11 @@ const std::vector<std::string>& damper_energy_columns() {
   return columns;
 }
 
-DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress)
+DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress, bool resume)
     : directory_(directory),
       progress_(progress),
       pvd_((std::filesystem::path(directory) / "damper.pvd").string()) {
+  if (resume) return;
   const std::filesystem::path dir(directory);
   monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(),
                                          std::vector<std::string>{"t", "ux", "uy", "uz"});
@@ -73,6 +74,22 @@ void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
   pvd_.add(s.time, particles, 0);
   pvd_.add(s.time, mesh, 1);
   pvd_.write();
+}
+
+void DamperOutput::save_output(ArchiveWriter& a) const {
+  a("output.monitor_bytes", monitor_->length()), a("output.coupling_bytes", coupling_->length());
+  a("output.energy_bytes", energy_->length());
+  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+}
+
+void DamperOutput::resume_output(ArchiveReader& a) {
+  std::uint64_t monitor = 0, coupling = 0, energy = 0;
+  a("output.monitor_bytes", monitor), a("output.coupling_bytes", coupling), a("output.energy_bytes", energy);
+  pvd_.archive_state(a, "output.pvd");
+  const std::filesystem::path dir(directory_);
+  monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), 4, monitor);
+  coupling_ = std::make_unique<CsvWriter>((dir / "coupling.csv").string(), 4, coupling);
+  energy_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 1 + damper_energy_columns().size(), energy);
 }
 
 void DamperOutput::on_progress(const scenario::Progress& progress) {

@@ -17,11 +17,14 @@ namespace pdamp::io {
 
 class DamperOutput : public scenario::DamperObserver {
  public:
-  DamperOutput(const std::string& directory, ProgressLine* progress);
+  /// `resume`: the files exist (a run going on from a checkpoint); resume_output reopens them.
+  DamperOutput(const std::string& directory, ProgressLine* progress, bool resume = false);
   void on_step(const scenario::DamperView& view) override;
   void on_series(const scenario::DamperView& view) override;
   void on_snapshot(const scenario::DamperView& view, int index) override;
   void on_progress(const scenario::Progress& progress) override;
+  void save_output(ArchiveWriter& a) const override;
+  void resume_output(ArchiveReader& a) override;
 
  private:
   std::string directory_;

@@ -345,6 +345,7 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   c.series_interval =
       output.number("series_interval", std::max(c.params.dt, c.duration / 1000.0), greater_than(0.0));
   c.snapshot_interval = output.number("snapshot_interval", c.duration / 20.0, at_least(0.0));
+  config.checkpoint_interval = output.number("checkpoint_interval", c.duration / 10.0, at_least(0.0));
   for (std::int64_t id : output.integers("trace")) {
     const bool exists = std::any_of(c.particles.begin(), c.particles.end(), [id](const dem::ParticleInit& p) {
       return p.id == static_cast<std::uint64_t>(id);

@@ -14,6 +14,7 @@ struct DemCaseConfig {
   scenario::DemCase dem_case;
   YAML::Node resolved;                    ///< every key with its value or default, plus a `derived` section
   std::vector<std::uint64_t> traced_ids;  ///< particles whose trajectories are written
+  double checkpoint_interval = 0.0;  ///< s of simulated time between checkpoints; 0: none
   int threads = 1;
 };
 

@@ -63,12 +63,10 @@ void DemOutput::on_series(const dem::DemSystem& system) {
     }
     walls_ = std::make_unique<CsvWriter>((dir / "walls.csv").string(), columns);
     if (!traced_ids_.empty()) {
-      const auto& ids = system.particles().id;
       for (std::uint64_t id : traced_ids_) {
-        const auto it = std::find(ids.begin(), ids.end(), id);
-        PDAMP_REQUIRE(it != ids.end(), "trace: particle id {} does not exist", id);
-        traced_index_.push_back(static_cast<std::uint32_t>(it - ids.begin()));
+        PDAMP_REQUIRE(system.index_of(id) < system.particles().size(), "trace: particle id {} does not exist", id);
       }
+      traced_index_.assign(traced_ids_.size(), 0);
       trajectories_ = std::make_unique<CsvWriter>(
           (dir / "trajectories.csv").string(),
           std::vector<std::string>{"t", "id", "x", "y", "z", "vx", "vy", "vz", "wx", "wy", "wz"});
@@ -85,6 +83,9 @@ void DemOutput::on_series(const dem::DemSystem& system) {
   if (trajectories_) {
     const auto& p = system.particles();
     for (std::size_t k = 0; k < traced_index_.size(); ++k) {
+      // The engine sorts its particles at list builds: look the particle up again when it has moved.
+      if (traced_index_[k] >= p.size() || p.id[traced_index_[k]] != traced_ids_[k])
+        traced_index_[k] = system.index_of(traced_ids_[k]);
       const std::uint32_t i = traced_index_[k];
       const Vec3 x = p.position[i], v = p.velocity[i], w = p.angular_velocity[i];
       trajectories_->row(
@@ -121,6 +122,30 @@ void DemOutput::on_snapshot(const dem::DemSystem& system, int index) {
   write_particle_vtu((std::filesystem::path(directory_) / name).string(), system);
   pvd_.add(system.time(), name);
   pvd_.write();
+}
+
+void DemOutput::save_output(ArchiveWriter& a) const {
+  PDAMP_REQUIRE(energy_ && walls_, "dem output: a checkpoint before the first series row");
+  a("output.energy_bytes", energy_->length()), a("output.walls_bytes", walls_->length());
+  const std::uint64_t trajectories = trajectories_ ? trajectories_->length() : 0;
+  a("output.trajectories_bytes", trajectories);
+  a("output.walls_columns", walls_->n_columns());
+  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+}
+
+void DemOutput::resume_output(ArchiveReader& a) {
+  std::uint64_t energy = 0, walls = 0, trajectories = 0;
+  std::size_t wall_columns = 0;
+  a("output.energy_bytes", energy), a("output.walls_bytes", walls), a("output.trajectories_bytes", trajectories);
+  a("output.walls_columns", wall_columns);
+  pvd_.archive_state(a, "output.pvd");
+  const std::filesystem::path dir(directory_);
+  energy_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 1 + energy_columns().size(), energy);
+  walls_ = std::make_unique<CsvWriter>((dir / "walls.csv").string(), wall_columns, walls);
+  if (!traced_ids_.empty()) {
+    traced_index_.assign(traced_ids_.size(), 0);
+    trajectories_ = std::make_unique<CsvWriter>((dir / "trajectories.csv").string(), 11, trajectories);
+  }
 }
 
 void DemOutput::on_progress(const scenario::Progress& progress) {

@@ -20,11 +20,13 @@ class DemOutput : public scenario::DemObserver {
   void on_series(const dem::DemSystem& system) override;
   void on_snapshot(const dem::DemSystem& system, int index) override;
   void on_progress(const scenario::Progress& progress) override;
+  void save_output(ArchiveWriter& a) const override;
+  void resume_output(ArchiveReader& a) override;
 
  private:
   std::string directory_;
   std::vector<std::uint64_t> traced_ids_;
-  std::vector<std::uint32_t> traced_index_;
+  std::vector<std::uint32_t> traced_index_;  ///< where each traced particle was last seen (the engine reorders)
   ProgressLine* progress_;
   std::unique_ptr<CsvWriter> energy_, walls_, trajectories_;
   PvdCollection pvd_;

@@ -146,4 +146,12 @@ void write_text_file(const std::string& path, const std::string& text) {
   std::filesystem::rename(temporary, path);
 }
 
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(fmt::format("{}: cannot read", path));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(fmt::format("{}: read failed", path));
+  return text;
+}
+
 }  // namespace pdamp::io

@@ -40,5 +40,7 @@ class JsonObject {
 std::string json_quote(const std::string& text);
 /// Writes the text to `path` atomically (a temporary file renamed over the target).
 void write_text_file(const std::string& path, const std::string& text);
+/// The whole file as text; pdamp::Error naming the file if it cannot be read.
+std::string read_text_file(const std::string& path);
 
 }  // namespace pdamp::io

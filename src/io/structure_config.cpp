@@ -248,6 +248,7 @@ StructureCaseConfig read_structure_case(const YAML::Node& root, const std::strin
 
   MapReader output = top.map("output", false);
   config.snapshot_interval = output.number("snapshot_interval", config.duration / 20.0, at_least(0.0));
+  config.checkpoint_interval = output.number("checkpoint_interval", config.duration / 10.0, at_least(0.0));
   output.finish();
   config.threads = static_cast<int>(top.integer("threads", 1, 1));
   top.finish();

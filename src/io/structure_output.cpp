@@ -28,7 +28,8 @@ void write_mesh_vtu(const std::string& path, const fem::Mesh& mesh, const std::v
 }
 
 StructureOutput::StructureOutput(const std::string& directory, std::int32_t monitor_node,
-                                 std::int64_t snapshot_every, std::int64_t n_steps, ProgressLine* progress)
+                                 std::int64_t snapshot_every, std::int64_t n_steps, ProgressLine* progress,
+                                 bool resume)
     : directory_(directory),
       monitor_(monitor_node),
       snapshot_every_(snapshot_every),
@@ -36,6 +37,7 @@ StructureOutput::StructureOutput(const std::string& directory, std::int32_t moni
       progress_(progress),
       pvd_((std::filesystem::path(directory) / "mesh.pvd").string()),
       start_seconds_(now_seconds()) {
+  if (resume) return;
   const std::filesystem::path dir(directory);
   monitor_csv_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(),
                                              std::vector<std::string>{"t", "ux", "uy", "uz"});
@@ -66,8 +68,25 @@ void StructureOutput::operator()(const fem::StepView& view) {
                     s.step, s.time, bad, snapshot_ - 1));
   }
   if (progress_ && (s.step % 50 == 0 || s.step == n_steps_)) {
-    progress_->update({s.step, n_steps_, s.time, now_seconds() - start_seconds_});
+    progress_->update({s.step, n_steps_, s.time, now_seconds() - start_seconds_, 0.0, 0.0, steps_before_});
   }
 }
+
+void StructureOutput::save_output(ArchiveWriter& a) const {
+  a("output.monitor_bytes", monitor_csv_->length()), a("output.energy_bytes", energy_csv_->length());
+  a("output.snapshot", snapshot_);
+  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+}
+
+void StructureOutput::resume_output(ArchiveReader& a) {
+  std::uint64_t monitor = 0, energy = 0;
+  a("output.monitor_bytes", monitor), a("output.energy_bytes", energy), a("output.snapshot", snapshot_);
+  pvd_.archive_state(a, "output.pvd");
+  const std::filesystem::path dir(directory_);
+  monitor_csv_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), 4, monitor);
+  energy_csv_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 5, energy);
+}
+
+void StructureOutput::set_steps_before(std::int64_t steps) { steps_before_ = steps; }
 
 }  // namespace pdamp::io

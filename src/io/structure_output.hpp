@@ -14,9 +14,14 @@ namespace pdamp::io {
 
 class StructureOutput {
  public:
+  /// `resume`: the files exist (a run going on from a checkpoint); resume_output reopens them.
   StructureOutput(const std::string& directory, std::int32_t monitor_node, std::int64_t snapshot_every,
-                  std::int64_t n_steps, ProgressLine* progress);
+                  std::int64_t n_steps, ProgressLine* progress, bool resume = false);
   void operator()(const fem::StepView& view);
+  void save_output(ArchiveWriter& a) const;
+  void resume_output(ArchiveReader& a);
+  /// A resumed run: the steps done before, for the progress line's rate.
+  void set_steps_before(std::int64_t steps);
 
  private:
   std::string directory_;
@@ -27,6 +32,7 @@ class StructureOutput {
   PvdCollection pvd_;
   int snapshot_ = 0;
   double start_seconds_ = 0.0;
+  std::int64_t steps_before_ = 0;  ///< a resumed run's steps before this process
 };
 
 /// One mesh snapshot: hexahedra with point fields displacement and velocity.

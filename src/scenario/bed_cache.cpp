@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 
 namespace pdamp::scenario {
 namespace {
@@ -85,9 +86,7 @@ std::string deposition_key(const PackingParams& p) {
 }
 
 std::string bed_file_name(const std::string& key) {
-  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a, 64 bits
-  for (unsigned char c : key) hash = (hash ^ c) * 1099511628211ull;
-  return fmt::format("bed_{:016x}.bin", hash);
+  return fmt::format("bed_{:016x}.bin", Fnv1a().add(key).value());
 }
 
 void save_bed(const std::string& path, const std::string& key, const dem::ParticleStore& s,

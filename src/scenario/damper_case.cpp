@@ -12,7 +12,7 @@
 
 namespace pdamp::scenario {
 
-DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer) {
+DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer, const RunControl& control) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const fem::StructuralModel model(damper.mesh, damper.structure);
@@ -26,6 +26,9 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
       damper.coupling, damper.face_friction);
   const std::int32_t monitor = model.mesh().single_node(damper.monitor);
   const DamperView view{system, model, monitor};
+  constexpr std::uint32_t kDamperTag = 3;  // the run kinds' tags: 1 dem, 2 structure, 3 damper
+  std::uint32_t kind_tag = kDamperTag;
+  std::int64_t n_steps_archived = 0;
 
   DamperRunResult result;
   result.n_particles = damper.particles.size();
@@ -35,6 +38,7 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.initial_max_overlap = system.max_overlap();
   const double dt = damper.dynamics.dt;
   const std::int64_t n_steps = step_count(damper.duration, dt);
+  n_steps_archived = n_steps;
   auto every = [dt, n_steps](double interval) {
     return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
   };
@@ -47,11 +51,33 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   };
   result.time.reserve(n_steps + 1);
   result.monitor_displacement.reserve(n_steps + 1);
-  record();
-  observer.on_step(view);
-  observer.on_series(view);
   int snapshot = 0;
-  observer.on_snapshot(view, snapshot++);
+  std::int64_t first_step = 1;
+  double wall_before = 0.0;  // run time of the segments before a resume
+  // The loop's state and the engines', in one archive (checkpoints); a resume reads it in the same order.
+  auto archive_run = [&](auto& a, std::int64_t& step) {
+    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived), a("run.snapshot", snapshot);
+    a("run.wall_before", wall_before), a("run.time", result.time);
+    a("run.monitor_displacement", result.monitor_displacement);
+  };
+  if (control.resume) {
+    ArchiveReader& a = *control.resume;
+    std::int64_t step = 0;
+    archive_run(a, step);
+    if (kind_tag != kDamperTag || n_steps_archived != n_steps)
+      a.fail("a checkpoint of another run (kind {}, {} steps; this case: damper, {} steps)", kind_tag,
+             n_steps_archived, n_steps);
+    observer.resume_output(a);
+    system.archive_state(a);
+    if (control.on_resumed) control.on_resumed();
+    first_step = step + 1;
+    result.resumed_from_step = step;
+  } else {
+    record();
+    observer.on_step(view);
+    observer.on_series(view);
+    observer.on_snapshot(view, snapshot++);
+  }
   result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto t_run = Clock::now();
   Clock::duration in_output{};
@@ -60,7 +86,7 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
     observer.on_snapshot(view, snapshot);
     return snapshot++;
   };
-  for (std::int64_t k = 1; k <= n_steps; ++k) {
+  for (std::int64_t k = first_step; k <= n_steps; ++k) {
     system.step();
     // A state that is no longer finite stops the run within its step (docs/reliability.md).
     stop_if_not_finite(powder.particles(), k, structure.state().time, last_snapshot);
@@ -77,14 +103,23 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
     if (k % series_every == 0 || k == n_steps) observer.on_series(view);
     if (k % snapshot_every == 0 || k == n_steps) observer.on_snapshot(view, snapshot++);
     if (k % 20 == 0 || k == n_steps) {
-      observer.on_progress(
-          {k, n_steps, structure.state().time, std::chrono::duration<double>(Clock::now() - t_run).count()});
+      observer.on_progress({k, n_steps, structure.state().time,
+                            std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0,
+                            first_step - 1});
     }
+    control.after_step(k, n_steps, structure.state().time, [&](ArchiveWriter& a) {
+      wall_before += std::chrono::duration<double>(Clock::now() - t_run).count();
+      std::int64_t step = k;
+      archive_run(a, step);
+      observer.save_output(a);
+      system.archive_state(a);
+      wall_before -= std::chrono::duration<double>(Clock::now() - t_run).count();
+    });
     in_output += Clock::now() - t_output;
   }
   result.output_seconds = std::chrono::duration<double>(in_output).count();
   result.n_steps = n_steps;
-  result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count() + wall_before;
   result.coupling = system.statistics();
   result.structure = structure.statistics();
   result.powder_energy = system.powder_energy();

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "core/archive.hpp"
+#include "core/run_control.hpp"
 #include "coupling/coupled_system.hpp"
 #include "dem/dem_system.hpp"
 #include "fem/dynamics.hpp"
@@ -45,11 +47,16 @@ class DamperObserver {
   virtual void on_series(const DamperView& view) {}               ///< t = 0 and every series interval
   virtual void on_snapshot(const DamperView& view, int index) {}  ///< t = 0, every snapshot interval, the end
   virtual void on_progress(const Progress& progress) {}
+  /// A checkpoint: what the output needs to go on (its files' lengths, its collections).
+  virtual void save_output(ArchiveWriter& a) const {}
+  /// Going on from a checkpoint, instead of starting: the files cut back to their lengths then.
+  virtual void resume_output(ArchiveReader& a) {}
 };
 
 struct DamperRunResult {
   std::int64_t n_steps = 0;
-  double wall_seconds = 0.0;
+  std::int64_t resumed_from_step = 0;  ///< the checkpoint's step when the run went on from one, else 0
+  double wall_seconds = 0.0;           ///< over all segments of a resumed run
   double setup_seconds = 0.0;   ///< model set-up and the factor's analysis, before the first step
   double output_seconds = 0.0;  ///< in the observer during the steps: series, snapshots, progress
   std::size_t n_particles = 0;
@@ -66,6 +73,10 @@ struct DamperRunResult {
   std::vector<Vec3> monitor_displacement;  ///< every step
 };
 
-DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer);
+/// Runs the case to its end (or to a stop `control` requests, with pdamp::Interrupted), reporting to the
+/// observer. With control.resume it goes on from a checkpoint: the observer's t = 0 calls are not repeated, and
+/// the run reproduces the uninterrupted one bit for bit (docs/reliability.md, "Restart and interruption").
+DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
+                                const RunControl& control = {});
 
 }  // namespace pdamp::scenario

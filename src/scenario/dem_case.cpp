@@ -50,7 +50,7 @@ void stop_if_not_finite(const dem::ParticleStore& particles, std::int64_t step, 
       step, time, particles.id[bad], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, snapshot));
 }
 
-DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
+DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const RunControl& control) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   dem::ParticleStore store;
@@ -67,24 +67,58 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer) {
       dem_case.snapshot_interval > 0.0
           ? std::max<std::int64_t>(1, std::llround(dem_case.snapshot_interval / dt))
           : n_steps;
+  DemRunResult result;
   int snapshot = 0;
-  observer.on_series(system);
-  observer.on_snapshot(system, snapshot++);
+  std::int64_t first_step = 1;
+  double wall_before = 0.0;
+  constexpr std::uint32_t kDemTag = 1;  // the run kinds' tags: 1 dem, 2 structure, 3 damper
+  std::uint32_t kind_tag = kDemTag;
+  std::int64_t n_steps_archived = n_steps;
+  result.max_overlap_run = system.max_overlap();
+  auto archive_run = [&](auto& a, std::int64_t& step) {
+    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived), a("run.snapshot", snapshot);
+    a("run.wall_before", wall_before), a("run.max_overlap", result.max_overlap_run);
+  };
   auto seconds = [&]() { return std::chrono::duration<double>(clock::now() - start).count(); };
-  for (std::int64_t s = 1; s <= n_steps; ++s) {
+  if (control.resume) {
+    ArchiveReader& a = *control.resume;
+    std::int64_t step = 0;
+    archive_run(a, step);
+    if (kind_tag != kDemTag || n_steps_archived != n_steps)
+      a.fail("a checkpoint of another run (kind {}, {} steps; this case: dem, {} steps)", kind_tag,
+             n_steps_archived, n_steps);
+    observer.resume_output(a);
+    system.archive_state(a);
+    if (control.on_resumed) control.on_resumed();
+    first_step = step + 1;
+    result.resumed_from_step = step;
+  } else {
+    observer.on_series(system);
+    observer.on_snapshot(system, snapshot++);
+  }
+  for (std::int64_t s = first_step; s <= n_steps; ++s) {
     system.step();
     stop_if_not_finite(system.particles(), s, system.time(), [&] {
       observer.on_series(system);
       observer.on_snapshot(system, snapshot);
       return snapshot++;
     });
+    result.max_overlap_run = std::max(result.max_overlap_run, system.max_overlap_evaluated());
     if (s % series_every == 0 || s == n_steps) observer.on_series(system);
     if (s % snapshot_every == 0 || s == n_steps) observer.on_snapshot(system, snapshot++);
-    if (s % 200 == 0 || s == n_steps) observer.on_progress({s, n_steps, system.time(), seconds()});
+    if (s % 200 == 0 || s == n_steps)
+      observer.on_progress({s, n_steps, system.time(), seconds(), 0.0, 0.0, first_step - 1});
+    control.after_step(s, n_steps, system.time(), [&](ArchiveWriter& a) {
+      wall_before += seconds();
+      std::int64_t step = s;
+      archive_run(a, step);
+      observer.save_output(a);
+      system.archive_state(a);
+      wall_before -= seconds();
+    });
   }
-  DemRunResult result;
   result.n_steps = n_steps;
-  result.wall_seconds = seconds();
+  result.wall_seconds = seconds() + wall_before;
   result.final_energy = system.energy();
   result.max_overlap = system.max_overlap();
   result.n_list_builds = system.n_list_builds();

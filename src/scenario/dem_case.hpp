@@ -4,6 +4,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/run_control.hpp"
 #include "dem/dem_system.hpp"
 #include "dem/particles.hpp"
 #include "dem/plane_wall.hpp"
@@ -22,9 +23,11 @@ struct DemCase {
 
 struct DemRunResult {
   std::int64_t n_steps = 0;
-  double wall_seconds = 0.0;
+  std::int64_t resumed_from_step = 0;  ///< the checkpoint's step when the run went on from one, else 0
+  double wall_seconds = 0.0;           ///< over all segments of a resumed run
   dem::EnergyLedger final_energy;
-  double max_overlap = 0.0;
+  double max_overlap = 0.0;      ///< at the end [m]
+  double max_overlap_run = 0.0;  ///< the largest over every step of the run [m]
   std::int64_t n_list_builds = 0;
   std::size_t n_particles = 0;
   std::size_t n_contacts = 0;
@@ -39,8 +42,9 @@ std::int64_t step_count(double duration, double dt);
 void stop_if_not_finite(const dem::ParticleStore& particles, std::int64_t step, double time,
                         const std::function<int()>& last_snapshot);
 
-/// Runs the case to its end, reporting to the observer.
-DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer);
+/// Runs the case to its end (or to a stop `control` requests, with pdamp::Interrupted), reporting to the
+/// observer; with control.resume it goes on from a checkpoint, bit for bit (docs/reliability.md).
+DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const RunControl& control = {});
 
 /// The paper's powder (docs/model.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, rho 8000 kg/m^3,
 /// dt 2.5 us, gravity -z, skin 0.2 r_min of the paper's distribution.

@@ -3,6 +3,8 @@
 // progress line), and the app connects the two. The physics never depends on a file format.
 #include <cstdint>
 
+#include "core/archive.hpp"
+
 namespace pdamp::dem {
 class DemSystem;
 }
@@ -19,6 +21,8 @@ struct Progress {
   /// (particle-steps) rather than from the steps. n_steps must still be > 0 for the report to show.
   double work_done = 0.0;
   double work_total = 0.0;
+  /// Steps done before this process started (a run resumed from a checkpoint): the rate counts only the others.
+  std::int64_t steps_before = 0;
 };
 
 class DemObserver {
@@ -30,6 +34,10 @@ class DemObserver {
   virtual void on_snapshot(const dem::DemSystem& system, int index) {}
   /// Called every few hundred steps.
   virtual void on_progress(const Progress& progress) {}
+  /// A checkpoint: what the output needs to go on (its files' lengths, its collections).
+  virtual void save_output(ArchiveWriter& a) const {}
+  /// Going on from a checkpoint, instead of starting: the files cut back to their lengths then.
+  virtual void resume_output(ArchiveReader& a) {}
 };
 
 }  // namespace pdamp::scenario

@@ -6,6 +6,7 @@ of sliding contacts and largest overlap. Lines are the bed along the compression
 taken from it, after their relaxation in the closed box.
 """
 import csv
+import os
 import sys
 
 import matplotlib
@@ -41,7 +42,9 @@ def main(csv_path: str, png_path: str) -> int:
     axes[0][0].legend(loc="best", fontsize=8)
     fig.suptitle("pdamp prepare: one bed compressed through every target")
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    # Written beside and renamed into place: a killed plot never leaves half a PNG.
+    fig.savefig(png_path + ".tmp.png", dpi=120)
+    os.replace(png_path + ".tmp.png", png_path)
     return 0
 
 

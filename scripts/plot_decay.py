@@ -7,6 +7,7 @@ against time, the release time and the analysed minima from summary.json, and op
 """
 import csv
 import json
+import os
 import sys
 
 import matplotlib
@@ -55,7 +56,9 @@ def main(monitor_path, summary_path, png_path, measured_path=None):
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    # Written beside and renamed into place: a killed plot never leaves half a PNG.
+    fig.savefig(png_path + ".tmp.png", dpi=120)
+    os.replace(png_path + ".tmp.png", png_path)
     return 0
 
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Plots a pdamp energy ledger (energy.csv) to PNG: state terms, accumulated terms and the closure."""
 import csv
+import os
 import sys
 
 import matplotlib
@@ -36,7 +37,9 @@ def main(csv_path: str, png_path: str) -> int:
     bottom.set_ylabel("accumulated [J]")
     bottom.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    # Written beside and renamed into place: a killed plot never leaves half a PNG.
+    fig.savefig(png_path + ".tmp.png", dpi=120)
+    os.replace(png_path + ".tmp.png", png_path)
     return 0
 
 

@@ -55,7 +55,9 @@ def plot_decay(plt, rows, variants_dir, component, png_path):
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=7, ncol=max(1, n_lines // 12))
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    # Written beside and renamed into place: a killed plot never leaves half a PNG.
+    fig.savefig(png_path + ".tmp.png", dpi=120)
+    os.replace(png_path + ".tmp.png", png_path)
     plt.close(fig)
 
 
@@ -122,7 +124,9 @@ def plot_trend(plt, rows, x_key, y_keys, group_keys, png_path, spread=None):
         note = " (error bars: a seed spread measured elsewhere)"
     axes[0, 0].set_title(f"against {x_key}" + note)
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    # Written beside and renamed into place: a killed plot never leaves half a PNG.
+    fig.savefig(png_path + ".tmp.png", dpi=120)
+    os.replace(png_path + ".tmp.png", png_path)
     plt.close(fig)
 
 

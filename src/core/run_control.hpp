@@ -35,8 +35,10 @@ struct RunControl {
 /// A run that stopped on request, after writing its checkpoint.
 class Interrupted : public Error {
  public:
-  Interrupted(int signal, std::int64_t step, double time, bool checkpointed)
-      : Error(fmt::format("stopped by {} after step {} (t = {:.9g} s){}", signal_name(signal), step, time,
+  /// `during`: what was stopped when it is not the run's steps ("the packing preparation").
+  Interrupted(int signal, std::int64_t step, double time, bool checkpointed, const std::string& during = "")
+      : Error(fmt::format("stopped by {} {} step {} (t = {:.9g} s){}", signal_name(signal),
+                          during.empty() ? "after" : "during " + during + ", at its", step, time,
                           checkpointed ? "; the checkpoint holds that state" : "")),
         signal_(signal),
         step_(step),

@@ -67,7 +67,7 @@ class PackingProgress : public scenario::PackingObserver {
     if (line_) line_->update(progress);
     // A stop signal ends the preparation (no checkpoint; the same case prepares again, from its cached bed if any).
     if (const int signal = StopSignals::requested(); signal != 0)
-      throw Interrupted(signal, progress.step, progress.time, false);
+      throw Interrupted(signal, progress.step, progress.time, false, "the packing preparation");
   }
 
  private:

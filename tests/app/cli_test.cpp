@@ -152,6 +152,30 @@ TEST_F(Cli, RunWritesCompleteOutputFolderWithClosingLedger) {
   EXPECT_EQ(n_datasets, n_vtu) << pvd.out;
 }
 
+// trajectories.csv follows its particles by id although the engine sorts them at every list build: each traced
+// particle's last row is where the last snapshot has the particle of that id, and the dem max_overlap_m is the
+// run's largest overlap, not the final state's (issue 13, item 10).
+TEST_F(Cli, TrajectoriesFollowTheirParticlesAndMaxOverlapIsTheRunsLargest) {
+  ASSERT_EQ(pdamp("run good.yaml --out out --quiet --no-plot").exit_code, 0);
+  write("follow.py", R"(import csv, json, meshio, numpy
+rows = list(csv.DictReader(open("out/trajectories.csv")))
+last = max(float(r["t"]) for r in rows)
+mesh = meshio.read("out/particles_00003.vtu")  # the last snapshot, at the end
+ids = mesh.point_data["id"].astype(int)
+for traced in (0, 7):
+    row = [r for r in rows if int(float(r["id"])) == traced and float(r["t"]) == last][0]
+    x = numpy.array([float(row["x"]), float(row["y"]), float(row["z"])])
+    at = mesh.points[list(ids).index(traced)]
+    assert numpy.allclose(x, at, rtol=0, atol=1e-12), (traced, x, at)
+s = json.load(open("out/summary.json"))
+assert s["max_overlap_m"] >= s["max_overlap_end_m"], (s["max_overlap_m"], s["max_overlap_end_m"])
+assert s["max_overlap_m"] > 2 * s["max_overlap_end_m"], ("impacts overlap more than the bed at rest", s)
+print("ok")
+)");
+  const CommandResult check = shell(python() + " follow.py");
+  EXPECT_EQ(check.exit_code, 0) << check.out << check.err;
+}
+
 // A folder that holds a run is not run into again by accident (issue 13, item 1): a second run is refused
 // naming --force, and writes nothing; with --force the first run's files go (its extra snapshots and
 // trajectories.csv too) and files that are not pdamp's stay. A file given as --out is a usage error.

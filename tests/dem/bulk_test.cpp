@@ -4,6 +4,9 @@
 
 #include <cmath>
 
+#include <sstream>
+
+#include "core/archive.hpp"
 #include "dem/contact_theory.hpp"
 #include "dem/particle_generation.hpp"
 #include "dem_fixtures.hpp"
@@ -625,6 +628,71 @@ TEST(BatchKernel, GeneralKernelAgreesWithScalarReferenceOnACohesiveRollingBed) {
                            std::pair{e_batch.dissipated_adhesion, e_reference.dissipated_adhesion}})
     EXPECT_NEAR(got, want, 1e-9 * std::abs(want));
   EXPECT_LT(std::abs(e_batch.closure()), 1e-3 * e_batch.dissipated_total());
+}
+
+}  // namespace
+}  // namespace pdamp::dem
+
+namespace pdamp::dem {
+namespace {
+
+// The largest overlap read from the stored gaps after a step equals the one the geometry gives (to round-off), through a
+// dense, settling bed (pairs and walls), step after step.
+TEST(MaxOverlap, FromStoredGapsEqualsTheGeometrysAfterEveryStep) {
+  const ContactLaw law = make_law(0.4, 0.4);
+  DemParams params = make_params(law, 2.5e-6, {0, 0, -9.81});
+  DemSystem system(params, make_store(gas(300, {0, 0, 0.0004}, {0.006, 0.006, 0.012}, 0.3)),
+                   make_box({0, 0, 0}, {0.006, 0.006, 0.02}));
+  double largest = 0.0;
+  for (int s = 0; s < 3000; ++s) {
+    system.step();
+    if (s % 50 == 0) {
+      // The kernels form the gap in another order than the geometry does: equal to round-off of the positions
+      // (1e-3 m x 1e-16), measured 2e-19 m.
+      EXPECT_NEAR(system.max_overlap_evaluated(), system.max_overlap(), 1e-17) << "step " << s;
+      largest = std::max(largest, system.max_overlap());
+    }
+  }
+  EXPECT_GT(largest, 1e-7);  // the bed did collide
+}
+
+// An engine given another's archived state steps on bit for bit, whatever its own history was: here a fresh
+// engine built from the initial particles takes the state of one that has run 1,500 steps.
+TEST(Archive, AnEngineGivenAnArchivedStateStepsOnBitForBit) {
+  ContactLaw law = make_law(0.4, 0.4);
+  law.surface_energy = 0.085;
+  law.adhesion_distance = 1e-5;
+  law.rolling_friction = 0.1;
+  const DemParams params = make_params(law, 2.5e-6, {0, 0, -9.81});
+  const std::vector<ParticleInit> start = gas(300, {0, 0, 0.0004}, {0.006, 0.006, 0.010}, 0.3);
+  DemSystem reference(params, make_store(start), make_box({0, 0, 0}, {0.006, 0.006, 0.02}));
+  for (int s = 0; s < 1500; ++s) reference.step();
+  std::stringstream buffer;
+  ArchiveWriter writer(buffer);
+  reference.archive_state(writer);
+  DemSystem resumed(params, make_store(start), make_box({0, 0, 0}, {0.006, 0.006, 0.02}));
+  ArchiveReader reader(buffer, "buffer");
+  resumed.archive_state(reader);
+  for (int s = 0; s < 1500; ++s) reference.step(), resumed.step();
+  EXPECT_TRUE(reference.particles().position == resumed.particles().position);
+  EXPECT_TRUE(reference.particles().angular_velocity == resumed.particles().angular_velocity);
+  EXPECT_EQ(reference.energy().dissipated_friction, resumed.energy().dissipated_friction);
+  EXPECT_EQ(reference.energy().dissipated_rolling, resumed.energy().dissipated_rolling);
+  EXPECT_GT(reference.n_list_builds(), 2);
+  // A reader meeting another layout names the field.
+  std::stringstream other;
+  ArchiveWriter other_writer(other);
+  double x = 1.0;
+  other_writer("something.else", x);
+  ArchiveReader other_reader(other, "other.bin");
+  try {
+    resumed.archive_state(other_reader);
+    ADD_FAILURE() << "another layout was read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected field 'particle.position', found 'something.else'"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -68,6 +68,14 @@ void MapReader::allow(const std::string& key) {
   known_.push_back(key);
 }
 
+void MapReader::record(const std::string& key, const YAML::Node& value) {
+  resolved_[key] = value;
+}
+
+void MapReader::forget(const std::string& key) {
+  resolved_.remove(key);
+}
+
 double MapReader::as_number(const std::string& key, const YAML::Node& value) const {
   if (!value.IsScalar()) fail(key, fmt::format("{}, expected a number", shown(value)));
   double v = 0.0;
@@ -354,6 +362,8 @@ std::string case_kind(const YAML::Node& root, const std::string& file) {
 void expect_kind(MapReader& top, const std::string& wanted, const std::string& what) {
   const std::string kind = top.choice("kind", "", {"dem", "structure", "damper"});
   if (kind != wanted) top.fail("kind", fmt::format("'{}' is not {}", kind, what));
+  // What pdamp derived from the case, in config.resolved.yaml for the reader; computed anew, never read.
+  top.allow("derived");
 }
 
 void write_yaml_file(const std::string& path, const YAML::Node& tree) {

@@ -134,7 +134,9 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   } else {
     config.orientation = top.choice("orientation", "upright", {"upright", "upside_down", "horizontal"});
     d.structure.gravity = orientation_gravity(config.orientation);
-    config.resolved["gravity"] =
+    // The record keeps the orientation; the gravity it stands for is derived (a case gives one of the two).
+    top.forget("gravity");
+    config.resolved["derived"]["gravity"] =
         std::vector<double>{d.structure.gravity.x, d.structure.gravity.y, d.structure.gravity.z};
   }
   d.interface_set = top.text("interface", "cavity");
@@ -219,7 +221,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     config.packing_density = volume / (size.x * size.y * size.z);
     if (from_file) {
       std::filesystem::path file = packing.text("file");
-      if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+      if (file.is_relative()) file = std::filesystem::absolute(std::filesystem::path(base_dir) / file);
+      packing.record("file", YAML::Node(file.string()));
       config.packing_meta = read_packing_header(file.string());
       // The file's own Phi counts the caps beyond the box's faces out (docs/prepare.md).
       if (config.packing_meta) config.packing_density = config.packing_meta->packing_density;
@@ -290,7 +293,8 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     if (measured.is_relative()) measured = std::filesystem::path(base_dir) / measured;
     if (!std::filesystem::exists(measured))
       output.fail("measured", fmt::format("'{}': no such file", measured.string()));
-    config.measured_file = measured.string();
+    config.measured_file = std::filesystem::absolute(measured).string();
+    output.record("measured", YAML::Node(config.measured_file));
   }
   output.finish();
   config.threads = static_cast<int>(top.integer("threads", 1, 1));

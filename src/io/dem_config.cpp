@@ -114,9 +114,11 @@ dem::PlaneWall read_wall(MapReader& r, std::size_t index) {
   const Vec3 normal = r.vec3("normal");
   if (norm(normal) == 0.0) r.fail("normal", "[0, 0, 0], must be a non-zero vector");
   wall.normal = normal / norm(normal);
+  const bool friction_given = r.has("friction");
   wall.friction = r.number("friction", -1.0, at_least(-1.0));
   if (wall.friction < 0.0 && wall.friction != -1.0)
     r.fail("friction", fmt::format("{}, must be >= 0", wall.friction));
+  if (!friction_given) r.forget("friction");  // the powder's friction, not a value of its own
   r.allow("motion");
   if (r.has("motion")) {
     MapReader motion = r.map("motion");
@@ -281,7 +283,8 @@ std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const 
     if (result.empty()) particles.fail("list", "empty, expected at least one particle");
   } else {
     std::filesystem::path file = particles.text("file");
-    if (file.is_relative()) file = std::filesystem::path(base_dir) / file;
+    if (file.is_relative()) file = std::filesystem::absolute(std::filesystem::path(base_dir) / file);
+    particles.record("file", YAML::Node(file.string()));
     result = read_particle_csv(file.string());
     if (result.empty()) particles.fail("file", fmt::format("'{}' holds no particles", file.string()));
   }

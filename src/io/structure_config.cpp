@@ -52,6 +52,19 @@ fem::TimeCurve read_curve(MapReader& load, const std::string& base_dir) {
   } catch (const Error& e) {
     throw Error(e.what());
   }
+  // The record holds the points themselves, also those of a curve_file.
+  if (load.has("curve") || load.has("curve_file")) {
+    YAML::Node points(YAML::NodeType::Sequence);
+    for (const auto& [t, factor] : curve.points) {
+      YAML::Node point(YAML::NodeType::Sequence);
+      point.push_back(t);
+      point.push_back(factor);
+      point.SetStyle(YAML::EmitterStyle::Flow);
+      points.push_back(point);
+    }
+    load.record("curve", points);
+    load.forget("curve_file");
+  }
   return curve;
 }
 
@@ -105,7 +118,8 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     }
     mesh.allow("gmsh");
   } else {
-    const std::string file = resolve_path(base_dir, mesh.text("gmsh"));
+    const std::string file = std::filesystem::absolute(resolve_path(base_dir, mesh.text("gmsh"))).string();
+    mesh.record("gmsh", YAML::Node(file));
     config.mesh = fem::read_gmsh_file(file);
     mesh.allow("box");
   }

@@ -108,12 +108,14 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
                             first_step - 1});
     }
     control.after_step(k, n_steps, structure.state().time, [&](ArchiveWriter& a) {
-      wall_before += std::chrono::duration<double>(Clock::now() - t_run).count();
+      // The checkpoint's wall time is that of every segment so far.
+      const double elapsed = std::chrono::duration<double>(Clock::now() - t_run).count();
+      wall_before += elapsed;
       std::int64_t step = k;
       archive_run(a, step);
+      wall_before -= elapsed;
       observer.save_output(a);
       system.archive_state(a);
-      wall_before -= std::chrono::duration<double>(Clock::now() - t_run).count();
     });
     in_output += Clock::now() - t_output;
   }

@@ -109,12 +109,14 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
     if (s % 200 == 0 || s == n_steps)
       observer.on_progress({s, n_steps, system.time(), seconds(), 0.0, 0.0, first_step - 1});
     control.after_step(s, n_steps, system.time(), [&](ArchiveWriter& a) {
-      wall_before += seconds();
+      // The checkpoint's wall time is that of every segment so far.
+      const double elapsed = seconds();
+      wall_before += elapsed;
       std::int64_t step = s;
       archive_run(a, step);
+      wall_before -= elapsed;
       observer.save_output(a);
       system.archive_state(a);
-      wall_before -= seconds();
     });
   }
   result.n_steps = n_steps;

@@ -318,3 +318,90 @@ vary:
 }
 
 }  // namespace
+
+namespace {
+
+using namespace pdamp::testing_cli;
+
+// config.resolved.yaml is a valid case that reproduces its run bit for bit (issue 13, item 5), for each kind:
+// its file names are absolute (the record lies in another folder than the case), a load's curve holds its
+// points (also those read from a curve_file), a damper keeps its orientation and not the gravity it stands for,
+// a wall without friction of its own shows none (not the sentinel -1), and `derived` is ignored on reading.
+const std::string kDamperForRecord = kDamper;
+
+std::string replaced_first(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+class ResolvedRecord : public ScratchTest {
+ protected:
+  void expect_rerun_identical(const std::string& case_file) {
+    const CommandResult first = pdamp("run " + case_file + " --out first --quiet --no-plot --threads 1");
+    ASSERT_EQ(first.exit_code, 0) << first.err;
+    const std::string record = read_file(dir_ / "first/config.resolved.yaml");
+    EXPECT_EQ(record.find(": -1\n"), std::string::npos) << record;
+    EXPECT_NE(record.find("derived:"), std::string::npos) << record;
+    fs::create_directories(dir_ / "elsewhere");
+    const CommandResult again =
+        shell("cd elsewhere && " + quoted(PDAMP_BINARY) +
+              " run ../first/config.resolved.yaml --out ../again --quiet --no-plot --threads 1");
+    ASSERT_EQ(again.exit_code, 0) << again.err << record;
+    std::size_t compared = 0;
+    for (const fs::directory_entry& entry : fs::directory_iterator(dir_ / "first")) {
+      const std::string name = entry.path().filename().string();
+      if (name == "summary.json") continue;  // wall times, and the case's name
+      EXPECT_TRUE(read_file(entry.path()) == read_file(dir_ / "again" / name)) << name << " differs";
+      ++compared;
+    }
+    EXPECT_GE(compared, 4u);
+  }
+};
+
+TEST_F(ResolvedRecord, PowderFromAParticleFileRunsAgainBitForBit) {
+  fs::create_directories(dir_ / "in");
+  write("in/p.csv", "id,x,y,z,r\n0,0.001,0.001,0.0012,0.0005\n1,0.0021,0.001,0.003,0.0005\n"
+                    "2,0.001,0.0022,0.005,0.0006\n3,0.0025,0.0025,0.0013,0.0004\n");
+  write("in/powder.yaml", R"(kind: dem
+time: {dt: 2.5e-6, duration: 5.0e-3}
+gravity: [0, 0, -9.81]
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+particles: {file: p.csv}
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+  - {name: x_min, point: [0, 0, 0], normal: [1, 0, 0], friction: 0.1}
+output: {series_interval: 5.0e-5}
+)");
+  expect_rerun_identical("in/powder.yaml");
+  EXPECT_NE(read_file(dir_ / "first/config.resolved.yaml").find((dir_ / "in/p.csv").string()), std::string::npos);
+}
+
+TEST_F(ResolvedRecord, StructureWithACurveFileRunsAgainBitForBit) {
+  fs::create_directories(dir_ / "in");
+  write("in/ramp.csv", "t,factor\n0,0\n4.0e-4,1\n5.0e-4,1\n5.0e-4,0\n");
+  write("in/beam.yaml", R"(kind: structure
+time: {dt: 2.5e-6, duration: 1.0e-3, rho_inf: 0.8}
+mesh:
+  box: {size: [0.004, 0.004, 0.040], element_size: 0.002}
+material: {density: 8000, youngs_modulus: 175.0e9, poisson: 0.27}
+clamp: [{node_set: clamp}]
+loads:
+  - {face_set: load, pressure: 1.0e5, curve_file: ramp.csv}
+monitor: monitor
+output: {snapshot_interval: 5.0e-4}
+)");
+  expect_rerun_identical("in/beam.yaml");
+  const std::string record = read_file(dir_ / "first/config.resolved.yaml");
+  EXPECT_NE(record.find("- [0.00050000000000000001, 1]"), std::string::npos) << record;
+  EXPECT_EQ(record.find("curve_file"), std::string::npos) << record;
+}
+
+TEST_F(ResolvedRecord, DamperWithAnOrientationRunsAgainBitForBit) {
+  write("damper.yaml", replaced_first(kDamperForRecord, "kind: damper\n", "kind: damper\norientation: horizontal\n"));
+  expect_rerun_identical("damper.yaml");
+  const std::string record = read_file(dir_ / "first/config.resolved.yaml");
+  EXPECT_NE(record.find("orientation: horizontal"), std::string::npos) << record;
+}
+
+}  // namespace

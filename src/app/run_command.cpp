@@ -9,6 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <numbers>
+#include <optional>
 #include <regex>
 
 #include "analysis/damping.hpp"
@@ -90,6 +93,24 @@ RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHead
                  reader->header().time);
   }
   return control;
+}
+
+/// The time step against the structure's lowest mode (docs/fem.md, "Unresolved modes"): recorded in the
+/// summary, and a warning on stderr and in `warnings` when a period has fewer than 20 steps.
+void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, bool print = true) {
+  const double steps = 1.0 / (first_mode_hz * dt);
+  summary.set("first_mode_hz", first_mode_hz).set("steps_per_first_mode", steps);
+  std::vector<std::string> warnings;
+  if (steps < fem::kMinStepsPerFirstPeriod) {
+    warnings.push_back(fmt::format(
+        "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, fewer "
+        "than {:.0f}: generalized-alpha damps and slows such a mode (docs/fem.md, \"Unresolved modes\"); "
+        "take dt <= {:.4g} s",
+        dt, first_mode_hz, steps, fem::kMinStepsPerFirstPeriod,
+        1.0 / (fem::kMinStepsPerFirstPeriod * first_mode_hz)));
+    if (print) fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
+  }
+  summary.set("warnings", warnings);
 }
 
 std::int64_t steps_between(double interval, double dt) {
@@ -280,6 +301,7 @@ int run_structure(const CaseSource& source, const RunOptions& options, const std
     const auto t0 = std::chrono::steady_clock::now();
     const std::int32_t monitor = config.mesh.single_node(config.monitor);
     const fem::StructuralModel model(std::move(config.mesh), config.structure);
+    check_first_mode(fem::first_natural_frequency(model), config.dynamics.dt, summary);
     const std::int64_t n_steps = scenario::step_count(config.duration, config.dynamics.dt);
     const std::int64_t snapshot_every =
         config.snapshot_interval > 0.0
@@ -396,9 +418,19 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
                       particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
         steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
     io::ProgressLine progress("pdamp run", options.quiet);
-    io::DamperOutput output(out_dir.string(), &progress, source.resume != nullptr);
+    // Warns at the set-up, before the first step, when dt does not resolve the structure's lowest mode.
+    struct Output : io::DamperOutput {
+      Output(const std::string& dir, io::ProgressLine* line, bool resume, double dt)
+          : io::DamperOutput(dir, line, resume), dt_(dt) {}
+      void on_first_mode(double first_mode_hz) override {
+        io::JsonObject ignored;
+        check_first_mode(first_mode_hz, dt_, ignored);
+      }
+      double dt_;
+    } output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
+    check_first_mode(result.first_mode_hz, config.damper.dynamics.dt, summary, false);  // warned at the set-up
     const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
     // The tip displacement at release: the monitor sample nearest to the release time.
     double tip_release = 0.0;
@@ -616,21 +648,76 @@ int check_case(const std::string& file) {
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));
 }
 
-int modes(const std::string& file, int count, int threads) {
+/// The powder as a rigid mass carried by the cavity walls (docs/fem.md, "Modes"): each particle's mass on the
+/// nearest node of the interface faces, in all three directions (its DOFs if free). Per full DOF [kg].
+std::vector<double> powder_added_mass(const fem::StructuralModel& model, const io::DamperCaseConfig& config,
+                                      double* total) {
+  const fem::Mesh& mesh = model.mesh();
+  std::vector<std::int32_t> nodes;
+  for (const fem::Quad4Face& face : mesh.face_set(config.damper.interface_set))
+    nodes.insert(nodes.end(), face.nodes.begin(), face.nodes.end());
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  std::vector<double> added(model.n_full_dofs(), 0.0);
+  *total = 0.0;
+  for (const dem::ParticleInit& p : config.damper.particles) {
+    std::int32_t nearest = nodes.front();
+    double best = std::numeric_limits<double>::infinity();
+    for (const std::int32_t n : nodes) {
+      const double d = norm2(mesh.nodes[n] - p.position);
+      if (d < best) best = d, nearest = n;
+    }
+    const double m = 4.0 / 3.0 * std::numbers::pi * config.damper.powder.density * p.radius * p.radius * p.radius;
+    for (int c = 0; c < 3; ++c) added[3 * nearest + c] += m;
+    *total += m;
+  }
+  return added;
+}
+
+int modes(const std::string& file, int count, int threads, bool with_powder_mass) {
   const YAML::Node root = io::load_yaml_file(file);
   const std::string kind = io::case_kind(root, file);
-  if (kind != "structure")
-    throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure", file, kind));
-  io::StructureCaseConfig config = read_or_name_file(file, [&] {
-    return io::read_structure_case(root, std::filesystem::path(file).parent_path().string());
-  });
+  const std::string dir = std::filesystem::path(file).parent_path().string();
   omp_set_num_threads(threads);
-  const fem::StructuralModel model(std::move(config.mesh), config.structure);
   fem::ModesParams params;
   params.n_modes = count;
-  const fem::ModesResult result = fem::natural_frequencies(model, params);
-  fmt::print("# {}: {} lowest natural frequencies of the undeformed structure ({} free DOFs)\n", file, count,
-             model.n_free_dofs());
+  std::string what;
+  std::optional<fem::StructuralModel> model;
+  if (kind == "structure") {
+    if (with_powder_mass)
+      throw Error(fmt::format("{}: --with-powder-mass: a structure case has no powder", file));
+    io::StructureCaseConfig config =
+        read_or_name_file(file, [&] { return io::read_structure_case(root, dir); });
+    model.emplace(std::move(config.mesh), config.structure);
+    what = "the undeformed structure";
+  } else if (kind == "damper") {
+    io::DamperCaseConfig config = read_or_name_file(file, [&] { return io::read_damper_case(root, dir); });
+    if (with_powder_mass && config.prepare) {
+      // The packing as a run would find it: in $PDAMP_PACKING_CACHE, else results/packings (prepared there
+      // now if it is not).
+      const char* shared = std::getenv("PDAMP_PACKING_CACHE");
+      const std::string cache = shared && *shared ? shared : (std::filesystem::path("results") / "packings").string();
+      io::ProgressLine preparing("pdamp modes: packing", false);
+      io::ensure_packing(config, cache, threads, &preparing);
+      preparing.finish();
+    }
+    model.emplace(std::move(config.damper.mesh), config.damper.structure);
+    what = "the empty structure (no powder)";
+    if (with_powder_mass) {
+      double total = 0.0;
+      params.added_mass = powder_added_mass(*model, config, &total);
+      what = fmt::format(
+          "the structure with its powder ({} particles, {:.6g} kg; the structure {:.6g} kg) carried as a rigid "
+          "mass on the nearest cavity-wall nodes",
+          config.damper.particles.size(), total, model->total_mass());
+    }
+  } else {
+    throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure (structure or damper)", file,
+                            kind));
+  }
+  const fem::ModesResult result = fem::natural_frequencies(*model, params);
+  fmt::print("# {}: {} lowest natural frequencies of {} ({} free DOFs)\n", file, count, what,
+             model->n_free_dofs());
   fmt::print("mode,frequency_hz\n");
   for (std::size_t k = 0; k < result.frequencies_hz.size(); ++k) {
     fmt::print("{},{:.6f}\n", k + 1, result.frequencies_hz[k]);
@@ -667,12 +754,15 @@ void add_modes_command(CLI::App& app, Action& action) {
   auto file = std::make_shared<std::string>();
   auto count = std::make_shared<int>(6);
   auto threads = std::make_shared<int>(1);
-  CLI::App* cmd =
-      app.add_subcommand("modes", "Lowest natural frequencies of a case's undeformed structure (Hz)");
+  auto with_powder = std::make_shared<bool>(false);
+  CLI::App* cmd = app.add_subcommand(
+      "modes", "Lowest natural frequencies of a case's undeformed structure (Hz): a structure or damper case");
   cmd->add_option("case", *file, "Case file (YAML) with a structure")->required()->check(CLI::ExistingFile);
+  cmd->add_flag("--with-powder-mass", *with_powder,
+                "A damper case: the powder as rigid mass on the cavity walls (default: the empty structure)");
   cmd->add_option("--count", *count, "Number of modes")->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", *threads, "OpenMP threads")->check(CLI::Range(1, 1024));
-  cmd->callback([=, &action] { action = [=] { return modes(*file, *count, *threads); }; });
+  cmd->callback([=, &action] { action = [=] { return modes(*file, *count, *threads, *with_powder); }; });
 }
 
 void add_check_command(CLI::App& app, Action& action) {

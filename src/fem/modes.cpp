@@ -17,14 +17,22 @@ namespace {
 class ShiftInvertOp {
  public:
   using Scalar = double;
-  ShiftInvertOp(const StructuralModel& model, const std::vector<double>& stiffness)
-      : model_(model), stiffness_(stiffness), factor_(model.pattern()) {}
+  ShiftInvertOp(const StructuralModel& model, const std::vector<double>& stiffness,
+                const std::vector<double>& added_mass)
+      : model_(model), stiffness_(stiffness), added_mass_(added_mass), factor_(model.pattern()) {}
   Eigen::Index rows() const { return model_.n_free_dofs(); }
   Eigen::Index cols() const { return model_.n_free_dofs(); }
   void set_shift(double sigma) {
     std::vector<double> values(stiffness_.size());
     const auto& mass = model_.mass_values();
     for (std::size_t p = 0; p < values.size(); ++p) values[p] = stiffness_[p] - sigma * mass[p];
+    if (!added_mass_.empty()) {
+      // The diagonal of free column q is its first entry (lower triangle, rows sorted).
+      const auto free_to_full = model_.free_to_full();
+      const SymmetricPattern& pattern = model_.pattern();
+      for (std::size_t q = 0; q < free_to_full.size(); ++q)
+        values[pattern.col_offsets[q]] -= sigma * added_mass_[free_to_full[q]];
+    }
     factor_.factorize(values.data());
   }
   void perform_op(const double* x_in, double* y_out) const { factor_.solve(x_in, y_out); }
@@ -32,6 +40,7 @@ class ShiftInvertOp {
  private:
   const StructuralModel& model_;
   const std::vector<double>& stiffness_;
+  const std::vector<double>& added_mass_;
   mutable SparseCholesky factor_;
 };
 
@@ -39,18 +48,20 @@ class ShiftInvertOp {
 class MassOp {
  public:
   using Scalar = double;
-  explicit MassOp(const StructuralModel& model)
-      : model_(model), x_full_(model.n_full_dofs()), y_full_(model.n_full_dofs()) {}
+  MassOp(const StructuralModel& model, const std::vector<double>& added_mass)
+      : model_(model), added_mass_(added_mass), x_full_(model.n_full_dofs()), y_full_(model.n_full_dofs()) {}
   Eigen::Index rows() const { return model_.n_free_dofs(); }
   Eigen::Index cols() const { return model_.n_free_dofs(); }
   void perform_op(const double* x_in, double* y_out) const {
     model_.scatter_free({x_in, static_cast<std::size_t>(model_.n_free_dofs())}, x_full_);
     model_.apply_mass(x_full_, y_full_);
+    for (std::size_t k = 0; k < added_mass_.size(); ++k) y_full_[k] += added_mass_[k] * x_full_[k];
     model_.gather_free(y_full_, {y_out, static_cast<std::size_t>(model_.n_free_dofs())});
   }
 
  private:
   const StructuralModel& model_;
+  const std::vector<double>& added_mass_;
   mutable std::vector<double> x_full_, y_full_;
 };
 
@@ -68,8 +79,11 @@ ModesResult natural_frequencies(const StructuralModel& model, const ModesParams&
   std::vector<double> stiffness(model.pattern().n_nonzeros(), 0.0);
   const std::vector<double> zero(model.n_full_dofs(), 0.0);
   model.add_tangent(zero, 1.0, stiffness);
-  ShiftInvertOp op(model, stiffness);
-  MassOp mass_op(model);
+  PDAMP_REQUIRE(params.added_mass.empty() ||
+                    static_cast<std::int32_t>(params.added_mass.size()) == model.n_full_dofs(),
+                "modes: added mass of {} DOFs, expected {}", params.added_mass.size(), model.n_full_dofs());
+  ShiftInvertOp op(model, stiffness, params.added_mass);
+  MassOp mass_op(model, params.added_mass);
   Spectra::SymGEigsShiftSolver<ShiftInvertOp, MassOp, Spectra::GEigsMode::ShiftInvert> solver(
       op, mass_op, params.n_modes, ncv, params.shift);
   solver.init();
@@ -97,6 +111,13 @@ ModesResult natural_frequencies(const StructuralModel& model, const ModesParams&
     }
   }
   return result;
+}
+
+double first_natural_frequency(const StructuralModel& model) {
+  ModesParams params;
+  params.n_modes = 1;
+  params.tolerance = 1e-8;
+  return natural_frequencies(model, params).frequencies_hz.front();
 }
 
 }  // namespace pdamp::fem

@@ -17,6 +17,8 @@ struct ModesParams {
   double tolerance = 1e-10;
   int max_iterations = 1000;
   bool with_shapes = false;
+  /// Mass added on the diagonal, per full DOF [kg] (powder carried as a rigid mass); empty: none.
+  std::vector<double> added_mass;
 };
 
 struct ModesResult {
@@ -28,5 +30,11 @@ struct ModesResult {
 
 /// The n_modes lowest natural frequencies; throws pdamp::Error if Spectra does not converge.
 ModesResult natural_frequencies(const StructuralModel& model, const ModesParams& params);
+
+/// The lowest natural frequency of the undeformed structure [Hz] (one mode, to 1e-8).
+double first_natural_frequency(const StructuralModel& model);
+
+/// Steps of dt per period of the lowest mode below which a run warns (docs/fem.md, "Unresolved modes").
+inline constexpr double kMinStepsPerFirstPeriod = 20.0;
 
 }  // namespace pdamp::fem

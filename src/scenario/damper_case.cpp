@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "fem/modes.hpp"
 #include "scenario/dem_case.hpp"
 
 namespace pdamp::scenario {
@@ -35,6 +36,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.n_free_dofs = model.n_free_dofs();
   result.n_interface_dofs = system.faces().surface().n_dofs();
   result.structure_mass = model.total_mass();
+  result.first_mode_hz = fem::first_natural_frequency(model);
+  observer.on_first_mode(result.first_mode_hz);
   result.initial_max_overlap = system.max_overlap();
   const double dt = damper.dynamics.dt;
   const std::int64_t n_steps = step_count(damper.duration, dt);

@@ -47,6 +47,8 @@ class DamperObserver {
   virtual void on_series(const DamperView& view) {}               ///< t = 0 and every series interval
   virtual void on_snapshot(const DamperView& view, int index) {}  ///< t = 0, every snapshot interval, the end
   virtual void on_progress(const Progress& progress) {}
+  /// At the set-up, before the first step: the empty structure's lowest natural frequency [Hz].
+  virtual void on_first_mode(double first_mode_hz) {}
   /// A checkpoint: what the output needs to go on (its files' lengths, its collections).
   virtual void save_output(ArchiveWriter& a) const {}
   /// Going on from a checkpoint, instead of starting: the files cut back to their lengths then.
@@ -69,6 +71,7 @@ struct DamperRunResult {
   double max_overlap = 0.0;
   double initial_max_overlap = 0.0;
   double structure_mass = 0.0;
+  double first_mode_hz = 0.0;  ///< the empty structure's lowest natural frequency (the dt check, docs/fem.md)
   std::vector<double> time;                ///< every step, from t = 0
   std::vector<Vec3> monitor_displacement;  ///< every step
 };

@@ -35,6 +35,7 @@
 #include "io/progress.hpp"
 #include "io/structure_config.hpp"
 #include "io/structure_output.hpp"
+#include "scenario/estimate.hpp"
 
 namespace pdamp::app {
 namespace {
@@ -598,6 +599,12 @@ int run_case(const RunOptions& options) {
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", options.case_file, kind));
 }
 
+/// `check`'s estimate, with the memory the machine has free now.
+void print_estimate(const scenario::Estimate& estimate, int threads) {
+  const double available = scenario::available_memory_bytes();
+  fmt::print("  estimate: {}; {:.3g} GB free now\n", scenario::describe(estimate, threads), available / 1e9);
+}
+
 int check_case(const std::string& file) {
   const YAML::Node root = io::load_yaml_file(file);
   const std::string kind = io::case_kind(root, file);
@@ -607,6 +614,9 @@ int check_case(const std::string& file) {
     fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
                config.dem_case.particles.size(), config.dem_case.walls.size(),
                config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    print_estimate(scenario::estimate_run(static_cast<double>(config.dem_case.particles.size()),
+                                          config.resolved["derived"]["n_steps"].as<double>(), 0.0, config.threads),
+                   config.threads);
     return 0;
   }
   if (kind == "structure") {
@@ -615,6 +625,9 @@ int check_case(const std::string& file) {
     });
     fmt::print("{}: valid structure case, {} nodes, {} elements, {} steps\n", file, config.mesh.n_nodes(),
                config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    print_estimate(scenario::estimate_run(0.0, config.resolved["derived"]["n_steps"].as<double>(),
+                                          3.0 * config.mesh.n_nodes(), config.threads),
+                   config.threads);
     return 0;
   }
   if (kind == "packing") {
@@ -622,6 +635,9 @@ int check_case(const std::string& file) {
     fmt::print("{}: valid packing case, packing density {} in a {} x {} x {} m box (pdamp prepare)\n", file,
                config.params.packing_density, config.params.cavity_size.x, config.params.cavity_size.y,
                config.params.cavity_size.z);
+    print_estimate(scenario::estimate_run(config.resolved["derived"]["n_particles"].as<double>(), 0.0, 0.0,
+                                          config.threads),
+                   config.threads);
     return 0;
   }
   if (kind == "study")
@@ -643,6 +659,11 @@ int check_case(const std::string& file) {
           file, config.damper.particles.size(), config.packing_density, config.damper.mesh.n_elements(),
           derived["n_steps"].as<std::int64_t>());
     }
+    const double particles = config.prepare ? config.packing_resolved["derived"]["n_particles"].as<double>()
+                                            : static_cast<double>(config.damper.particles.size());
+    print_estimate(scenario::estimate_run(particles, derived["n_steps"].as<double>() * config.damper.coupling.substeps,
+                                          3.0 * config.damper.mesh.n_nodes(), config.threads),
+                   config.threads);
     return 0;
   }
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));

@@ -16,6 +16,7 @@
 #include "io/packing_files.hpp"
 #include "io/structure_config.hpp"
 #include "scenario/dem_case.hpp"
+#include "scenario/estimate.hpp"
 
 namespace pdamp::io {
 
@@ -157,6 +158,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
       }
 
   // The packing, placed into the cavity.
+  const bool memory_guard = top.boolean("memory_guard", true);
   MapReader packing = top.map("packing");
   config.wall_overlap_limit = packing.number("max_wall_overlap", 0.1, at_least(0.0));
   double r_min = 0.0, r_max = 0.0;
@@ -174,6 +176,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
       for (const auto& item : spec["powder"]) merged[item.first.as<std::string>()] = item.second;
     }
     spec["powder"] = merged;
+    spec["memory_guard"] = false;  // the damper's own guard below counts the structure too
     PackingConfig packing_config;
     try {
       packing_config = read_packing_case(spec);
@@ -195,6 +198,10 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     r_max = dist.largest_radius();
     config.packing_density = config.packing_params.packing_density;
     config.packing_source = "prepare";
+    scenario::refuse_beyond_memory(
+        scenario::estimate_run(packing_config.resolved["derived"]["n_particles"].as<double>(), 0.0,
+                               3.0 * d.mesh.n_nodes(), 1),
+        memory_guard, packing.path_of("prepare"));
     const Vec3 size = config.cavity_hi - config.cavity_lo;
     const Vec3& box = config.packing_params.cavity_size;
     for (int c = 0; c < 3; ++c) {
@@ -205,7 +212,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
                                  box.x, box.y, box.z, d.interface_set, size.x, size.y, size.z));
     }
   } else {
-    d.particles = read_particle_source(packing, base_dir);
+    d.particles = read_particle_source(packing, base_dir, {memory_guard, 3.0 * d.mesh.n_nodes()});
     const bool from_file = packing.has("file");
     const std::string place =
         packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});

@@ -14,6 +14,7 @@
 #include "dem/contact_law.hpp"
 #include "dem/neighbour_search.hpp"
 #include "dem/particle_generation.hpp"
+#include "scenario/estimate.hpp"
 
 namespace pdamp::io {
 namespace {
@@ -37,7 +38,7 @@ dem::SizeDistribution read_distribution(MapReader r) {
   return d;
 }
 
-std::vector<dem::ParticleInit> read_generated(MapReader r) {
+std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& budget) {
   dem::GenerationParams g;
   g.distribution = read_distribution(r.map("distribution"));
   g.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0));
@@ -58,6 +59,21 @@ std::vector<dem::ParticleInit> read_generated(MapReader r) {
   g.velocity = r.vec3("velocity", {});
   g.random_velocity = r.number("random_velocity", 0.0, at_least(0.0));
   r.finish();
+  // Known before a particle exists: a random count the region cannot hold (random sequential addition jams
+  // near 38 % of the volume for equal spheres) and a count beyond the machine's memory.
+  const std::size_t count = scenario::estimated_count(g);
+  if (g.arrangement == dem::Arrangement::random) {
+    const Vec3 size = g.region_max - g.region_min;
+    const double fraction =
+        static_cast<double>(count) * scenario::mean_particle_volume(g.distribution) / (size.x * size.y * size.z);
+    if (fraction > 0.38)
+      r.fail("count", fmt::format("{}: those particles would fill {:.3g} of the region's volume; placed at random "
+                                  "without overlap they jam near 0.38. Enlarge the region, or use the grid "
+                                  "arrangement",
+                                  count, fraction));
+  }
+  scenario::refuse_beyond_memory(scenario::estimate_run(static_cast<double>(count), 0.0, budget.structure_dofs, 1),
+                                 budget.guard, r.path_of("count"));
   try {
     return dem::generate_particles(g);
   } catch (const Error& e) {
@@ -270,14 +286,15 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
   return out;
 }
 
-std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir) {
+std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir,
+                                                    const MemoryBudget& budget) {
   std::vector<dem::ParticleInit> result;
   const int sources = particles.has("generate") + particles.has("list") + particles.has("file");
   if (sources != 1) {
     particles.fail("generate", fmt::format("give exactly one of generate, list or file ({} given)", sources));
   }
   if (particles.has("generate")) {
-    result = read_generated(particles.map("generate"));
+    result = read_generated(particles.map("generate"), budget);
   } else if (particles.has("list")) {
     result = read_listed(particles.map_list("list"));
     if (result.empty()) particles.fail("list", "empty, expected at least one particle");
@@ -311,11 +328,12 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
   expect_kind(top, "dem", "a powder-only case");
+  const bool memory_guard = top.boolean("memory_guard", true);
   scenario::DemCase& c = config.dem_case;
 
   // Particles first: the stiffness rule and the time-step check need their sizes.
   MapReader particles = top.map("particles");
-  c.particles = read_particle_source(particles, base_dir);
+  c.particles = read_particle_source(particles, base_dir, {memory_guard, 0.0});
   particles.finish();
 
   double r_min = c.particles.front().radius, r_max = r_min;

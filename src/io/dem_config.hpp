@@ -25,7 +25,15 @@ dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& densit
 /// Reads the particles of a `particles:` (or `packing:`) map: exactly one of `generate`, `list` or `file`
 /// (CSV), and the check of explicit particles against `max_initial_overlap` (fraction of the smaller radius).
 /// The caller finishes the map.
-std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir);
+/// What generated particles may take: the case's `memory_guard` and the structure beside them (docs/reliability.md,
+/// "Estimates").
+struct MemoryBudget {
+  bool guard = true;
+  double structure_dofs = 0.0;
+};
+
+std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir,
+                                                    const MemoryBudget& budget = {});
 
 /// The time step must resolve the shortest contact (two particles of radius r_min) with 5 steps or more;
 /// otherwise an error on `time.dt`.

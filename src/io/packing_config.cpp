@@ -7,6 +7,7 @@
 
 #include "dem/contact_law.hpp"
 #include "io/dem_config.hpp"
+#include "scenario/estimate.hpp"
 #include "scenario/dem_case.hpp"
 
 namespace pdamp::io {
@@ -70,6 +71,10 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   MapReader top(root, "", config.resolved);
   const std::string kind = top.text("kind");
   if (kind != "packing") top.fail("kind", fmt::format("'{}', pdamp prepare needs kind: packing", kind));
+  top.allow("derived");
+  // Not in the record: the packing's resolved keys name its cache file, and the guard does not change it.
+  const bool memory_guard = top.boolean("memory_guard", true);
+  top.forget("memory_guard");
   scenario::PackingParams& p = config.params;
 
   // One target or an ascending list of them (docs/prepare.md: one bed, one compression through them all).
@@ -248,7 +253,14 @@ PackingConfig read_packing_case(const YAML::Node& root) {
                                 ? p.packing_density * box_volume
                                 : (std::isnan(p.bed_target) ? p.targets.back() : p.bed_target) * box_volume *
                                       (1.0 + p.headroom / p.cavity_size.z);
-  const std::size_t n_particles = scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size();
+  // Counted by drawing the radii when that is quick, else from the mean particle volume (a powder of D50 = 50 um
+  // in the paper's cavity has 4e8 particles: drawing them took minutes and gigabytes, issue 13 item 4).
+  const double expected = bed_volume / scenario::mean_particle_volume(p.distribution);
+  const std::size_t n_particles =
+      expected < 5e6 ? scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size()
+                     : static_cast<std::size_t>(std::llround(expected));
+  scenario::refuse_beyond_memory(scenario::estimate_run(static_cast<double>(n_particles), 0.0, 0.0, 1),
+                                 memory_guard, "packing_density");
   const double pitch = 2.0 * r_max;
   const double per_layer = std::floor(p.cavity_size.x / pitch) * std::floor(p.cavity_size.y / pitch);
   YAML::Node derived = config.resolved["derived"];

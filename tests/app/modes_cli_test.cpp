@@ -145,3 +145,50 @@ TEST_F(ModesCli, ARunWarnsWhenDtResolvesTheFirstModeWithFewerThanTwentySteps) {
 }
 
 }  // namespace
+
+namespace {
+
+using namespace pdamp::testing_cli;
+
+// `check` and `prepare --check` print the estimate; a case that cannot fit is refused at once, naming the key
+// (issue 13, item 4): the paper's cavity with a D50 = 50 um powder (2.7e8 particles, 357 GB), a random count of
+// 2e9 in a 12 mm box.
+TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) {
+  const fs::path dir = fs::temp_directory_path() / "pdamp_estimates_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string examples = std::string(PDAMP_SOURCE_DIR) + "/examples/";
+  const MergedCommand demo = run_merged("check " + examples + "demo_dem.yaml");
+  EXPECT_EQ(demo.status, 0) << demo.output;
+  EXPECT_NE(demo.output.find("estimate: 1000 particles, 60000 steps: about"), std::string::npos) << demo.output;
+  const MergedCommand packing = run_merged("prepare " + examples + "packing_default.yaml --check");
+  EXPECT_EQ(packing.status, 0) << packing.output;
+  EXPECT_NE(packing.output.find("estimate: 35817 particles: about 0.0766 GB"), std::string::npos) << packing.output;
+
+  std::ifstream in(examples + "packing_default.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text += "powder: {distribution: {d50: 5.0e-5, sigma: 0.2707, r_min: 1.76707e-5, r_max: 3.536925e-5}}\n";
+  std::ofstream(dir / "fine.yaml") << text;
+  const MergedCommand fine = run_merged("prepare " + (dir / "fine.yaml").string() + " --check");
+  EXPECT_EQ(fine.status, 2) << fine.output;
+  EXPECT_NE(fine.output.find("packing_density: 2748754"), std::string::npos)
+      << fine.output;
+  EXPECT_NE(fine.output.find("particles need about 357 GB"), std::string::npos) << fine.output;
+  EXPECT_NE(fine.output.find("give memory_guard: false"), std::string::npos) << fine.output;
+  std::ofstream(dir / "fine.yaml", std::ios::app) << "memory_guard: false\n";
+  const MergedCommand forced = run_merged("prepare " + (dir / "fine.yaml").string() + " --check");
+  EXPECT_EQ(forced.status, 0) << forced.output;
+  EXPECT_NE(forced.output.find("particles: about 357 GB"), std::string::npos) << forced.output;
+
+  std::ifstream dem_in(examples + "demo_dem.yaml");
+  std::string dem((std::istreambuf_iterator<char>(dem_in)), std::istreambuf_iterator<char>());
+  dem.replace(dem.find("count: 1000"), 11, "count: 2000000000");
+  std::ofstream(dir / "many.yaml") << dem;
+  const MergedCommand many = run_merged("check " + (dir / "many.yaml").string());
+  EXPECT_EQ(many.status, 2) << many.output;
+  EXPECT_NE(many.output.find("particles.generate.count: 2000000000: those particles would fill"), std::string::npos)
+      << many.output;
+  fs::remove_all(dir);
+}
+
+}  // namespace

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian packages pdamp needs, but only those that are missing.
 # Every dependency of the project is listed here and nowhere else; docs/dependencies.md says why each one is needed.
+#   scripts/setup.sh          what make run and make test need
+#   scripts/setup.sh --clang  also clang 14 with its sanitizer and libFuzzer runtimes and LLVM's OpenMP, for
+#                             make test-sanitize and make fuzz only
 set -euo pipefail
 
 packages=(
@@ -10,6 +13,9 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-meshio python3-numpy
 )
+if [ "${1:-}" = "--clang" ]; then
+  packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

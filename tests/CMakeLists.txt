@@ -14,8 +14,14 @@ function(pdamp_test_suite module)
   add_dependencies(test_${module} pdamp)
   # Tests run side by side (ctest -j) on few cores: OpenMP threads that spin at barriers would then steal each
   # other's cores (a 16x slowdown measured on small coupled cases), so they sleep instead.
+  # Under the sanitizers the suite runs several times slower (docs/reliability.md, "Sanitizers").
+  if(PDAMP_SANITIZE)
+    set(timeout 3600)
+  else()
+    set(timeout 900)
+  endif()
   gtest_discover_tests(test_${module} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 900 ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+                       PROPERTIES TIMEOUT ${timeout} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 pdamp_test_suite(core pdamp_core)

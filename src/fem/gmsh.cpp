@@ -163,8 +163,10 @@ Mesh read_gmsh(std::istream& input, const std::string& source) {
         r.next<int>("the block's entity tag");
         const int parametric = r.next<int>("the parametric flag");
         const auto n = r.next<std::int64_t>("the block's node count");
-        std::vector<std::int64_t> tags(n);
-        for (auto& t : tags) t = r.next<std::int64_t>("a node tag");
+        PDAMP_REQUIRE(n >= 0, "{}: node block {} has {} nodes, expected a count >= 0", source, b, n);
+        // Grown as the tags are read, not sized by the count: a count larger than the file ends with the file.
+        std::vector<std::int64_t> tags;
+        for (std::int64_t k = 0; k < n; ++k) tags.push_back(r.next<std::int64_t>("a node tag"));
         for (const auto t : tags) {
           Vec3 x;
           x.x = r.next<double>("a coordinate");
@@ -191,6 +193,8 @@ Mesh read_gmsh(std::istream& input, const std::string& source) {
         const int type = r.next<int>("the block's element type");
         const auto n = r.next<std::int64_t>("the block's element count");
         const int n_nodes = nodes_of_type(type);
+        PDAMP_REQUIRE(dim >= 0 && dim <= 3, "{}: element block {} has entity dimension {}, expected 0 to 3",
+                      source, b, dim);
         PDAMP_REQUIRE(n_nodes > 0, "{}: element type {} (entity {} of dimension {}) is not supported", source,
                       type, entity, dim);
         const auto physicals_it = entity_physicals[dim].find(entity);

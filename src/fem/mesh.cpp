@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace pdamp::fem {
 
@@ -22,6 +23,10 @@ int grid_count(double length, double h, const std::string& what) {
   const double rounded = std::round(n);
   PDAMP_REQUIRE(std::abs(n - rounded) <= 1e-6 * std::max(1.0, n),
                 "mesh: {} = {} m is not a multiple of the element size {} m", what, length, h);
+  // Nodes are numbered with 32 bits (Hex8Nodes); a count beyond that would not even convert to int.
+  PDAMP_REQUIRE(std::abs(rounded) < std::numeric_limits<std::int32_t>::max(),
+                "mesh: {} = {} m is {:g} elements of {} m, more than the 2^31 nodes a mesh can number", what,
+                length, rounded, h);
   return static_cast<int>(rounded);
 }
 
@@ -92,6 +97,9 @@ Mesh make_box_mesh(const BoxMeshParams& params) {
   const int nz = grid_count(params.size.z, h, "size.z");
   PDAMP_REQUIRE(nx > 0 && ny > 0 && nz > 0, "mesh: box size must be positive, got ({}, {}, {})",
                 params.size.x, params.size.y, params.size.z);
+  PDAMP_REQUIRE((nx + 1.0) * (ny + 1.0) * (nz + 1.0) < std::numeric_limits<std::int32_t>::max(),
+                "mesh: a box of {} x {} x {} elements has more than the 2^31 nodes a mesh can number", nx, ny,
+                nz);
 
   // Cell classification: 0 solid, k + 1 inside cavity k.
   const auto cell = [&](int i, int j, int k) { return (static_cast<std::size_t>(k) * ny + j) * nx + i; };

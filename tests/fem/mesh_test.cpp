@@ -72,6 +72,21 @@ TEST(BoxMesh, SeveralCavitiesGetTheirOwnFaceSets) {
   EXPECT_THROW(make_box_mesh(open), Error);
 }
 
+// Found by fuzzing (docs/reliability.md, "Fuzzing"): 1e300 elements along x overflowed the conversion to int
+// (undefined behaviour), and 3000^3 elements the 32-bit node numbers.
+TEST(BoxMesh, RefusesMoreNodesThanThirtyTwoBitsNumber) {
+  BoxMeshParams p;
+  p.cavities.clear();
+  p.size = {1.0e300, 0.004, 0.006};
+  p.element_size = 0.001;
+  const std::string along_x = error_of([&] { make_box_mesh(p); });
+  EXPECT_NE(along_x.find("size.x = 1e+300 m is 1e+303 elements"), std::string::npos) << along_x;
+  p.size = {3.0, 3.0, 3.0};
+  const std::string in_all = error_of([&] { make_box_mesh(p); });
+  EXPECT_NE(in_all.find("a box of 3000 x 3000 x 3000 elements has more than the 2^31 nodes"), std::string::npos)
+      << in_all;
+}
+
 TEST(BoxMesh, RejectsCavityOffTheGrid) {
   BoxMeshParams p;
   p.cavities[0].min_corner.z = 0.0025;
@@ -197,6 +212,35 @@ TEST(GmshImport, RejectsNonHexVolumeElement) {
 TEST(GmshImport, RejectsOtherVersions) {
   std::istringstream in("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n");
   EXPECT_NE(error_of([&] { read_gmsh(in, "old.msh"); }).find("version 2.2"), std::string::npos);
+}
+
+/// two_hex_msh() with its first `from` replaced by `to`.
+std::string edited_msh(const std::string& from, const std::string& to) {
+  std::string text = two_hex_msh();
+  const std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+// Found by fuzzing (tests/fuzz/crashers/gmsh/element_block_dimension_6.msh): the block's dimension indexed an
+// array of four, out of bounds.
+TEST(GmshImport, RefusesAnElementBlockOfDimensionBeyondThree) {
+  std::istringstream in(edited_msh("3 1 5 2\n", "6 1 5 2\n"));
+  const std::string message = error_of([&] { read_gmsh(in, "dim.msh"); });
+  EXPECT_NE(message.find("dim.msh: element block 3 has entity dimension 6, expected 0 to 3"), std::string::npos)
+      << message;
+}
+
+// Found by fuzzing (tests/fuzz/crashers/gmsh/node_block_count_negative.msh): a negative count escaped as
+// std::length_error, and a huge one sized a vector before a single tag was read.
+TEST(GmshImport, NodeCountsAreCheckedAgainstTheFileNotAllocated) {
+  std::istringstream negative(edited_msh("3 1 0 12\n", "3 1 0 -1\n"));
+  const std::string message = error_of([&] { read_gmsh(negative, "n.msh"); });
+  EXPECT_NE(message.find("n.msh: node block 0 has -1 nodes, expected a count >= 0"), std::string::npos) << message;
+  std::istringstream huge(edited_msh("3 1 0 12\n", "3 1 0 1000000000000000\n"));
+  const std::string ended = error_of([&] { read_gmsh(huge, "n.msh"); });
+  EXPECT_NE(ended.find("n.msh: Gmsh file ended or is malformed while reading a node tag"), std::string::npos)
+      << ended;
 }
 
 }  // namespace

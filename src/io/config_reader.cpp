@@ -275,7 +275,16 @@ namespace {
 class DuplicateKeyCheck : public YAML::EventHandler {
  public:
   explicit DuplicateKeyCheck(std::string file) : file_(std::move(file)) {}
-  void OnDocumentStart(const YAML::Mark&) override {}
+  /// yaml-cpp 0.7 (Debian 12) neither consumes nor refuses a ',' where a document's node should begin: every
+  /// HandleNextDocument() then yields one more empty document at the same place, forever (yaml-cpp issue
+  /// 1040). A document that starts where the one before started is that loop.
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (mark.pos == last_document_start_) {
+      throw Error(fmt::format("{}:{}:{}: YAML syntax error: no value can start here (a stray ','?)", file_,
+                              mark.line + 1, mark.column + 1));
+    }
+    last_document_start_ = mark.pos;
+  }
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, nullptr); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { node(mark, nullptr); }
@@ -320,6 +329,7 @@ class DuplicateKeyCheck : public YAML::EventHandler {
   }
   std::string file_;
   std::vector<Frame> frames_;
+  int last_document_start_ = -1;
 };
 
 }  // namespace

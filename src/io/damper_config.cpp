@@ -166,7 +166,10 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
     YAML::Node merged = root["powder"] ? YAML::Clone(root["powder"]) : YAML::Node(YAML::NodeType::Map);
     if (merged.IsMap()) merged.remove("wall_friction");
     if (spec["powder"] && spec["powder"].IsMap()) {
-      for (const auto& item : spec["powder"]) merged[item.first.as<std::string>()] = item.second;
+      for (const auto& item : spec["powder"]) {
+        if (!item.first.IsScalar()) packing.fail("prepare.powder", "a key that is not a word");
+        merged[item.first.Scalar()] = item.second;
+      }
     }
     spec["powder"] = merged;
     PackingConfig packing_config;

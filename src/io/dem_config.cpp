@@ -204,7 +204,10 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
     int c = 0;
     while (std::getline(header, name, ',')) {
       name.erase(std::remove_if(name.begin(), name.end(), ::isspace), name.end());
-      column[name] = c++;
+      // A name given twice would leave fewer columns than values per row, and the last index past the row.
+      if (!column.emplace(name, c++).second) {
+        throw Error(fmt::format("{}:{}: column '{}' appears twice in the header", file, line_number, name));
+      }
     }
   }
   for (const char* required : {"x", "y", "z", "r"}) {

@@ -206,7 +206,9 @@ YAML::Node header_of(const std::string& path) {
 }
 
 bool is_packing_header(const YAML::Node& meta) {
-  return meta.IsMap() && meta["format"] && meta["format"].as<std::string>() == "pdamp packing 1";
+  if (!meta.IsMap()) return false;
+  const YAML::Node format = meta["format"];  // as<std::string>() would throw for a list or a mapping
+  return format && format.IsScalar() && format.Scalar() == "pdamp packing 1";
 }
 
 scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std::string& path);
@@ -226,7 +228,12 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
   }
   scenario::PreparedPacking packing = packing_from_header(meta, path);
   packing.particles = read_particle_csv(path);
-  const std::size_t expected = meta["n_particles"].as<std::size_t>();
+  std::size_t expected = 0;
+  try {
+    expected = meta["n_particles"].as<std::size_t>();
+  } catch (const YAML::Exception& e) {
+    throw Error(fmt::format("{}: incomplete packing header: n_particles: {}", path, e.what()));
+  }
   if (packing.particles.size() != expected) {
     throw Error(
         fmt::format("{}: {} particles, the header says {}", path, packing.particles.size(), expected));

@@ -119,7 +119,8 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     if (!node || !node.IsSequence() || node.size() == 0)
       set.fail("from", "expected a list of face set names");
     for (const YAML::Node& item : node) {
-      const std::string source = item.as<std::string>();
+      if (!item.IsScalar()) set.fail("from", "expected a list of face set names, found a list or mapping in it");
+      const std::string source = item.Scalar();
       if (!config.mesh.face_sets.count(source)) {
         std::vector<std::string> names;
         for (const auto& [n, faces] : config.mesh.face_sets) names.push_back(n);
@@ -170,7 +171,14 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
       const YAML::Node fixed = clamp.node()["fixed"];
       if (!fixed.IsSequence() || fixed.size() != 3)
         clamp.fail("fixed", "expected [true|false, true|false, true|false]");
-      for (int k = 0; k < 3; ++k) c.fixed[k] = fixed[k].as<bool>();
+      for (int k = 0; k < 3; ++k) {
+        try {
+          c.fixed[k] = fixed[k].as<bool>();
+        } catch (const YAML::Exception&) {
+          clamp.fail(fmt::format("fixed[{}]", k), fmt::format("{}, expected true or false",
+                                                               fixed[k].IsScalar() ? fixed[k].Scalar() : "a list or mapping"));
+        }
+      }
     }
     clamp.allow("fixed");
     clamp.finish();

@@ -28,20 +28,27 @@ for h in "${harnesses[@]}"; do
   if [ "$mode" = merge ]; then
     rm -rf "$work/merged/$h"
     mkdir -p "$work/merged/$h"
-    "$fuzzer" -merge=1 -rss_limit_mb=2048 -timeout=10 "$work/merged/$h" "tests/fuzz/corpus/$h" "$work/corpus/$h"
+    # -use_counters=0: an input is kept for the edges it covers, not for how often it runs them, which keeps
+    # the corpus to a few hundred files.
+    "$fuzzer" -merge=1 -use_counters=0 -rss_limit_mb=2048 -timeout=10 "$work/merged/$h" "tests/fuzz/corpus/$h" \
+      "$work/corpus/$h"
     rm -rf "tests/fuzz/corpus/$h"
     mv "$work/merged/$h" "tests/fuzz/corpus/$h"
     echo "fuzz: tests/fuzz/corpus/$h: $(ls "tests/fuzz/corpus/$h" | wc -l) inputs"
     continue
   fi
   echo "fuzz: $h for $mode s (log $work/$h.log)"
-  if ! "$fuzzer" "$work/corpus/$h" "tests/fuzz/corpus/$h" "${dict[@]}" -max_total_time="$mode" \
-      -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$work/artifacts/$h/" \
+  # -fork=1 with -ignore_timeouts and -ignore_ooms: a case that asks for a mesh of millions of elements takes
+  # its time and memory, which is no finding (docs/reliability.md), so such inputs are kept for a look and the
+  # run goes on; a crash, a sanitizer report or a leak stops it.
+  if ! "$fuzzer" "$work/corpus/$h" "tests/fuzz/corpus/$h" "${dict[@]}" -max_total_time="$mode" -fork=1 \
+      -ignore_timeouts=1 -ignore_ooms=1 -rss_limit_mb=2048 -timeout=10 -artifact_prefix="$work/artifacts/$h/" \
       > "$work/$h.log" 2>&1; then
     echo "fuzz: $h found something: $(ls "$work/artifacts/$h")"
     tail -40 "$work/$h.log"
     status=1
   fi
-  grep -E "^stat::number_of_executed_units|^stat::peak_rss_mb|^#[0-9]+ +DONE" "$work/$h.log" || true
+  grep -E "^#[0-9]+:" "$work/$h.log" | tail -n 1 || true
+  ls "$work/artifacts/$h"
 done
 exit $status

@@ -41,10 +41,13 @@ test: build
 setup-clang: setup
 	@bash scripts/setup.sh --clang
 
+# TMPDIR: a scratch folder of its own. The CLI tests name theirs after the test in the temporary directory, and
+# a normal suite running beside this one on the same machine would otherwise remove them under it.
 test-sanitize: setup-clang
 	@cmake -S . -B $(SANITIZE_DIR) $(SANITIZE_CONFIG) -DPDAMP_SANITIZE=ON > /dev/null
 	@cmake --build $(SANITIZE_DIR) -j $(JOBS)
-	@cd $(SANITIZE_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 3600
+	@mkdir -p $(SANITIZE_DIR)/tmp
+	@cd $(SANITIZE_DIR) && TMPDIR=$(CURDIR)/$(SANITIZE_DIR)/tmp ctest --output-on-failure -j $(JOBS) --timeout 3600
 
 fuzz: setup-clang
 	@cmake -S . -B $(FUZZ_DIR) $(SANITIZE_CONFIG) -DPDAMP_BUILD_FUZZERS=ON -DPDAMP_BUILD_TESTS=OFF > /dev/null

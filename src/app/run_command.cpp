@@ -102,7 +102,11 @@ void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, 
   const double steps = 1.0 / (first_mode_hz * dt);
   summary.set("first_mode_hz", first_mode_hz).set("steps_per_first_mode", steps);
   std::vector<std::string> warnings;
-  if (steps < fem::kMinStepsPerFirstPeriod) {
+  if (!std::isfinite(first_mode_hz)) {
+    warnings.push_back(
+        "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked against it");
+    if (print) fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
+  } else if (steps < fem::kMinStepsPerFirstPeriod) {
     warnings.push_back(fmt::format(
         "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, fewer "
         "than {:.0f}: generalized-alpha damps and slows such a mode (docs/fem.md, \"Unresolved modes\"); "

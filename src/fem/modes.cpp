@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 namespace pdamp::fem {
@@ -117,7 +118,11 @@ double first_natural_frequency(const StructuralModel& model) {
   ModesParams params;
   params.n_modes = 1;
   params.tolerance = 1e-8;
-  return natural_frequencies(model, params).frequencies_hz.front();
+  try {
+    return natural_frequencies(model, params).frequencies_hz.front();
+  } catch (const Error&) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
 }
 
 }  // namespace pdamp::fem

@@ -31,7 +31,8 @@ struct ModesResult {
 /// The n_modes lowest natural frequencies; throws pdamp::Error if Spectra does not converge.
 ModesResult natural_frequencies(const StructuralModel& model, const ModesParams& params);
 
-/// The lowest natural frequency of the undeformed structure [Hz] (one mode, to 1e-8).
+/// The lowest natural frequency of the undeformed structure [Hz] (one mode, to 1e-8); NaN when it cannot be
+/// computed (a structure without supports has a singular stiffness: its lowest modes are rigid motions).
 double first_natural_frequency(const StructuralModel& model);
 
 /// Steps of dt per period of the lowest mode below which a run warns (docs/fem.md, "Unresolved modes").

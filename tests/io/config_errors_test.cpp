@@ -154,7 +154,9 @@ const std::vector<MalformedCase>& malformed_cases() {
       {"RandomRegionTooSmallForCount",
        edited(g, "region: {min: [0, 0, 0.002], max: [0.012, 0.012, 0.03]}",
               "region: {min: [0, 0, 0], max: [0.0015, 0.0015, 0.0015]}"),
-       "particles.generate: generation: placed only "},
+       // Refused before any placement is tried: 50 particles cannot fill 8.9 times the region.
+       "particles.generate.count: 50: those particles would fill 8.93 of the region's volume, more than spheres "
+       "can (0.64"},
       {"ListedParticlesOverlap", edited(l, "[0.0015, 0, 0.001], radius", "[0.0008, 0, 0.001], radius"),
        "particles: particles 3 and 7 overlap by 0.0002 m (0.4 of the smaller radius), more than "
        "particles.max_initial_overlap = 0.1"},
@@ -297,7 +299,8 @@ TEST(ResolvedConfig, FillsEveryDefaultAndDerivedQuantity) {
   ASSERT_TRUE(resolved["walls"].IsSequence());
   ASSERT_EQ(resolved["walls"].size(), 5u);
   EXPECT_EQ(resolved["walls"][2]["name"].as<std::string>(), "x_max");
-  EXPECT_DOUBLE_EQ(resolved["walls"][2]["friction"].as<double>(), -1.0);  // -1: the powder's friction
+  // A wall without a friction of its own shows none (it takes the powder's), not a placeholder.
+  EXPECT_FALSE(resolved["walls"][2]["friction"].IsDefined());
   ASSERT_TRUE(resolved["gravity"].IsSequence());
   EXPECT_DOUBLE_EQ(resolved["gravity"][2].as<double>(), -9.81);
 

@@ -164,7 +164,7 @@ Mesh read_gmsh(std::istream& input, const std::string& source) {
         const int parametric = r.next<int>("the parametric flag");
         const auto n = r.next<std::int64_t>("the block's node count");
         PDAMP_REQUIRE(n >= 0, "{}: node block {} has {} nodes, expected a count >= 0", source, b, n);
-        // Grown as the tags are read, not sized by the count: a count larger than the file ends with the file.
+        // Grown as the tags are read, not sized by the count: a count beyond the file ends with the file.
         std::vector<std::int64_t> tags;
         for (std::int64_t k = 0; k < n; ++k) tags.push_back(r.next<std::int64_t>("a node tag"));
         for (const auto t : tags) {

@@ -119,7 +119,8 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
     if (!node || !node.IsSequence() || node.size() == 0)
       set.fail("from", "expected a list of face set names");
     for (const YAML::Node& item : node) {
-      if (!item.IsScalar()) set.fail("from", "expected a list of face set names, found a list or mapping in it");
+      if (!item.IsScalar())
+        set.fail("from", "expected a list of face set names, found a list or mapping in it");
       const std::string source = item.Scalar();
       if (!config.mesh.face_sets.count(source)) {
         std::vector<std::string> names;
@@ -175,8 +176,9 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
         try {
           c.fixed[k] = fixed[k].as<bool>();
         } catch (const YAML::Exception&) {
-          clamp.fail(fmt::format("fixed[{}]", k), fmt::format("{}, expected true or false",
-                                                               fixed[k].IsScalar() ? fixed[k].Scalar() : "a list or mapping"));
+          clamp.fail(fmt::format("fixed[{}]", k),
+                     fmt::format("{}, expected true or false",
+                                 fixed[k].IsScalar() ? fixed[k].Scalar() : "a list or mapping"));
         }
       }
     }

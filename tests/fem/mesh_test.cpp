@@ -83,7 +83,8 @@ TEST(BoxMesh, RefusesMoreNodesThanThirtyTwoBitsNumber) {
   EXPECT_NE(along_x.find("size.x = 1e+300 m is 1e+303 elements"), std::string::npos) << along_x;
   p.size = {3.0, 3.0, 3.0};
   const std::string in_all = error_of([&] { make_box_mesh(p); });
-  EXPECT_NE(in_all.find("a box of 3000 x 3000 x 3000 elements has more than the 2^31 nodes"), std::string::npos)
+  EXPECT_NE(in_all.find("a box of 3000 x 3000 x 3000 elements has more than the 2^31 nodes"),
+            std::string::npos)
       << in_all;
 }
 
@@ -227,7 +228,8 @@ std::string edited_msh(const std::string& from, const std::string& to) {
 TEST(GmshImport, RefusesAnElementBlockOfDimensionBeyondThree) {
   std::istringstream in(edited_msh("3 1 5 2\n", "6 1 5 2\n"));
   const std::string message = error_of([&] { read_gmsh(in, "dim.msh"); });
-  EXPECT_NE(message.find("dim.msh: element block 3 has entity dimension 6, expected 0 to 3"), std::string::npos)
+  EXPECT_NE(message.find("dim.msh: element block 3 has entity dimension 6, expected 0 to 3"),
+            std::string::npos)
       << message;
 }
 
@@ -236,7 +238,8 @@ TEST(GmshImport, RefusesAnElementBlockOfDimensionBeyondThree) {
 TEST(GmshImport, NodeCountsAreCheckedAgainstTheFileNotAllocated) {
   std::istringstream negative(edited_msh("3 1 0 12\n", "3 1 0 -1\n"));
   const std::string message = error_of([&] { read_gmsh(negative, "n.msh"); });
-  EXPECT_NE(message.find("n.msh: node block 0 has -1 nodes, expected a count >= 0"), std::string::npos) << message;
+  EXPECT_NE(message.find("n.msh: node block 0 has -1 nodes, expected a count >= 0"), std::string::npos)
+      << message;
   std::istringstream huge(edited_msh("3 1 0 12\n", "3 1 0 1000000000000000\n"));
   const std::string ended = error_of([&] { read_gmsh(huge, "n.msh"); });
   EXPECT_NE(ended.find("n.msh: Gmsh file ended or is malformed while reading a node tag"), std::string::npos)

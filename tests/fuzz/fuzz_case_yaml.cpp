@@ -1,8 +1,9 @@
 // Fuzz harness of the YAML case readers: the bytes are a case file, read as `pdamp check` reads it (the
-// duplicate-key pass, `kind`, then the reader of that kind: dem, structure, damper, packing or study). The case
-// sits in a scratch folder that also holds one small file of every kind a case may name, so that the readers
-// behind `particles: {file: particles.csv}`, `packing: {file: packing.csv}`, `mesh: {gmsh: mesh.msh}`,
-// `curve_file: curve.csv` and a study's `base: base.yaml` run too. The seeds in corpus/case_yaml name them.
+// duplicate-key pass, `kind`, then the reader of that kind: dem, structure, damper, packing or study). The
+// case sits in a scratch folder that also holds one small file of every kind a case may name, so that the
+// readers behind `particles: {file: particles.csv}`, `packing: {file: packing.csv}`,
+// `mesh: {gmsh: mesh.msh}`, `curve_file: curve.csv` and a study's `base: base.yaml` run too. The seeds in
+// corpus/case_yaml name them.
 #include <string>
 
 #include "fuzz_support.hpp"
@@ -18,8 +19,8 @@ namespace {
 
 using pdamp::fuzz::ScratchFolder;
 
-/// Two unit hexes along x (h = 1 mm) with the surfaces "clamp" (z = 0), "load" (x = 0) and "cavity" (y = 1 mm),
-/// and the point "monitor".
+/// Two unit hexes along x (h = 1 mm) with the surfaces "clamp" (z = 0), "load" (x = 0) and "cavity"
+/// (y = 1 mm), and the point "monitor".
 const char* const kMesh = R"($MeshFormat
 4.1 0 8
 $EndMeshFormat

@@ -1,6 +1,6 @@
 // Replays fuzz inputs without libFuzzer: runs a harness's LLVMFuzzerTestOneInput on every file in the folders
-// (or files) given, in name order, and prints how many. The CTest tests fuzz_replay.* run it on the corpus and
-// the crashers of each harness, so that every input a fuzzer ever found stays fixed.
+// (or files) given, in name order, and prints how many. The CTest tests fuzz_replay.* run it on the corpus
+// and the crashers of each harness, so that every input a fuzzer ever found stays fixed.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
     const fs::path given(argv[k]);
     if (fs::is_directory(given)) {
       for (const auto& entry : fs::directory_iterator(given))  // .gitkeep and the like are not inputs
-        if (entry.is_regular_file() && entry.path().filename().string()[0] != '.') inputs.push_back(entry.path());
+        if (entry.is_regular_file() && entry.path().filename().string()[0] != '.')
+          inputs.push_back(entry.path());
     } else if (fs::is_regular_file(given)) {
       inputs.push_back(given);
     } else {

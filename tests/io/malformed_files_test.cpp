@@ -96,11 +96,13 @@ TEST_F(MalformedFile, ListsWhereWordsBelongAreRefused) {
             "sets[0].from: expected a list of face set names, found a list or mapping in it");
   std::string damper = edited(kStructure, "kind: structure", "kind: damper");
   damper = edited(damper, "clamp:\n  - {node_set: clamp, fixed: [true, true, true]}\n", "");
-  damper = edited(damper, "element_size: 0.001\n",
-                  "element_size: 0.001\n    cavities:\n      - {min: [0.001, 0.001, 0.001], size: [0.002, 0.002, "
-                  "0.003]}\n");
-  damper += "powder: {stiffness: 5642, restitution: 0.4, friction: 0.4}\n"
-            "packing: {prepare: {packing_density: 0.55, powder: {[d50]: 1.0e-3}}}\n";
+  damper =
+      edited(damper, "element_size: 0.001\n",
+             "element_size: 0.001\n    cavities:\n      - {min: [0.001, 0.001, 0.001], size: [0.002, 0.002, "
+             "0.003]}\n");
+  damper +=
+      "powder: {stiffness: 5642, restitution: 0.4, friction: 0.4}\n"
+      "packing: {prepare: {packing_density: 0.55, powder: {[d50]: 1.0e-3}}}\n";
   EXPECT_EQ(message_of([&] { io::read_damper_case(YAML::Load(damper), dir_.string()); }),
             "packing.prepare.powder: a key that is not a word");
 }
@@ -124,11 +126,13 @@ TEST_F(MalformedFile, PackingFormatThatIsAListIsNoPackingHeader) {
   EXPECT_EQ(io::read_particle_csv(path).size(), 1u);
 }
 
-// tests/fuzz/crashers/packing_csv/column_named_twice.csv: the second 'x' left four columns for five names, and
-// 'r' (index 4) was read past the end of a row of four values (heap-buffer-overflow under AddressSanitizer).
+// tests/fuzz/crashers/packing_csv/column_named_twice.csv: the second 'x' left four columns for five names,
+// and 'r' (index 4) was read past the end of a row of four values (heap-buffer-overflow under
+// AddressSanitizer).
 TEST_F(MalformedFile, ParticleColumnNamedTwiceIsRefused) {
   const std::string path = write("p.csv", "x,x,y,z,r\n1,2,3,4\n");
-  EXPECT_EQ(message_of([&] { io::read_particle_csv(path); }), path + ":1: column 'x' appears twice in the header");
+  EXPECT_EQ(message_of([&] { io::read_particle_csv(path); }),
+            path + ":1: column 'x' appears twice in the header");
 }
 
 }  // namespace

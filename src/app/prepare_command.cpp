@@ -174,8 +174,8 @@ int prepare(const PrepareOptions& o) {
         o.case_file, derived["n_particles"].as<std::size_t>(), derived["grid_height"].as<double>(),
         config.params.params.dt, derived["steps_per_shortest_contact"].as<double>());
     fmt::print("  estimate: {}; {:.3g} GB free now\n",
-               scenario::describe(scenario::estimate_run(derived["n_particles"].as<double>(), 0.0, 0.0, threads),
-                                  threads),
+               scenario::describe(
+                   scenario::estimate_run(derived["n_particles"].as<double>(), 0.0, 0.0, threads), threads),
                scenario::available_memory_bytes() / 1e9);
     return 0;
   }

@@ -33,8 +33,8 @@ pid_t spawn(const ChildProcess& process) {
   std::vector<char*> argv;
   for (const std::string& arg : process.argv) argv.push_back(const_cast<char*>(arg.c_str()));
   argv.push_back(nullptr);
-  // Each child in a process group of its own: a Ctrl-C at the terminal reaches only this process, which passes
-  // it on once (a second SIGINT would end a child before its checkpoint, docs/reliability.md).
+  // Each child in a process group of its own: a Ctrl-C at the terminal reaches only this process, which
+  // passes it on once (a second SIGINT would end a child before its checkpoint, docs/reliability.md).
   posix_spawnattr_t attributes;
   posix_spawnattr_init(&attributes);
   posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);

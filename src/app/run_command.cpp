@@ -54,9 +54,9 @@ struct RunOptions {
 /// The case a run reads: from its file, or from the checkpoint of a run that goes on.
 struct CaseSource {
   YAML::Node root;
-  std::string file;  ///< as given, for messages
-  std::string dir;   ///< absolute folder that relative paths in the case are read from
-  std::string text;  ///< the file's text (kept in checkpoints)
+  std::string file;                        ///< as given, for messages
+  std::string dir;                         ///< absolute folder that relative paths in the case are read from
+  std::string text;                        ///< the file's text (kept in checkpoints)
   io::CheckpointReader* resume = nullptr;  ///< the checkpoint to go on from, or null
 };
 
@@ -104,11 +104,13 @@ void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, 
   std::vector<std::string> warnings;
   if (!std::isfinite(first_mode_hz)) {
     warnings.push_back(
-        "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked against it");
+        "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked against "
+        "it");
     if (print) fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
   } else if (steps < fem::kMinStepsPerFirstPeriod) {
     warnings.push_back(fmt::format(
-        "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, fewer "
+        "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, "
+        "fewer "
         "than {:.0f}: generalized-alpha damps and slows such a mode (docs/fem.md, \"Unresolved modes\"); "
         "take dt <= {:.4g} s",
         dt, first_mode_hz, steps, fem::kMinStepsPerFirstPeriod,
@@ -125,8 +127,9 @@ std::int64_t steps_between(double interval, double dt) {
 /// The numbers of the particles, for the case hash (field by field: structs have padding).
 std::uint64_t particles_hash(const std::vector<dem::ParticleInit>& particles, Fnv1a hash = {}) {
   for (const dem::ParticleInit& p : particles) {
-    const double v[] = {p.position.x, p.position.y, p.position.z, p.velocity.x, p.velocity.y, p.velocity.z,
-                        p.angular_velocity.x, p.angular_velocity.y, p.angular_velocity.z, p.radius};
+    const double v[] = {p.position.x,         p.position.y, p.position.z,         p.velocity.x,
+                        p.velocity.y,         p.velocity.z, p.angular_velocity.x, p.angular_velocity.y,
+                        p.angular_velocity.z, p.radius};
     hash.add(&p.id, sizeof p.id).add(v, sizeof v).add(&p.kinematic, sizeof p.kinematic);
   }
   return hash.value();
@@ -242,9 +245,9 @@ int run_dem(const CaseSource& source, const RunOptions& options, const std::file
   summary.set("kind", "dem").set("case", source.file).set("threads", threads);
   io::CheckpointHeader header;
   header.kind = "dem";
-  const RunControl control =
-      make_control(out_dir, header, source, io::case_hash(config.resolved, particles_hash(config.dem_case.particles)),
-                   steps_between(config.checkpoint_interval, config.dem_case.params.dt), options);
+  const RunControl control = make_control(
+      out_dir, header, source, io::case_hash(config.resolved, particles_hash(config.dem_case.particles)),
+      steps_between(config.checkpoint_interval, config.dem_case.params.dt), options);
   return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     io::ProgressLine progress("pdamp run", options.quiet);
     io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
@@ -417,11 +420,11 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
                    config.damper.particles.size(), config.packing_density);
     }
     // The case hash covers the packing, known only now when it is prepared at run time.
-    const RunControl control = make_control(
-        out_dir, header, source,
-        io::case_hash(config.resolved,
-                      particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
-        steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
+    const RunControl control =
+        make_control(out_dir, header, source,
+                     io::case_hash(config.resolved,
+                                   particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
+                     steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
     io::ProgressLine progress("pdamp run", options.quiet);
     // Warns at the set-up, before the first step, when dt does not resolve the structure's lowest mode.
     struct Output : io::DamperOutput {
@@ -435,7 +438,8 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
     } output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
-    check_first_mode(result.first_mode_hz, config.damper.dynamics.dt, summary, false);  // warned at the set-up
+    check_first_mode(result.first_mode_hz, config.damper.dynamics.dt, summary,
+                     false);  // warned at the set-up
     const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
     // The tip displacement at release: the monitor sample nearest to the release time.
     double tip_release = 0.0;
@@ -552,20 +556,22 @@ int resume_case(const RunOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir = options.resume_dir;
   if (!options.case_file.empty())
-    throw Error(fmt::format("--resume {}: give the folder only; the case is the checkpoint's ({} was given too)",
-                            dir.string(), options.case_file));
+    throw Error(
+        fmt::format("--resume {}: give the folder only; the case is the checkpoint's ({} was given too)",
+                    dir.string(), options.case_file));
   if (!options.out_dir.empty())
     throw Error(fmt::format("--resume {}: the run goes on in its own folder; --out {} is not for a resume",
                             dir.string(), options.out_dir));
   if (!fs::is_directory(dir)) throw Error(fmt::format("--resume {}: no such folder", dir.string()));
   if (!fs::exists(dir / io::kCheckpointName)) {
-    const bool finished = fs::exists(dir / "summary.json") &&
-                          io::read_text_file((dir / "summary.json").string()).find("\"status\": \"ok\"") !=
-                              std::string::npos;
+    const bool finished =
+        fs::exists(dir / "summary.json") &&
+        io::read_text_file((dir / "summary.json").string()).find("\"status\": \"ok\"") != std::string::npos;
     throw Error(fmt::format("--resume {}: {}", dir.string(),
-                            finished ? "the run there finished; there is nothing to go on with"
-                                     : "no checkpoint.bin there (the run wrote none: output.checkpoint_interval "
-                                       "0 and no stop signal, or it was not a pdamp run)"));
+                            finished
+                                ? "the run there finished; there is nothing to go on with"
+                                : "no checkpoint.bin there (the run wrote none: output.checkpoint_interval "
+                                  "0 and no stop signal, or it was not a pdamp run)"));
   }
   io::CheckpointReader reader((dir / io::kCheckpointName).string());
   const io::CheckpointHeader& h = reader.header();
@@ -573,8 +579,8 @@ int resume_case(const RunOptions& options) {
   if (h.kind == "dem") return run_dem(source, options, dir);
   if (h.kind == "structure") return run_structure(source, options, dir);
   if (h.kind == "damper") return run_damper(source, options, dir);
-  throw Error(fmt::format("{}: a checkpoint of kind '{}', which this version cannot run", reader.archive().source(),
-                          h.kind));
+  throw Error(fmt::format("{}: a checkpoint of kind '{}', which this version cannot run",
+                          reader.archive().source(), h.kind));
 }
 
 int run_case(const RunOptions& options) {
@@ -618,9 +624,10 @@ int check_case(const std::string& file) {
     fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
                config.dem_case.particles.size(), config.dem_case.walls.size(),
                config.resolved["derived"]["n_steps"].as<std::int64_t>());
-    print_estimate(scenario::estimate_run(static_cast<double>(config.dem_case.particles.size()),
-                                          config.resolved["derived"]["n_steps"].as<double>(), 0.0, config.threads),
-                   config.threads);
+    print_estimate(
+        scenario::estimate_run(static_cast<double>(config.dem_case.particles.size()),
+                               config.resolved["derived"]["n_steps"].as<double>(), 0.0, config.threads),
+        config.threads);
     return 0;
   }
   if (kind == "structure") {
@@ -665,9 +672,10 @@ int check_case(const std::string& file) {
     }
     const double particles = config.prepare ? config.packing_resolved["derived"]["n_particles"].as<double>()
                                             : static_cast<double>(config.damper.particles.size());
-    print_estimate(scenario::estimate_run(particles, derived["n_steps"].as<double>() * config.damper.coupling.substeps,
-                                          3.0 * config.damper.mesh.n_nodes(), config.threads),
-                   config.threads);
+    print_estimate(
+        scenario::estimate_run(particles, derived["n_steps"].as<double>() * config.damper.coupling.substeps,
+                               3.0 * config.damper.mesh.n_nodes(), config.threads),
+        config.threads);
     return 0;
   }
   throw Error(fmt::format("{}: kind: '{}' cases are not available in this version", file, kind));
@@ -692,7 +700,8 @@ std::vector<double> powder_added_mass(const fem::StructuralModel& model, const i
       const double d = norm2(mesh.nodes[n] - p.position);
       if (d < best) best = d, nearest = n;
     }
-    const double m = 4.0 / 3.0 * std::numbers::pi * config.damper.powder.density * p.radius * p.radius * p.radius;
+    const double m =
+        4.0 / 3.0 * std::numbers::pi * config.damper.powder.density * p.radius * p.radius * p.radius;
     for (int c = 0; c < 3; ++c) added[3 * nearest + c] += m;
     *total += m;
   }
@@ -721,7 +730,8 @@ int modes(const std::string& file, int count, int threads, bool with_powder_mass
       // The packing as a run would find it: in $PDAMP_PACKING_CACHE, else results/packings (prepared there
       // now if it is not).
       const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-      const std::string cache = shared && *shared ? shared : (std::filesystem::path("results") / "packings").string();
+      const std::string cache =
+          shared && *shared ? shared : (std::filesystem::path("results") / "packings").string();
       io::ProgressLine preparing("pdamp modes: packing", false);
       io::ensure_packing(config, cache, threads, &preparing);
       preparing.finish();
@@ -732,13 +742,14 @@ int modes(const std::string& file, int count, int threads, bool with_powder_mass
       double total = 0.0;
       params.added_mass = powder_added_mass(*model, config, &total);
       what = fmt::format(
-          "the structure with its powder ({} particles, {:.6g} kg; the structure {:.6g} kg) carried as a rigid "
+          "the structure with its powder ({} particles, {:.6g} kg; the structure {:.6g} kg) carried as a "
+          "rigid "
           "mass on the nearest cavity-wall nodes",
           config.damper.particles.size(), total, model->total_mass());
     }
   } else {
-    throw Error(fmt::format("{}: kind: '{}', modes needs a case with a structure (structure or damper)", file,
-                            kind));
+    throw Error(
+        fmt::format("{}: kind: '{}', modes needs a case with a structure (structure or damper)", file, kind));
   }
   const fem::ModesResult result = fem::natural_frequencies(*model, params);
   fmt::print("# {}: {} lowest natural frequencies of {} ({} free DOFs)\n", file, count, what,
@@ -758,7 +769,8 @@ void add_run_command(CLI::App& app, Action& action) {
       app.add_subcommand("run",
                          "Run a case: powder only (kind: dem), structure only (kind: structure) or "
                          "the coupled damper (kind: damper)");
-  run->add_option("case", options->case_file, "Case file (YAML); not with --resume")->check(CLI::ExistingFile);
+  run->add_option("case", options->case_file, "Case file (YAML); not with --resume")
+      ->check(CLI::ExistingFile);
   run->add_option("--out", options->out_dir, "Output folder (default: results/<case name>)");
   run->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
       ->check(CLI::Range(1, 1024));
@@ -781,7 +793,8 @@ void add_modes_command(CLI::App& app, Action& action) {
   auto threads = std::make_shared<int>(1);
   auto with_powder = std::make_shared<bool>(false);
   CLI::App* cmd = app.add_subcommand(
-      "modes", "Lowest natural frequencies of a case's undeformed structure (Hz): a structure or damper case");
+      "modes",
+      "Lowest natural frequencies of a case's undeformed structure (Hz): a structure or damper case");
   cmd->add_option("case", *file, "Case file (YAML) with a structure")->required()->check(CLI::ExistingFile);
   cmd->add_flag("--with-powder-mass", *with_powder,
                 "A damper case: the powder as rigid mass on the cavity walls (default: the empty structure)");

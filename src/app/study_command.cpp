@@ -327,43 +327,51 @@ int run_study(const StudyOptions& options) {
     runs.push_back(std::move(run));
     run_variant.push_back(v);
   }
-  fmt::print(stderr,
-             "pdamp study: {} variants, {} done before; running {} ({} going on from checkpoints; {} at a time, {} "
-             "thread{} each) into {}\n",
-             n_variants, n_done_before, runs.size(), resumed.size(), options.jobs, threads, threads == 1 ? "" : "s",
-             out_dir.string());
+  fmt::print(
+      stderr,
+      "pdamp study: {} variants, {} done before; running {} ({} going on from checkpoints; {} at a time, {} "
+      "thread{} each) into {}\n",
+      n_variants, n_done_before, runs.size(), resumed.size(), options.jobs, threads, threads == 1 ? "" : "s",
+      out_dir.string());
 
   const auto start = std::chrono::steady_clock::now();
   std::size_t n_finished = 0, n_failed = 0, n_interrupted = 0;
   const StopSignals signals;  // passed on to the running variants, which checkpoint
-  run_processes(runs, options.jobs, [&](std::size_t index, const ChildOutcome& outcome) {
-    const std::size_t v = run_variant[index];
-    const io::StudyVariant& variant = config.variants[v];
-    const fs::path folder = out_dir / "variants" / variant.label;
-    const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
-    const bool ok = outcome.exit_code == 0 && status && *status == "ok";
-    ++n_finished;
-    n_failed += !ok;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double eta = elapsed / n_finished * (runs.size() - n_finished);
-    const bool stopped = status && *status == "interrupted";
-    n_failed -= stopped;
-    n_interrupted += stopped;
-    const std::string how = ok        ? "ok"
-                            : stopped ? fmt::format("interrupted, checkpointed (exit {})", outcome.exit_code)
-                                      : fmt::format("FAILED ({}), see {}",
-                                             outcome.signal ? fmt::format("signal {}", outcome.signal)
-                                                            : fmt::format("exit {}", outcome.exit_code),
-                                             runs[index].log_file);
-    fmt::print(stderr, "pdamp study: [{}/{}] {} {} in {:.1f} s{} | ETA {}\n", n_done_before + n_finished,
-               n_variants, variant.label, how, outcome.wall_seconds,
-               n_failed ? fmt::format(" | {} failed", n_failed) : "", io::ProgressLine::format_duration(eta));
-  }, [] { return StopSignals::requested(); });
+  run_processes(
+      runs, options.jobs,
+      [&](std::size_t index, const ChildOutcome& outcome) {
+        const std::size_t v = run_variant[index];
+        const io::StudyVariant& variant = config.variants[v];
+        const fs::path folder = out_dir / "variants" / variant.label;
+        const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
+        const bool ok = outcome.exit_code == 0 && status && *status == "ok";
+        ++n_finished;
+        n_failed += !ok;
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = elapsed / n_finished * (runs.size() - n_finished);
+        const bool stopped = status && *status == "interrupted";
+        n_failed -= stopped;
+        n_interrupted += stopped;
+        const std::string how = ok ? "ok"
+                                : stopped
+                                    ? fmt::format("interrupted, checkpointed (exit {})", outcome.exit_code)
+                                    : fmt::format("FAILED ({}), see {}",
+                                                  outcome.signal ? fmt::format("signal {}", outcome.signal)
+                                                                 : fmt::format("exit {}", outcome.exit_code),
+                                                  runs[index].log_file);
+        fmt::print(stderr, "pdamp study: [{}/{}] {} {} in {:.1f} s{} | ETA {}\n", n_done_before + n_finished,
+                   n_variants, variant.label, how, outcome.wall_seconds,
+                   n_failed ? fmt::format(" | {} failed", n_failed) : "",
+                   io::ProgressLine::format_duration(eta));
+      },
+      [] { return StopSignals::requested(); });
   if (const int signal = StopSignals::requested(); signal != 0) {
-    fmt::print(stderr,
-               "pdamp study: stopped by {} after {} of {} runs; {} interrupted with checkpoints. Run the same "
-               "command again to go on.\n",
-               signal_name(signal), n_finished - n_interrupted, runs.size(), n_interrupted);
+    fmt::print(
+        stderr,
+        "pdamp study: stopped by {} after {} of {} runs; {} interrupted with checkpoints. Run the same "
+        "command again to go on.\n",
+        signal_name(signal), n_finished - n_interrupted, runs.size(), n_interrupted);
     return 128 + signal;
   }
 

@@ -140,7 +140,8 @@ class ArchiveReader {
   }
   void expect_name(std::string_view name) {
     const std::uint64_t n = read_size(name);
-    if (n > 256) fail("expected field '{}', found a name of {} bytes (not a checkpoint of this layout)", name, n);
+    if (n > 256)
+      fail("expected field '{}', found a name of {} bytes (not a checkpoint of this layout)", name, n);
     std::string found(n, '\0');
     bytes(found.data(), n, name);
     if (found != name) fail("expected field '{}', found '{}' (written by another layout)", name, found);
@@ -158,8 +159,10 @@ class ArchiveReader {
     in_.seekg(here);
     const std::uint64_t left = static_cast<std::uint64_t>(end - here);
     if (element_size > 0 && n > left / element_size)
-      fail("field '{}' claims {} elements, more than the {} bytes left (truncated, or not written by this version)",
-           name, n, left);
+      fail(
+          "field '{}' claims {} elements, more than the {} bytes left (truncated, or not written by this "
+          "version)",
+          name, n, left);
     return n;
   }
 

@@ -17,11 +17,15 @@ namespace pdamp {
 struct RunControl {
   /// Steps between checkpoints; 0: none, except the one a stop request writes.
   std::int64_t checkpoint_every = 0;
-  /// Writes a checkpoint after `step` (simulated time `time`): `body` writes the run's state into the archive.
-  std::function<void(std::int64_t step, double time, const std::function<void(ArchiveWriter&)>& body)> checkpoint;
-  /// Polled after every step (its number): 0 to go on, else the number of the signal that asks the run to stop.
+  /// Writes a checkpoint after `step` (simulated time `time`): `body` writes the run's state into the
+  /// archive.
+  std::function<void(std::int64_t step, double time, const std::function<void(ArchiveWriter&)>& body)>
+      checkpoint;
+  /// Polled after every step (its number): 0 to go on, else the number of the signal that asks the run to
+  /// stop.
   std::function<int(std::int64_t step)> stop_requested;
-  /// The archive to go on from, positioned at the run's state (after the file's header); null: from the start.
+  /// The archive to go on from, positioned at the run's state (after the file's header); null: from the
+  /// start.
   ArchiveReader* resume = nullptr;
   /// Called once the run has read its state from `resume` (the file checks that nothing is left).
   std::function<void()> on_resumed;

@@ -7,7 +7,9 @@ namespace {
 
 volatile std::sig_atomic_t stop_signal = 0;
 
-extern "C" void record_stop_signal(int signal) { stop_signal = signal; }
+extern "C" void record_stop_signal(int signal) {
+  stop_signal = signal;
+}
 
 struct sigaction previous_int, previous_term;
 
@@ -28,9 +30,13 @@ StopSignals::~StopSignals() {
   sigaction(SIGTERM, &previous_term, nullptr);
 }
 
-int StopSignals::requested() { return stop_signal; }
+int StopSignals::requested() {
+  return stop_signal;
+}
 
-void StopSignals::request(int signal) { stop_signal = signal; }
+void StopSignals::request(int signal) {
+  stop_signal = signal;
+}
 
 std::string signal_name(int signal) {
   if (signal == SIGINT) return "SIGINT";

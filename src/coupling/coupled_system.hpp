@@ -134,7 +134,8 @@ class CoupledSystem {
     powder_.archive_state(a);
     structure_.archive_state(a);
     faces_.archive_state(a);
-    a("coupling.report", report_), a("coupling.statistics", statistics_), a("coupling.energy", interface_energy_);
+    a("coupling.report", report_), a("coupling.statistics", statistics_),
+        a("coupling.energy", interface_energy_);
     a("coupling.interface_force", interface_force_), a("coupling.trial_force", trial_force_);
     a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
     a("coupling.d_start", d_start_), a("coupling.d_ps", d_ps_), a("coupling.d_new", d_new_);

@@ -145,7 +145,8 @@ class FaceContactField {
     a("faces.near.particle", near_.particle), a("faces.near.slot", near_.slot);
     a("faces.near.offsets", near_.offsets), a("faces.near.faces", near_.faces);
     a("faces.list_positions", list_positions_), a("faces.list_epoch", list_epoch_);
-    a("faces.list_n_particles", list_n_particles_), a("faces.committed", committed_), a("faces.trial", trial_);
+    a("faces.list_n_particles", list_n_particles_), a("faces.committed", committed_),
+        a("faces.trial", trial_);
     a("faces.committed_count", committed_count_), a("faces.trial_count", trial_count_);
     a("faces.trial_written", trial_written_), a("faces.particle_force", particle_force_);
     a("faces.particle_torque", particle_torque_), a("faces.entry_dissipated", entry_dissipated_);

@@ -163,17 +163,17 @@ class DemSystem {
   std::int64_t n_list_builds() const { return n_list_builds_; }
   /// Largest overlap -g_N over all contacts, walls included [m].
   double max_overlap() const;
-  /// The same from the gaps the last force evaluation stored (no geometry: cheap enough for every step). Equals
-  /// max_overlap() after a step (MaxOverlap test).
+  /// The same from the gaps the last force evaluation stored (no geometry: cheap enough for every step).
+  /// Equals max_overlap() after a step (MaxOverlap test).
   double max_overlap_evaluated() const;
   /// Index of the particle with the given id, or size() if there is none.
   Index index_of(std::uint64_t id) const;
 
   /// Reads or writes every member that changes while the engine runs (core/archive.hpp; docs/reliability.md,
-  /// "Restart"): the particles in their current order, the neighbour list with its slabs, evaluation order and
-  /// histories, the wall lists and histories, the clock and the ledger. An engine built from the same particles,
-  /// walls and params and then given the archive steps on bit for bit as the one that wrote it. The walls'
-  /// prescribed motions and the contact law are the case's and are not archived.
+  /// "Restart"): the particles in their current order, the neighbour list with its slabs, evaluation order
+  /// and histories, the wall lists and histories, the clock and the ledger. An engine built from the same
+  /// particles, walls and params and then given the archive steps on bit for bit as the one that wrote it.
+  /// The walls' prescribed motions and the contact law are the case's and are not archived.
   template <class Archive>
   void archive_state(Archive& a);
 
@@ -284,13 +284,15 @@ void DemSystem::archive_state(Archive& a) {
   a("dem.has_kinematic", has_kinematic_), a("dem.time", time_), a("dem.step_count", step_count_);
   a("dem.list.offsets", pairs_.offsets), a("dem.list.partners", pairs_.partners);
   a("dem.slab_offsets", slab_offsets_), a("dem.position_at_build", position_at_build_);
-  a("dem.n_list_builds", n_list_builds_), a("dem.pair_eval", pair_eval_), a("dem.slab_live_end", slab_live_end_);
+  a("dem.n_list_builds", n_list_builds_), a("dem.pair_eval", pair_eval_),
+      a("dem.slab_live_end", slab_live_end_);
   a("dem.pair_owner", pair_owner_), a("dem.pair_partner", pair_partner_);
   pair_history_.archive_state(a);
   a("dem.index_at_build", index_at_build_), a("dem.pair_damping", pair_damping_);
   a("dem.wall_damping", wall_damping_), a("dem.wall_list_offsets", wall_list_offsets_);
   a("dem.wall_list", wall_list_), a("dem.wall_point_at_build", wall_point_at_build_);
-  a("dem.wall_history", wall_history_), a("dem.wall_active", wall_active_), a("dem.wall_rolling", wall_rolling_);
+  a("dem.wall_history", wall_history_), a("dem.wall_active", wall_active_),
+      a("dem.wall_rolling", wall_rolling_);
   a("dem.wall_point", wall_point_), a("dem.wall_normal", wall_normal_), a("dem.wall_step", wall_step_);
   a("dem.wall_velocity", wall_velocity_), a("dem.wall_moves", wall_moves_), a("dem.wall_force", wall_force_);
   a("dem.ledger", accumulated_);

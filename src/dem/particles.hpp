@@ -50,7 +50,8 @@ class ParticleStore {
   template <class Archive>
   void archive_state(Archive& a) {
     a("particle.position", position), a("particle.velocity", velocity);
-    a("particle.angular_velocity", angular_velocity), a("particle.force", force), a("particle.torque", torque);
+    a("particle.angular_velocity", angular_velocity), a("particle.force", force),
+        a("particle.torque", torque);
     a("particle.radius", radius), a("particle.mass", mass), a("particle.inverse_mass", inverse_mass);
     a("particle.inverse_inertia", inverse_inertia), a("particle.id", id), a("particle.kinematic", kinematic);
   }

@@ -32,10 +32,10 @@
 // trapezoidal rule W_{n+1} = W_n + (F_ext(t_n) + F_ext(t_{n+1}))/2 . (d_{n+1} - d_n) (interface forces
 // included). The method's own numerical dissipation (rho_inf < 1) is what is left in
 // W - kinetic - strain.
+#include "core/error.hpp"
 #include "fem/generalized_alpha.hpp"
 #include "fem/sparse_cholesky.hpp"
 #include "fem/structure.hpp"
-#include "core/error.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -200,7 +200,8 @@ void StructuralDynamics::archive_state(Archive& a) {
     if (factor_valid_) refactor(factor_displacement_);
   }
   a("structure.statistics", statistics_);
-  a("structure.report.iterations", report_.iterations), a("structure.report.factorizations", report_.factorizations);
+  a("structure.report.iterations", report_.iterations),
+      a("structure.report.factorizations", report_.factorizations);
   a("structure.report.relative_residuals", report_.relative_residuals);
   a("structure.report.increments", report_.increments);
 }

@@ -80,9 +80,9 @@ ModesResult natural_frequencies(const StructuralModel& model, const ModesParams&
   std::vector<double> stiffness(model.pattern().n_nonzeros(), 0.0);
   const std::vector<double> zero(model.n_full_dofs(), 0.0);
   model.add_tangent(zero, 1.0, stiffness);
-  PDAMP_REQUIRE(params.added_mass.empty() ||
-                    static_cast<std::int32_t>(params.added_mass.size()) == model.n_full_dofs(),
-                "modes: added mass of {} DOFs, expected {}", params.added_mass.size(), model.n_full_dofs());
+  PDAMP_REQUIRE(
+      params.added_mass.empty() || static_cast<std::int32_t>(params.added_mass.size()) == model.n_full_dofs(),
+      "modes: added mass of {} DOFs, expected {}", params.added_mass.size(), model.n_full_dofs());
   ShiftInvertOp op(model, stiffness, params.added_mass);
   MassOp mass_op(model, params.added_mass);
   Spectra::SymGEigsShiftSolver<ShiftInvertOp, MassOp, Spectra::GEigsMode::ShiftInvert> solver(

@@ -5,7 +5,8 @@
 namespace pdamp::fem {
 
 RunSummary run_structure(const StructuralModel& model, const DynamicsParams& params, std::int64_t n_steps,
-                         const StepObserver& observer, const RunControl& control, const OutputArchive& output) {
+                         const StepObserver& observer, const RunControl& control,
+                         const OutputArchive& output) {
   PDAMP_REQUIRE(n_steps >= 0, "time.n_steps: {}, must be >= 0", n_steps);
   StructuralDynamics dynamics(model, params);
   RunSummary summary;

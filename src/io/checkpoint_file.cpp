@@ -103,12 +103,13 @@ CheckpointReader::CheckpointReader(const std::string& path) : path_(path), in_(p
   a("magic", magic);
   a("format", header_.format);
   if (header_.format != kCheckpointFormat)
-    a.fail("checkpoint format {}, this pdamp reads format {} only; finish the run with the pdamp that wrote it",
-           header_.format, kCheckpointFormat);
+    a.fail(
+        "checkpoint format {}, this pdamp reads format {} only; finish the run with the pdamp that wrote it",
+        header_.format, kCheckpointFormat);
   a("engine", header_.engine);
   if (header_.engine != PDAMP_VERSION)
-    a.fail("written by pdamp {}, this is pdamp {}; finish the run with the pdamp that wrote it", header_.engine,
-           PDAMP_VERSION);
+    a.fail("written by pdamp {}, this is pdamp {}; finish the run with the pdamp that wrote it",
+           header_.engine, PDAMP_VERSION);
   archive_header(a, header_);
 }
 

@@ -5,11 +5,11 @@
 // Layout: a magic line, then an archive (core/archive.hpp) of the header below and of the run's state. The
 // header carries the format version, the engine's version and a hash of the case (its resolved keys, threads
 // left out, and its particle and mesh data); a reader refuses a file whose format or engine differs, and the
-// run refuses one whose case hash differs from the case it rebuilds. The case's own text and folder are in the
-// header too, so that the folder alone is enough to go on.
+// run refuses one whose case hash differs from the case it rebuilds. The case's own text and folder are in
+// the header too, so that the folder alone is enough to go on.
 //
-// Writing is atomic: the file is written as checkpoint.bin.tmp, flushed to disk, and renamed over the previous
-// checkpoint, so that a process killed at any moment leaves the previous checkpoint whole.
+// Writing is atomic: the file is written as checkpoint.bin.tmp, flushed to disk, and renamed over the
+// previous checkpoint, so that a process killed at any moment leaves the previous checkpoint whole.
 #include <yaml-cpp/yaml.h>
 
 #include <cstdint>
@@ -29,7 +29,7 @@ inline constexpr const char* kCheckpointName = "checkpoint.bin";
 struct CheckpointHeader {
   std::uint32_t format = kCheckpointFormat;
   std::string engine = PDAMP_VERSION;
-  std::string kind;       ///< dem, structure, damper
+  std::string kind;  ///< dem, structure, damper
   std::uint64_t case_hash = 0;
   std::string case_file;  ///< as given to pdamp run
   std::string case_dir;   ///< absolute folder that relative paths in the case are read from

@@ -52,8 +52,8 @@ class MapReader {
 
   /// Marks a key as known without reading it (handled elsewhere).
   void allow(const std::string& key);
-  /// Writes `value` as the key's resolved value (a file name made absolute, a curve read from its file), so that
-  /// config.resolved.yaml runs again as it ran (docs/input.md, "The record of a run").
+  /// Writes `value` as the key's resolved value (a file name made absolute, a curve read from its file), so
+  /// that config.resolved.yaml runs again as it ran (docs/input.md, "The record of a run").
   void record(const std::string& key, const YAML::Node& value);
   /// Leaves the key out of the resolved keys (a default that means "the same as another key").
   void forget(const std::string& key);

@@ -21,8 +21,8 @@ CsvWriter::CsvWriter(const std::string& path, std::size_t n_columns, std::uint64
   std::error_code error;
   const std::uintmax_t size = std::filesystem::file_size(path, error);
   if (error || size < length)
-    throw Error(fmt::format("{}: {} than when the checkpoint was written ({} bytes); the run cannot go on", path,
-                            error ? "missing or unreadable, and so shorter" : "shorter", length));
+    throw Error(fmt::format("{}: {} than when the checkpoint was written ({} bytes); the run cannot go on",
+                            path, error ? "missing or unreadable, and so shorter" : "shorter", length));
   std::filesystem::resize_file(path, length);
   file_ = std::fopen(path.c_str(), "a");
   if (file_ == nullptr) throw Error(fmt::format("{}: cannot write", path));

@@ -11,8 +11,8 @@ namespace pdamp::io {
 class CsvWriter {
  public:
   CsvWriter(const std::string& path, const std::vector<std::string>& columns);
-  /// Goes on with a file written by an earlier process (a run resumed from a checkpoint): the file is cut back
-  /// to `length` bytes, its length when the checkpoint was written, and rows are appended from there.
+  /// Goes on with a file written by an earlier process (a run resumed from a checkpoint): the file is cut
+  /// back to `length` bytes, its length when the checkpoint was written, and rows are appended from there.
   CsvWriter(const std::string& path, std::size_t n_columns, std::uint64_t length);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;

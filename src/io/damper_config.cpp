@@ -66,7 +66,8 @@ class PackingProgress : public scenario::PackingObserver {
   explicit PackingProgress(ProgressLine* line) : line_(line) {}
   void on_progress(const scenario::Progress& progress) override {
     if (line_) line_->update(progress);
-    // A stop signal ends the preparation (no checkpoint; the same case prepares again, from its cached bed if any).
+    // A stop signal ends the preparation (no checkpoint; the same case prepares again, from its cached bed if
+    // any).
     if (const int signal = StopSignals::requested(); signal != 0)
       throw Interrupted(signal, progress.step, progress.time, false, "the packing preparation");
   }

@@ -89,7 +89,8 @@ void DamperOutput::resume_output(ArchiveReader& a) {
   const std::filesystem::path dir(directory_);
   monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), 4, monitor);
   coupling_ = std::make_unique<CsvWriter>((dir / "coupling.csv").string(), 4, coupling);
-  energy_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 1 + damper_energy_columns().size(), energy);
+  energy_ =
+      std::make_unique<CsvWriter>((dir / "energy.csv").string(), 1 + damper_energy_columns().size(), energy);
 }
 
 void DamperOutput::on_progress(const scenario::Progress& progress) {

@@ -59,22 +59,24 @@ std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& b
   g.velocity = r.vec3("velocity", {});
   g.random_velocity = r.number("random_velocity", 0.0, at_least(0.0));
   r.finish();
-  // Known before a particle exists: a random count the region cannot hold (no random placement without overlap
-  // comes near the random close packing of spheres, 0.64; random sequential addition of equal spheres jams at
-  // 0.38) and a count beyond the machine's memory.
+  // Known before a particle exists: a random count the region cannot hold (no random placement without
+  // overlap comes near the random close packing of spheres, 0.64; random sequential addition of equal spheres
+  // jams at 0.38) and a count beyond the machine's memory.
   const std::size_t count = scenario::estimated_count(g);
   if (g.arrangement == dem::Arrangement::random) {
     const Vec3 size = g.region_max - g.region_min;
-    const double fraction =
-        static_cast<double>(count) * scenario::mean_particle_volume(g.distribution) / (size.x * size.y * size.z);
+    const double fraction = static_cast<double>(count) * scenario::mean_particle_volume(g.distribution) /
+                            (size.x * size.y * size.z);
     if (fraction > 0.64)
-      r.fail("count", fmt::format("{}: those particles would fill {:.3g} of the region's volume, more than spheres "
-                                  "can (0.64; placed at random without overlap they jam near 0.38). Enlarge the "
-                                  "region, or use the grid arrangement",
-                                  count, fraction));
+      r.fail("count",
+             fmt::format("{}: those particles would fill {:.3g} of the region's volume, more than spheres "
+                         "can (0.64; placed at random without overlap they jam near 0.38). Enlarge the "
+                         "region, or use the grid arrangement",
+                         count, fraction));
   }
-  scenario::refuse_beyond_memory(scenario::estimate_run(static_cast<double>(count), 0.0, budget.structure_dofs, 1),
-                                 budget.guard, r.path_of("count"));
+  scenario::refuse_beyond_memory(
+      scenario::estimate_run(static_cast<double>(count), 0.0, budget.structure_dofs, 1), budget.guard,
+      r.path_of("count"));
   try {
     return dem::generate_particles(g);
   } catch (const Error& e) {

@@ -14,7 +14,7 @@ struct DemCaseConfig {
   scenario::DemCase dem_case;
   YAML::Node resolved;                    ///< every key with its value or default, plus a `derived` section
   std::vector<std::uint64_t> traced_ids;  ///< particles whose trajectories are written
-  double checkpoint_interval = 0.0;  ///< s of simulated time between checkpoints; 0: none
+  double checkpoint_interval = 0.0;       ///< s of simulated time between checkpoints; 0: none
   int threads = 1;
 };
 
@@ -25,8 +25,8 @@ dem::ContactLaw read_contact_law(MapReader& powder, double r_max, double& densit
 /// Reads the particles of a `particles:` (or `packing:`) map: exactly one of `generate`, `list` or `file`
 /// (CSV), and the check of explicit particles against `max_initial_overlap` (fraction of the smaller radius).
 /// The caller finishes the map.
-/// What generated particles may take: the case's `memory_guard` and the structure beside them (docs/reliability.md,
-/// "Estimates").
+/// What generated particles may take: the case's `memory_guard` and the structure beside them
+/// (docs/reliability.md, "Estimates").
 struct MemoryBudget {
   bool guard = true;
   double structure_dofs = 0.0;

@@ -64,7 +64,8 @@ void DemOutput::on_series(const dem::DemSystem& system) {
     walls_ = std::make_unique<CsvWriter>((dir / "walls.csv").string(), columns);
     if (!traced_ids_.empty()) {
       for (std::uint64_t id : traced_ids_) {
-        PDAMP_REQUIRE(system.index_of(id) < system.particles().size(), "trace: particle id {} does not exist", id);
+        PDAMP_REQUIRE(system.index_of(id) < system.particles().size(), "trace: particle id {} does not exist",
+                      id);
       }
       traced_index_.assign(traced_ids_.size(), 0);
       trajectories_ = std::make_unique<CsvWriter>(
@@ -136,7 +137,8 @@ void DemOutput::save_output(ArchiveWriter& a) const {
 void DemOutput::resume_output(ArchiveReader& a) {
   std::uint64_t energy = 0, walls = 0, trajectories = 0;
   std::size_t wall_columns = 0;
-  a("output.energy_bytes", energy), a("output.walls_bytes", walls), a("output.trajectories_bytes", trajectories);
+  a("output.energy_bytes", energy), a("output.walls_bytes", walls),
+      a("output.trajectories_bytes", trajectories);
   a("output.walls_columns", wall_columns);
   pvd_.archive_state(a, "output.pvd");
   const std::filesystem::path dir(directory_);

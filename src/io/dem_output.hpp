@@ -26,7 +26,8 @@ class DemOutput : public scenario::DemObserver {
  private:
   std::string directory_;
   std::vector<std::uint64_t> traced_ids_;
-  std::vector<std::uint32_t> traced_index_;  ///< where each traced particle was last seen (the engine reorders)
+  std::vector<std::uint32_t>
+      traced_index_;  ///< where each traced particle was last seen (the engine reorders)
   ProgressLine* progress_;
   std::unique_ptr<CsvWriter> energy_, walls_, trajectories_;
   PvdCollection pvd_;

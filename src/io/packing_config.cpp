@@ -7,8 +7,8 @@
 
 #include "dem/contact_law.hpp"
 #include "io/dem_config.hpp"
-#include "scenario/estimate.hpp"
 #include "scenario/dem_case.hpp"
+#include "scenario/estimate.hpp"
 
 namespace pdamp::io {
 namespace {
@@ -253,12 +253,12 @@ PackingConfig read_packing_case(const YAML::Node& root) {
                                 ? p.packing_density * box_volume
                                 : (std::isnan(p.bed_target) ? p.targets.back() : p.bed_target) * box_volume *
                                       (1.0 + p.headroom / p.cavity_size.z);
-  // Counted by drawing the radii when that is quick, else from the mean particle volume (a powder of D50 = 50 um
-  // in the paper's cavity has 4e8 particles: drawing them took minutes and gigabytes, issue 13 item 4).
+  // Counted by drawing the radii when that is quick, else from the mean particle volume (a powder of D50 = 50
+  // um in the paper's cavity has 4e8 particles: drawing them took minutes and gigabytes, issue 13 item 4).
   const double expected = bed_volume / scenario::mean_particle_volume(p.distribution);
-  const std::size_t n_particles =
-      expected < 5e6 ? scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size()
-                     : static_cast<std::size_t>(std::llround(expected));
+  const std::size_t n_particles = expected < 5e6
+                                      ? scenario::radii_for_volume(p.distribution, p.seed, bed_volume).size()
+                                      : static_cast<std::size_t>(std::llround(expected));
   scenario::refuse_beyond_memory(scenario::estimate_run(static_cast<double>(n_particles), 0.0, 0.0, 1),
                                  memory_guard, "packing_density");
   const double pitch = 2.0 * r_max;

@@ -17,9 +17,9 @@ struct StructureCaseConfig {
   fem::Mesh mesh;
   fem::StructureParams structure;
   fem::DynamicsParams dynamics;
-  double duration = 0.0;            ///< s
-  double snapshot_interval = 0.0;   ///< s between mesh VTU snapshots; 0: first and last only
-  std::string monitor = "monitor";  ///< node set of one node, written to monitor.csv
+  double duration = 0.0;             ///< s
+  double snapshot_interval = 0.0;    ///< s between mesh VTU snapshots; 0: first and last only
+  std::string monitor = "monitor";   ///< node set of one node, written to monitor.csv
   double checkpoint_interval = 0.0;  ///< s of simulated time between checkpoints; 0: none
   int threads = 1;
   YAML::Node resolved;

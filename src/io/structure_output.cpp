@@ -87,6 +87,8 @@ void StructureOutput::resume_output(ArchiveReader& a) {
   energy_csv_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 5, energy);
 }
 
-void StructureOutput::set_steps_before(std::int64_t steps) { steps_before_ = steps; }
+void StructureOutput::set_steps_before(std::int64_t steps) {
+  steps_before_ = steps;
+}
 
 }  // namespace pdamp::io

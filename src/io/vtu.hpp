@@ -40,11 +40,13 @@ class PvdCollection {
     std::vector<std::int32_t> parts;
     std::vector<std::string> files;
     if constexpr (!Archive::kReading) {
-      for (const Entry& e : entries_) times.push_back(e.time), parts.push_back(e.part), files.push_back(e.file);
+      for (const Entry& e : entries_)
+        times.push_back(e.time), parts.push_back(e.part), files.push_back(e.file);
     }
     a(name + ".times", times), a(name + ".parts", parts), a(name + ".files", files);
     if constexpr (Archive::kReading) {
-      if (times.size() != parts.size() || times.size() != files.size()) a.fail("{}: inconsistent entries", name);
+      if (times.size() != parts.size() || times.size() != files.size())
+        a.fail("{}: inconsistent entries", name);
       entries_.clear();
       for (std::size_t k = 0; k < times.size(); ++k) entries_.push_back({times[k], files[k], parts[k]});
     }

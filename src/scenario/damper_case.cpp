@@ -13,7 +13,8 @@
 
 namespace pdamp::scenario {
 
-DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer, const RunControl& control) {
+DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
+                                const RunControl& control) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const fem::StructuralModel model(damper.mesh, damper.structure);
@@ -59,7 +60,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   double wall_before = 0.0;  // run time of the segments before a resume
   // The loop's state and the engines', in one archive (checkpoints); a resume reads it in the same order.
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived), a("run.snapshot", snapshot);
+    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived),
+        a("run.snapshot", snapshot);
     a("run.wall_before", wall_before), a("run.time", result.time);
     a("run.monitor_displacement", result.monitor_displacement);
   };

@@ -59,8 +59,8 @@ struct DamperRunResult {
   std::int64_t n_steps = 0;
   std::int64_t resumed_from_step = 0;  ///< the checkpoint's step when the run went on from one, else 0
   double wall_seconds = 0.0;           ///< over all segments of a resumed run
-  double setup_seconds = 0.0;   ///< model set-up and the factor's analysis, before the first step
-  double output_seconds = 0.0;  ///< in the observer during the steps: series, snapshots, progress
+  double setup_seconds = 0.0;          ///< model set-up and the factor's analysis, before the first step
+  double output_seconds = 0.0;         ///< in the observer during the steps: series, snapshots, progress
   std::size_t n_particles = 0;
   std::int32_t n_free_dofs = 0;
   std::size_t n_interface_dofs = 0;
@@ -72,13 +72,14 @@ struct DamperRunResult {
   double initial_max_overlap = 0.0;
   double structure_mass = 0.0;
   double first_mode_hz = 0.0;  ///< the empty structure's lowest natural frequency (the dt check, docs/fem.md)
-  std::vector<double> time;                ///< every step, from t = 0
+  std::vector<double> time;    ///< every step, from t = 0
   std::vector<Vec3> monitor_displacement;  ///< every step
 };
 
 /// Runs the case to its end (or to a stop `control` requests, with pdamp::Interrupted), reporting to the
-/// observer. With control.resume it goes on from a checkpoint: the observer's t = 0 calls are not repeated, and
-/// the run reproduces the uninterrupted one bit for bit (docs/reliability.md, "Restart and interruption").
+/// observer. With control.resume it goes on from a checkpoint: the observer's t = 0 calls are not repeated,
+/// and the run reproduces the uninterrupted one bit for bit (docs/reliability.md, "Restart and
+/// interruption").
 DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
                                 const RunControl& control = {});
 

@@ -76,7 +76,8 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
   std::int64_t n_steps_archived = n_steps;
   result.max_overlap_run = system.max_overlap();
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived), a("run.snapshot", snapshot);
+    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived),
+        a("run.snapshot", snapshot);
     a("run.wall_before", wall_before), a("run.max_overlap", result.max_overlap_run);
   };
   auto seconds = [&]() { return std::chrono::duration<double>(clock::now() - start).count(); };

@@ -48,7 +48,8 @@ Estimate estimate_run(double particles, double steps, double dofs, int threads) 
   e.dofs = dofs;
   e.memory_bytes = kBytesBase + particles * kBytesPerParticle + dofs * kBytesPerDof;
   const double t = std::max(1, threads);
-  e.seconds_per_step = particles / (kParticleStepsPerSecondPerThread * t) + dofs / (kDofStepsPerSecondPerThread * t);
+  e.seconds_per_step =
+      particles / (kParticleStepsPerSecondPerThread * t) + dofs / (kDofStepsPerSecondPerThread * t);
   // A coupled step adds the face contacts and the coupling iterations to its two parts.
   if (particles > 0.0 && dofs > 0.0) e.seconds_per_step *= kCoupledStepFactor;
   e.wall_seconds = steps * e.seconds_per_step;
@@ -68,11 +69,11 @@ std::string describe(const Estimate& e, int threads) {
   std::string what = fmt::format("{:.0f} particles", e.particles);
   if (e.steps > 0.0) what += fmt::format(", {:.0f} steps", e.steps);
   if (e.dofs > 0.0) what += fmt::format(", {:.0f} structural DOFs", e.dofs);
-  std::string time = e.steps > 0.0 ? fmt::format("{} on {} thread{}", duration_text(e.wall_seconds), threads,
-                                                 threads == 1 ? "" : "s")
-                                   : fmt::format("{} per 1,000 steps on {} thread{}",
-                                                 duration_text(1000.0 * e.seconds_per_step), threads,
-                                                 threads == 1 ? "" : "s");
+  std::string time =
+      e.steps > 0.0
+          ? fmt::format("{} on {} thread{}", duration_text(e.wall_seconds), threads, threads == 1 ? "" : "s")
+          : fmt::format("{} per 1,000 steps on {} thread{}", duration_text(1000.0 * e.seconds_per_step),
+                        threads, threads == 1 ? "" : "s");
   return fmt::format("{}: about {:.3g} GB and {} (estimated from rates measured on a 2-core machine)", what,
                      e.memory_bytes / 1e9, time);
 }
@@ -91,9 +92,10 @@ double available_memory_bytes() {
 void refuse_beyond_memory(const Estimate& e, bool guard, const std::string& where) {
   const double available = available_memory_bytes();
   if (!guard || e.memory_bytes <= available) return;
-  throw Error(fmt::format("{}: {:.0f} particles need about {:.3g} GB, more than the {:.3g} GB this machine has free; "
-                          "make the case smaller, or give memory_guard: false to run it anyway",
-                          where, e.particles, e.memory_bytes / 1e9, available / 1e9));
+  throw Error(
+      fmt::format("{}: {:.0f} particles need about {:.3g} GB, more than the {:.3g} GB this machine has free; "
+                  "make the case smaller, or give memory_guard: false to run it anyway",
+                  where, e.particles, e.memory_bytes / 1e9, available / 1e9));
 }
 
 }  // namespace pdamp::scenario

@@ -13,12 +13,12 @@ namespace pdamp::scenario {
 
 /// Measured on this machine (2 cores, 24 GiB; docs/performance.md "Memory" and "Scaling").
 inline constexpr double kBytesPerParticle = 1300.0;  ///< a dense powder: 780 B + 2.6 contacts x 204 B
-inline constexpr double kBytesPerDof = 7100.0;       ///< the structure with its factor (h = 1 mm: 0.57 GB / 80k)
-inline constexpr double kBytesBase = 30.0e6;         ///< the process without a case
+inline constexpr double kBytesPerDof = 7100.0;  ///< the structure with its factor (h = 1 mm: 0.57 GB / 80k)
+inline constexpr double kBytesBase = 30.0e6;    ///< the process without a case
 inline constexpr double kParticleStepsPerSecondPerThread = 6.6e6;  ///< the powder, general kernel
 inline constexpr double kDofStepsPerSecondPerThread = 2.7e6;       ///< the structure's step, 80k DOFs
-/// A coupled step against its powder and structure parts: the default damper's 25.8 ms (310 s for 12,000 steps,
-/// 2 threads) against the 17.8 ms the two rates give.
+/// A coupled step against its powder and structure parts: the default damper's 25.8 ms (310 s for 12,000
+/// steps, 2 threads) against the 17.8 ms the two rates give.
 inline constexpr double kCoupledStepFactor = 1.45;
 
 /// Mean volume of a particle of the distribution [m^3] (the truncated log-normal by quadrature).
@@ -30,8 +30,8 @@ std::size_t estimated_count(const dem::GenerationParams& params);
 
 struct Estimate {
   double particles = 0.0;
-  double steps = 0.0;         ///< 0 when not known before the run (a preparation stops on measured rest)
-  double dofs = 0.0;          ///< the structure's free DOFs
+  double steps = 0.0;  ///< 0 when not known before the run (a preparation stops on measured rest)
+  double dofs = 0.0;   ///< the structure's free DOFs
   double memory_bytes = 0.0;
   double wall_seconds = 0.0;  ///< 0 when the steps are not known
   double seconds_per_step = 0.0;

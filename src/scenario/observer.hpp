@@ -21,7 +21,8 @@ struct Progress {
   /// (particle-steps) rather than from the steps. n_steps must still be > 0 for the report to show.
   double work_done = 0.0;
   double work_total = 0.0;
-  /// Steps done before this process started (a run resumed from a checkpoint): the rate counts only the others.
+  /// Steps done before this process started (a run resumed from a checkpoint): the rate counts only the
+  /// others.
   std::int64_t steps_before = 0;
 };
 

@@ -152,9 +152,9 @@ TEST_F(Cli, RunWritesCompleteOutputFolderWithClosingLedger) {
   EXPECT_EQ(n_datasets, n_vtu) << pvd.out;
 }
 
-// trajectories.csv follows its particles by id although the engine sorts them at every list build: each traced
-// particle's last row is where the last snapshot has the particle of that id, and the dem max_overlap_m is the
-// run's largest overlap, not the final state's (issue 13, item 10).
+// trajectories.csv follows its particles by id although the engine sorts them at every list build: each
+// traced particle's last row is where the last snapshot has the particle of that id, and the dem
+// max_overlap_m is the run's largest overlap, not the final state's (issue 13, item 10).
 TEST_F(Cli, TrajectoriesFollowTheirParticlesAndMaxOverlapIsTheRunsLargest) {
   ASSERT_EQ(pdamp("run good.yaml --out out --quiet --no-plot").exit_code, 0);
   write("follow.py", R"(import csv, json, meshio, numpy

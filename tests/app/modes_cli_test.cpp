@@ -1,6 +1,6 @@
-// `pdamp modes` of a damper case (the empty structure, and with --with-powder-mass the powder carried as a rigid
-// mass on the cavity walls), and the time-step check against the structure's lowest mode that every structure
-// and damper run makes (docs/fem.md, "Unresolved modes"; issue 13, items 8 and 10).
+// `pdamp modes` of a damper case (the empty structure, and with --with-powder-mass the powder carried as a
+// rigid mass on the cavity walls), and the time-step check against the structure's lowest mode that every
+// structure and damper run makes (docs/fem.md, "Unresolved modes"; issue 13, items 8 and 10).
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -58,7 +58,8 @@ std::vector<double> frequencies(const std::string& out, std::string* header = nu
       continue;
     }
     const auto comma = line.find(',');
-    if (comma != std::string::npos && line.rfind("mode", 0) != 0) f.push_back(std::stod(line.substr(comma + 1)));
+    if (comma != std::string::npos && line.rfind("mode", 0) != 0)
+      f.push_back(std::stod(line.substr(comma + 1)));
   }
   return f;
 }
@@ -120,8 +121,8 @@ TEST_F(ModesCli, DamperCaseGivesTheEmptyStructuresModesAndThePowderAsAddedMass) 
             std::string::npos);
 }
 
-// dt 2e-4 s gives the 4 x 4 x 40 mm beam's first mode (2.0 kHz at h = 2 mm) 2.5 steps per period: the run warns,
-// naming the dt that resolves it; at 2e-5 s (25 steps) it does not.
+// dt 2e-4 s gives the 4 x 4 x 40 mm beam's first mode (2.0 kHz at h = 2 mm) 2.5 steps per period: the run
+// warns, naming the dt that resolves it; at 2e-5 s (25 steps) it does not.
 TEST_F(ModesCli, ARunWarnsWhenDtResolvesTheFirstModeWithFewerThanTwentySteps) {
   write("coarse.yaml", std::string(kBeam).replace(kBeam.find("DT"), 2, "2.0e-4"));
   const CommandResult coarse = pdamp("run coarse.yaml --out coarse --quiet --no-plot");
@@ -141,7 +142,8 @@ TEST_F(ModesCli, ARunWarnsWhenDtResolvesTheFirstModeWithFewerThanTwentySteps) {
   const CommandResult fine = pdamp("run fine.yaml --out fine --quiet --no-plot");
   ASSERT_EQ(fine.exit_code, 0) << fine.err;
   EXPECT_EQ(fine.err.find("warning"), std::string::npos) << fine.err;
-  EXPECT_NEAR(json_number(read_file(dir_ / "fine/summary.json"), "steps_per_first_mode"), 1.0 / (f * 2.0e-5), 1e-6);
+  EXPECT_NEAR(json_number(read_file(dir_ / "fine/summary.json"), "steps_per_first_mode"), 1.0 / (f * 2.0e-5),
+              1e-6);
 }
 
 }  // namespace
@@ -151,8 +153,8 @@ namespace {
 using namespace pdamp::testing_cli;
 
 // `check` and `prepare --check` print the estimate; a case that cannot fit is refused at once, naming the key
-// (issue 13, item 4): the paper's cavity with a D50 = 50 um powder (2.7e8 particles, 357 GB), a random count of
-// 2e9 in a 12 mm box.
+// (issue 13, item 4): the paper's cavity with a D50 = 50 um powder (2.7e8 particles, 357 GB), a random count
+// of 2e9 in a 12 mm box.
 TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) {
   const fs::path dir = fs::temp_directory_path() / "pdamp_estimates_cli";
   fs::remove_all(dir);
@@ -160,10 +162,12 @@ TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) 
   const std::string examples = std::string(PDAMP_SOURCE_DIR) + "/examples/";
   const MergedCommand demo = run_merged("check " + examples + "demo_dem.yaml");
   EXPECT_EQ(demo.status, 0) << demo.output;
-  EXPECT_NE(demo.output.find("estimate: 1000 particles, 60000 steps: about"), std::string::npos) << demo.output;
+  EXPECT_NE(demo.output.find("estimate: 1000 particles, 60000 steps: about"), std::string::npos)
+      << demo.output;
   const MergedCommand packing = run_merged("prepare " + examples + "packing_default.yaml --check");
   EXPECT_EQ(packing.status, 0) << packing.output;
-  EXPECT_NE(packing.output.find("estimate: 35817 particles: about 0.0766 GB"), std::string::npos) << packing.output;
+  EXPECT_NE(packing.output.find("estimate: 35817 particles: about 0.0766 GB"), std::string::npos)
+      << packing.output;
 
   std::ifstream in(examples + "packing_default.yaml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -171,8 +175,7 @@ TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) 
   std::ofstream(dir / "fine.yaml") << text;
   const MergedCommand fine = run_merged("prepare " + (dir / "fine.yaml").string() + " --check");
   EXPECT_EQ(fine.status, 2) << fine.output;
-  EXPECT_NE(fine.output.find("packing_density: 2748754"), std::string::npos)
-      << fine.output;
+  EXPECT_NE(fine.output.find("packing_density: 2748754"), std::string::npos) << fine.output;
   EXPECT_NE(fine.output.find("particles need about 357 GB"), std::string::npos) << fine.output;
   EXPECT_NE(fine.output.find("give memory_guard: false"), std::string::npos) << fine.output;
   std::ofstream(dir / "fine.yaml", std::ios::app) << "memory_guard: false\n";
@@ -186,7 +189,8 @@ TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) 
   std::ofstream(dir / "many.yaml") << dem;
   const MergedCommand many = run_merged("check " + (dir / "many.yaml").string());
   EXPECT_EQ(many.status, 2) << many.output;
-  EXPECT_NE(many.output.find("particles.generate.count: 2000000000: those particles would fill"), std::string::npos)
+  EXPECT_NE(many.output.find("particles.generate.count: 2000000000: those particles would fill"),
+            std::string::npos)
       << many.output;
   fs::remove_all(dir);
 }

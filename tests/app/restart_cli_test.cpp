@@ -1,18 +1,18 @@
 // Checkpoints, interruption and `pdamp run --resume` end to end (docs/reliability.md, "Restart and
-// interruption"): a run stopped at an arbitrary step, by the fault-injection switch or by a real SIGTERM, goes
-// on from its checkpoint and writes every output file byte for byte as the uninterrupted run does, for powder,
-// structure and coupled damper cases (single- and multi-rate, with adhesion and rolling resistance, so that
-// every kind of contact history crosses the checkpoint). Checkpoints that do not belong to the case, or that
-// are damaged, are refused with a message naming the cause.
+// interruption"): a run stopped at an arbitrary step, by the fault-injection switch or by a real SIGTERM,
+// goes on from its checkpoint and writes every output file byte for byte as the uninterrupted run does, for
+// powder, structure and coupled damper cases (single- and multi-rate, with adhesion and rolling resistance,
+// so that every kind of contact history crosses the checkpoint). Checkpoints that do not belong to the case,
+// or that are damaged, are refused with a message naming the cause.
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
-#include <algorithm>
 #include <string>
 #include <thread>
 #include <vector>
@@ -120,7 +120,8 @@ std::string without_wall_times(const std::string& csv) {
 
 class Restart : public ScratchTest {
  protected:
-  /// Every file of `reference` but summary.json (wall times) is in `resumed` with the same bytes, and no other.
+  /// Every file of `reference` but summary.json (wall times) is in `resumed` with the same bytes, and no
+  /// other.
   void expect_same_outputs(const std::string& reference, const std::string& resumed) const {
     std::size_t compared = 0;
     for (const fs::directory_entry& entry : fs::directory_iterator(dir_ / reference)) {
@@ -142,10 +143,11 @@ class Restart : public ScratchTest {
   }
   /// Runs `case_file` whole into `full`; then into `part` stopped after `stop_step`, and resumed.
   void interrupt_and_resume(const std::string& case_file, int stop_step, const std::string& threads = "1") {
-    const CommandResult full = pdamp("run " + case_file + " --out full --quiet --no-plot --threads " + threads);
+    const CommandResult full =
+        pdamp("run " + case_file + " --out full --quiet --no-plot --threads " + threads);
     ASSERT_EQ(full.exit_code, 0) << full.err;
-    const CommandResult part = pdamp("run " + case_file + " --out part --quiet --no-plot --threads " + threads +
-                                     " --stop-after-step " + std::to_string(stop_step));
+    const CommandResult part = pdamp("run " + case_file + " --out part --quiet --no-plot --threads " +
+                                     threads + " --stop-after-step " + std::to_string(stop_step));
     ASSERT_EQ(part.exit_code, 130) << part.err;
     const std::string summary = read_file(dir_ / "part/summary.json");
     EXPECT_NE(summary.find("\"status\": \"interrupted\""), std::string::npos) << summary;
@@ -170,7 +172,8 @@ TEST_F(Restart, DamperGoesOnBitForBitFromAnArbitraryStep) {
 }
 
 TEST_F(Restart, MultiRateDamperWithAdhesionAndRollingGoesOnBitForBit) {
-  std::string text = replaced(kDamper, "friction: 0.4}", "friction: 0.4, surface_energy: 0.085, rolling_friction: 0.1}");
+  std::string text =
+      replaced(kDamper, "friction: 0.4}", "friction: 0.4, surface_energy: 0.085, rolling_friction: 0.1}");
   text += "coupling: {substeps: 2}\n";
   text = replaced(text, "duration: 5.0e-4", "duration: 5.0e-4");
   write("damper.yaml", text);
@@ -232,7 +235,9 @@ TEST_F(Restart, DamagedOrForeignCheckpointsAreRefusedWithTheCause) {
             130);
   const std::string good = read_file(dir_ / "part/checkpoint.bin");
   ASSERT_GT(good.size(), 1000u);
-  auto put = [&](const std::string& bytes) { std::ofstream(dir_ / "part/checkpoint.bin", std::ios::binary) << bytes; };
+  auto put = [&](const std::string& bytes) {
+    std::ofstream(dir_ / "part/checkpoint.bin", std::ios::binary) << bytes;
+  };
   auto resume_error = [&] {
     const CommandResult r = pdamp("run --resume part --quiet --no-plot --threads 1");
     EXPECT_NE(r.exit_code, 0);
@@ -303,8 +308,9 @@ vary:
     if (e.path().filename().string().find("0.4") != std::string::npos) variant = e.path();
   ASSERT_FALSE(variant.empty());
   const std::string name = variant.filename().string();
-  const CommandResult stopped = pdamp("run " + (variant / "case.yaml").string() + " --out " + variant.string() +
-                                      " --force --quiet --no-plot --threads 1 --stop-after-step 90");
+  const CommandResult stopped =
+      pdamp("run " + (variant / "case.yaml").string() + " --out " + variant.string() +
+            " --force --quiet --no-plot --threads 1 --stop-after-step 90");
   ASSERT_EQ(stopped.exit_code, 130) << stopped.err;
   const CommandResult again = pdamp("study study.yaml --out again --jobs 1 --threads 1 --no-plot");
   ASSERT_EQ(again.exit_code, 0) << again.err;
@@ -314,7 +320,8 @@ vary:
     EXPECT_TRUE(read_file(variant / file) == read_file(dir_ / "reference/variants" / name / file)) << file;
   EXPECT_TRUE(without_wall_times(read_file(dir_ / "again/study.csv")) ==
               without_wall_times(read_file(dir_ / "reference/study.csv")))
-      << read_file(dir_ / "again/study.csv") << "\n" << read_file(dir_ / "reference/study.csv");
+      << read_file(dir_ / "again/study.csv") << "\n"
+      << read_file(dir_ / "reference/study.csv");
 }
 
 }  // namespace
@@ -325,8 +332,9 @@ using namespace pdamp::testing_cli;
 
 // config.resolved.yaml is a valid case that reproduces its run bit for bit (issue 13, item 5), for each kind:
 // its file names are absolute (the record lies in another folder than the case), a load's curve holds its
-// points (also those read from a curve_file), a damper keeps its orientation and not the gravity it stands for,
-// a wall without friction of its own shows none (not the sentinel -1), and `derived` is ignored on reading.
+// points (also those read from a curve_file), a damper keeps its orientation and not the gravity it stands
+// for, a wall without friction of its own shows none (not the sentinel -1), and `derived` is ignored on
+// reading.
 const std::string kDamperForRecord = kDamper;
 
 std::string replaced_first(std::string text, const std::string& from, const std::string& to) {
@@ -361,8 +369,9 @@ class ResolvedRecord : public ScratchTest {
 
 TEST_F(ResolvedRecord, PowderFromAParticleFileRunsAgainBitForBit) {
   fs::create_directories(dir_ / "in");
-  write("in/p.csv", "id,x,y,z,r\n0,0.001,0.001,0.0012,0.0005\n1,0.0021,0.001,0.003,0.0005\n"
-                    "2,0.001,0.0022,0.005,0.0006\n3,0.0025,0.0025,0.0013,0.0004\n");
+  write("in/p.csv",
+        "id,x,y,z,r\n0,0.001,0.001,0.0012,0.0005\n1,0.0021,0.001,0.003,0.0005\n"
+        "2,0.001,0.0022,0.005,0.0006\n3,0.0025,0.0025,0.0013,0.0004\n");
   write("in/powder.yaml", R"(kind: dem
 time: {dt: 2.5e-6, duration: 5.0e-3}
 gravity: [0, 0, -9.81]
@@ -374,7 +383,8 @@ walls:
 output: {series_interval: 5.0e-5}
 )");
   expect_rerun_identical("in/powder.yaml");
-  EXPECT_NE(read_file(dir_ / "first/config.resolved.yaml").find((dir_ / "in/p.csv").string()), std::string::npos);
+  EXPECT_NE(read_file(dir_ / "first/config.resolved.yaml").find((dir_ / "in/p.csv").string()),
+            std::string::npos);
 }
 
 TEST_F(ResolvedRecord, StructureWithACurveFileRunsAgainBitForBit) {
@@ -398,7 +408,8 @@ output: {snapshot_interval: 5.0e-4}
 }
 
 TEST_F(ResolvedRecord, DamperWithAnOrientationRunsAgainBitForBit) {
-  write("damper.yaml", replaced_first(kDamperForRecord, "kind: damper\n", "kind: damper\norientation: horizontal\n"));
+  write("damper.yaml",
+        replaced_first(kDamperForRecord, "kind: damper\n", "kind: damper\norientation: horizontal\n"));
   expect_rerun_identical("damper.yaml");
   const std::string record = read_file(dir_ / "first/config.resolved.yaml");
   EXPECT_NE(record.find("orientation: horizontal"), std::string::npos) << record;

@@ -510,11 +510,12 @@ void expect_general_kernel_matches_reference() {
                                                                                                         : 7];
       auto near = [](double got, double want, double scale) { return std::abs(got - want) <= 1e-11 * scale; };
       // Rounding that no order of operations avoids: the gap, a difference of distances of order r_i + r_j,
-      // is rounded to about 16 eps (r_i + r_j), which the adhesive tail's slope F_po / d_adh turns into a force;
-      // the spin's tangential part, s - (s . n) n, to about eps |s|, which the rolling spring turns into a
-      // torque over a step.
+      // is rounded to about 16 eps (r_i + r_j), which the adhesive tail's slope F_po / d_adh turns into a
+      // force; the spin's tangential part, s - (s . n) n, to about eps |s|, which the rolling spring turns
+      // into a torque over a step.
       const double gap_rounding = 16.0 * std::numeric_limits<double>::epsilon() * touch;
-      const double tail_slope = kAdhesion ? 4.0 * 3.15 * law.surface_energy * geo.effective_radius / law.adhesion_distance : 0.0;
+      const double tail_slope =
+          kAdhesion ? 4.0 * 3.15 * law.surface_energy * geo.effective_radius / law.adhesion_distance : 0.0;
       const double spin = norm(geo.relative_spin);
       const double k_r = law.tangential_stiffness * geo.effective_radius * geo.effective_radius;
       const double f_scale = 1e-12 + norm(ref.force_on_i) + 1e11 * tail_slope * gap_rounding;
@@ -522,9 +523,9 @@ void expect_general_kernel_matches_reference() {
       EXPECT_TRUE(near(out.fx[l], ref.force_on_i.x, f_scale) && near(out.fy[l], ref.force_on_i.y, f_scale) &&
                   near(out.fz[l], ref.force_on_i.z, f_scale))
           << "force, lane " << l;
-      EXPECT_TRUE(near(out.tix[l], ref.torque_on_i.x, t_scale) &&
-                  near(out.tiy[l], ref.torque_on_i.y, t_scale) &&
-                  near(out.tjz[l], ref.torque_on_j.z, t_scale - norm(ref.torque_on_i) + norm(ref.torque_on_j)))
+      EXPECT_TRUE(
+          near(out.tix[l], ref.torque_on_i.x, t_scale) && near(out.tiy[l], ref.torque_on_i.y, t_scale) &&
+          near(out.tjz[l], ref.torque_on_j.z, t_scale - norm(ref.torque_on_i) + norm(ref.torque_on_j)))
           << "torque, lane " << l;
       // The history advances by dt v_T, v_T = v_rel - (v_rel . n) n: when the normal part dominates, the
       // difference is rounded to about eps |v_rel| in each form, whatever the order of its operations.
@@ -636,8 +637,8 @@ TEST(BatchKernel, GeneralKernelAgreesWithScalarReferenceOnACohesiveRollingBed) {
 namespace pdamp::dem {
 namespace {
 
-// The largest overlap read from the stored gaps after a step equals the one the geometry gives (to round-off), through a
-// dense, settling bed (pairs and walls), step after step.
+// The largest overlap read from the stored gaps after a step equals the one the geometry gives (to
+// round-off), through a dense, settling bed (pairs and walls), step after step.
 TEST(MaxOverlap, FromStoredGapsEqualsTheGeometrysAfterEveryStep) {
   const ContactLaw law = make_law(0.4, 0.4);
   DemParams params = make_params(law, 2.5e-6, {0, 0, -9.81});

@@ -155,7 +155,8 @@ const std::vector<MalformedCase>& malformed_cases() {
        edited(g, "region: {min: [0, 0, 0.002], max: [0.012, 0.012, 0.03]}",
               "region: {min: [0, 0, 0], max: [0.0015, 0.0015, 0.0015]}"),
        // Refused before any placement is tried: 50 particles cannot fill 8.9 times the region.
-       "particles.generate.count: 50: those particles would fill 8.93 of the region's volume, more than spheres "
+       "particles.generate.count: 50: those particles would fill 8.93 of the region's volume, more than "
+       "spheres "
        "can (0.64"},
       {"ListedParticlesOverlap", edited(l, "[0.0015, 0, 0.001], radius", "[0.0008, 0, 0.001], radius"),
        "particles: particles 3 and 7 overlap by 0.0002 m (0.4 of the smaller radius), more than "

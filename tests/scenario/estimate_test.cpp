@@ -1,6 +1,6 @@
 // The estimates `pdamp check` prints and the memory guard uses (docs/reliability.md, "Estimates"): counts and
-// volumes known before any particle is generated, checked against generating them and against the log-normal's
-// closed-form moment.
+// volumes known before any particle is generated, checked against generating them and against the
+// log-normal's closed-form moment.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,7 +16,8 @@ namespace {
 TEST(Estimate, MeanParticleVolumeMatchesTheLogNormalMomentAndTheMonodisperseSphere) {
   // Cut-offs far out: the truncated distribution is the log-normal, E[D^3] = D50^3 exp(9 sigma^2 / 2).
   const double d50 = 1e-3, sigma = 0.2707;
-  const dem::SizeDistribution wide{d50, sigma, 0.5 * d50 * std::exp(-8 * sigma), 0.5 * d50 * std::exp(8 * sigma)};
+  const dem::SizeDistribution wide{d50, sigma, 0.5 * d50 * std::exp(-8 * sigma),
+                                   0.5 * d50 * std::exp(8 * sigma)};
   const double exact = std::numbers::pi / 6.0 * d50 * d50 * d50 * std::exp(4.5 * sigma * sigma);
   EXPECT_NEAR(mean_particle_volume(wide), exact, 1e-5 * exact);
   const dem::SizeDistribution mono{d50, 0.0, 0.0, 0.0};
@@ -58,7 +59,8 @@ TEST(Estimate, MemoryAndTimeFollowTheMeasuredRatesAndTheGuardRefusesBeyondFreeMe
     ADD_FAILURE() << "3 TB was not refused";
   } catch (const Error& error) {
     const std::string what = error.what();
-    EXPECT_NE(what.find("packing_density: 2300000000 particles need about 2.99e+03 GB"), std::string::npos) << what;
+    EXPECT_NE(what.find("packing_density: 2300000000 particles need about 2.99e+03 GB"), std::string::npos)
+        << what;
     EXPECT_NE(what.find("memory_guard: false"), std::string::npos) << what;
   }
   EXPECT_NO_THROW(refuse_beyond_memory(huge, false, "packing_density"));

@@ -98,7 +98,7 @@ RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHead
 
 /// The time step against the structure's lowest mode (docs/fem.md, "Unresolved modes"): recorded in the
 /// summary, and a warning on stderr and in `warnings` when a period has fewer than 20 steps.
-void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, bool print = true) {
+void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary) {
   const double steps = 1.0 / (first_mode_hz * dt);
   summary.set("first_mode_hz", first_mode_hz).set("steps_per_first_mode", steps);
   std::vector<std::string> warnings;
@@ -106,7 +106,7 @@ void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, 
     warnings.push_back(
         "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked against "
         "it");
-    if (print) fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
+    fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
   } else if (steps < fem::kMinStepsPerFirstPeriod) {
     warnings.push_back(fmt::format(
         "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, "
@@ -115,9 +115,22 @@ void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary, 
         "take dt <= {:.4g} s",
         dt, first_mode_hz, steps, fem::kMinStepsPerFirstPeriod,
         1.0 / (fem::kMinStepsPerFirstPeriod * first_mode_hz)));
-    if (print) fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
+    fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
   }
   summary.set("warnings", warnings);
+}
+
+/// Where a run in `out_dir` caches the packings it prepares: beside its folder, or where $PDAMP_PACKING_CACHE
+/// says (shared by studies).
+std::filesystem::path packing_cache(const std::filesystem::path& out_dir) {
+  const char* shared = std::getenv("PDAMP_PACKING_CACHE");
+  return shared && *shared ? std::filesystem::path(shared)
+                           : std::filesystem::absolute(out_dir).parent_path() / "packings";
+}
+
+/// A run's folder when --out is not given: results/<case name>.
+std::filesystem::path default_out_folder(const std::string& case_file) {
+  return std::filesystem::path("results") / std::filesystem::path(case_file).stem();
 }
 
 std::int64_t steps_between(double interval, double dt) {
@@ -406,13 +419,8 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
     double packing_seconds = 0.0;
     if (config.prepare) {
       io::ProgressLine preparing("pdamp run: packing", options.quiet);
-      // Packings are cached beside the run's folder, or where $PDAMP_PACKING_CACHE says (shared by studies).
-      const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-      const std::filesystem::path cache = shared && *shared
-                                              ? std::filesystem::path(shared)
-                                              : std::filesystem::absolute(out_dir).parent_path() / "packings";
       const auto t0 = std::chrono::steady_clock::now();
-      io::ensure_packing(config, cache.string(), threads, &preparing);
+      io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
       packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
       if (!options.quiet)
@@ -426,20 +434,16 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
                                    particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
                      steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
     io::ProgressLine progress("pdamp run", options.quiet);
-    // Warns at the set-up, before the first step, when dt does not resolve the structure's lowest mode.
+    // Checks dt against the structure's lowest mode at the set-up, before the first step, into the summary.
     struct Output : io::DamperOutput {
-      Output(const std::string& dir, io::ProgressLine* line, bool resume, double dt)
-          : io::DamperOutput(dir, line, resume), dt_(dt) {}
-      void on_first_mode(double first_mode_hz) override {
-        io::JsonObject ignored;
-        check_first_mode(first_mode_hz, dt_, ignored);
-      }
+      Output(const std::string& dir, io::ProgressLine* line, bool resume, double dt, io::JsonObject& summary)
+          : io::DamperOutput(dir, line, resume), dt_(dt), summary_(summary) {}
+      void on_first_mode(double first_mode_hz) override { check_first_mode(first_mode_hz, dt_, summary_); }
       double dt_;
-    } output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt);
+      io::JsonObject& summary_;
+    } output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt, summary);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
-    check_first_mode(result.first_mode_hz, config.damper.dynamics.dt, summary,
-                     false);  // warned at the set-up
     const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
     // The tip displacement at release: the monitor sample nearest to the release time.
     double tip_release = 0.0;
@@ -589,9 +593,8 @@ int run_case(const RunOptions& options) {
   if (options.case_file.empty()) throw Error("pdamp run: give a case file, or --resume DIR");
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = io::case_kind(root, options.case_file);
-  std::filesystem::path out_dir = options.out_dir;
-  if (out_dir.empty())
-    out_dir = std::filesystem::path("results") / std::filesystem::path(options.case_file).stem();
+  const std::filesystem::path out_dir = options.out_dir.empty() ? default_out_folder(options.case_file)
+                                                                : std::filesystem::path(options.out_dir);
   if (kind == "dem" || kind == "structure" || kind == "damper")
     claim_out_folder(out_dir, options.force, options.quiet);
   const CaseSource source{
@@ -727,13 +730,9 @@ int modes(const std::string& file, int count, int threads, bool with_powder_mass
   } else if (kind == "damper") {
     io::DamperCaseConfig config = read_or_name_file(file, [&] { return io::read_damper_case(root, dir); });
     if (with_powder_mass && config.prepare) {
-      // The packing as a run would find it: in $PDAMP_PACKING_CACHE, else results/packings (prepared there
-      // now if it is not).
-      const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-      const std::string cache =
-          shared && *shared ? shared : (std::filesystem::path("results") / "packings").string();
+      // The packing as a run into the default folder would find it (prepared there now if it is not).
       io::ProgressLine preparing("pdamp modes: packing", false);
-      io::ensure_packing(config, cache, threads, &preparing);
+      io::ensure_packing(config, packing_cache(default_out_folder(file)).string(), threads, &preparing);
       preparing.finish();
     }
     model.emplace(std::move(config.damper.mesh), config.damper.structure);

@@ -36,6 +36,23 @@ struct RunControl {
                   const std::function<void(ArchiveWriter&)>& body) const;
 };
 
+/// The run loops whose state a checkpoint holds; the archive's first field says which wrote it.
+enum class RunKind : std::uint32_t { kDem = 1, kStructure = 2, kDamper = 3 };
+
+/// The run loop's header in a checkpoint: the kind, the step it was written after and the run's step count.
+/// A reader fills `step` and refuses a checkpoint of another kind or length.
+template <class Archive>
+void archive_run_header(Archive& a, RunKind kind, std::int64_t n_steps, std::int64_t& step) {
+  auto tag = static_cast<std::uint32_t>(kind);
+  std::int64_t n = n_steps;
+  a("run.kind", tag), a("run.step", step), a("run.n_steps", n);
+  if constexpr (Archive::kReading) {
+    if (tag != static_cast<std::uint32_t>(kind) || n != n_steps)
+      a.fail("a checkpoint of another run (kind {}, {} steps; this case: kind {}, {} steps)", tag, n,
+             static_cast<std::uint32_t>(kind), n_steps);
+  }
+}
+
 /// A run that stopped on request, after writing its checkpoint.
 class Interrupted : public Error {
  public:

@@ -79,13 +79,13 @@ void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
 void DamperOutput::save_output(ArchiveWriter& a) const {
   a("output.monitor_bytes", monitor_->length()), a("output.coupling_bytes", coupling_->length());
   a("output.energy_bytes", energy_->length());
-  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+  pvd_.save(a, "output.pvd");
 }
 
 void DamperOutput::resume_output(ArchiveReader& a) {
   std::uint64_t monitor = 0, coupling = 0, energy = 0;
   a("output.monitor_bytes", monitor), a("output.coupling_bytes", coupling), a("output.energy_bytes", energy);
-  pvd_.archive_state(a, "output.pvd");
+  pvd_.load(a, "output.pvd");
   const std::filesystem::path dir(directory_);
   monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), 4, monitor);
   coupling_ = std::make_unique<CsvWriter>((dir / "coupling.csv").string(), 4, coupling);

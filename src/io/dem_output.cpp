@@ -131,7 +131,7 @@ void DemOutput::save_output(ArchiveWriter& a) const {
   const std::uint64_t trajectories = trajectories_ ? trajectories_->length() : 0;
   a("output.trajectories_bytes", trajectories);
   a("output.walls_columns", walls_->n_columns());
-  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+  pvd_.save(a, "output.pvd");
 }
 
 void DemOutput::resume_output(ArchiveReader& a) {
@@ -140,7 +140,7 @@ void DemOutput::resume_output(ArchiveReader& a) {
   a("output.energy_bytes", energy), a("output.walls_bytes", walls),
       a("output.trajectories_bytes", trajectories);
   a("output.walls_columns", wall_columns);
-  pvd_.archive_state(a, "output.pvd");
+  pvd_.load(a, "output.pvd");
   const std::filesystem::path dir(directory_);
   energy_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 1 + energy_columns().size(), energy);
   walls_ = std::make_unique<CsvWriter>((dir / "walls.csv").string(), wall_columns, walls);

@@ -75,13 +75,13 @@ void StructureOutput::operator()(const fem::StepView& view) {
 void StructureOutput::save_output(ArchiveWriter& a) const {
   a("output.monitor_bytes", monitor_csv_->length()), a("output.energy_bytes", energy_csv_->length());
   a("output.snapshot", snapshot_);
-  const_cast<PvdCollection&>(pvd_).archive_state(a, "output.pvd");
+  pvd_.save(a, "output.pvd");
 }
 
 void StructureOutput::resume_output(ArchiveReader& a) {
   std::uint64_t monitor = 0, energy = 0;
   a("output.monitor_bytes", monitor), a("output.energy_bytes", energy), a("output.snapshot", snapshot_);
-  pvd_.archive_state(a, "output.pvd");
+  pvd_.load(a, "output.pvd");
   const std::filesystem::path dir(directory_);
   monitor_csv_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(), 4, monitor);
   energy_csv_ = std::make_unique<CsvWriter>((dir / "energy.csv").string(), 5, energy);

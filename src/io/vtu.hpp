@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "core/archive.hpp"
 #include "core/vec3.hpp"
 
 namespace pdamp::io {
@@ -33,23 +34,23 @@ class PvdCollection {
   /// `file` relative to the .pvd's folder; `part` separates data sets shown together (particles 0, mesh 1).
   void add(double time, const std::string& file, int part = 0);
   void write() const;
-  /// The entries so far (checkpoints: a resumed run goes on with them).
-  template <class Archive>
-  void archive_state(Archive& a, const std::string& name) {
+  /// The entries so far, for a checkpoint; load() takes them back in a resumed run.
+  void save(ArchiveWriter& a, const std::string& name) const {
     std::vector<double> times;
     std::vector<std::int32_t> parts;
     std::vector<std::string> files;
-    if constexpr (!Archive::kReading) {
-      for (const Entry& e : entries_)
-        times.push_back(e.time), parts.push_back(e.part), files.push_back(e.file);
-    }
+    for (const Entry& e : entries_) times.push_back(e.time), parts.push_back(e.part), files.push_back(e.file);
     a(name + ".times", times), a(name + ".parts", parts), a(name + ".files", files);
-    if constexpr (Archive::kReading) {
-      if (times.size() != parts.size() || times.size() != files.size())
-        a.fail("{}: inconsistent entries", name);
-      entries_.clear();
-      for (std::size_t k = 0; k < times.size(); ++k) entries_.push_back({times[k], files[k], parts[k]});
-    }
+  }
+  void load(ArchiveReader& a, const std::string& name) {
+    std::vector<double> times;
+    std::vector<std::int32_t> parts;
+    std::vector<std::string> files;
+    a(name + ".times", times), a(name + ".parts", parts), a(name + ".files", files);
+    if (times.size() != parts.size() || times.size() != files.size())
+      a.fail("{}: inconsistent entries", name);
+    entries_.clear();
+    for (std::size_t k = 0; k < times.size(); ++k) entries_.push_back({times[k], files[k], parts[k]});
   }
 
  private:

@@ -28,9 +28,6 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
       damper.coupling, damper.face_friction);
   const std::int32_t monitor = model.mesh().single_node(damper.monitor);
   const DamperView view{system, model, monitor};
-  constexpr std::uint32_t kDamperTag = 3;  // the run kinds' tags: 1 dem, 2 structure, 3 damper
-  std::uint32_t kind_tag = kDamperTag;
-  std::int64_t n_steps_archived = 0;
 
   DamperRunResult result;
   result.n_particles = damper.particles.size();
@@ -42,7 +39,6 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.initial_max_overlap = system.max_overlap();
   const double dt = damper.dynamics.dt;
   const std::int64_t n_steps = step_count(damper.duration, dt);
-  n_steps_archived = n_steps;
   auto every = [dt, n_steps](double interval) {
     return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
   };
@@ -60,8 +56,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   double wall_before = 0.0;  // run time of the segments before a resume
   // The loop's state and the engines', in one archive (checkpoints); a resume reads it in the same order.
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived),
-        a("run.snapshot", snapshot);
+    archive_run_header(a, RunKind::kDamper, n_steps, step);
+    a("run.snapshot", snapshot);
     a("run.wall_before", wall_before), a("run.time", result.time);
     a("run.monitor_displacement", result.monitor_displacement);
   };
@@ -69,9 +65,6 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
     ArchiveReader& a = *control.resume;
     std::int64_t step = 0;
     archive_run(a, step);
-    if (kind_tag != kDamperTag || n_steps_archived != n_steps)
-      a.fail("a checkpoint of another run (kind {}, {} steps; this case: damper, {} steps)", kind_tag,
-             n_steps_archived, n_steps);
     observer.resume_output(a);
     system.archive_state(a);
     if (control.on_resumed) control.on_resumed();

@@ -71,13 +71,10 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
   int snapshot = 0;
   std::int64_t first_step = 1;
   double wall_before = 0.0;
-  constexpr std::uint32_t kDemTag = 1;  // the run kinds' tags: 1 dem, 2 structure, 3 damper
-  std::uint32_t kind_tag = kDemTag;
-  std::int64_t n_steps_archived = n_steps;
   result.max_overlap_run = system.max_overlap();
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    a("run.kind", kind_tag), a("run.step", step), a("run.n_steps", n_steps_archived),
-        a("run.snapshot", snapshot);
+    archive_run_header(a, RunKind::kDem, n_steps, step);
+    a("run.snapshot", snapshot);
     a("run.wall_before", wall_before), a("run.max_overlap", result.max_overlap_run);
   };
   auto seconds = [&]() { return std::chrono::duration<double>(clock::now() - start).count(); };
@@ -85,9 +82,6 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
     ArchiveReader& a = *control.resume;
     std::int64_t step = 0;
     archive_run(a, step);
-    if (kind_tag != kDemTag || n_steps_archived != n_steps)
-      a.fail("a checkpoint of another run (kind {}, {} steps; this case: dem, {} steps)", kind_tag,
-             n_steps_archived, n_steps);
     observer.resume_output(a);
     system.archive_state(a);
     if (control.on_resumed) control.on_resumed();

@@ -50,6 +50,37 @@ inline MergedCommand run_merged(const std::string& arguments) {
   return result;
 }
 
+/// `text` with the first `from` replaced by `to`; a test fails when `from` is not there.
+inline std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// A 6 x 6 x 20 mm beam with a 4 x 4 x 16 mm cavity holding 4 x 4 x 16 particles of 1 mm on a grid, loaded
+// sideways (ramp 0.2 ms, release at 0.25 ms), 0.5 ms in all.
+inline const std::string kSmallDamper = R"(kind: damper
+time: {dt: 2.5e-6, duration: 5.0e-4}
+mesh:
+  box:
+    size: [0.006, 0.006, 0.020]
+    element_size: 0.001
+    cavities:
+      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
+loads:
+  - face_set: load
+    pressure: 2.0e5
+    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+packing:
+  generate:
+    distribution: {d50: 1.0e-3}
+    arrangement: grid
+    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
+output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
+)";
+
 /// A fixture with a fresh scratch folder named after the test, kept when the test fails.
 class ScratchTest : public testing::Test {
  protected:

@@ -12,40 +12,10 @@ namespace {
 
 using namespace pdamp::testing_cli;
 
-// A 6 x 6 x 20 mm beam with a 4 x 4 x 16 mm cavity holding 4 x 4 x 16 particles of 1 mm on a grid, loaded
-// sideways (ramp 0.2 ms, release at 0.25 ms), 0.5 ms in all.
-const std::string kDamper = R"(kind: damper
-time: {dt: 2.5e-6, duration: 5.0e-4}
-mesh:
-  box:
-    size: [0.006, 0.006, 0.020]
-    element_size: 0.001
-    cavities:
-      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
-loads:
-  - face_set: load
-    pressure: 2.0e5
-    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
-powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
-packing:
-  generate:
-    distribution: {d50: 1.0e-3}
-    arrangement: grid
-    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
-output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
-)";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
 class DamperCli : public ScratchTest {};
 
 TEST_F(DamperCli, RunWritesACompleteCoupledOutputFolder) {
-  write("damper.yaml", kDamper);
+  write("damper.yaml", kSmallDamper);
   const CommandResult r = pdamp("run damper.yaml --out out --quiet --threads 2");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The summary, read by Python's json: status, counts, coupling statistics, and the coupled balance.
@@ -137,7 +107,7 @@ TEST_F(DamperCli, BadInputIsRefusedWithTheKeyAndValue) {
        "coupling.relaxation"},
   };
   for (const BadCase& c : cases) {
-    write("bad.yaml", replaced(kDamper, c.from, c.to));
+    write("bad.yaml", replaced(kSmallDamper, c.from, c.to));
     const CommandResult r = pdamp("run bad.yaml --out bad_out --quiet");
     EXPECT_EQ(r.exit_code, 2) << c.to;
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << "expected '" << c.expected << "' in: " << r.err;

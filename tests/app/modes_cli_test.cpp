@@ -14,28 +14,6 @@ namespace {
 
 using namespace pdamp::testing_cli;
 
-// The damper of DamperCli: 256 particles of 1 mm (8000 kg/m^3) on a grid in a 6 x 6 x 20 mm steel beam.
-const std::string kDamper = R"(kind: damper
-time: {dt: 2.5e-6, duration: 5.0e-4}
-mesh:
-  box:
-    size: [0.006, 0.006, 0.020]
-    element_size: 0.001
-    cavities:
-      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
-loads:
-  - face_set: load
-    pressure: 2.0e5
-    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
-powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
-packing:
-  generate:
-    distribution: {d50: 1.0e-3}
-    arrangement: grid
-    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
-output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
-)";
-
 const std::string kBeam = R"(kind: structure
 time: {dt: DT, duration: 0.01, rho_inf: 0.8}
 mesh:
@@ -85,11 +63,12 @@ std::string fmt_dt(double s) {
 
 class ModesCli : public ScratchTest {};
 
-// The empty structure's first mode is the one the run records; the powder's mass (1.07 g on a 3.71 g beam)
+// kSmallDamper (256 particles of 1 mm, 8000 kg/m^3, on a grid in a 6 x 6 x 20 mm steel beam): the empty
+// structure's first mode is the one the run records; the powder's mass (1.07 g on a 3.71 g beam)
 // lowers it, but by less than the same mass spread evenly over the whole length would (the cavity stops 2 mm
 // short of the clamp and of the tip).
 TEST_F(ModesCli, DamperCaseGivesTheEmptyStructuresModesAndThePowderAsAddedMass) {
-  write("damper.yaml", kDamper);
+  write("damper.yaml", kSmallDamper);
   const CommandResult empty = pdamp("modes damper.yaml --count 2");
   ASSERT_EQ(empty.exit_code, 0) << empty.err;
   std::string header;

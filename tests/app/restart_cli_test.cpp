@@ -24,28 +24,13 @@ namespace {
 
 using namespace pdamp::testing_cli;
 
-// The damper of DamperCli: a 6 x 6 x 20 mm beam with 256 particles of 1 mm on a grid, loaded sideways and
-// released, 200 steps.
-const std::string kDamper = R"(kind: damper
-time: {dt: 2.5e-6, duration: 5.0e-4}
-mesh:
-  box:
-    size: [0.006, 0.006, 0.020]
-    element_size: 0.001
-    cavities:
-      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
-loads:
-  - face_set: load
-    pressure: 2.0e5
-    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
-powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
-packing:
-  generate:
-    distribution: {d50: 1.0e-3}
-    arrangement: grid
-    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
-output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5, checkpoint_interval: 1.0e-4}
-)";
+// The damper of DamperCli, 200 steps, with a checkpoint every 40.
+const std::string kDamper = [] {
+  std::string text = kSmallDamper;
+  const std::string output = "series_interval: 2.5e-5}";
+  return text.replace(text.find(output), output.size(),
+                      "series_interval: 2.5e-5, checkpoint_interval: 1.0e-4}");
+}();
 
 // 300 particles fall onto a floor in a box and collide (list builds, sorting, wall contacts), 2,000 steps.
 const std::string kPowder = R"(kind: dem
@@ -82,13 +67,6 @@ loads:
 monitor: monitor
 output: {snapshot_interval: 2.5e-4}
 )";
-
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
 
 /// The text without its `threads:` line (when `drop`).
 std::string without_threads(std::string text, bool drop) {
@@ -175,7 +153,6 @@ TEST_F(Restart, MultiRateDamperWithAdhesionAndRollingGoesOnBitForBit) {
   std::string text =
       replaced(kDamper, "friction: 0.4}", "friction: 0.4, surface_energy: 0.085, rolling_friction: 0.1}");
   text += "coupling: {substeps: 2}\n";
-  text = replaced(text, "duration: 5.0e-4", "duration: 5.0e-4");
   write("damper.yaml", text);
   interrupt_and_resume("damper.yaml", 53);
 }
@@ -335,14 +312,6 @@ using namespace pdamp::testing_cli;
 // points (also those read from a curve_file), a damper keeps its orientation and not the gravity it stands
 // for, a wall without friction of its own shows none (not the sentinel -1), and `derived` is ignored on
 // reading.
-const std::string kDamperForRecord = kDamper;
-
-std::string replaced_first(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
 class ResolvedRecord : public ScratchTest {
  protected:
   void expect_rerun_identical(const std::string& case_file) {
@@ -408,8 +377,7 @@ output: {snapshot_interval: 5.0e-4}
 }
 
 TEST_F(ResolvedRecord, DamperWithAnOrientationRunsAgainBitForBit) {
-  write("damper.yaml",
-        replaced_first(kDamperForRecord, "kind: damper\n", "kind: damper\norientation: horizontal\n"));
+  write("damper.yaml", replaced(kDamper, "kind: damper\n", "kind: damper\norientation: horizontal\n"));
   expect_rerun_identical("damper.yaml");
   const std::string record = read_file(dir_ / "first/config.resolved.yaml");
   EXPECT_NE(record.find("orientation: horizontal"), std::string::npos) << record;

@@ -622,7 +622,8 @@ inline unsigned evaluate_pair_chunk_general_avx512(const ParticleArrays& p, cons
     const __m512d d_adh = _mm512_set1_pd(law.adhesion_distance);
     const __m512d inverse_d_adh = _mm512_set1_pd(1.0 / law.adhesion_distance);
     __mmask8 engaged_before = 0;
-    for (int l = 0; l < kPairLanes; ++l) engaged_before |= static_cast<__mmask8>((c.engaged[l] != 0 ? 1u : 0u) << l);
+    for (int l = 0; l < kPairLanes; ++l)
+      engaged_before |= static_cast<__mmask8>((c.engaged[l] != 0 ? 1u : 0u) << l);
     engaged = touching | (engaged_before & _mm512_cmp_pd_mask(g, d_adh, _CMP_LT_OQ));
     const __m512d pull_off = mul(_mm512_set1_pd(4.0 * 3.14159265358979323846 * law.surface_energy), r_eff);
     // F_po (1 - tail / d_adh) and F_po (tail - tail^2 / (2 d_adh)) for tail = min(gap, d_adh) > 0; F_po and
@@ -640,8 +641,8 @@ inline unsigned evaluate_pair_chunk_general_avx512(const ParticleArrays& p, cons
     if constexpr (kLedger) {
       __m512d attraction_before, potential_before;
       state(gap_before, engaged_before, attraction_before, potential_before);
-      dissipated_adhesion =
-          sub(mul(mul(half, add(attraction_before, attraction)), sub(g, gap_before)), sub(potential, potential_before));
+      dissipated_adhesion = sub(mul(mul(half, add(attraction_before, attraction)), sub(g, gap_before)),
+                                sub(potential, potential_before));
     }
     for (int l = 0; l < kPairLanes; ++l) c.engaged[l] = static_cast<std::uint8_t>((engaged >> l) & 1u);
   }
@@ -703,8 +704,8 @@ inline bool skip_apart_chunk(const ParticleArrays& p, const Index* owner, const 
 
 /// The general kernel the engine uses: the AVX-512 form where the build has it, the portable form otherwise.
 template <bool kAdhesion, bool kRolling, bool kLedger>
-inline unsigned evaluate_pair_chunk_any(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law, double dt,
-                                        ChunkResult& out) {
+inline unsigned evaluate_pair_chunk_any(const ParticleArrays& p, const PairChunk& c, const ContactLaw& law,
+                                        double dt, ChunkResult& out) {
 #if PDAMP_PAIR_KERNEL_AVX512
   return evaluate_pair_chunk_general_avx512<kAdhesion, kRolling, kLedger>(p, c, law, dt, out);
 #else

@@ -618,19 +618,29 @@ void print_estimate(const scenario::Estimate& estimate, int threads) {
   fmt::print("  estimate: {}; {:.3g} GB free now\n", scenario::describe(estimate, threads), available / 1e9);
 }
 
+/// A large generated set that check counted without making it (io::kCheckGenerates).
+void print_not_generated() {
+  fmt::print(
+      "  particles: counted, not generated (more than {}); the radius bounds for the time-step check are the "
+      "distribution's cut-offs, and a random placement that cannot hold the count fails when the run "
+      "starts\n",
+      io::kCheckGenerates);
+}
+
 int check_case(const std::string& file) {
   const YAML::Node root = io::load_yaml_file(file);
   const std::string kind = io::case_kind(root, file);
   if (kind == "dem") {
-    const io::DemCaseConfig config = read_or_name_file(
-        file, [&] { return io::read_dem_case(root, std::filesystem::path(file).parent_path().string()); });
-    fmt::print("{}: valid powder case, {} particles, {} walls, {} steps\n", file,
-               config.dem_case.particles.size(), config.dem_case.walls.size(),
-               config.resolved["derived"]["n_steps"].as<std::int64_t>());
-    print_estimate(
-        scenario::estimate_run(static_cast<double>(config.dem_case.particles.size()),
-                               config.resolved["derived"]["n_steps"].as<double>(), 0.0, config.threads),
-        config.threads);
+    const io::DemCaseConfig config = read_or_name_file(file, [&] {
+      return io::read_dem_case(root, std::filesystem::path(file).parent_path().string(), true);
+    });
+    const double particles = config.resolved["derived"]["n_particles"].as<double>();
+    fmt::print("{}: valid powder case, {:.0f} particles, {} walls, {} steps\n", file, particles,
+               config.dem_case.walls.size(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    if (config.dem_case.particles.empty()) print_not_generated();
+    print_estimate(scenario::estimate_run(particles, config.resolved["derived"]["n_steps"].as<double>(), 0.0,
+                                          config.threads),
+                   config.threads);
     return 0;
   }
   if (kind == "structure") {
@@ -657,8 +667,9 @@ int check_case(const std::string& file) {
   if (kind == "study")
     throw Error(fmt::format("{}: a study; check it with pdamp study {} --dry-run", file, file));
   if (kind == "damper") {
-    const io::DamperCaseConfig config = read_or_name_file(
-        file, [&] { return io::read_damper_case(root, std::filesystem::path(file).parent_path().string()); });
+    const io::DamperCaseConfig config = read_or_name_file(file, [&] {
+      return io::read_damper_case(root, std::filesystem::path(file).parent_path().string(), true);
+    });
     const YAML::Node derived = config.resolved["derived"];
     if (config.prepare) {
       fmt::print(
@@ -668,13 +679,15 @@ int check_case(const std::string& file) {
           derived["n_steps"].as<std::int64_t>());
     } else {
       fmt::print(
-          "{}: valid damper case, {} particles (phi {:.4f} of the cavity's bounding box), {} elements, {} "
+          "{}: valid damper case, {:.0f} particles (phi {:.4f} of the cavity's bounding box), {} elements, "
+          "{} "
           "steps\n",
-          file, config.damper.particles.size(), config.packing_density, config.damper.mesh.n_elements(),
+          file, derived["n_particles"].as<double>(), config.packing_density, config.damper.mesh.n_elements(),
           derived["n_steps"].as<std::int64_t>());
+      if (config.damper.particles.empty()) print_not_generated();
     }
     const double particles = config.prepare ? config.packing_resolved["derived"]["n_particles"].as<double>()
-                                            : static_cast<double>(config.damper.particles.size());
+                                            : derived["n_particles"].as<double>();
     print_estimate(
         scenario::estimate_run(particles, derived["n_steps"].as<double>() * config.damper.coupling.substeps,
                                3.0 * config.damper.mesh.n_nodes(), config.threads),

@@ -51,8 +51,7 @@ double RadiusSampler::operator()() {
   return std::clamp(0.5 * diameter, d.r_min, d.r_max);
 }
 
-std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
-  RadiusSampler sample(params.distribution, params.seed);
+std::size_t check_generation(const GenerationParams& params) {
   const double r_max = params.distribution.largest_radius();
   const Vec3 lo = params.region_min, hi = params.region_max;
   for (int k = 0; k < 3; ++k) {
@@ -60,6 +59,25 @@ std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
                   "generation region: extent {} along axis {} is below one diameter {}", hi[k] - lo[k], k,
                   2.0 * r_max);
   }
+  if (params.arrangement == Arrangement::random) {
+    PDAMP_REQUIRE(params.count > 0, "generation: random arrangement needs a count > 0");
+    return params.count;
+  }
+  const double pitch = 2.0 * r_max;
+  std::size_t capacity = 1;
+  for (int k = 0; k < 3; ++k) capacity *= static_cast<std::size_t>(std::floor((hi[k] - lo[k]) / pitch));
+  const std::size_t count = params.count == 0 ? capacity : params.count;
+  PDAMP_REQUIRE(count <= capacity,
+                "generation: the region holds {} particles on a grid of pitch {}, {} requested", capacity,
+                pitch, count);
+  return count;
+}
+
+std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
+  const std::size_t count = check_generation(params);
+  RadiusSampler sample(params.distribution, params.seed);
+  const double r_max = params.distribution.largest_radius();
+  const Vec3 lo = params.region_min, hi = params.region_max;
   std::vector<ParticleInit> out;
   auto random_velocity = [&]() {
     const double a = params.random_velocity;
@@ -72,12 +90,6 @@ std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
     const double pitch = 2.0 * r_max;
     const std::size_t nx = static_cast<std::size_t>(std::floor((hi.x - lo.x) / pitch));
     const std::size_t ny = static_cast<std::size_t>(std::floor((hi.y - lo.y) / pitch));
-    const std::size_t nz = static_cast<std::size_t>(std::floor((hi.z - lo.z) / pitch));
-    const std::size_t capacity = nx * ny * nz;
-    const std::size_t count = params.count == 0 ? capacity : params.count;
-    PDAMP_REQUIRE(count <= capacity,
-                  "generation: the region holds {} particles on a grid of pitch {}, {} requested", capacity,
-                  pitch, count);
     out.reserve(count);
     for (std::size_t c = 0; c < count; ++c) {
       const std::size_t ix = c % nx, iy = (c / nx) % ny, iz = c / (nx * ny);
@@ -93,7 +105,6 @@ std::vector<ParticleInit> generate_particles(const GenerationParams& params) {
   }
 
   // Random sequential addition, with a coarse grid of already placed particles for the overlap test.
-  PDAMP_REQUIRE(params.count > 0, "generation: random arrangement needs a count > 0");
   const std::size_t max_attempts = 1000 * params.count + 100000;
   const double cell = 2.0 * r_max;
   int dims[3];

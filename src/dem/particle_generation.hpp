@@ -54,6 +54,11 @@ struct GenerationParams {
   double random_velocity = 0.0;  ///< plus a uniform random component in [-a, a] per axis [m/s]
 };
 
+/// The refusals `generate_particles` makes before it draws anything (a region thinner than one diameter, a
+/// grid count beyond the lattice's sites), and the count it will make; cheap, for `pdamp check`. A random
+/// placement can still fail later, when the region cannot hold the count.
+std::size_t check_generation(const GenerationParams& params);
+
 /// Generates the particles. Grid: cubic lattice of pitch 2 r_max, filled in x, then y, then z. Random: random
 /// sequential addition without overlap. Throws when the region cannot hold the requested count.
 std::vector<ParticleInit> generate_particles(const GenerationParams& params);

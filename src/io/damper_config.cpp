@@ -114,7 +114,7 @@ void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int 
   config.resolved["derived"]["packing_file"] = file.string();
 }
 
-DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir) {
+DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir, bool check_only) {
   DamperCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
@@ -125,8 +125,9 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   if (top.has("orientation") && top.has("gravity"))
     top.fail("gravity", "give either orientation or gravity, not both");
   const bool gravity_given = top.has("gravity");
+  const bool memory_guard = top.boolean("memory_guard", true);
   StructureCaseConfig structure;
-  read_structure(top, base_dir, structure);
+  read_structure(top, base_dir, structure, memory_guard);
   d.mesh = std::move(structure.mesh);
   d.structure = structure.structure;
   d.monitor = structure.monitor;
@@ -159,7 +160,6 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
       }
 
   // The packing, placed into the cavity.
-  const bool memory_guard = top.boolean("memory_guard", true);
   MapReader packing = top.map("packing");
   config.wall_overlap_limit = packing.number("max_wall_overlap", 0.1, at_least(0.0));
   double r_min = 0.0, r_max = 0.0;
@@ -216,20 +216,42 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
                                  box.x, box.y, box.z, d.interface_set, size.x, size.y, size.z));
     }
   } else {
-    d.particles = read_particle_source(packing, base_dir, {memory_guard, 3.0 * d.mesh.n_nodes()});
+    DeferredParticles deferred;
+    d.particles = read_particle_source(packing, base_dir, {memory_guard, 3.0 * d.mesh.n_nodes()},
+                                       check_only ? &deferred : nullptr);
     const bool from_file = packing.has("file");
     const std::string place =
         packing.choice("place", from_file ? "cavity" : "absolute", {"cavity", "absolute"});
     packing.allow("prepare");
     config.packing_source = from_file ? packing.text("file") : (packing.has("list") ? "list" : "generate");
-    place_in_cavity(d.particles, place == "cavity" ? config.cavity_lo : Vec3{}, config,
-                    packing.path_of(from_file ? "file" : (packing.has("list") ? "list" : "generate")));
-    r_min = d.particles.front().radius, r_max = r_min;
-    for (const auto& p : d.particles) r_min = std::min(r_min, p.radius), r_max = std::max(r_max, p.radius);
-    double volume = 0.0;
-    for (const auto& p : d.particles) volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+    const Vec3 shift = place == "cavity" ? config.cavity_lo : Vec3{};
     const Vec3 size = config.cavity_hi - config.cavity_lo;
-    config.packing_density = volume / (size.x * size.y * size.z);
+    if (deferred.deferred) {
+      // Generated particles lie inside their region: one inside the cavity needs no particle to be made.
+      bool inside = true;
+      for (int c = 0; c < 3; ++c)
+        inside = inside && deferred.generation.region_min[c] + shift[c] >= config.cavity_lo[c] &&
+                 deferred.generation.region_max[c] + shift[c] <= config.cavity_hi[c];
+      if (!inside) {
+        d.particles = dem::generate_particles(deferred.generation);
+        deferred.deferred = false;
+      }
+    }
+    if (deferred.deferred) {
+      r_min = deferred.r_min, r_max = deferred.r_max;
+      config.packing_density = static_cast<double>(deferred.count) *
+                               scenario::mean_particle_volume(deferred.generation.distribution) /
+                               (size.x * size.y * size.z);
+      config.resolved["derived"]["n_particles"] = deferred.count;
+    } else {
+      place_in_cavity(d.particles, shift, config,
+                      packing.path_of(from_file ? "file" : (packing.has("list") ? "list" : "generate")));
+      r_min = d.particles.front().radius, r_max = r_min;
+      for (const auto& p : d.particles) r_min = std::min(r_min, p.radius), r_max = std::max(r_max, p.radius);
+      double volume = 0.0;
+      for (const auto& p : d.particles) volume += 4.0 / 3.0 * M_PI * p.radius * p.radius * p.radius;
+      config.packing_density = volume / (size.x * size.y * size.z);
+    }
     if (from_file) {
       std::filesystem::path file = packing.text("file");
       if (file.is_relative()) file = std::filesystem::absolute(std::filesystem::path(base_dir) / file);
@@ -312,7 +334,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   top.finish();
 
   YAML::Node derived = config.resolved["derived"];
-  if (!config.prepare) derived["n_particles"] = d.particles.size();
+  if (!config.prepare && !derived["n_particles"]) derived["n_particles"] = d.particles.size();
   derived["n_nodes"] = d.mesh.n_nodes();
   derived["n_elements"] = d.mesh.n_elements();
   derived["normal_stiffness"] = d.powder.law.normal_stiffness;

@@ -57,6 +57,10 @@ void ensure_packing(DamperCaseConfig& config, const std::string& cache_dir, int 
 /// load horizontal).
 Vec3 orientation_gravity(const std::string& orientation, double g = 9.81);
 
-DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir);
+/// `check_only` (pdamp check) leaves a large generated packing unmade where its region shows that it fits the
+/// cavity (io::DeferredParticles): the configuration then holds no particles, `resolved.derived` their count,
+/// and the packing density is the count times the distribution's mean particle volume.
+DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& base_dir,
+                                  bool check_only = false);
 
 }  // namespace pdamp::io

@@ -38,7 +38,8 @@ dem::SizeDistribution read_distribution(MapReader r) {
   return d;
 }
 
-std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& budget) {
+std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& budget,
+                                              DeferredParticles* deferred) {
   dem::GenerationParams g;
   g.distribution = read_distribution(r.map("distribution"));
   g.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0));
@@ -78,6 +79,11 @@ std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& b
       scenario::estimate_run(static_cast<double>(count), 0.0, budget.structure_dofs, 1), budget.guard,
       r.path_of("count"));
   try {
+    if (deferred != nullptr && count > kCheckGenerates) {
+      *deferred = {true, dem::check_generation(g), g.distribution.smallest_radius(),
+                   g.distribution.largest_radius(), g};
+      return {};
+    }
     return dem::generate_particles(g);
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", r.path(), e.what()));
@@ -293,14 +299,14 @@ std::vector<dem::ParticleInit> read_particle_csv(const std::string& file) {
 }
 
 std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir,
-                                                    const MemoryBudget& budget) {
+                                                    const MemoryBudget& budget, DeferredParticles* deferred) {
   std::vector<dem::ParticleInit> result;
   const int sources = particles.has("generate") + particles.has("list") + particles.has("file");
   if (sources != 1) {
     particles.fail("generate", fmt::format("give exactly one of generate, list or file ({} given)", sources));
   }
   if (particles.has("generate")) {
-    result = read_generated(particles.map("generate"), budget);
+    result = read_generated(particles.map("generate"), budget, deferred);
   } else if (particles.has("list")) {
     result = read_listed(particles.map_list("list"));
     if (result.empty()) particles.fail("list", "empty, expected at least one particle");
@@ -329,7 +335,7 @@ void check_time_step(MapReader& time, double dt, const dem::ContactLaw& law, dou
   }
 }
 
-DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir) {
+DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir, bool check_only) {
   DemCaseConfig config;
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
@@ -339,14 +345,20 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
 
   // Particles first: the stiffness rule and the time-step check need their sizes.
   MapReader particles = top.map("particles");
-  c.particles = read_particle_source(particles, base_dir, {memory_guard, 0.0});
+  DeferredParticles deferred;
+  c.particles =
+      read_particle_source(particles, base_dir, {memory_guard, 0.0}, check_only ? &deferred : nullptr);
   particles.finish();
 
-  double r_min = c.particles.front().radius, r_max = r_min;
-  for (const auto& p : c.particles) {
-    r_min = std::min(r_min, p.radius);
-    r_max = std::max(r_max, p.radius);
+  double r_min = deferred.r_min, r_max = deferred.r_max;
+  if (!deferred.deferred) {
+    r_min = r_max = c.particles.front().radius;
+    for (const auto& p : c.particles) {
+      r_min = std::min(r_min, p.radius);
+      r_max = std::max(r_max, p.radius);
+    }
   }
+  const std::size_t n_particles = deferred.deferred ? deferred.count : c.particles.size();
 
   MapReader powder = top.map("powder");
   c.params.law = read_contact_law(powder, r_max, c.params.density);
@@ -374,9 +386,12 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   c.snapshot_interval = output.number("snapshot_interval", c.duration / 20.0, at_least(0.0));
   config.checkpoint_interval = output.number("checkpoint_interval", c.duration / 10.0, at_least(0.0));
   for (std::int64_t id : output.integers("trace")) {
-    const bool exists = std::any_of(c.particles.begin(), c.particles.end(), [id](const dem::ParticleInit& p) {
-      return p.id == static_cast<std::uint64_t>(id);
-    });
+    // Generated particles have the ids 0 to count - 1.
+    const bool exists = deferred.deferred ? static_cast<std::size_t>(id) < deferred.count
+                                          : std::any_of(c.particles.begin(), c.particles.end(),
+                                                        [id](const dem::ParticleInit& p) {
+                                                          return p.id == static_cast<std::uint64_t>(id);
+                                                        });
     if (!exists) output.fail("trace", fmt::format("particle id {} does not exist", id));
     config.traced_ids.push_back(static_cast<std::uint64_t>(id));
   }
@@ -385,7 +400,7 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir)
   top.finish();
 
   YAML::Node derived = config.resolved["derived"];
-  derived["n_particles"] = c.particles.size();
+  derived["n_particles"] = n_particles;
   derived["normal_stiffness"] = c.params.law.normal_stiffness;
   derived["tangential_stiffness"] = c.params.law.tangential_stiffness;
   derived["damping_factor"] = c.params.law.damping_factor;

@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "dem/particle_generation.hpp"
 #include "io/config_reader.hpp"
 #include "scenario/dem_case.hpp"
 
@@ -32,8 +33,23 @@ struct MemoryBudget {
   double structure_dofs = 0.0;
 };
 
+/// A generated set that `pdamp check` summarises instead of making it (docs/reliability.md, "Estimates"): its
+/// count, and the distribution's cut-offs as the radius bounds (a bound the drawn radii may approach).
+struct DeferredParticles {
+  bool deferred = false;
+  std::size_t count = 0;
+  double r_min = 0.0, r_max = 0.0;
+  dem::GenerationParams generation;  ///< what would make them
+};
+
+/// Above this many generated particles `check` does not make them (about 0.1 s of drawing).
+inline constexpr std::size_t kCheckGenerates = 100000;
+
+/// With `deferred` given, a generated set above kCheckGenerates is checked and summarised there instead of
+/// made, and the result is empty.
 std::vector<dem::ParticleInit> read_particle_source(MapReader& particles, const std::string& base_dir,
-                                                    const MemoryBudget& budget = {});
+                                                    const MemoryBudget& budget = {},
+                                                    DeferredParticles* deferred = nullptr);
 
 /// The time step must resolve the shortest contact (two particles of radius r_min) with 5 steps or more;
 /// otherwise an error on `time.dt`.
@@ -41,7 +57,9 @@ void check_time_step(MapReader& time, double dt, const dem::ContactLaw& law, dou
 
 /// Reads and validates a whole powder-only case. `base_dir` resolves relative file names (particle CSV
 /// files).
-DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir);
+/// `check_only` (pdamp check) leaves a large generated set unmade (DeferredParticles): the configuration then
+/// holds no particles, and `resolved.derived` their count and radius bounds.
+DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir, bool check_only = false);
 
 /// Reads particles from a CSV file with a header naming at least x, y, z, r (optional: id, vx, vy, vz, wx,
 /// wy, wz); lines starting with '#' are comments, before the header too. Errors name the file and line.

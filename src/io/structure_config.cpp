@@ -2,12 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "fem/gmsh.hpp"
 #include "scenario/dem_case.hpp"
+#include "scenario/estimate.hpp"
 
 namespace pdamp::io {
 namespace {
@@ -92,7 +95,8 @@ std::vector<std::pair<double, double>> read_curve_csv(const std::string& file) {
   return points;
 }
 
-void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config) {
+void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config,
+                    bool memory_guard) {
   // Mesh.
   MapReader mesh = top.map("mesh");
   if (mesh.has("box") == mesh.has("gmsh"))
@@ -111,6 +115,12 @@ void read_structure(MapReader& top, const std::string& base_dir, StructureCaseCo
       params.cavities.push_back(c);
     }
     box.finish();
+    // Known before a node exists: a box beyond the machine's memory (docs/reliability.md, "Estimates").
+    double nodes = 1.0;
+    for (int c = 0; c < 3; ++c)
+      nodes *= std::max(0.0, std::round(params.size[c] / params.element_size)) + 1.0;
+    scenario::refuse_beyond_memory(scenario::estimate_run(0.0, 0.0, 3.0 * nodes, 1), memory_guard,
+                                   box.path_of("element_size"));
     try {
       config.mesh = fem::make_box_mesh(params);
     } catch (const Error& e) {
@@ -260,7 +270,7 @@ StructureCaseConfig read_structure_case(const YAML::Node& root, const std::strin
   config.resolved = YAML::Node(YAML::NodeType::Map);
   MapReader top(root, "", config.resolved);
   expect_kind(top, "structure", "a structure-only case");
-  read_structure(top, base_dir, config);
+  read_structure(top, base_dir, config, top.boolean("memory_guard", true));
 
   MapReader time = top.map("time");
   config.dynamics.dt = time.number("dt", greater_than(0.0));

@@ -27,7 +27,10 @@ struct StructureCaseConfig {
 
 /// Reads the structure's part of a case: `mesh`, `material`, `clamp`, `loads`, `gravity`, `rayleigh`. Used by
 /// structure-only and damper cases alike. `base_dir` resolves relative file names.
-void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config);
+/// A generated box beyond the machine's free memory is refused before its nodes exist, unless `memory_guard`
+/// is false.
+void read_structure(MapReader& top, const std::string& base_dir, StructureCaseConfig& config,
+                    bool memory_guard = true);
 
 /// When the last load is released: the time its curve drops to zero for good (after its last non-zero
 /// point), the latest over all loads; 0 when no load ends. Written to config.resolved.yaml as

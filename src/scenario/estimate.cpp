@@ -65,10 +65,18 @@ std::string duration_text(double s) {
 }
 }  // namespace
 
+namespace {
+/// "34256 particles and 80133 structural DOFs", the parts that are there.
+std::string sizes_text(const Estimate& e, const char* separator) {
+  std::string what = e.particles > 0.0 || e.dofs <= 0.0 ? fmt::format("{:.0f} particles", e.particles) : "";
+  if (e.dofs > 0.0) what += fmt::format("{}{:.0f} structural DOFs", what.empty() ? "" : separator, e.dofs);
+  return what;
+}
+}  // namespace
+
 std::string describe(const Estimate& e, int threads) {
-  std::string what = fmt::format("{:.0f} particles", e.particles);
+  std::string what = sizes_text(e, ", ");
   if (e.steps > 0.0) what += fmt::format(", {:.0f} steps", e.steps);
-  if (e.dofs > 0.0) what += fmt::format(", {:.0f} structural DOFs", e.dofs);
   std::string time =
       e.steps > 0.0
           ? fmt::format("{} on {} thread{}", duration_text(e.wall_seconds), threads, threads == 1 ? "" : "s")
@@ -93,9 +101,9 @@ void refuse_beyond_memory(const Estimate& e, bool guard, const std::string& wher
   const double available = available_memory_bytes();
   if (!guard || e.memory_bytes <= available) return;
   throw Error(
-      fmt::format("{}: {:.0f} particles need about {:.3g} GB, more than the {:.3g} GB this machine has free; "
+      fmt::format("{}: {} need about {:.3g} GB, more than the {:.3g} GB this machine has free; "
                   "make the case smaller, or give memory_guard: false to run it anyway",
-                  where, e.particles, e.memory_bytes / 1e9, available / 1e9));
+                  where, sizes_text(e, " and "), e.memory_bytes / 1e9, available / 1e9));
 }
 
 }  // namespace pdamp::scenario

@@ -171,6 +171,36 @@ TEST(Estimates, CheckPrintsThemAndHugeCasesAreRefusedBeforeAnythingIsGenerated) 
   EXPECT_NE(many.output.find("particles.generate.count: 2000000000: those particles would fill"),
             std::string::npos)
       << many.output;
+
+  // A box mesh 5 m long at 1 mm (13 million elements; check built it for 6 s and 1 GB, then called it valid).
+  std::ifstream beam_in(examples + "beam_empty.yaml");
+  std::string beam((std::istreambuf_iterator<char>(beam_in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir / "long.yaml") << replaced(beam, "size: [0.020, 0.020, 0.132]",
+                                               "size: [5.020, 0.020, 0.132]");
+  const MergedCommand long_beam = run_merged("check " + (dir / "long.yaml").string());
+  EXPECT_EQ(long_beam.status, 2) << long_beam.output;
+  EXPECT_NE(long_beam.output.find("mesh.box.element_size: 42070959 structural DOFs need about 299 GB"),
+            std::string::npos)
+      << long_beam.output;
+
+  // A damper packing of 0.1 mm spheres on a grid in the cavity (100 x 100 x 400 = 4e6 sites): counted, not
+  // made.
+  std::string damper = kSmallDamper;
+  damper = replaced(damper, "time: {dt: 2.5e-6", "time: {dt: 1.0e-8");
+  damper = replaced(damper, "distribution: {d50: 1.0e-3}", "distribution: {d50: 1.0e-4}");
+  damper = replaced(damper, "max: [0.005, 0.005, 0.018]", "max: [0.005, 0.005, 0.042]");
+  std::ofstream(dir / "fine_damper.yaml") << damper;
+  const MergedCommand beyond = run_merged("check " + (dir / "fine_damper.yaml").string());
+  EXPECT_EQ(beyond.status, 2) << beyond.output;  // the region reaches beyond the cavity: made, and refused
+  EXPECT_NE(beyond.output.find("beyond the cavity"), std::string::npos) << beyond.output;
+  damper = replaced(damper, "max: [0.005, 0.005, 0.042]", "max: [0.005, 0.005, 0.018]");
+  std::ofstream(dir / "fine_damper.yaml") << damper;
+  const MergedCommand counted = run_merged("check " + (dir / "fine_damper.yaml").string());
+  EXPECT_EQ(counted.status, 0) << counted.output;
+  // 40 x 40 x 160 sites of pitch 0.1 mm; phi = count x (pi/6) D^3 / cavity volume = pi/6.
+  EXPECT_NE(counted.output.find("valid damper case, 256000 particles (phi 0.5236"), std::string::npos)
+      << counted.output;
+  EXPECT_NE(counted.output.find("particles: counted, not generated"), std::string::npos) << counted.output;
   fs::remove_all(dir);
 }
 

@@ -492,3 +492,59 @@ TEST_F(ParticleCsv, RelativeFileResolvesAgainstCaseFolder) {
 }
 
 }  // namespace
+
+namespace {
+
+// `pdamp check` counts a large generated set without making it (issue 13, item 4): the count, the radius
+// bounds and every refusal are those of the full read. A 56^3 grid (175,616 particles, above
+// kCheckGenerates).
+std::string large_grid(const std::string& count, const std::string& trace) {
+  std::string text = edited(kGeneratedBase, "arrangement: random", "arrangement: grid");
+  text = edited(text, "count: 50", "count: " + count);
+  text = edited(text, "region: {min: [0, 0, 0.002], max: [0.012, 0.012, 0.03]}",
+                "region: {min: [0, 0, 0], max: [0.08, 0.08, 0.08]}");
+  return edited(text, "trace: [0, 49]", "trace: " + trace);
+}
+
+std::string error_of(const std::string& yaml, bool check_only) {
+  try {
+    read_dem_case(YAML::Load(yaml), PDAMP_SOURCE_DIR, check_only);
+  } catch (const pdamp::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(CheckOnly, LargeGridIsCountedWithTheRunsCountAndBounds) {
+  const std::string text = large_grid("0", "[0, 175615]");
+  const pdamp::io::DemCaseConfig full = read_dem_case(YAML::Load(text), PDAMP_SOURCE_DIR);
+  const pdamp::io::DemCaseConfig counted = read_dem_case(YAML::Load(text), PDAMP_SOURCE_DIR, true);
+  ASSERT_EQ(full.dem_case.particles.size(), 175616u);
+  EXPECT_TRUE(counted.dem_case.particles.empty());
+  EXPECT_EQ(counted.resolved["derived"]["n_particles"].as<std::size_t>(), full.dem_case.particles.size());
+  // The cut-offs bound what was drawn, and 175,616 draws come within 0.2 % of them.
+  const double r_min = counted.resolved["derived"]["r_min"].as<double>();
+  const double r_max = counted.resolved["derived"]["r_max"].as<double>();
+  EXPECT_LE(r_min, full.resolved["derived"]["r_min"].as<double>());
+  EXPECT_GE(r_max, full.resolved["derived"]["r_max"].as<double>());
+  EXPECT_NEAR(r_min, full.resolved["derived"]["r_min"].as<double>(), 2e-3 * r_min);
+  EXPECT_NEAR(r_max, full.resolved["derived"]["r_max"].as<double>(), 2e-3 * r_max);
+  EXPECT_EQ(counted.dem_case.walls.size(), full.dem_case.walls.size());
+  EXPECT_EQ(counted.traced_ids, full.traced_ids);
+  // A smaller grid is made as before.
+  const std::string small = edited(kGeneratedBase, "arrangement: random", "arrangement: grid");
+  EXPECT_EQ(read_dem_case(YAML::Load(small), PDAMP_SOURCE_DIR, true).dem_case.particles.size(), 50u);
+}
+
+TEST(CheckOnly, LargeGridRefusalsAreTheRuns) {
+  // More than the lattice holds, and a traced id beyond the count: the same message in both reads.
+  for (const std::string& text : {large_grid("200000", "[0]"), large_grid("0", "[175616]")}) {
+    const std::string run = error_of(text, false);
+    EXPECT_NE(run, "no error");
+    EXPECT_EQ(error_of(text, true), run);
+  }
+  EXPECT_NE(error_of(large_grid("200000", "[0]"), true).find("the region holds 175616 particles on a grid"),
+            std::string::npos);
+}
+
+}  // namespace

@@ -31,6 +31,7 @@ namespace fs = std::filesystem;
 struct PrepareOptions {
   std::string case_file;
   std::string out_file;
+  std::string bed_cache;  ///< folder of saved beds (docs/prepare.md, "The bed cache"); empty: none
   int threads = 0;
   bool quiet = false;
   bool check_only = false;
@@ -165,6 +166,15 @@ int prepare(const PrepareOptions& o) {
   }
   const int threads = o.threads > 0 ? o.threads : config.threads;
   config.params.params.n_threads = threads;
+  if (!o.bed_cache.empty()) {
+    if (!config.params.deposition_differs()) {
+      throw Error(fmt::format(
+          "--bed-cache {}: the deposition of {} has the powder's own stiffness and dt, and only a "
+          "deposition at its own stiffness is saved (docs/prepare.md, \"The bed cache\")",
+          o.bed_cache, o.case_file));
+    }
+    config.params.bed_cache_dir = fs::absolute(o.bed_cache).lexically_normal().string();
+  }
   config.resolved["threads"] = threads;
   const YAML::Node derived = config.resolved["derived"];
   if (o.check_only) {
@@ -259,7 +269,8 @@ int prepare(const PrepareOptions& o) {
         .set("height_m", result.deposited_height)
         .set("coordination", result.deposited_coordination)
         .set("time_s", result.deposition_time)
-        .set("density_profile", result.deposited_profile);
+        .set("density_profile", result.deposited_profile)
+        .set("from_bed_cache", result.bed_from_cache);
     summary.set("deposition", deposition).set("n_steps", result.n_steps).set("wall_s", result.wall_seconds);
   }
   if (layout.folder && !result.compression.empty()) {
@@ -298,6 +309,10 @@ void add_prepare_command(CLI::App& app, Action& action) {
   cmd->add_option("--out", options->out_file, "Packing file to write (default: results/<case name>.csv)");
   cmd->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
       ->check(CLI::Range(1, 1024));
+  cmd->add_option(
+      "--bed-cache", options->bed_cache,
+      "Folder of saved beds: a deposition at its own stiffness is read from there if saved before, "
+      "else saved there (docs/prepare.md)");
   cmd->add_flag("--quiet", options->quiet, "No progress line or closing message");
   cmd->add_flag("--check", options->check_only, "Validate the case and print the plan, without running");
   cmd->add_flag("--vtu", options->vtu,

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,6 +18,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/config_reader.hpp"
 #include "io/json.hpp"
+#include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
 #include "io/study_config.hpp"
@@ -232,6 +234,14 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
   ChildProcess prepare;
   prepare.argv = {executable,      "prepare",   config.prepare_file,    "--out",
                   folder.string(), "--threads", std::to_string(threads)};
+  // A deposition at its own stiffness is saved in, or read from, the variants' packing cache, beside the beds
+  // their own preparations save (docs/prepare.md, "The bed cache").
+  if (io::read_packing_case(io::load_yaml_file(config.prepare_file)).params.deposition_differs()) {
+    const char* shared = std::getenv("PDAMP_PACKING_CACHE");
+    prepare.argv.push_back("--bed-cache");
+    prepare.argv.push_back(shared && *shared ? std::string(shared)
+                                             : (folder.parent_path() / "variants" / "packings").string());
+  }
   prepare.log_file = (folder.parent_path() / "packings.log").string();
   fmt::print(stderr, "pdamp study: preparing the packings of {} (log: {})\n", config.prepare_file,
              prepare.log_file);

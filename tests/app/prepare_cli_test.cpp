@@ -11,6 +11,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -170,6 +171,45 @@ TEST_F(PrepareCli, StepsPerContactSetsTheStepFromTheShortestContact) {
   const CommandResult both = pdamp("prepare both.yaml --check");
   EXPECT_EQ(both.exit_code, 2);
   EXPECT_NE(both.err.find("give either time.dt or time.steps_per_contact"), std::string::npos) << both.err;
+}
+
+// --bed-cache (docs/prepare.md, "The bed cache"): a deposition at its own stiffness is saved by the first
+// preparation and read by the next, which writes the same packings to the byte; a deposition at the powder's
+// own stiffness has nothing to save, and the option is refused.
+TEST_F(PrepareCli, BedCacheSavesTheDepositionAndTheNextPreparationReadsIt) {
+  std::ofstream(dir_ / "own.yaml") << R"(kind: packing
+packing_density: [0.57, 0.59]
+threads: 1
+cavity: {size: [0.014, 0.014, 0.028]}
+preparation: {stiffness: 11284, compression: {friction: 0.1}, closing_strain: 0.15}
+powder:
+  stiffness: 22568
+  distribution: {d50: 2.0e-3}
+)";
+  const CommandResult first = pdamp("prepare own.yaml --out a --bed-cache beds --quiet");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  std::vector<fs::path> beds;
+  for (const auto& entry : fs::directory_iterator(dir_ / "beds")) beds.push_back(entry.path());
+  ASSERT_EQ(beds.size(), 1u);
+  EXPECT_EQ(beds.front().filename().string().rfind("bed_", 0), 0u) << beds.front();
+  EXPECT_NE(read_file(dir_ / "a" / "summary.json").find("\"from_bed_cache\": false"), std::string::npos);
+
+  const CommandResult second = pdamp("prepare own.yaml --out b --bed-cache beds --quiet");
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_NE(read_file(dir_ / "b" / "summary.json").find("\"from_bed_cache\": true"), std::string::npos);
+  for (const char* name : {"packing_phi0.570.csv", "packing_phi0.590.csv", "compression.csv"}) {
+    const std::string made = read_file(dir_ / "a" / name);
+    EXPECT_FALSE(made.empty()) << name;
+    EXPECT_EQ(read_file(dir_ / "b" / name), made) << name;
+  }
+
+  std::ofstream(dir_ / "small.yaml") << kSmallCase;
+  const CommandResult plain = pdamp("prepare small.yaml --out c.csv --bed-cache beds --quiet");
+  EXPECT_EQ(plain.exit_code, 2);
+  EXPECT_NE(plain.err.find("--bed-cache beds: the deposition of small.yaml has the powder's own stiffness"),
+            std::string::npos)
+      << plain.err;
+  EXPECT_FALSE(fs::exists(dir_ / "c.csv"));
 }
 
 }  // namespace

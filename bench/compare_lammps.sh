@@ -51,15 +51,21 @@ median() { sort -g | awk '{v[NR]=$1} END {print v[int((NR+1)/2)]}'; }
 declare -A samples
 for round in $(seq 1 "$rounds"); do
   for cores in 1 2; do
-    samples[pdamp_$cores]+="$(pdamp_rate "$cores") "
-    samples[lammps_$cores]+="$(lammps_rate "$cores") "
+    p=$(pdamp_rate "$cores")
+    l=$(lammps_rate "$cores")
+    samples[pdamp_$cores]+="$p "
+    samples[lammps_$cores]+="$l "
+    # The ratio within a round: the machine's speed drifts over minutes, less between two neighbouring runs.
+    samples[ratio_$cores]+="$(awk -v p="$p" -v l="$l" 'BEGIN {printf "%.4f", p / l}') "
+    echo "round $round, $cores core(s): pdamp $p, LAMMPS $l" >&2
   done
 done
 
 echo "compare_lammps: $particles particles, jammed packing (see $out/packing_box.yaml), $steps steps per sample, $rounds rounds"
-printf "%-6s %22s %22s %8s\n" cores "pdamp [p-steps/s]" "LAMMPS [p-steps/s]" ratio
+printf "%-6s %22s %22s %8s %22s\n" cores "pdamp [p-steps/s]" "LAMMPS [p-steps/s]" ratio "median round ratio"
 for cores in 1 2; do
   p=$(echo "${samples[pdamp_$cores]}" | tr ' ' '\n' | grep . | median)
   l=$(echo "${samples[lammps_$cores]}" | tr ' ' '\n' | grep . | median)
-  awk -v c="$cores" -v p="$p" -v l="$l" 'BEGIN {printf "%-6s %22.4g %22.4g %8.2f\n", c, p, l, p / l}' 
+  r=$(echo "${samples[ratio_$cores]}" | tr ' ' '\n' | grep . | median)
+  awk -v c="$cores" -v p="$p" -v l="$l" -v r="$r" 'BEGIN {printf "%-6s %22.4g %22.4g %8.2f %22.2f\n", c, p, l, p / l, r}'
 done

@@ -470,6 +470,7 @@ void DemSystem::rebuild_neighbour_list() {
       wall_list_offsets_[k * slabs + s + 1] = static_cast<std::uint32_t>(wall_list_.size());
     }
   }
+  estimate_slab_work();
 }
 
 template <bool kAdhesion, bool kRolling, bool kLedger>
@@ -810,11 +811,39 @@ void DemSystem::finish_step() {
   }
 }
 
-std::pair<std::size_t, std::size_t> DemSystem::slab_block(int t, int n_threads) const {
-  // Blocks of whole slab pairs, so that every block starts at an even slab.
+void DemSystem::estimate_slab_work() {
+  // Relative costs per item, from the profile of the jammed benchmark box (docs/performance.md): a touching
+  // pair through the chunk kernel, an apart pair in a skipped chunk, a particle's integration, a wall entry.
+  constexpr double kLivePair = 1.0, kApartPair = 0.15, kParticle = 0.6, kWallEntry = 0.5;
   const std::size_t slabs = n_slabs();
-  const auto [first_pair, last_pair] = block_of((slabs + 1) / 2, t, n_threads);
-  return {std::min(2 * first_pair, slabs), std::min(2 * last_pair, slabs)};
+  slab_work_prefix_.assign(slabs + 1, 0.0);
+  const bool have_lists = pairs_.offsets.size() == particles_.size() + 1 && slab_live_end_.size() == slabs;
+  const std::size_t n_walls = walls_.size();
+  const bool have_walls = wall_list_offsets_.size() == n_walls * slabs + 1;
+  for (std::size_t s = 0; s < slabs; ++s) {
+    double work = kParticle * (slab_offsets_[s + 1] - slab_offsets_[s]);
+    if (have_lists) {
+      const double first = pairs_.offsets[slab_offsets_[s]], end = pairs_.offsets[slab_offsets_[s + 1]];
+      const double live = slab_live_end_[s] - first;
+      work += kLivePair * live + kApartPair * (end - first - live);
+    }
+    if (have_walls) {
+      for (std::size_t k = 0; k < n_walls; ++k)
+        work += kWallEntry * (wall_list_offsets_[k * slabs + s + 1] - wall_list_offsets_[k * slabs + s]);
+    }
+    slab_work_prefix_[s + 1] = slab_work_prefix_[s] + work;
+  }
+}
+
+std::pair<std::size_t, std::size_t> DemSystem::slab_block(int t, int n_threads) const {
+  const std::size_t slabs = n_slabs();
+  if (slab_work_prefix_.size() != slabs + 1 || !(slab_work_prefix_.back() > 0.0)) {
+    // Blocks of whole slab pairs, so that every block starts at an even slab.
+    const auto [first_pair, last_pair] = block_of((slabs + 1) / 2, t, n_threads);
+    return {std::min(2 * first_pair, slabs), std::min(2 * last_pair, slabs)};
+  }
+  return {balanced_slab_boundary(slab_work_prefix_, t, n_threads),
+          balanced_slab_boundary(slab_work_prefix_, t + 1, n_threads)};
 }
 
 std::pair<Index, Index> DemSystem::particle_block(int t, int n_threads) const {

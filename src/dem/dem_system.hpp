@@ -218,8 +218,12 @@ class DemSystem {
   /// After the particle set changed: wall histories re-laid out, the list rebuilt, forces recomputed, ledger
   /// adjusted. `previous_index[k]` is the index particle k had before (kNoIndex for a new particle).
   void reindex(const std::vector<Index>& previous_index, std::size_t n_before, double energy_before);
-  /// Thread t's block of slabs (of n_threads): contiguous, starting at an even slab.
+  /// Thread t's block of slabs (of n_threads): contiguous, starting at an even slab, each block as close to
+  /// an equal share of the estimated work (slab_work_prefix_) as whole slab pairs allow.
   std::pair<std::size_t, std::size_t> slab_block(int t, int n_threads) const;
+  /// The estimated work of the slabs, from the list just built (touching pairs, apart pairs, particles, wall
+  /// entries): prefix sums over the slabs. Only the split between threads depends on it, not a result.
+  void estimate_slab_work();
   /// The particles of thread t's block of slabs (of n_threads), the unit of the integration sweeps.
   std::pair<Index, Index> particle_block(int t, int n_threads) const;
   /// Whether a wall has moved more than skin/2 along its normal since the last list build.
@@ -240,6 +244,7 @@ class DemSystem {
   // Neighbour list, slabs, and the per-pair history parallel to the list.
   PairList pairs_;
   std::vector<std::uint32_t> slab_offsets_;
+  std::vector<double> slab_work_prefix_;  ///< n_slabs() + 1 prefix sums of the estimated work per slab
   std::vector<Vec3> position_at_build_;
   std::int64_t n_list_builds_ = 0;
   // The per-pair arrays below are in evaluation order (pair_eval_): in each slab the pairs that touched at
@@ -300,6 +305,7 @@ void DemSystem::archive_state(Archive& a) {
     slab_sums_.resize(n_slabs());
     for (SlabSums& s : slab_sums_) s.wall_force.assign(walls_.size(), Vec3{});
   }
+  estimate_slab_work();
 }
 
 }  // namespace pdamp::dem

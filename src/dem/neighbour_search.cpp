@@ -162,6 +162,18 @@ SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<
   return result;
 }
 
+std::size_t balanced_slab_boundary(const std::vector<double>& work_prefix, int k, int n) {
+  const std::size_t slabs = work_prefix.size() - 1;
+  if (k <= 0) return 0;
+  if (k >= n) return slabs;
+  const double target = work_prefix.back() * static_cast<double>(k) / static_cast<double>(n);
+  // The first slab boundary at or above the target, then the even boundaries on either side of it.
+  const auto at = std::lower_bound(work_prefix.begin(), work_prefix.end(), target);
+  const std::size_t b = static_cast<std::size_t>(at - work_prefix.begin());
+  const std::size_t below = std::min(b - b % 2, slabs), above = std::min(b + b % 2, slabs);
+  return target - work_prefix[below] <= work_prefix[above] - target ? below : above;
+}
+
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                      double margin) {
   const Index n = static_cast<Index>(position.size());

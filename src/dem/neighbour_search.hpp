@@ -40,6 +40,12 @@ struct SpatialOrder {
 SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<double>& radius,
                            double margin, std::size_t min_slab_particles = 64);
 
+/// Where block k of n (0 <= k <= n) of the slabs starts: the even slab (or the last slab's end) whose prefix
+/// of the work (`work_prefix`, one more entry than slabs, non-decreasing) lies closest to k/n of the total,
+/// so that blocks of whole slab pairs carry about equal work. Boundary 0 is 0 and boundary n the number of
+/// slabs; the boundaries do not decrease with k.
+std::size_t balanced_slab_boundary(const std::vector<double>& work_prefix, int k, int n);
+
 /// Reference: the same list by testing every pair, O(n^2).
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                      double margin);

@@ -2,6 +2,7 @@
 // The subcommands of pdamp. Each adds itself to the CLI11 app; main() parses and runs the chosen one.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 
 namespace pdamp::app {
@@ -16,6 +17,11 @@ void add_bench_command(CLI::App& app, Action& action);
 void add_prepare_command(CLI::App& app, Action& action);
 void add_study_command(CLI::App& app, Action& action);
 void add_analyze_commands(CLI::App& app, Action& action);  // analyze and analytic
+
+/// The packing cache of the runs in `runs_folder` (a study's variants, or the runs beside one run's folder):
+/// `runs_folder/packings`, or where $PDAMP_PACKING_CACHE says. Damper runs keep the packings they prepare
+/// there, and depositions at their own stiffness their beds (docs/prepare.md, "The bed cache").
+std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs_folder);
 
 /// Exit codes: 0 success, 1 the run failed, 2 bad input or usage.
 inline constexpr int kExitRunFailed = 1;

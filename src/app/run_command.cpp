@@ -120,12 +120,9 @@ void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary) 
   summary.set("warnings", warnings);
 }
 
-/// Where a run in `out_dir` caches the packings it prepares: beside its folder, or where $PDAMP_PACKING_CACHE
-/// says (shared by studies).
+/// Where a run in `out_dir` caches the packings it prepares: beside its folder.
 std::filesystem::path packing_cache(const std::filesystem::path& out_dir) {
-  const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-  return shared && *shared ? std::filesystem::path(shared)
-                           : std::filesystem::absolute(out_dir).parent_path() / "packings";
+  return packing_cache_of_runs_in(std::filesystem::absolute(out_dir).parent_path());
 }
 
 /// A run's folder when --out is not given: results/<case name>.
@@ -774,6 +771,12 @@ int modes(const std::string& file, int count, int threads, bool with_powder_mass
 }
 
 }  // namespace
+
+std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs_folder) {
+  const char* shared = std::getenv("PDAMP_PACKING_CACHE");
+  return shared && *shared ? std::filesystem::path(shared)
+                           : std::filesystem::absolute(runs_folder) / "packings";
+}
 
 void add_run_command(CLI::App& app, Action& action) {
   auto options = std::make_shared<RunOptions>();

@@ -237,10 +237,8 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
   // A deposition at its own stiffness is saved in, or read from, the variants' packing cache, beside the beds
   // their own preparations save (docs/prepare.md, "The bed cache").
   if (io::read_packing_case(io::load_yaml_file(config.prepare_file)).params.deposition_differs()) {
-    const char* shared = std::getenv("PDAMP_PACKING_CACHE");
     prepare.argv.push_back("--bed-cache");
-    prepare.argv.push_back(shared && *shared ? std::string(shared)
-                                             : (folder.parent_path() / "variants" / "packings").string());
+    prepare.argv.push_back(packing_cache_of_runs_in(folder.parent_path() / "variants").string());
   }
   prepare.log_file = (folder.parent_path() / "packings.log").string();
   fmt::print(stderr, "pdamp study: preparing the packings of {} (log: {})\n", config.prepare_file,

@@ -26,11 +26,6 @@ RollingHistory mirrored(RollingHistory h) {
   return {-h.angle, -h.torque};
 }
 
-/// Thread t's share of n items (of n_threads): a contiguous block.
-std::pair<std::size_t, std::size_t> block_of(std::size_t n, int t, int n_threads) {
-  return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(n_threads),
-          n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(n_threads)};
-}
 int thread_id() {
 #ifdef _OPENMP
   return omp_get_thread_num();
@@ -816,32 +811,20 @@ void DemSystem::estimate_slab_work() {
   // pair through the chunk kernel, an apart pair in a skipped chunk, a particle's integration, a wall entry.
   constexpr double kLivePair = 1.0, kApartPair = 0.15, kParticle = 0.6, kWallEntry = 0.5;
   const std::size_t slabs = n_slabs();
-  slab_work_prefix_.assign(slabs + 1, 0.0);
-  const bool have_lists = pairs_.offsets.size() == particles_.size() + 1 && slab_live_end_.size() == slabs;
   const std::size_t n_walls = walls_.size();
-  const bool have_walls = wall_list_offsets_.size() == n_walls * slabs + 1;
+  slab_work_prefix_.assign(slabs + 1, 0.0);
   for (std::size_t s = 0; s < slabs; ++s) {
-    double work = kParticle * (slab_offsets_[s + 1] - slab_offsets_[s]);
-    if (have_lists) {
-      const double first = pairs_.offsets[slab_offsets_[s]], end = pairs_.offsets[slab_offsets_[s + 1]];
-      const double live = slab_live_end_[s] - first;
-      work += kLivePair * live + kApartPair * (end - first - live);
-    }
-    if (have_walls) {
-      for (std::size_t k = 0; k < n_walls; ++k)
-        work += kWallEntry * (wall_list_offsets_[k * slabs + s + 1] - wall_list_offsets_[k * slabs + s]);
-    }
+    const double first = pairs_.offsets[slab_offsets_[s]], end = pairs_.offsets[slab_offsets_[s + 1]];
+    const double live = slab_live_end_[s] - first;
+    double work = kParticle * (slab_offsets_[s + 1] - slab_offsets_[s]) + kLivePair * live +
+                  kApartPair * (end - first - live);
+    for (std::size_t k = 0; k < n_walls; ++k)
+      work += kWallEntry * (wall_list_offsets_[k * slabs + s + 1] - wall_list_offsets_[k * slabs + s]);
     slab_work_prefix_[s + 1] = slab_work_prefix_[s] + work;
   }
 }
 
 std::pair<std::size_t, std::size_t> DemSystem::slab_block(int t, int n_threads) const {
-  const std::size_t slabs = n_slabs();
-  if (slab_work_prefix_.size() != slabs + 1 || !(slab_work_prefix_.back() > 0.0)) {
-    // Blocks of whole slab pairs, so that every block starts at an even slab.
-    const auto [first_pair, last_pair] = block_of((slabs + 1) / 2, t, n_threads);
-    return {std::min(2 * first_pair, slabs), std::min(2 * last_pair, slabs)};
-  }
   return {balanced_slab_boundary(slab_work_prefix_, t, n_threads),
           balanced_slab_boundary(slab_work_prefix_, t + 1, n_threads)};
 }

@@ -238,7 +238,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
       }
     }
     if (deferred.deferred) {
-      r_min = deferred.r_min, r_max = deferred.r_max;
+      r_min = deferred.r_min(), r_max = deferred.r_max();
       config.packing_density = static_cast<double>(deferred.count) *
                                scenario::mean_particle_volume(deferred.generation.distribution) /
                                (size.x * size.y * size.z);

@@ -80,8 +80,7 @@ std::vector<dem::ParticleInit> read_generated(MapReader r, const MemoryBudget& b
       r.path_of("count"));
   try {
     if (deferred != nullptr && count > kCheckGenerates) {
-      *deferred = {true, dem::check_generation(g), g.distribution.smallest_radius(),
-                   g.distribution.largest_radius(), g};
+      *deferred = {true, dem::check_generation(g), g};
       return {};
     }
     return dem::generate_particles(g);
@@ -350,7 +349,7 @@ DemCaseConfig read_dem_case(const YAML::Node& root, const std::string& base_dir,
       read_particle_source(particles, base_dir, {memory_guard, 0.0}, check_only ? &deferred : nullptr);
   particles.finish();
 
-  double r_min = deferred.r_min, r_max = deferred.r_max;
+  double r_min = deferred.r_min(), r_max = deferred.r_max();
   if (!deferred.deferred) {
     r_min = r_max = c.particles.front().radius;
     for (const auto& p : c.particles) {

@@ -34,12 +34,14 @@ struct MemoryBudget {
 };
 
 /// A generated set that `pdamp check` summarises instead of making it (docs/reliability.md, "Estimates"): its
-/// count, and the distribution's cut-offs as the radius bounds (a bound the drawn radii may approach).
+/// count, and what would make it, whose distribution's cut-offs are the radius bounds (bounds the drawn radii
+/// approach).
 struct DeferredParticles {
   bool deferred = false;
   std::size_t count = 0;
-  double r_min = 0.0, r_max = 0.0;
-  dem::GenerationParams generation;  ///< what would make them
+  dem::GenerationParams generation;
+  double r_min() const { return generation.distribution.smallest_radius(); }
+  double r_max() const { return generation.distribution.largest_radius(); }
 };
 
 /// Above this many generated particles `check` does not make them (about 0.1 s of drawing).

@@ -16,6 +16,7 @@
 #include "dem/contact_theory.hpp"
 #include "io/config_reader.hpp"
 #include "io/dem_config.hpp"
+#include "scratch_folder.hpp"
 
 namespace {
 
@@ -362,20 +363,8 @@ TEST(ResolvedConfig, ReadsBackToTheSameTree) {
   }
 }
 
-class ParticleCsv : public testing::Test {
+class ParticleCsv : public ScratchFolder {
  protected:
-  void SetUp() override {
-    dir_ =
-        std::filesystem::temp_directory_path() /
-        ("pdamp_particle_csv_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
   std::string message_of(const std::string& path) {
     try {
       pdamp::io::read_particle_csv(path);
@@ -384,7 +373,6 @@ class ParticleCsv : public testing::Test {
     }
     return "(accepted)";
   }
-  std::filesystem::path dir_;
 };
 
 TEST_F(ParticleCsv, ReadsColumnsInAnyOrderWithDefaults) {

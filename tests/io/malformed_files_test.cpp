@@ -14,26 +14,13 @@
 #include "io/dem_config.hpp"
 #include "io/packing_files.hpp"
 #include "io/structure_config.hpp"
+#include "scratch_folder.hpp"
 
 namespace {
 
 using namespace pdamp;
 
-class MalformedFile : public testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("pdamp_malformed_" + std::string(testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-  std::filesystem::path dir_;
-};
+class MalformedFile : public ScratchFolder {};
 
 /// The message of the pdamp::Error that `read` throws; any other exception fails the test.
 template <typename Read>

@@ -2,9 +2,12 @@
 # The scaling tables of docs/performance.md (issue 12): the coupled step's cost and split (bench_coupled_step)
 # against particle count, mesh size and threads. Run it on a quiet machine: nothing else may run beside it.
 #   bench/scaling.sh [OUT=results/scaling] [ROUNDS=5] [STEPS=20]
-# Rows (each a jammed packing of the paper's powder at 0.58, made by the bench's isotropic compression):
-#   particles: D50 1.6 mm (about 8,300), 1 mm (34,000), 0.5 mm (270,000) at h = 1 mm, 2 threads; D50 0.25 mm
-#              (2.2 million): the 0.5 mm packing scaled by 1/2 and tiled 2 x 2 x 2 (bench/tile_packing.py);
+# Rows:
+#   particles: D50 2 mm (about 4,200), 1 mm (34,000), 0.5 mm (270,000) and 0.25 mm (2.2 million) at h = 1 mm,
+#              2 threads. The 1 mm packing is PACKING_1MM (a packing file of `pdamp prepare`, e.g. the 0.58 one
+#              of examples/packing_phi.yaml) or else the bench's jammed packing at 0.58; the 0.5 and 0.25 mm ones
+#              are it scaled by 1/2 and 1/4 and tiled 2 x 2 x 2 and 4 x 4 x 4 (bench/tile_packing.py). The 2 mm
+#              packing is PACKING_2MM (e.g. the 0.58 one of validation/prep_shortcuts) or else jammed at 0.58;
 #   mesh:      h = 2 mm (walls one element thick, cavity 16 x 16 mm), 1 mm, 0.5 mm with D50 1 mm, 2 threads;
 #   threads:   1 and 2 with D50 1 mm, h = 1 mm.
 # Each run's output goes to OUT/<row>.txt; the last lines of each are the split (docs/performance.md).
@@ -23,13 +26,24 @@ run() {  # name, env..., -- args
   grep -E "Maximum resident" "$out/$name.time" >> "$out/$name.txt"
   tail -4 "$out/$name.txt" >&2
 }
-run d50_1.6 PDAMP_D50_MM=1.6 "$bench" jammed:0.58 "$rounds" "$steps" 2
-run d50_1.0 PDAMP_D50_MM=1.0 PDAMP_WRITE_PACKING="$out/jammed_1mm.csv" "$bench" jammed:0.58 "$rounds" "$steps" 2
-run d50_0.5 PDAMP_D50_MM=0.5 PDAMP_WRITE_PACKING="$out/jammed_0.5mm.csv" "$bench" jammed:0.58 "$rounds" "$steps" 2
-python3 bench/tile_packing.py "$out/jammed_0.5mm.csv" "$out/tiled_0.25mm.csv" --n 2 >&2
+if [ -n "${PACKING_2MM:-}" ]; then
+  run d50_2 PDAMP_D50_MM=2 "$bench" "$PACKING_2MM" "$rounds" "$steps" 2
+else
+  run d50_2 PDAMP_D50_MM=2 "$bench" jammed:0.58 "$rounds" "$steps" 2
+fi
+if [ -n "${PACKING_1MM:-}" ]; then
+  p1=$PACKING_1MM
+  run d50_1.0 PDAMP_D50_MM=1.0 "$bench" "$p1" "$rounds" "$steps" 2
+else
+  p1=$out/jammed_1mm.csv
+  run d50_1.0 PDAMP_D50_MM=1.0 PDAMP_WRITE_PACKING="$p1" "$bench" jammed:0.58 "$rounds" "$steps" 2
+fi
+python3 bench/tile_packing.py "$p1" "$out/tiled_0.5mm.csv" --n 2 >&2
+run d50_0.5_tiled PDAMP_D50_MM=0.5 "$bench" "$out/tiled_0.5mm.csv" "$rounds" "$steps" 2
+python3 bench/tile_packing.py "$p1" "$out/tiled_0.25mm.csv" --n 4 >&2
 run d50_0.25_tiled PDAMP_D50_MM=0.25 "$bench" "$out/tiled_0.25mm.csv" "$rounds" "$steps" 2
 run h_2 PDAMP_MESH_MM=2 "$bench" jammed:0.58 "$rounds" "$steps" 2
-run h_1 "$bench" "$out/jammed_1mm.csv" "$rounds" "$steps" 2
-run h_0.5 PDAMP_MESH_MM=0.5 "$bench" "$out/jammed_1mm.csv" "$rounds" "$steps" 2
-run threads_1 "$bench" "$out/jammed_1mm.csv" "$rounds" "$steps" 1
-run threads_2 "$bench" "$out/jammed_1mm.csv" "$rounds" "$steps" 2
+run h_1 "$bench" "$p1" "$rounds" "$steps" 2
+run h_0.5 PDAMP_MESH_MM=0.5 "$bench" "$p1" "$rounds" "$steps" 2
+run threads_1 "$bench" "$p1" "$rounds" "$steps" 1
+run threads_2 "$bench" "$p1" "$rounds" "$steps" 2

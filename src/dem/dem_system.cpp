@@ -735,12 +735,14 @@ void DemSystem::compute_forces(double history_dt) {
   }
 #pragma omp parallel num_threads(params_.n_threads)
   {
-    // Even slabs, then odd slabs: a slab writes only to itself and to the next slab. Each thread keeps the
-    // same contiguous block of slabs, and the integration sweeps give it the same particles, so that its
-    // particles stay in its core's cache (docs/dem.md, "Threads and determinism").
-    const auto [first, last] = slab_block(thread_id(), team_size());
-    for (std::size_t parity = 0; parity < 2; ++parity) {
-      for (std::size_t s = first + parity; s < last; s += 2)
+    // Even slabs, then odd slabs: a slab writes only to itself and to the next slab, so the slabs of one
+    // phase are independent. Each thread takes a contiguous run of each phase's slabs, split by that phase's
+    // estimated work; the runs lie close to its block of the integration sweeps, so that its particles stay
+    // in its core's cache (docs/dem.md, "Threads and determinism").
+    const int t = thread_id(), n = team_size();
+    for (int parity = 0; parity < 2; ++parity) {
+      const std::size_t last = phase_slab_boundary(slab_work_prefix_, parity, t + 1, n);
+      for (std::size_t s = phase_slab_boundary(slab_work_prefix_, parity, t, n); s < last; s += 2)
         compute_slab<kAdhesion, kRolling, kLedger>(s, history_dt);
 #pragma omp barrier
     }

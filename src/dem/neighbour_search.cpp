@@ -174,6 +174,24 @@ std::size_t balanced_slab_boundary(const std::vector<double>& work_prefix, int k
   return target - work_prefix[below] <= work_prefix[above] - target ? below : above;
 }
 
+std::size_t phase_slab_boundary(const std::vector<double>& work_prefix, int parity, int k, int n) {
+  const std::size_t slabs = work_prefix.size() - 1;
+  const auto first = static_cast<std::size_t>(parity);
+  if (k <= 0) return std::min(first, slabs);
+  if (k >= n) return slabs;
+  double total = 0.0;
+  for (std::size_t s = first; s < slabs; s += 2) total += work_prefix[s + 1] - work_prefix[s];
+  const double target = total * static_cast<double>(k) / static_cast<double>(n);
+  // Walk the phase's slabs; stop at the boundary (before slab s) nearest the target.
+  double before = 0.0;
+  for (std::size_t s = first; s < slabs; s += 2) {
+    const double after = before + (work_prefix[s + 1] - work_prefix[s]);
+    if (after >= target) return target - before <= after - target ? s : std::min(s + 2, slabs);
+    before = after;
+  }
+  return slabs;
+}
+
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                      double margin) {
   const Index n = static_cast<Index>(position.size());

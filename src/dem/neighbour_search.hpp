@@ -46,6 +46,13 @@ SpatialOrder spatial_order(const std::vector<Vec3>& position, const std::vector<
 /// slabs; the boundaries do not decrease with k.
 std::size_t balanced_slab_boundary(const std::vector<double>& work_prefix, int k, int n);
 
+/// Where thread k of n (0 <= k <= n) starts in one phase (parity 0: the even slabs, 1: the odd ones): the
+/// slab of that parity (or the number of slabs, for k = n) whose prefix of that phase's work (`work_prefix`
+/// as above, over the phase's slabs only) lies closest to k/n of the phase's total. The slabs of one phase
+/// never write to the same particle, so any split of them gives the same results; splitting each phase by its
+/// own work balances the threads within every phase, where one split for both phases balances only their sum.
+std::size_t phase_slab_boundary(const std::vector<double>& work_prefix, int parity, int k, int n);
+
 /// Reference: the same list by testing every pair, O(n^2).
 PairList build_pair_list_brute_force(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                      double margin);

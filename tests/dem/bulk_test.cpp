@@ -148,6 +148,34 @@ TEST(NeighbourSearch, CellGridFindsExactlyTheBruteForcePairs) {
   }
 }
 
+TEST(NeighbourSearch, EachPhaseIsSplitByItsOwnWork) {
+  // Ten slabs, the first one heavier (a floor's wall layer): work 5, then 4 for each of the others.
+  std::vector<double> prefix{0.0};
+  for (int s = 0; s < 10; ++s) prefix.push_back(prefix.back() + (s == 0 ? 5.0 : 4.0));
+  // Even phase (slabs 0, 2, 4, 6, 8: 5 + 4 x 4 = 21): thread 0 takes slabs 0 and 2 (9, nearer half than 13).
+  EXPECT_EQ(phase_slab_boundary(prefix, 0, 0, 2), 0u);
+  EXPECT_EQ(phase_slab_boundary(prefix, 0, 1, 2), 4u);
+  EXPECT_EQ(phase_slab_boundary(prefix, 0, 2, 2), 10u);
+  // Odd phase (1, 3, 5, 7, 9: 20): 8 and 12 lie equally near 10, the lower boundary wins.
+  EXPECT_EQ(phase_slab_boundary(prefix, 1, 0, 2), 1u);
+  EXPECT_EQ(phase_slab_boundary(prefix, 1, 1, 2), 5u);
+  EXPECT_EQ(phase_slab_boundary(prefix, 1, 2, 2), 10u);
+  // Any team: boundaries of the phase's parity, not decreasing, every slab of the phase in exactly one run.
+  for (int n : {1, 2, 3, 4, 7}) {
+    for (int parity : {0, 1}) {
+      std::size_t previous = phase_slab_boundary(prefix, parity, 0, n), covered = 0;
+      for (int k = 1; k <= n; ++k) {
+        const std::size_t b = phase_slab_boundary(prefix, parity, k, n);
+        EXPECT_GE(b, previous) << "n " << n << " parity " << parity << " k " << k;
+        if (k < n && b < 10) EXPECT_EQ(b % 2, static_cast<std::size_t>(parity));
+        for (std::size_t s = previous; s < b; s += 2) ++covered;
+        previous = b;
+      }
+      EXPECT_EQ(covered, 5u) << "n " << n << " parity " << parity;
+    }
+  }
+}
+
 struct Snapshot {
   std::vector<Vec3> x, v, w;
   EnergyLedger ledger;

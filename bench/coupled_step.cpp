@@ -11,7 +11,9 @@
 // Usage: bench_coupled_step PACKING.csv|jammed:PHI [rounds=5] [steps_per_round=20] [threads=2] [substeps=1]
 // Environment: PDAMP_D50_MM scales the powder (D50 in mm, default 1: k_N and dt scale with it, docs/model.md
 // section 5); PDAMP_MESH_MM sets the element size (default 1; above 1 mm the walls are one element thick);
-// PDAMP_WRITE_PACKING=FILE keeps a jammed packing as a CSV.
+// PDAMP_WRITE_PACKING=FILE keeps a jammed packing as a CSV; PDAMP_JAM_FRICTION sets the friction while a
+// jammed packing is compressed (default the powder's 0.4; a cavity only 9 D50 wide, D50 2 mm, jams with it
+// below 0.58, and the walls then push the particles 0.47 mm into each other: give 0.15, the protocol's).
 // PACKING.csv: x,y,z,r (m) relative to the packing box's lower corner (pdamp prepare), put at the cavity's.
 // jammed:PHI: the paper's powder (D50 1 mm) at packing density PHI, made here by isotropic compression
 // without gravity: a loose lattice in a box similar to the cavity, whose six walls move onto the cavity's in
@@ -111,6 +113,8 @@ std::vector<pdamp::dem::ParticleInit> jammed_cavity_packing(double phi, pdamp::V
   }
   dem::DemParams dp = scaled_powder_params(size_scale);
   dp.gravity = {};  // compressed without gravity
+  // PDAMP_JAM_FRICTION: the friction while compressing (default the powder's 0.4).
+  if (const char* mu = std::getenv("PDAMP_JAM_FRICTION")) dp.law.friction = std::atof(mu);
   dp.n_threads = threads;
   dem::ParticleStore store;
   for (const auto& p : particles) store.add(p, dp.density);

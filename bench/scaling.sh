@@ -7,7 +7,8 @@
 #              2 threads. The 1 mm packing is PACKING_1MM (a packing file of `pdamp prepare`, e.g. the 0.58 one
 #              of examples/packing_phi.yaml) or else the bench's jammed packing at 0.58; the 0.5 and 0.25 mm ones
 #              are it scaled by 1/2 and 1/4 and tiled 2 x 2 x 2 and 4 x 4 x 4 (bench/tile_packing.py). The 2 mm
-#              packing is PACKING_2MM (e.g. the 0.58 one of validation/prep_shortcuts) or else jammed at 0.58;
+#              packing is PACKING_2MM (e.g. the 0.58 one of validation/prep_shortcuts) or else jammed at 0.58
+#              with the protocol's compression friction 0.15 (with the powder's 0.4 it jams first, at 0.47 mm overlap);
 #   mesh:      h = 2 mm (walls one element thick, cavity 16 x 16 mm), 1 mm, 0.5 mm with D50 1 mm, 2 threads;
 #   threads:   1 and 2 with D50 1 mm, h = 1 mm.
 # Each run's output goes to OUT/<row>.txt; the last lines of each are the split (docs/performance.md).
@@ -29,7 +30,7 @@ run() {  # name, env..., -- args
 if [ -n "${PACKING_2MM:-}" ]; then
   run d50_2 PDAMP_D50_MM=2 "$bench" "$PACKING_2MM" "$rounds" "$steps" 2
 else
-  run d50_2 PDAMP_D50_MM=2 "$bench" jammed:0.58 "$rounds" "$steps" 2
+  run d50_2 PDAMP_D50_MM=2 PDAMP_JAM_FRICTION=0.15 "$bench" jammed:0.58 "$rounds" "$steps" 2
 fi
 if [ -n "${PACKING_1MM:-}" ]; then
   p1=$PACKING_1MM

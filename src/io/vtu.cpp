@@ -2,7 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "core/error.hpp"
 #include "io/json.hpp"
@@ -32,74 +35,131 @@ std::string base64_encode(const std::uint8_t* data, std::size_t size) {
   return out;
 }
 
-namespace {
-
-/// A binary DataArray body: a UInt64 byte count followed by the raw little-endian values, base64-encoded.
-template <typename T>
-std::string encoded(const std::vector<T>& values) {
-  const std::uint64_t bytes = values.size() * sizeof(T);
-  std::vector<std::uint8_t> buffer(sizeof(bytes) + bytes);
-  std::memcpy(buffer.data(), &bytes, sizeof(bytes));
-  if (bytes) std::memcpy(buffer.data() + sizeof(bytes), values.data(), bytes);
-  return base64_encode(buffer.data(), buffer.size());
+void Base64Writer::write(const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const std::uint8_t*>(data);
+  while (n_carry_ > 0 && n_carry_ < 3 && size > 0) carry_[n_carry_++] = *bytes++, --size;
+  if (n_carry_ == 3) {
+    out_ << base64_encode(carry_, 3);
+    n_carry_ = 0;
+  }
+  constexpr std::size_t kBlock = 3 * 16384;  // whole groups, encoded a block at a time
+  while (size >= 3) {
+    const std::size_t n = std::min(kBlock, size - size % 3);
+    out_ << base64_encode(bytes, n);
+    bytes += n, size -= n;
+  }
+  while (size > 0) carry_[n_carry_++] = *bytes++, --size;
 }
 
-void data_array(std::string& out, const VtuField& field, std::size_t expected_count) {
+void Base64Writer::finish() {
+  if (n_carry_ > 0) out_ << base64_encode(carry_, n_carry_);
+  n_carry_ = 0;
+}
+
+namespace {
+
+/// A binary DataArray body: a UInt64 byte count followed by the raw little-endian values, base64-encoded as
+/// one stream. `count` values of type T come from `fill(first, n, buffer)`, a block at a time, so that values
+/// made on the fly (the particles' vertex cells) are never stored whole.
+template <typename T, typename Fill>
+void encoded(std::ostream& out, std::size_t count, Fill fill) {
+  Base64Writer base64(out);
+  const std::uint64_t bytes = count * sizeof(T);
+  base64.write(&bytes, sizeof(bytes));
+  constexpr std::size_t kBlock = 8192;
+  std::vector<T> buffer(std::min(count, kBlock));
+  for (std::size_t first = 0; first < count; first += kBlock) {
+    const std::size_t n = std::min(kBlock, count - first);
+    fill(first, n, buffer.data());
+    base64.write(buffer.data(), n * sizeof(T));
+  }
+  base64.finish();
+}
+
+template <typename T>
+void encoded(std::ostream& out, const std::vector<T>& values) {
+  encoded<T>(out, values.size(), [&values](std::size_t first, std::size_t n, T* to) {
+    std::copy(values.begin() + static_cast<std::ptrdiff_t>(first),
+              values.begin() + static_cast<std::ptrdiff_t>(first + n), to);
+  });
+}
+
+void check_field(const VtuField& field, std::size_t expected_count) {
   if (field.values.size() != expected_count * static_cast<std::size_t>(field.components)) {
     throw Error(fmt::format("VTU field {}: {} values for {} entries of {} components", field.name,
                             field.values.size(), expected_count, field.components));
   }
-  out += fmt::format(
+}
+
+void data_array(std::ostream& out, const VtuField& field) {
+  out << fmt::format(
       "        <DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"binary\">\n",
       field.name, field.components);
-  out += "          " + encoded(field.values) + "\n        </DataArray>\n";
+  out << "          ";
+  encoded(out, field.values);
+  out << "\n        </DataArray>\n";
 }
 
 }  // namespace
 
 void write_vtu(const std::string& path, const std::vector<Vec3>& points, const VtuCells& given_cells,
                const std::vector<VtuField>& point_data, const std::vector<VtuField>& cell_data) {
-  VtuCells vertex_cells;
-  const VtuCells* cells = &given_cells;
-  if (given_cells.types.empty()) {
-    for (std::size_t k = 0; k < points.size(); ++k) {
-      vertex_cells.connectivity.push_back(static_cast<std::int64_t>(k));
-      vertex_cells.offsets.push_back(static_cast<std::int64_t>(k + 1));
-      vertex_cells.types.push_back(1);
+  // Without cells every point is a vertex cell: connectivity k, offset k + 1, type 1, made block by block.
+  const bool vertices = given_cells.types.empty();
+  const std::size_t n_cells = vertices ? points.size() : given_cells.types.size();
+  // Every field checked before the file exists, so that a bad one leaves no file behind.
+  for (const VtuField& f : point_data) check_field(f, points.size());
+  for (const VtuField& f : cell_data) check_field(f, n_cells);
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary);
+    if (!out) throw Error(fmt::format("{}: cannot write", path));
+    out << "<?xml version=\"1.0\"?>\n";
+    out << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+           "header_type=\"UInt64\">\n";
+    out << "  <UnstructuredGrid>\n";
+    out << fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size(), n_cells);
+    out << "      <PointData>\n";
+    for (const VtuField& f : point_data) data_array(out, f);
+    out << "      </PointData>\n      <CellData>\n";
+    for (const VtuField& f : cell_data) data_array(out, f);
+    out << "      </CellData>\n      <Points>\n";
+    out << "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">\n          ";
+    encoded<double>(out, 3 * points.size(), [&points](std::size_t first, std::size_t n, double* to) {
+      for (std::size_t k = 0; k < n; ++k) to[k] = points[(first + k) / 3][static_cast<int>((first + k) % 3)];
+    });
+    out << "\n        </DataArray>\n      </Points>\n";
+    out << "      <Cells>\n";
+    out << "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"binary\">\n          ";
+    if (vertices) {
+      encoded<std::int64_t>(out, n_cells, [](std::size_t first, std::size_t n, std::int64_t* to) {
+        for (std::size_t k = 0; k < n; ++k) to[k] = static_cast<std::int64_t>(first + k);
+      });
+    } else {
+      encoded(out, given_cells.connectivity);
     }
-    cells = &vertex_cells;
+    out << "\n        </DataArray>\n";
+    out << "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n          ";
+    if (vertices) {
+      encoded<std::int64_t>(out, n_cells, [](std::size_t first, std::size_t n, std::int64_t* to) {
+        for (std::size_t k = 0; k < n; ++k) to[k] = static_cast<std::int64_t>(first + k + 1);
+      });
+    } else {
+      encoded(out, given_cells.offsets);
+    }
+    out << "\n        </DataArray>\n";
+    out << "        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n          ";
+    if (vertices) {
+      encoded<std::uint8_t>(out, n_cells,
+                            [](std::size_t, std::size_t n, std::uint8_t* to) { std::fill(to, to + n, 1); });
+    } else {
+      encoded(out, given_cells.types);
+    }
+    out << "\n        </DataArray>\n";
+    out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
+    if (!out) throw Error(fmt::format("{}: write failed", path));
   }
-  std::vector<double> coordinates;
-  coordinates.reserve(3 * points.size());
-  for (const Vec3& p : points) {
-    coordinates.push_back(p.x);
-    coordinates.push_back(p.y);
-    coordinates.push_back(p.z);
-  }
-  std::string out;
-  out += "<?xml version=\"1.0\"?>\n";
-  out +=
-      "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-      "header_type=\"UInt64\">\n";
-  out += "  <UnstructuredGrid>\n";
-  out += fmt::format("    <Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", points.size(),
-                     cells->types.size());
-  out += "      <PointData>\n";
-  for (const VtuField& f : point_data) data_array(out, f, points.size());
-  out += "      </PointData>\n      <CellData>\n";
-  for (const VtuField& f : cell_data) data_array(out, f, cells->types.size());
-  out += "      </CellData>\n      <Points>\n";
-  out += "        <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">\n";
-  out += "          " + encoded(coordinates) + "\n        </DataArray>\n      </Points>\n";
-  out += "      <Cells>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"connectivity\" format=\"binary\">\n          " +
-         encoded(cells->connectivity) + "\n        </DataArray>\n";
-  out += "        <DataArray type=\"Int64\" Name=\"offsets\" format=\"binary\">\n          " +
-         encoded(cells->offsets) + "\n        </DataArray>\n";
-  out += "        <DataArray type=\"UInt8\" Name=\"types\" format=\"binary\">\n          " +
-         encoded(cells->types) + "\n        </DataArray>\n";
-  out += "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-  write_text_file(path, out);
+  std::filesystem::rename(temporary, path);
 }
 
 void PvdCollection::add(double time, const std::string& file, int part) {

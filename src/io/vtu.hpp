@@ -2,6 +2,7 @@
 // ParaView output: VTK XML unstructured grids (.vtu) with base64-encoded binary arrays, and PVD collections
 // that tie snapshots to their times. Particles are written as vertex cells; meshes as hexahedra or quads.
 #include <cstdint>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -64,5 +65,20 @@ class PvdCollection {
 };
 
 std::string base64_encode(const std::uint8_t* data, std::size_t size);
+
+/// Base64 of a byte stream, written to `out` as it comes: whole groups of three bytes are encoded at once and
+/// up to two wait for the next call; finish() pads the last group. Its output is base64_encode of all the
+/// bytes given, so that a snapshot never needs its whole text in memory.
+class Base64Writer {
+ public:
+  explicit Base64Writer(std::ostream& out) : out_(out) {}
+  void write(const void* data, std::size_t size);
+  void finish();
+
+ private:
+  std::ostream& out_;
+  std::uint8_t carry_[3] = {0, 0, 0};
+  std::size_t n_carry_ = 0;
+};
 
 }  // namespace pdamp::io

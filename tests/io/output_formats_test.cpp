@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -338,6 +339,35 @@ TEST(Base64, EncodesHighBytesWithoutSignExtension) {
   EXPECT_EQ(pdamp::io::base64_encode(bytes, 3), "//79");
   EXPECT_EQ(pdamp::io::base64_encode(bytes, 5), "//79gAA=");
   EXPECT_EQ(pdamp::io::base64_encode(bytes + 3, 1), "gA==");
+}
+
+TEST(Base64, StreamedInPiecesOfAnySizeEqualsTheWholeEncoded) {
+  // 200,000 bytes, more than one of the writer's blocks, given in pieces of 0 to 99,999 bytes.
+  std::vector<std::uint8_t> bytes(200000);
+  std::uint32_t state = 12345;
+  for (std::uint8_t& b : bytes) b = static_cast<std::uint8_t>((state = state * 1664525u + 1013904223u) >> 24);
+  const std::string whole = pdamp::io::base64_encode(bytes.data(), bytes.size());
+  for (const std::vector<std::size_t>& pieces :
+       {std::vector<std::size_t>{1, 1, 1, 1, 2, 0, 5, 99999}, {2, 2, 2, 7, 65536}, {200000}, {3, 1, 49152}}) {
+    std::ostringstream out;
+    pdamp::io::Base64Writer writer(out);
+    std::size_t at = 0;
+    for (std::size_t k = 0; at < bytes.size(); ++k) {
+      const std::size_t n = std::min(pieces[k % pieces.size()], bytes.size() - at);
+      writer.write(bytes.data() + at, n);
+      at += n;
+    }
+    writer.finish();
+    EXPECT_EQ(out.str(), whole) << "first piece " << pieces.front();
+  }
+  for (std::size_t tail : {1u, 2u, 4u, 5u}) {  // the padded last group
+    std::ostringstream out;
+    pdamp::io::Base64Writer writer(out);
+    writer.write(bytes.data(), 1);
+    writer.write(bytes.data() + 1, tail - 1);
+    writer.finish();
+    EXPECT_EQ(out.str(), pdamp::io::base64_encode(bytes.data(), tail)) << tail << " bytes";
+  }
 }
 
 }  // namespace

@@ -135,15 +135,19 @@ std::string JsonObject::dump(int indent) const {
   return render(indent, 0) + "\n";
 }
 
-void write_text_file(const std::string& path, const std::string& text) {
+void write_file(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string temporary = path + ".tmp";
   {
     std::ofstream out(temporary, std::ios::binary);
     if (!out) throw Error(fmt::format("{}: cannot write", path));
-    out << text;
+    write(out);
     if (!out) throw Error(fmt::format("{}: write failed", path));
   }
   std::filesystem::rename(temporary, path);
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  write_file(path, [&text](std::ostream& out) { out << text; });
 }
 
 std::string read_text_file(const std::string& path) {

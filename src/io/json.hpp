@@ -1,6 +1,8 @@
 #pragma once
 // A small ordered JSON object writer for summary.json (keys keep their insertion order).
 #include <cstdint>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +42,9 @@ class JsonObject {
 std::string json_quote(const std::string& text);
 /// Writes the text to `path` atomically (a temporary file renamed over the target).
 void write_text_file(const std::string& path, const std::string& text);
+/// Writes `path` through `write` into a temporary file beside it and renames it into place, so that no reader
+/// ever sees half a file (write_text_file is this with the text).
+void write_file(const std::string& path, const std::function<void(std::ostream&)>& write);
 /// The whole file as text; pdamp::Error naming the file if it cannot be read.
 std::string read_text_file(const std::string& path);
 

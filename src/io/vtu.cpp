@@ -3,9 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
 
 #include "core/error.hpp"
 #include "io/json.hpp"
@@ -78,10 +75,11 @@ void encoded(std::ostream& out, std::size_t count, Fill fill) {
 
 template <typename T>
 void encoded(std::ostream& out, const std::vector<T>& values) {
-  encoded<T>(out, values.size(), [&values](std::size_t first, std::size_t n, T* to) {
-    std::copy(values.begin() + static_cast<std::ptrdiff_t>(first),
-              values.begin() + static_cast<std::ptrdiff_t>(first + n), to);
-  });
+  Base64Writer base64(out);
+  const std::uint64_t bytes = values.size() * sizeof(T);
+  base64.write(&bytes, sizeof(bytes));
+  base64.write(values.data(), bytes);
+  base64.finish();
 }
 
 void check_field(const VtuField& field, std::size_t expected_count) {
@@ -110,10 +108,7 @@ void write_vtu(const std::string& path, const std::vector<Vec3>& points, const V
   // Every field checked before the file exists, so that a bad one leaves no file behind.
   for (const VtuField& f : point_data) check_field(f, points.size());
   for (const VtuField& f : cell_data) check_field(f, n_cells);
-  const std::string temporary = path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary);
-    if (!out) throw Error(fmt::format("{}: cannot write", path));
+  write_file(path, [&](std::ostream& out) {
     out << "<?xml version=\"1.0\"?>\n";
     out << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
            "header_type=\"UInt64\">\n";
@@ -157,9 +152,7 @@ void write_vtu(const std::string& path, const std::vector<Vec3>& points, const V
     }
     out << "\n        </DataArray>\n";
     out << "      </Cells>\n    </Piece>\n  </UnstructuredGrid>\n</VTKFile>\n";
-    if (!out) throw Error(fmt::format("{}: write failed", path));
-  }
-  std::filesystem::rename(temporary, path);
+  });
 }
 
 void PvdCollection::add(double time, const std::string& file, int part) {

@@ -4,16 +4,26 @@
 // timings). With a list of targets, --out is a folder: one packing file per target (packing_phi0.500.csv,
 // ...), written as soon as it is ready, compression.csv and compression.png (the bed along the compression
 // and the packings taken from it), resolved.yaml and summary.json.
+//
+// A long preparation checkpoints (docs/reliability.md, "Restart and interruption"): every
+// --checkpoint-minutes of wall time, and on SIGINT or SIGTERM, into the folder's checkpoint.bin (FILE's stem
+// with .checkpoint.bin for one target); the same command with --resume goes on from it bit for bit.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <memory>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "core/memory.hpp"
+#include "core/run_control.hpp"
+#include "core/stop_signals.hpp"
+#include "io/checkpoint_file.hpp"
 #include "io/config_reader.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
@@ -37,6 +47,9 @@ struct PrepareOptions {
   bool check_only = false;
   bool vtu = false;
   bool plot = true;
+  bool resume = false;               ///< go on from the checkpoint beside the outputs
+  double checkpoint_minutes = 15.0;  ///< wall time between checkpoints; 0: only on a stop
+  std::int64_t stop_after_step = 0;  ///< fault injection: act as if SIGINT arrived after this step
 };
 
 /// Where the outputs go: a file for one target, a folder for a list.
@@ -45,7 +58,7 @@ struct PrepareLayout {
   Vec3 cavity;
   double r_max = 0.0;
   fs::path out;  ///< the packing file, or the folder
-  fs::path summary, resolved;
+  fs::path summary, resolved, checkpoint;
   std::string packing_file(double target) const {
     return folder ? (out / fmt::format("packing_phi{:.3f}.csv", target)).string() : out.string();
   }
@@ -104,6 +117,17 @@ class PrepareObserver : public scenario::PackingObserver {
       std::fflush(stdout);
     }
   }
+  void on_resumed(const scenario::PreparationResult& so_far) override {
+    for (const scenario::PreparedPacking& made : so_far.packings) {
+      const std::string file = layout_.packing_file(made.params.packing_density);
+      if (!fs::exists(file))
+        throw Error(
+            fmt::format("{}: the packing made before the checkpoint is missing; prepare again "
+                        "without --resume",
+                        file));
+      written_.push_back(file);
+    }
+  }
   void set_next_target(double target) { next_target_ = target; }
   const std::vector<std::string>& written() const { return written_; }
 
@@ -135,7 +159,7 @@ void write_compression_csv(const std::string& path, const scenario::PreparationR
 io::JsonObject packing_json(const scenario::PreparedPacking& r) {
   io::JsonObject j;
   const double d50 = r.params.distribution.d50;
-  j.set("n_particles", r.particles.size())
+  j.set("n_particles", r.n_particles)
       .set("packing_density", r.packing_density)
       .set("target_packing_density", r.params.packing_density)
       .set("max_overlap_m", r.max_overlap)
@@ -215,14 +239,65 @@ int prepare(const PrepareOptions& o) {
     fs::create_directories(layout.out);
     layout.summary = layout.out / "summary.json";
     layout.resolved = layout.out / "resolved.yaml";
+    layout.checkpoint = layout.out / io::kCheckpointName;
   } else {
     if (layout.out.has_parent_path()) fs::create_directories(layout.out.parent_path());
     const fs::path stem = layout.out.parent_path() / layout.out.stem();
     layout.summary = stem.string() + ".summary.json";
     layout.resolved = stem.string() + ".resolved.yaml";
+    layout.checkpoint = stem.string() + ".checkpoint.bin";
+  }
+
+  // The checkpoint (docs/reliability.md, "Restart and interruption"): refused unless written for this case.
+  const std::uint64_t hash = io::case_hash(config.resolved, 0);
+  std::unique_ptr<io::CheckpointReader> resume;
+  const std::string again = fmt::format("pdamp prepare {} --out {}", o.case_file, layout.out.string());
+  if (o.resume) {
+    if (!fs::exists(layout.checkpoint)) {
+      throw Error(fmt::format("--resume: no checkpoint {} to go on from (run without --resume to start)",
+                              layout.checkpoint.string()));
+    }
+    resume = std::make_unique<io::CheckpointReader>(layout.checkpoint.string());
+    resume->expect_case(hash);
+    if (config.params.method != scenario::PackingMethod::settle)
+      throw Error("--resume: the gas fill (preparation.method: fill) has no checkpoints");
+  } else if (fs::exists(layout.checkpoint)) {
+    throw Error(
+        fmt::format("{} holds an interrupted preparation: go on with {} --resume, or delete it to start over",
+                    layout.checkpoint.string(), again));
   }
   fs::remove(layout.summary);
   io::write_yaml_file(layout.resolved.string(), config.resolved);
+
+  const StopSignals signals;  // SIGINT, SIGTERM: finish the step, checkpoint, summary "interrupted"
+  io::CheckpointHeader header;
+  header.kind = "packing";
+  header.case_hash = hash;
+  header.case_file = o.case_file;
+  header.case_dir = fs::absolute(o.case_file).parent_path().string();
+  header.case_text = io::read_text_file(o.case_file);
+  RunControl control;
+  control.checkpoint_wall_seconds = 60.0 * o.checkpoint_minutes;
+  const std::string checkpoint_path = layout.checkpoint.string();
+  control.checkpoint = [checkpoint_path, &header](std::int64_t step, double time,
+                                                  const std::function<void(ArchiveWriter&)>& body) {
+    header.step = step;
+    header.time = time;
+    io::write_checkpoint(checkpoint_path, header, body);
+  };
+  const std::int64_t stop_after = o.stop_after_step;
+  control.stop_requested = [stop_after](std::int64_t step) {
+    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
+    return StopSignals::requested();
+  };
+  if (resume) {
+    control.resume = &resume->archive();
+    io::CheckpointReader* reader = resume.get();
+    control.on_resumed = [reader] { reader->expect_end(); };
+    if (!o.quiet)
+      fmt::print("pdamp prepare: going on from {} at step {} (t = {:.6g} s)\n", checkpoint_path,
+                 reader->header().step, reader->header().time);
+  }
 
   io::JsonObject summary;
   summary.set("kind", "packing")
@@ -242,8 +317,22 @@ int prepare(const PrepareOptions& o) {
   }
   scenario::PreparationResult result;
   try {
-    result = scenario::prepare_packings(config.params, observer);
+    result = scenario::prepare_packings(config.params, observer, control);
     progress.finish();
+  } catch (const Interrupted& e) {
+    progress.finish();
+    const std::string how =
+        e.checkpointed() ? again + " --resume"
+                         : "the same command again (nothing was checkpointed: the stop came before the "
+                           "deposition's first step, or in a gas fill)";
+    summary.set("status", "interrupted")
+        .set("reason", fmt::format("{}; go on with: {}", e.what(), how))
+        .set("checkpoint", e.checkpointed() ? checkpoint_path : "")
+        .set("checkpoint_step", e.step())
+        .set("packing_files", observer.written());
+    io::write_text_file(layout.summary.string(), summary.dump());
+    fmt::print(stderr, "\npdamp prepare: interrupted: {}\npdamp prepare: go on with: {}\n", e.what(), how);
+    return 128 + e.signal();
   } catch (const std::exception& e) {
     progress.finish();
     summary.set("status", "failed").set("reason", e.what()).set("packing_files", observer.written());
@@ -255,6 +344,7 @@ int prepare(const PrepareOptions& o) {
   for (const scenario::PreparedPacking& packing : result.packings) packings.push_back(packing_json(packing));
   summary.set("status", "ok")
       .set("reason", "")
+      .set("resumed_from_step", resume ? resume->header().step : 0)
       .set("packing_files", observer.written())
       .set("peak_rss_mb", peak_rss_mb());
   if (layout.folder) {
@@ -283,13 +373,14 @@ int prepare(const PrepareOptions& o) {
     }
   }
   io::write_text_file(layout.summary.string(), summary.dump());
+  fs::remove(layout.checkpoint);  // a finished preparation cannot go on
   if (!o.quiet) {
     for (const scenario::PreparedPacking& packing : result.packings) {
       fmt::print(
           "pdamp prepare: {} particles, packing density {:.5f} (target {}), largest overlap {:.3g} m "
           "({:.2f} % of D50)\n",
-          packing.particles.size(), packing.packing_density, packing.params.packing_density,
-          packing.max_overlap, 100.0 * packing.max_overlap / config.params.distribution.d50);
+          packing.n_particles, packing.packing_density, packing.params.packing_density, packing.max_overlap,
+          100.0 * packing.max_overlap / config.params.distribution.d50);
     }
     fmt::print("pdamp prepare: {} in {:.1f} s; summary in {}\n", layout.folder ? "packings" : "packing",
                result.wall_seconds > 0.0 ? result.wall_seconds : result.packings.front().wall_seconds,
@@ -318,6 +409,15 @@ void add_prepare_command(CLI::App& app, Action& action) {
   cmd->add_flag("--vtu", options->vtu,
                 "Also write ParaView snapshots <out>_settled/_compressed/_relaxed.vtu");
   cmd->add_flag("--no-plot{false}", options->plot, "No compression.png");
+  cmd->add_flag(
+      "--resume", options->resume,
+      "Go on from the checkpoint an interrupted preparation left beside --out (docs/reliability.md)");
+  cmd->add_option("--checkpoint-minutes", options->checkpoint_minutes,
+                  "Wall time between checkpoints (default 15; 0: only when stopped by a signal)")
+      ->check(CLI::Range(0.0, 1.0e6));
+  cmd->add_option("--stop-after-step", options->stop_after_step,
+                  "Fault injection: act as if SIGINT arrived after this step (tests)")
+      ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
   cmd->callback([options, &action] { action = [options] { return prepare(*options); }; });
 }
 

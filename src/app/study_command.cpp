@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -187,13 +188,14 @@ std::vector<std::string> plot_study(const io::StudyConfig& config,
 }
 
 /// What the study's preparation did.
-enum class Preparation { kDoneBefore, kRan, kFailed };
+enum class Preparation { kDoneBefore, kRan, kFailed, kInterrupted };
 
 /// The study's `prepare:` case, run once into `folder` (pdamp prepare); done before when its summary says ok
 /// and the case says what the one prepared then said (kept as folder/case.yaml; comments and layout do not
-/// count). A failure prints the reason.
+/// count). A preparation interrupted before (its checkpoint in the folder, docs/reliability.md) goes on from
+/// its checkpoint when the case is unchanged. A failure prints the reason.
 Preparation prepare_packings(const io::StudyConfig& config, const fs::path& folder,
-                             const std::string& executable, int threads, bool dry_run) {
+                             const std::string& executable, int threads, bool dry_run, int& stop_signal) {
   const std::string case_text = read_text(config.prepare_file);
   const std::optional<std::string> status = io::summary_status((folder / "summary.json").string());
   const bool finished = status && *status == "ok" && fs::is_regular_file(folder / "case.yaml");
@@ -223,17 +225,29 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
   }
   // An edited case that is not valid must not cost the packings prepared before: it is checked first.
   check_case();
+  const bool resumable = fs::is_regular_file(folder / io::kCheckpointName) &&
+                         fs::is_regular_file(folder / "case.yaml") &&
+                         io::same_case_text(read_text(folder / "case.yaml"), case_text);
   if (finished) {
     fmt::print(stderr,
                "pdamp study: {} changed since the packings in {} were prepared: preparing them again, and "
                "running every variant again\n",
                config.prepare_file, folder.string());
   }
-  fs::remove_all(folder);
-  fs::create_directories(folder.parent_path());
+  if (!resumable) {
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    // The case being prepared, so that a preparation interrupted later can go on from its checkpoint.
+    io::write_text_file((folder / "case.yaml").string(), case_text);
+  }
   ChildProcess prepare;
   prepare.argv = {executable,      "prepare",   config.prepare_file,    "--out",
                   folder.string(), "--threads", std::to_string(threads)};
+  if (resumable) {
+    prepare.argv.push_back("--resume");
+    prepare.append_log = true;
+    fmt::print(stderr, "pdamp study: the preparation goes on from its checkpoint in {}\n", folder.string());
+  }
   // A deposition at its own stiffness is saved in, or read from, the variants' packing cache, beside the beds
   // their own preparations save (docs/prepare.md, "The bed cache").
   if (io::read_packing_case(io::load_yaml_file(config.prepare_file)).params.deposition_differs()) {
@@ -244,14 +258,28 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
   fmt::print(stderr, "pdamp study: preparing the packings of {} (log: {})\n", config.prepare_file,
              prepare.log_file);
   std::vector<ChildProcess> one{prepare};
-  bool ok = false;
-  run_processes(one, 1, [&](std::size_t, const ChildOutcome& outcome) {
-    const std::optional<std::string> after = io::summary_status((folder / "summary.json").string());
-    ok = outcome.exit_code == 0 && after && *after == "ok";
-    fmt::print(stderr, "pdamp study: preparation {} in {:.1f} s\n",
-               ok ? "ok" : "FAILED, see " + prepare.log_file, outcome.wall_seconds);
-  });
-  if (ok) io::write_text_file((folder / "case.yaml").string(), case_text);
+  bool ok = false, stopped = false;
+  const StopSignals signals;  // passed on to the preparation, which checkpoints
+  run_processes(
+      one, 1,
+      [&](std::size_t, const ChildOutcome& outcome) {
+        const std::optional<std::string> after = io::summary_status((folder / "summary.json").string());
+        ok = outcome.exit_code == 0 && after && *after == "ok";
+        stopped = after && *after == "interrupted";
+        if (stopped) {
+          fmt::print(
+              stderr,
+              "pdamp study: preparation interrupted after {:.1f} s and checkpointed: run the study again "
+              "to go on with it\n",
+              outcome.wall_seconds);
+        } else {
+          fmt::print(stderr, "pdamp study: preparation {} in {:.1f} s\n",
+                     ok ? "ok" : "FAILED, see " + prepare.log_file, outcome.wall_seconds);
+        }
+      },
+      [] { return StopSignals::requested(); });
+  stop_signal = StopSignals::requested();
+  if (stopped) return Preparation::kInterrupted;
   return ok ? Preparation::kRan : Preparation::kFailed;
 }
 
@@ -276,9 +304,11 @@ int run_study(const StudyOptions& options) {
   bool packings_new = false;
   if (!config.prepare_file.empty()) {
     if (options.dry_run) fmt::print("{}: prepares once before its variants:\n", config.file);
+    int stop_signal = 0;
     const Preparation done =
-        prepare_packings(config, prepared, executable, threads * options.jobs, options.dry_run);
+        prepare_packings(config, prepared, executable, threads * options.jobs, options.dry_run, stop_signal);
     if (done == Preparation::kFailed) return kExitRunFailed;
+    if (done == Preparation::kInterrupted) return 128 + (stop_signal != 0 ? stop_signal : SIGINT);
     packings_new = done == Preparation::kRan;
   }
   if (!options.dry_run || config.prepare_file.empty()) check_variants(config, executable, options.jobs);

@@ -17,6 +17,9 @@ namespace pdamp {
 struct RunControl {
   /// Steps between checkpoints; 0: none, except the one a stop request writes.
   std::int64_t checkpoint_every = 0;
+  /// Wall time between checkpoints [s]; 0: none by wall time (the packing preparation, whose length in steps
+  /// is not known beforehand, uses this one).
+  double checkpoint_wall_seconds = 0.0;
   /// Writes a checkpoint after `step` (simulated time `time`): `body` writes the run's state into the
   /// archive.
   std::function<void(std::int64_t step, double time, const std::function<void(ArchiveWriter&)>& body)>
@@ -37,7 +40,7 @@ struct RunControl {
 };
 
 /// The run loops whose state a checkpoint holds; the archive's first field says which wrote it.
-enum class RunKind : std::uint32_t { kDem = 1, kStructure = 2, kDamper = 3 };
+enum class RunKind : std::uint32_t { kDem = 1, kStructure = 2, kDamper = 3, kPreparation = 4 };
 
 /// The run loop's header in a checkpoint: the kind, the step it was written after and the run's step count.
 /// A reader fills `step` and refuses a checkpoint of another kind or length.

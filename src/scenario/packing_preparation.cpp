@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <functional>
 #include <numbers>
+#include <optional>
 #include <random>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "scenario/bed_cache.hpp"
@@ -82,15 +84,61 @@ struct WorkTally {
   double particle_steps = 0.0;
 };
 
-/// Drives the system step by step through the phases, with progress reports and the overall time limit.
+/// The preparation's checkpoints and stops (docs/reliability.md, "Restart and interruption"). A checkpoint is
+/// written only after a step at which no phase loop checks anything (step_count % kSafeStepEvery == 1; the
+/// loops check every 20 or 50 steps): the state it holds is then that at the top of a loop's iteration, which
+/// a resumed preparation re-enters, and the loops' own variables are part of the state `state` writes.
+class PrepCheckpoints {
+ public:
+  using clock = std::chrono::steady_clock;
+  explicit PrepCheckpoints(const RunControl& control) : control_(control), last_(clock::now()) {}
+  /// The writer of the whole preparation's state once a phase loop can be re-entered; empty before (and in
+  /// the gas fill).
+  std::function<void(ArchiveWriter&)> state;
+
+  /// After step `step` of the preparation (the bed's or a packing's engine `system`).
+  void after_step(const dem::DemSystem& system, std::int64_t step) {
+    if (signal_ == 0 && control_.stop_requested) signal_ = control_.stop_requested(step);
+    const bool can_write = state && control_.checkpoint;
+    if (signal_ != 0 && !can_write) throw Interrupted(signal_, step, system.time(), false, kDuring);
+    if (!can_write || system.step_count() % kSafeStepEvery != 1) return;
+    const bool due =
+        (control_.checkpoint_every > 0 && step - last_step_ >= control_.checkpoint_every) ||
+        (control_.checkpoint_wall_seconds > 0.0 &&
+         std::chrono::duration<double>(clock::now() - last_).count() >= control_.checkpoint_wall_seconds);
+    if (!due && signal_ == 0) return;
+    control_.checkpoint(step, system.time(), state);
+    last_step_ = step;
+    last_ = clock::now();
+    if (signal_ != 0) throw Interrupted(signal_, step, system.time(), true, kDuring);
+  }
+  /// The step a resumed preparation goes on from (the interval counts from there).
+  void resumed_at(std::int64_t step) { last_step_ = step; }
+
+ private:
+  static constexpr const char* kDuring = "the packing preparation";
+  const RunControl& control_;
+  clock::time_point last_;
+  std::int64_t last_step_ = 0;
+  int signal_ = 0;
+};
+
+/// Drives the system step by step through the phases, with progress reports, the overall time limit and the
+/// checkpoints.
 class PhaseRunner {
  public:
   using clock = std::chrono::steady_clock;
   /// `start`: when the preparation began (a packing's runner continues the bed's clock, so that the progress
   /// line and the wall times run on).
   PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time, WorkTally& tally,
-              clock::time_point start = clock::now())
-      : system_(system), observer_(observer), max_time_(max_time), tally_(tally), start_(start) {}
+              clock::time_point start = clock::now(), PrepCheckpoints* checkpoints = nullptr)
+      : system_(system),
+        observer_(observer),
+        max_time_(max_time),
+        tally_(tally),
+        start_(start),
+        checkpoints_(checkpoints) {}
+  PrepCheckpoints* checkpoints() const { return checkpoints_; }
   clock::time_point start() const { return start_; }
   WorkTally& tally() { return tally_; }
 
@@ -119,6 +167,7 @@ class PhaseRunner {
       progress.work_total = tally_.particle_steps + rest;
       observer_.on_progress(progress);
     }
+    if (checkpoints_) checkpoints_->after_step(system_, tally_.steps);
   }
   double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
@@ -128,6 +177,7 @@ class PhaseRunner {
   double max_time_;
   WorkTally& tally_;
   clock::time_point start_;
+  PrepCheckpoints* checkpoints_;
 };
 
 constexpr std::size_t kFloor = 4, kPlate = 5;  // wall indices of the container: four sides, floor, plate
@@ -167,6 +217,7 @@ void extract_packing(const dem::DemSystem& system, const PackingParams& p, const
   }
   std::sort(out.particles.begin(), out.particles.end(),
             [](const dem::ParticleInit& a, const dem::ParticleInit& b) { return a.id < b.id; });
+  out.n_particles = out.particles.size();
   out.n_steps = system.step_count();
   out.wall_seconds = run.seconds();
   if (std::abs(out.packing_density - p.packing_density) > p.tolerance) {
@@ -302,7 +353,7 @@ namespace {
 /// t_T while the gas is hotter than at the start (Berendsen's weak coupling, t_T = 20 shortest contact
 /// times). The random motion mixes the gas and makes the arrangement random. At the end the particles are put
 /// at rest.
-PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) {
+PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, const RunControl& control) {
   const dem::SizeDistribution& dist = p.distribution;
   const double r_max = dist.largest_radius();
   const double r_min = dist.smallest_radius();
@@ -380,7 +431,8 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer) 
     }
   };
   WorkTally tally;
-  PhaseRunner run(system, observer, p.max_time, tally);
+  PrepCheckpoints stops(control);  // a stop without a checkpoint: the fill has none
+  PhaseRunner run(system, observer, p.max_time, tally, std::chrono::steady_clock::now(), &stops);
   const auto n_particles = static_cast<double>(system.particles().size());
   for (std::int64_t s = 1; s <= n_steps; ++s) {
     run.step([&] { return static_cast<double>(n_steps - s) * n_particles; }, thermostat);
@@ -547,15 +599,15 @@ dem::ParticleStore whole_grid(const PackingParams& p, const LayerGrid& g, const 
 
 /// Rain deposition: the layers after the first go in one after another, each at drop_height above the
 /// highest point of the landed bed (particles slower than half the rain speed) as soon as every falling
-/// particle lies below that height, moving down at rain_speed. Returns once all are in.
+/// particle lies below that height, moving down at rain_speed. `next`: the first particle not yet in (the
+/// first layer's are in already). Returns once all are in.
 void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid& g,
                  const std::vector<double>& radii, Jitter& jitter, PhaseRunner& run, double plate_z,
-                 const std::function<double()>& remaining) {
+                 const std::function<double()>& remaining, std::uint64_t& next) {
   const double r_max = p.distribution.largest_radius();
   const double drop = p.drop_height > 0.0 ? p.drop_height : 2.0 * r_max;
   const double landed_speed2 = 0.25 * p.rain_speed * p.rain_speed;
   std::vector<std::size_t> cells(g.per_layer());
-  std::size_t next = std::min(radii.size(), g.per_layer());  // the first layer is in already
   constexpr std::int64_t kCheckEvery = 20;
   while (next < radii.size()) {
     run.step(remaining);
@@ -576,7 +628,7 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
         z_base);
     for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
     std::shuffle(cells.begin(), cells.end(), jitter.engine());
-    const std::size_t last = std::min(radii.size(), next + g.per_layer());
+    const std::size_t last = std::min<std::size_t>(radii.size(), next + g.per_layer());
     system.add_particles(grid_layer(g, radii, next, last, z_base, cells, Vec3{0.0, 0.0, -p.rain_speed},
                                     p.random_velocity, r_max, jitter));
     next = last;
@@ -590,17 +642,147 @@ struct RestPlan {
   double work_after = 0.0;
 };
 
+/// Where the settle protocol is, beyond its engines' states: what a checkpoint holds of the phase loops'
+/// variables, and where a resumed preparation re-enters them.
+struct ProtocolState {
+  enum Stage : std::int32_t { kRain = 1, kSettle = 2, kCompress = 3 };
+  std::int32_t stage = kRain;
+  std::uint64_t rain_next = 0;  ///< the rain's next particle
+  std::uint64_t k = 0;          ///< the targets whose packings are made
+  double last_row_phi = -1.0;   ///< Phi of the compression record's last bed row
+  /// The engine of the packing being made (a branch of the bed), or null; its phase and plan.
+  dem::DemSystem* branch = nullptr;
+  std::int32_t branch_resting = 0;  ///< 0 while the closing plate moves, 1 at rest
+  double branch_t0 = 0.0;           ///< the closing's start [s]
+  double branch_t1 = 0.0;           ///< the rest's start [s]
+  RestPlan plan;
+};
+
+/// Each wall's prescribed motion (the plate's changes during a preparation; the walls' geometry does not).
+template <class Archive>
+void archive_motions(Archive& a, std::vector<dem::PlaneWall>& walls) {
+  auto n = static_cast<std::uint64_t>(walls.size());
+  a("prep.n_walls", n);
+  if constexpr (Archive::kReading) {
+    if (n != walls.size()) a.fail("a preparation with {} walls, this one has {}", n, walls.size());
+  }
+  for (dem::PlaneWall& w : walls) {
+    auto kind = static_cast<std::int32_t>(w.motion.kind);
+    a("prep.wall.kind", kind);
+    w.motion.kind = static_cast<dem::WallMotion::Kind>(kind);
+    a("prep.wall.velocity", w.motion.velocity), a("prep.wall.times", w.motion.times);
+    a("prep.wall.displacements", w.motion.displacements);
+  }
+}
+
+/// An engine of the preparation: its params (law, stiffness, dt, gravity change between the phases), its
+/// walls' motions and its state.
+void write_engine(ArchiveWriter& a, dem::DemSystem& system) {
+  dem::DemParams params = system.params();
+  a("prep.params", params);
+  std::vector<dem::PlaneWall> walls = system.walls();
+  archive_motions(a, walls);
+  system.archive_state(a);
+}
+
+/// The engine write_engine wrote, with the container's walls `walls`, on `n_threads` threads.
+dem::DemSystem read_engine(ArchiveReader& a, std::vector<dem::PlaneWall> walls, int n_threads) {
+  dem::DemParams params;
+  a("prep.params", params);
+  params.n_threads = n_threads;
+  archive_motions(a, walls);
+  dem::DemSystem system(params, dem::ParticleStore{}, std::move(walls));
+  system.archive_state(a);
+  return system;
+}
+
+/// A packing's description (its particles are in its file); `p` gives a reader the rest of its params.
+template <class Archive>
+void archive_packing(Archive& a, PreparedPacking& r, const PackingParams& p) {
+  double target = r.params.packing_density;
+  a("prep.packing.target", target);
+  if constexpr (Archive::kReading) {
+    r.params = p;
+    r.params.packing_density = target;
+  }
+  a("prep.packing.box_size", r.box_size), a("prep.packing.density", r.packing_density);
+  a("prep.packing.max_overlap", r.max_overlap), a("prep.packing.max_overlap_pair", r.max_overlap_pair);
+  a("prep.packing.settled_density", r.settled_packing_density);
+  a("prep.packing.settled_height", r.settled_height), a("prep.packing.profile", r.density_profile);
+  a("prep.packing.top_pressure", r.top_pressure), a("prep.packing.bottom_pressure", r.bottom_pressure);
+  a("prep.packing.coordination", r.mean_coordination), a("prep.packing.settle_time", r.settle_time);
+  a("prep.packing.compression_time", r.compression_time);
+  a("prep.packing.relaxation_time", r.relaxation_time);
+  a("prep.packing.container_height", r.container_height), a("prep.packing.n_steps", r.n_steps);
+  a("prep.packing.wall_seconds", r.wall_seconds), a("prep.packing.sliding", r.sliding_fraction);
+  a("prep.packing.kinetic_energy", r.kinetic_energy), a("prep.packing.n_particles", r.n_particles);
+}
+
+/// What the protocol has made so far and where its loops are, ahead of its engines in a checkpoint. Returns
+/// whether a packing's engine follows the bed's.
+template <class Archive>
+bool archive_protocol(Archive& a, ProtocolState& st, Jitter& jitter, WorkTally& tally, double& wall_seconds,
+                      PreparationResult& result, const PackingParams& p) {
+  auto n_targets = static_cast<std::uint64_t>(p.target_list().size());
+  a("prep.n_targets", n_targets);
+  if constexpr (Archive::kReading) {
+    if (n_targets != p.target_list().size())
+      a.fail("a preparation of {} targets, this one has {}", n_targets, p.target_list().size());
+  }
+  a("prep.stage", st.stage), a("prep.rain_next", st.rain_next), a("prep.k", st.k);
+  a("prep.last_row_phi", st.last_row_phi);
+  std::uint8_t has_branch = st.branch != nullptr;
+  a("prep.has_branch", has_branch);
+  if constexpr (Archive::kReading) st.branch = nullptr;
+  st.branch_resting = has_branch ? st.branch_resting : 0;
+  a("prep.branch_resting", st.branch_resting), a("prep.branch_t0", st.branch_t0);
+  a("prep.branch_t1", st.branch_t1), a("prep.plan", st.plan);
+  std::string rng;
+  if constexpr (!Archive::kReading) {
+    std::ostringstream text;
+    text << jitter.engine();
+    rng = text.str();
+  }
+  a("prep.rng", rng);
+  if constexpr (Archive::kReading) {
+    std::istringstream text(rng);
+    text >> jitter.engine();
+    if (!text) a.fail("field 'prep.rng' does not hold a random engine's state");
+  }
+  a("prep.tally", tally), a("prep.wall_seconds", wall_seconds);
+  a("prep.compression", result.compression), a("prep.deposited_density", result.deposited_density);
+  a("prep.deposited_box_density", result.deposited_box_density);
+  a("prep.deposited_height", result.deposited_height);
+  a("prep.deposited_coordination", result.deposited_coordination);
+  a("prep.deposition_time", result.deposition_time);
+  std::uint8_t from_cache = result.bed_from_cache;
+  a("prep.bed_from_cache", from_cache);
+  result.bed_from_cache = from_cache != 0;
+  a("prep.deposited_profile", result.deposited_profile);
+  auto n_packings = static_cast<std::uint64_t>(result.packings.size());
+  a("prep.n_packings", n_packings);
+  if constexpr (Archive::kReading) {
+    if (n_packings > n_targets) a.fail("{} packings made of {} targets", n_packings, n_targets);
+    result.packings.resize(n_packings);
+  }
+  for (PreparedPacking& made : result.packings) archive_packing(a, made, p);
+  return has_branch != 0;
+}
+
 /// The packing of target k from a copy of the compressed bed: the lowest particles by centre holding the
-/// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there.
+/// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there. `st` holds the
+/// branch's phase and plan (st.plan is the caller's) while it runs; `resumed`, if not null, is the branch's
+/// engine read from a checkpoint, which goes on where st says.
 PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
-                                PhaseRunner& bed_run, const RestPlan& plan) {
-  dem::DemSystem system = bed;
+                                PhaseRunner& bed_run, ProtocolState& st, dem::DemSystem* resumed) {
+  dem::DemSystem system = resumed ? std::move(*resumed) : dem::DemSystem(bed);
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
   const dem::SizeDistribution& dist = p.distribution;
   const double dt = system.params().dt;
-  {
+  const RestPlan& plan = st.plan;
+  if (!resumed) {
     const dem::ParticleStore& s = system.particles();
     std::vector<dem::Index> order(s.size());
     for (dem::Index i = 0; i < s.size(); ++i) order[i] = i;
@@ -625,14 +807,20 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   pk.packing_density = target;
   // The closing plate: from where the compression plate is now, down to just above the kept particles within
   // one step, then to z = L, slowing down to rest.
-  const double t0 = system.time();
-  const double z_plate = system.walls()[kPlate].point_at(t0).z;
-  const double z_top = highest_top(system.particles());
-  const double plate_ref = system.walls()[kPlate].point.z;
-  system.set_wall_motion(
-      kPlate, compression_motion(t0, dt, z_plate, std::max(z_top, size.z) + 0.01 * dist.smallest_radius(),
-                                 size.z, p.compression_speed, p.deceleration_time, plate_ref));
-  PhaseRunner run(system, observer, p.max_time, bed_run.tally(), bed_run.start());
+  if (!resumed) {
+    st.branch_t0 = system.time();
+    st.branch_resting = 0;
+    const double z_plate = system.walls()[kPlate].point_at(st.branch_t0).z;
+    const double z_top = highest_top(system.particles());
+    const double plate_ref = system.walls()[kPlate].point.z;
+    system.set_wall_motion(
+        kPlate,
+        compression_motion(st.branch_t0, dt, z_plate, std::max(z_top, size.z) + 0.01 * dist.smallest_radius(),
+                           size.z, p.compression_speed, p.deceleration_time, plate_ref));
+  }
+  const double t0 = st.branch_t0;
+  st.branch = &system;  // from here on in the checkpoints
+  PhaseRunner run(system, observer, p.max_time, bed_run.tally(), bed_run.start(), bed_run.checkpoints());
   const auto n_kept = static_cast<double>(system.particles().size());
   const double t_contact =
       shortest_contact_time(system.params().law, system.params().density, dist.smallest_radius());
@@ -643,7 +831,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   auto steps_for = [dt](double duration) {
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
   };
-  while (system.time() < t_stop) {
+  while (!st.branch_resting && system.time() < t_stop) {
     run.step([&] {
       return n_kept * steps_for(std::max(t_stop + relax_min, t0 + plan.rest_time) - system.time()) +
              plan.work_after;
@@ -656,9 +844,13 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
     }
   }
   // The closed box rests with the deposition's law if so asked: the plate closed it with the compression's.
-  if (p.relax_with_deposition_law) system.set_contact_law(p.params.law);
-  if (!p.compression_gravity) system.set_gravity(Vec3{0.0, 0.0, -p.gravity});
-  const double t1 = system.time();
+  if (!st.branch_resting) {
+    if (p.relax_with_deposition_law) system.set_contact_law(p.params.law);
+    if (!p.compression_gravity) system.set_gravity(Vec3{0.0, 0.0, -p.gravity});
+    st.branch_t1 = system.time();
+    st.branch_resting = 1;
+  }
+  const double t1 = st.branch_t1;
   while (true) {
     const double so_far = system.time() - t1;
     run.step([&] {
@@ -695,13 +887,15 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   out.kinetic_energy = kinetic_energy(system.particles());
   extract_packing(system, pk, run, out);
   out.n_steps = system.step_count();
+  st.branch = nullptr;  // a checkpoint from here on is the bed's alone
   observer.on_phase_end(PackingPhase::relaxed, system);
   observer.on_packing(out, system);
   return out;
 }
 
 /// docs/model.md's procedure for every target (the header): deposition, compression, a closed box per target.
-PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& observer) {
+PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& observer,
+                                      const RunControl& control) {
   const dem::SizeDistribution& dist = p.distribution;
   const double r_min = dist.smallest_radius();
   const double r_max = dist.largest_radius();
@@ -710,7 +904,6 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const std::vector<double> targets = p.target_list();
   const double headroom = p.headroom > 0.0 ? p.headroom : 5.0 * dist.d50;
   PDAMP_REQUIRE(p.gravity > 0.0, "packing: gravity {} must be > 0 to settle the bed", p.gravity);
-  const auto start = std::chrono::steady_clock::now();
 
   // The powder of the densest target's bed, L + headroom high at that density.
   const double bed_target = std::isnan(p.bed_target) ? targets.back() : p.bed_target;
@@ -732,12 +925,34 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const std::string bed_key = cache_bed ? deposition_key(p) : std::string();
   const std::string bed_path =
       cache_bed ? (std::filesystem::path(p.bed_cache_dir) / bed_file_name(bed_key)).string() : std::string();
+  // A checkpoint's state (docs/reliability.md, "Restart and interruption"): where the loops are, what is
+  // made, the bed's engine and that of the packing being made.
+  ProtocolState st;
+  WorkTally tally;
+  PreparationResult result;
+  Jitter jitter(p.seed);
+  double wall_before = 0.0;
+  std::optional<dem::DemSystem> resumed_bed, resumed_branch;
+  if (control.resume) {
+    ArchiveReader& a = *control.resume;
+    std::int64_t step = 0;
+    archive_run_header(a, RunKind::kPreparation, 0, step);
+    const bool has_branch = archive_protocol(a, st, jitter, tally, wall_before, result, p);
+    resumed_bed.emplace(read_engine(a, container_walls(p, plate_start), p.params.n_threads));
+    if (has_branch)
+      resumed_branch.emplace(read_engine(a, container_walls(p, plate_start), p.params.n_threads));
+    if (control.on_resumed) control.on_resumed();
+    observer.on_resumed(result);
+  }
+
   dem::ParticleStore store;
   dem::ContactState saved_contacts;
-  const bool from_cache = cache_bed && load_bed(bed_path, bed_key, store, saved_contacts);
+  const bool from_cache =
+      resumed_bed ? result.bed_from_cache : cache_bed && load_bed(bed_path, bed_key, store, saved_contacts);
 
-  Jitter jitter(p.seed);
-  if (from_cache) {
+  if (resumed_bed) {
+    // The engine comes from the checkpoint.
+  } else if (from_cache) {
     // The saved bed's particles, in the order its engine had them.
   } else if (p.deposition == DepositionMethod::grid) {
     store = whole_grid(p, grid, radii, jitter);
@@ -745,17 +960,21 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     std::vector<std::size_t> cells(grid.per_layer());
     for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = c;
     std::shuffle(cells.begin(), cells.end(), jitter.engine());
+    st.rain_next = std::min(radii.size(), grid.per_layer());
     for (const dem::ParticleInit& q :
-         grid_layer(grid, radii, 0, std::min(radii.size(), grid.per_layer()), 0.0, cells,
-                    Vec3{0.0, 0.0, -p.rain_speed}, p.random_velocity, r_max, jitter))
+         grid_layer(grid, radii, 0, st.rain_next, 0.0, cells, Vec3{0.0, 0.0, -p.rain_speed},
+                    p.random_velocity, r_max, jitter))
       store.add(q, p.params.density);
   }
   dem::DemParams params = p.params;
   params.gravity = {0.0, 0.0, -p.gravity};
   params.law = p.deposition_law();
   if (p.deposition_dt > 0.0) params.dt = p.deposition_dt;
-  dem::DemSystem system(params, std::move(store), container_walls(p, plate_start));
-  if (from_cache) system.restore_contact_state(saved_contacts);
+  dem::DemSystem system = resumed_bed
+                              ? std::move(*resumed_bed)
+                              : dem::DemSystem(params, std::move(store), container_walls(p, plate_start));
+  resumed_bed.reset();
+  if (from_cache && !control.resume) system.restore_contact_state(saved_contacts);
   // Steps ahead at the step the system takes now (the deposition's, then the compression's).
   auto steps_for = [&system](double duration) {
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / system.params().dt));
@@ -763,9 +982,21 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const double t_contact = shortest_contact_time(p.params.law, params.density, r_min);
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
-  WorkTally tally;
-  PhaseRunner run(system, observer, p.max_time, tally);
-  PreparationResult result;
+  PrepCheckpoints checkpoints(control);
+  checkpoints.resumed_at(tally.steps);
+  PhaseRunner run(
+      system, observer, p.max_time, tally,
+      std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(wall_before)),
+      &checkpoints);
+  checkpoints.state = [&](ArchiveWriter& a) {
+    std::int64_t step = tally.steps;
+    archive_run_header(a, RunKind::kPreparation, 0, step);
+    double wall = run.seconds();
+    archive_protocol(a, st, jitter, tally, wall, result, p);
+    write_engine(a, system);
+    if (st.branch) write_engine(a, *st.branch);
+  };
 
   // The work still ahead, for the progress line's ETA (particle-steps): the compression from plate height
   // plate_z to the last target's (about (L + headroom)(1 + closing strain), where the bed below the closing
@@ -795,16 +1026,20 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   // 1. Deposition, then rest: for the grid no earlier than the free-fall time of its top.
   const double fall_time = std::sqrt(2.0 * grid_height / p.gravity);
   const double expected_bed = particle_volume / (0.5 * area);
-  if (p.deposition == DepositionMethod::rain && !from_cache) {
+  if (p.deposition == DepositionMethod::rain && !from_cache && st.stage == ProtocolState::kRain) {
     const double rain_time = static_cast<double>(n_layers) * grid.pitch / p.rain_speed;
     // The particles in the container grow about linearly during the rain.
-    rain_layers(system, p, grid, radii, jitter, run, plate_start, [&] {
-      const double falling = 0.5 * (static_cast<double>(system.particles().size()) + n_total);
-      return falling * steps_for(rain_time - system.time()) + work_ahead(0, expected_bed);
-    });
+    rain_layers(
+        system, p, grid, radii, jitter, run, plate_start,
+        [&] {
+          const double falling = 0.5 * (static_cast<double>(system.particles().size()) + n_total);
+          return falling * steps_for(rain_time - system.time()) + work_ahead(0, expected_bed);
+        },
+        st.rain_next);
   }
+  if (st.stage == ProtocolState::kRain) st.stage = ProtocolState::kSettle;
   const double min_settle = p.deposition == DepositionMethod::grid ? fall_time : 0.0;
-  while (!from_cache) {
+  while (!from_cache && st.stage == ProtocolState::kSettle) {
     // The rest after the deposition: for the grid about half its fall time more; past that, a fifth longer
     // than so far.
     run.step([&] {
@@ -814,82 +1049,79 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     if (system.step_count() % kCheckEvery == 0 && system.time() >= min_settle && at_rest(system, p, false))
       break;
   }
-  if (cache_bed && !from_cache) {
-    std::filesystem::create_directories(p.bed_cache_dir);
-    save_bed(bed_path, bed_key, system.particles(), system.contact_state());
-  }
-  result.deposition_time = system.time();
-  result.bed_from_cache = from_cache;
-  observer.on_phase_end(PackingPhase::settled, system);
-  {
-    const dem::ParticleStore& s = system.particles();
-    result.deposited_height = bed_surface_height(s.position, s.radius, size.x, size.y, grid.pitch);
-    result.deposited_density = particle_volume / (area * result.deposited_height);
-    result.deposited_box_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
-    result.deposited_profile = density_profile(s, area, result.deposited_height, p.profile_slices);
-    result.deposited_coordination = bed_row(system, p).coordination;
-  }
-  if (result.deposited_box_density > targets.front() - 0.5 * p.tolerance) {
-    fail(
-        "packing_density {}: below the density the bed settles into, {:.4f} in the cavity's box (the bed: "
-        "{:.4f}, surface at {:.4g} m). A looser bed settles with adhesion, preparation.surface_energy (now "
-        "{} "
-        "J/m^2), with rolling resistance, preparation.rolling_friction (now {}), or by rain, "
-        "preparation.deposition: rain; or fill the cavity uniformly at the target with preparation.method: "
-        "fill; docs/prepare.md",
-        targets.front(), result.deposited_box_density, result.deposited_density, result.deposited_height,
-        params.law.surface_energy, params.law.rolling_friction);
-  }
-
-  // 2. Compression: the plate drops to just above the highest particle within one step, then moves down at
-  // the compression speed; it would stop L + headroom / 2 above the floor, but the last target comes first.
-  const double t0 = system.time();
+  // The deposited bed; once the compression runs, a checkpoint's resume goes on from there.
   const double z_end = size.z + 0.5 * headroom;
-  const double approach = highest_top(system.particles()) + 0.01 * r_min;
-  PDAMP_REQUIRE(approach > z_end,
-                "packing: the deposited bed's top {:.4g} m lies below the cavity's length "
-                "plus half the headroom, {:.4g} m",
-                approach, z_end);
-  // From here on the powder's stiffness and dt (the deposition's may differ).
-  system.set_stiffness(p.params.law.normal_stiffness, p.params.law.tangential_stiffness, p.params.dt);
-  system.set_wall_motion(
-      kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end, p.compression_speed, 0.0));
-  system.set_contact_law(p.compression_law());
-  if (!p.compression_gravity) system.set_gravity(Vec3{});
+  if (st.stage != ProtocolState::kCompress) {
+    if (cache_bed && !from_cache) {
+      std::filesystem::create_directories(p.bed_cache_dir);
+      save_bed(bed_path, bed_key, system.particles(), system.contact_state());
+    }
+    result.deposition_time = system.time();
+    result.bed_from_cache = from_cache;
+    observer.on_phase_end(PackingPhase::settled, system);
+    {
+      const dem::ParticleStore& s = system.particles();
+      result.deposited_height = bed_surface_height(s.position, s.radius, size.x, size.y, grid.pitch);
+      result.deposited_density = particle_volume / (area * result.deposited_height);
+      result.deposited_box_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+      result.deposited_profile = density_profile(s, area, result.deposited_height, p.profile_slices);
+      result.deposited_coordination = bed_row(system, p).coordination;
+    }
+    if (result.deposited_box_density > targets.front() - 0.5 * p.tolerance) {
+      fail(
+          "packing_density {}: below the density the bed settles into, {:.4f} in the cavity's box (the bed: "
+          "{:.4f}, surface at {:.4g} m). A looser bed settles with adhesion, preparation.surface_energy (now "
+          "{} "
+          "J/m^2), with rolling resistance, preparation.rolling_friction (now {}), or by rain, "
+          "preparation.deposition: rain; or fill the cavity uniformly at the target with preparation.method: "
+          "fill; docs/prepare.md",
+          targets.front(), result.deposited_box_density, result.deposited_density, result.deposited_height,
+          params.law.surface_energy, params.law.rolling_friction);
+    }
+
+    // 2. Compression: the plate drops to just above the highest particle within one step, then moves down at
+    // the compression speed; it would stop L + headroom / 2 above the floor, but the last target comes first.
+    const double t0 = system.time();
+    const double approach = highest_top(system.particles()) + 0.01 * r_min;
+    PDAMP_REQUIRE(approach > z_end,
+                  "packing: the deposited bed's top {:.4g} m lies below the cavity's length "
+                  "plus half the headroom, {:.4g} m",
+                  approach, z_end);
+    // From here on the powder's stiffness and dt (the deposition's may differ).
+    system.set_stiffness(p.params.law.normal_stiffness, p.params.law.tangential_stiffness, p.params.dt);
+    system.set_wall_motion(
+        kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end, p.compression_speed, 0.0));
+    system.set_contact_law(p.compression_law());
+    if (!p.compression_gravity) system.set_gravity(Vec3{});
+    st.stage = ProtocolState::kCompress;
+  }
   const double t_end = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
-  std::size_t k = 0;
-  double last_row_phi = -1.0;
+  std::uint64_t& k = st.k;
   const double closing_height = size.z * (1.0 + p.closing_strain);
-  while (k < targets.size()) {
-    run.step([&] { return work_ahead(k, system.walls()[kPlate].point_at(system.time()).z); });
-    if (system.step_count() % kCheckEvery != 0) continue;
-    const double overlap = system.max_overlap();
+  auto phi_of_box = [&] {
     const dem::ParticleStore& s = system.particles();
-    const double phi = packing_density_in_box(s.position, s.radius, Vec3{}, size);
-    // The volume of the particles that a packing taken now would keep: those below the closing's height.
+    return packing_density_in_box(s.position, s.radius, Vec3{}, size);
+  };
+  // The volume of the particles that a packing taken now would keep: those below the closing's height.
+  auto volume_below = [&] {
+    const dem::ParticleStore& s = system.particles();
     double below = 0.0;
     for (dem::Index i = 0; i < s.size(); ++i)
       if (s.position[i].z < closing_height) below += sphere_volume(s.radius[i]);
-    if (overlap > overlap_limit) {
-      fail(
-          "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} in the cavity's box) "
-          "the "
-          "largest overlap is {:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50: the bed is "
-          "jammed. A denser packing needs a lower preparation.compression.friction (now {}) or less rolling "
-          "resistance, preparation.compression.rolling_friction (now {}); docs/prepare.md",
-          targets[k], system.walls()[kPlate].point_at(system.time()).z, phi, overlap, overlap / dist.d50,
-          p.max_overlap, system.params().law.friction, system.params().law.rolling_friction);
-    }
-    if (phi - last_row_phi >= 0.001 || below >= targets[k] * area * size.z) {
-      result.compression.push_back(bed_row(system, p));
-      last_row_phi = phi;
-    }
-    while (k < targets.size() && below >= targets[k] * area * size.z) {
-      observer.on_phase_end(PackingPhase::compressed, system);
-      const RestPlan plan{rest_estimate(),
-                          work_ahead(k + 1, system.walls()[kPlate].point_at(system.time()).z)};
-      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run, plan));
+    return below;
+  };
+  // The packings of every target whose volume the bed below the closing height holds; the first goes on from
+  // `branch` when a checkpoint held it.
+  auto take_packings = [&](double below, dem::DemSystem* branch) {
+    while (k < targets.size() && (branch || below >= targets[k] * area * size.z)) {
+      if (!branch) {
+        observer.on_phase_end(PackingPhase::compressed, system);
+        st.plan =
+            RestPlan{rest_estimate(), work_ahead(k + 1, system.walls()[kPlate].point_at(system.time()).z)};
+      }
+      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run, st, branch));
+      branch = nullptr;
       CompressionRow row;
       const PreparedPacking& made = result.packings.back();
       row.time = system.time();
@@ -909,17 +1141,42 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
           "packing_density {} is out of reach: the plate reached {:.4g} m with Phi {:.4f} in the cavity's "
           "box "
           "(a taller bed, preparation.headroom, or a denser deposition)",
-          targets[k], z_end, phi);
+          targets[k], z_end, phi_of_box());
     }
+  };
+  if (resumed_branch) take_packings(volume_below(), &*resumed_branch);
+  resumed_branch.reset();
+  while (k < targets.size()) {
+    run.step([&] { return work_ahead(k, system.walls()[kPlate].point_at(system.time()).z); });
+    if (system.step_count() % kCheckEvery != 0) continue;
+    const double overlap = system.max_overlap();
+    const double phi = phi_of_box();
+    const double below = volume_below();
+    if (overlap > overlap_limit) {
+      fail(
+          "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} in the cavity's box) "
+          "the "
+          "largest overlap is {:.3g} m = {:.3g} D50, above preparation.max_overlap = {} D50: the bed is "
+          "jammed. A denser packing needs a lower preparation.compression.friction (now {}) or less rolling "
+          "resistance, preparation.compression.rolling_friction (now {}); docs/prepare.md",
+          targets[k], system.walls()[kPlate].point_at(system.time()).z, phi, overlap, overlap / dist.d50,
+          p.max_overlap, system.params().law.friction, system.params().law.rolling_friction);
+    }
+    if (phi - st.last_row_phi >= 0.001 || below >= targets[k] * area * size.z) {
+      result.compression.push_back(bed_row(system, p));
+      st.last_row_phi = phi;
+    }
+    take_packings(below, nullptr);
   }
   result.n_steps = system.step_count();
-  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_seconds = run.seconds();
   return result;
 }
 
 }  // namespace
 
-PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer) {
+PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer,
+                                   const RunControl& control) {
   const dem::SizeDistribution& dist = p.distribution;
   const double pitch = 2.0 * dist.largest_radius();
   const Vec3 size = p.cavity_size;
@@ -933,13 +1190,14 @@ PreparationResult prepare_packings(const PackingParams& p, PackingObserver& obse
     PDAMP_REQUIRE(k == 0 || targets[k] > targets[k - 1], "packing: the targets must ascend ({} after {})",
                   targets[k], targets[k - 1]);
   }
-  if (p.method == PackingMethod::settle) return settle_and_compress(p, observer);
+  if (p.method == PackingMethod::settle) return settle_and_compress(p, observer, control);
+  PDAMP_REQUIRE(!control.resume, "packing: the gas fill has no checkpoints to go on from");
   PreparationResult result;
   for (double target : targets) {
     PackingParams one = p;
     one.packing_density = target;
     one.targets.clear();
-    result.packings.push_back(fill_packing(one, observer));
+    result.packings.push_back(fill_packing(one, observer, control));
     result.n_steps += result.packings.back().n_steps;
     result.wall_seconds += result.packings.back().wall_seconds;
   }

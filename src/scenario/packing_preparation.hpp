@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "core/run_control.hpp"
 #include "core/vec3.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_system.hpp"
@@ -198,6 +199,9 @@ struct PreparedPacking {
   double sliding_fraction = 0.0;  ///< touching particle pairs at the Coulomb limit / touching pairs
   double kinetic_energy =
       0.0;  ///< translational kinetic energy when extracted (before being put at rest) [J]
+  /// The particle count; `particles` holds them, except for the packings a resumed preparation made before
+  /// its checkpoint (their particles are in their files).
+  std::size_t n_particles = 0;
 };
 
 /// One row of the compression record: the bed as the plate passes through, or (`packing` >= 0) a packing
@@ -237,12 +241,27 @@ class PackingObserver : public DemObserver {
  public:
   virtual void on_phase_end(PackingPhase phase, const dem::DemSystem& system) {}
   virtual void on_packing(const PreparedPacking& packing, const dem::DemSystem& relaxed) {}
+  /// A preparation goes on from a checkpoint: `so_far` holds what it had made then (the packings without
+  /// their particles, which their files hold).
+  virtual void on_resumed(const PreparationResult& so_far) {}
 };
 
 /// Prepares the packings of every target by params.method (docs/prepare.md). Throws pdamp::Error when a
 /// target cannot be reached: below the deposited density, overlaps beyond the limit while compressing, or out
 /// of time; the packings made before are in the observer's hands.
-PreparationResult prepare_packings(const PackingParams& params, PackingObserver& observer);
+///
+/// Checkpoints and stops (docs/reliability.md, "Restart and interruption"), settle method only: `control`
+/// writes a checkpoint every checkpoint_every steps or checkpoint_wall_seconds of wall time, and on a stop
+/// request (then Interrupted); with `control.resume` the preparation goes on from one, bit for bit as if it
+/// had not stopped. The steps counted are those of the whole preparation (the bed's and every packing's). A
+/// checkpoint is taken only after a step at which no phase checks anything (one in kSafeStepEvery), so the
+/// stop comes up to that many steps after the request. The gas fill has no checkpoints: a stop ends it at
+/// once, without one.
+PreparationResult prepare_packings(const PackingParams& params, PackingObserver& observer,
+                                   const RunControl& control = {});
+
+/// The steps between the points at which a preparation can write a checkpoint.
+inline constexpr std::int64_t kSafeStepEvery = 100;
 
 /// The packing of params.packing_density alone (a list of one target).
 PreparedPacking prepare_packing(const PackingParams& params, PackingObserver& observer);

@@ -203,6 +203,87 @@ TEST_F(Restart, SigtermStopsWithACheckpointAndTheRunGoesOn) {
   expect_same_outputs("full", "part");
 }
 
+// A packing preparation (rain deposition with adhesion and rolling resistance, its own deposition stiffness,
+// two targets taken from the same check of the compressed bed), 336 particles, about 119,000 steps in all:
+// rain and settling to 72,000, the bed's compression to 72,050, the first packing's closing to about 72,600
+// and its rest to 92,650, the second packing's to about 118,850.
+const std::string kPreparation = R"(kind: packing
+packing_density: [0.51, 0.53]
+threads: 1
+cavity: {size: [0.010, 0.010, 0.020]}
+preparation: {deposition: rain, surface_energy: 0.34, rolling_friction: 0.1, stiffness: 11284,
+              compression: {friction: 0.1}, closing_strain: 0.15, tolerance: 0.004}
+powder:
+  stiffness: 22568
+  distribution: {d50: 2.0e-3}
+)";
+
+// Stopped in each phase (during the rain, while the first packing's plate closes its box, during its rest,
+// during the second packing's rest with the first one's file written) and resumed, a preparation writes every
+// packing file and compression.csv byte for byte as the uninterrupted one, also on other threads.
+TEST_F(Restart, PreparationGoesOnBitForBitFromEveryPhase) {
+  write("prepare.yaml", kPreparation);
+  const CommandResult full = pdamp("prepare prepare.yaml --out full --quiet --no-plot");
+  ASSERT_EQ(full.exit_code, 0) << full.err;
+  const std::vector<std::string> files = {"packing_phi0.510.csv", "packing_phi0.530.csv", "compression.csv"};
+  for (const std::string& name : files) ASSERT_TRUE(fs::exists(dir_ / "full" / name)) << name;
+  for (const int stop : {30000, 72120, 85000, 110000}) {
+    SCOPED_TRACE("stopped after step " + std::to_string(stop));
+    const std::string out = "part" + std::to_string(stop);
+    const CommandResult part = pdamp("prepare prepare.yaml --out " + out +
+                                     " --quiet --no-plot --stop-after-step " + std::to_string(stop));
+    ASSERT_EQ(part.exit_code, 130) << part.err;
+    const std::string summary = read_file(dir_ / out / "summary.json");
+    EXPECT_NE(summary.find("\"status\": \"interrupted\""), std::string::npos) << summary;
+    EXPECT_NE(summary.find("pdamp prepare prepare.yaml --out " + out + " --resume"), std::string::npos)
+        << summary;
+    ASSERT_TRUE(fs::exists(dir_ / out / "checkpoint.bin"));
+    // The checkpoint comes at the first step after the request at which no phase checks anything.
+    const std::string key = "\"checkpoint_step\": ";
+    ASSERT_NE(summary.find(key), std::string::npos) << summary;
+    const long at = std::stol(summary.substr(summary.find(key) + key.size()));
+    EXPECT_GT(at, stop);
+    EXPECT_LE(at, stop + 100);
+    EXPECT_EQ(fs::exists(dir_ / out / files[0]), stop > 92650) << "the first packing is written at its rest";
+    const std::string threads = stop == 85000 ? " --threads 2" : "";
+    const CommandResult resumed =
+        pdamp("prepare prepare.yaml --out " + out + " --quiet --no-plot --resume" + threads);
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+    EXPECT_FALSE(fs::exists(dir_ / out / "checkpoint.bin")) << "a finished preparation keeps no checkpoint";
+    const std::string done = read_file(dir_ / out / "summary.json");
+    EXPECT_NE(done.find("\"status\": \"ok\""), std::string::npos) << done;
+    EXPECT_NE(done.find("\"resumed_from_step\": " + std::to_string(at)), std::string::npos) << done;
+    for (const std::string& name : files) {
+      EXPECT_TRUE(read_file(dir_ / "full" / name) == read_file(dir_ / out / name))
+          << name << " differs between the uninterrupted and the resumed preparation";
+    }
+  }
+}
+
+// A preparation's checkpoint is not overwritten by a new start, not read for another case, and a resume
+// without one says so.
+TEST_F(Restart, PreparationCheckpointsAreKeptAndRefusedForAnotherCase) {
+  write("prepare.yaml", kPreparation);
+  ASSERT_EQ(pdamp("prepare prepare.yaml --out part --quiet --no-plot --stop-after-step 2000").exit_code, 130);
+  const std::string checkpoint = read_file(dir_ / "part/checkpoint.bin");
+  const CommandResult again = pdamp("prepare prepare.yaml --out part --quiet --no-plot");
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("part/checkpoint.bin holds an interrupted preparation: go on with pdamp prepare "
+                           "prepare.yaml --out part --resume, or delete it to start over"),
+            std::string::npos)
+      << again.err;
+  EXPECT_TRUE(read_file(dir_ / "part/checkpoint.bin") == checkpoint) << "the checkpoint was touched";
+  write("other.yaml", replaced(kPreparation, "friction: 0.1}", "friction: 0.12}"));
+  const CommandResult other = pdamp("prepare other.yaml --out part --quiet --no-plot --resume");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("written for another case"), std::string::npos) << other.err;
+  const CommandResult none = pdamp("prepare prepare.yaml --out elsewhere --quiet --no-plot --resume");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("--resume: no checkpoint elsewhere/checkpoint.bin to go on from"),
+            std::string::npos)
+      << none.err;
+}
+
 // A kill -9 while a checkpoint is being written leaves checkpoint.bin.tmp beside the previous checkpoint: the
 // resume reads the previous one. A damaged checkpoint, one of another case or of another pdamp is refused.
 TEST_F(Restart, DamagedOrForeignCheckpointsAreRefusedWithTheCause) {

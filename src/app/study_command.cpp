@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <thread>
 
 #include "app/commands.hpp"
@@ -157,14 +158,25 @@ std::vector<std::string> plot_study(const io::StudyConfig& config,
   if (!decay && !trend) return {};
   std::vector<std::string> written;
   for (std::size_t k = 0; k < xs.size(); ++k) {
-    // One line per combination of the other varied keys; zipped keys move together, so they make one line.
-    // Against a collected x, the first varied key is taken as the one that moves it.
+    // One line per combination of the other varied keys; zipped keys move together, so they make one line,
+    // and a key given one value splits nothing. Against a collected x, the first varied key with more than
+    // one value is taken as the one that moves it.
     const bool x_varied =
         std::find(config.varied_keys.begin(), config.varied_keys.end(), xs[k]) != config.varied_keys.end();
+    auto n_values = [&](std::size_t v) {
+      std::set<std::string> seen;
+      for (const io::StudyVariant& variant : config.variants) seen.insert(variant.values[v]);
+      return seen.size();
+    };
     std::vector<std::string> others;
+    bool mover_found = x_varied;
     for (std::size_t v = 0; v < config.varied_keys.size(); ++v) {
       const std::string& key = config.varied_keys[v];
-      if (config.combine != "product" || key == xs[k] || (!x_varied && v == 0)) continue;
+      if (config.combine != "product" || key == xs[k] || n_values(v) < 2) continue;
+      if (!mover_found) {
+        mover_found = true;
+        continue;
+      }
       others.push_back(key);
     }
     std::string arguments = fmt::format(

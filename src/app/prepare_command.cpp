@@ -12,7 +12,6 @@
 #include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -279,17 +278,7 @@ int prepare(const PrepareOptions& o) {
   RunControl control;
   control.checkpoint_wall_seconds = 60.0 * o.checkpoint_minutes;
   const std::string checkpoint_path = layout.checkpoint.string();
-  control.checkpoint = [checkpoint_path, &header](std::int64_t step, double time,
-                                                  const std::function<void(ArchiveWriter&)>& body) {
-    header.step = step;
-    header.time = time;
-    io::write_checkpoint(checkpoint_path, header, body);
-  };
-  const std::int64_t stop_after = o.stop_after_step;
-  control.stop_requested = [stop_after](std::int64_t step) {
-    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
-    return StopSignals::requested();
-  };
+  io::use_checkpoint_file(control, checkpoint_path, header, o.stop_after_step);
   if (resume) {
     control.resume = &resume->archive();
     io::CheckpointReader* reader = resume.get();

@@ -4,7 +4,6 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -73,17 +72,7 @@ RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHead
   RunControl control;
   control.checkpoint_every = every;
   const std::string path = (out_dir / io::kCheckpointName).string();
-  control.checkpoint = [path, &header](std::int64_t step, double time,
-                                       const std::function<void(ArchiveWriter&)>& body) {
-    header.step = step;
-    header.time = time;
-    io::write_checkpoint(path, header, body);
-  };
-  const std::int64_t stop_after = options.stop_after_step;
-  control.stop_requested = [stop_after](std::int64_t step) {
-    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
-    return StopSignals::requested();
-  };
+  io::use_checkpoint_file(control, path, header, options.stop_after_step);
   if (source.resume) {
     source.resume->expect_case(hash);
     control.resume = &source.resume->archive();

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <vector>
 
@@ -42,6 +43,20 @@ std::uint64_t case_hash(const YAML::Node& resolved, std::uint64_t data) {
   out.SetDoublePrecision(17);
   out << key;
   return Fnv1a().add(out.c_str()).add(&data, sizeof data).value();
+}
+
+void use_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
+                         std::int64_t stop_after) {
+  control.checkpoint = [path, &header](std::int64_t step, double time,
+                                       const std::function<void(ArchiveWriter&)>& body) {
+    header.step = step;
+    header.time = time;
+    write_checkpoint(path, header, body);
+  };
+  control.stop_requested = [stop_after](std::int64_t step) {
+    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
+    return StopSignals::requested();
+  };
 }
 
 void write_checkpoint(const std::string& path, const CheckpointHeader& header,

@@ -19,6 +19,7 @@
 #include <string>
 
 #include "core/archive.hpp"
+#include "core/run_control.hpp"
 
 namespace pdamp::io {
 
@@ -45,6 +46,12 @@ std::uint64_t case_hash(const YAML::Node& resolved, std::uint64_t data);
 /// Writes `path` atomically: the header, then `body`'s state.
 void write_checkpoint(const std::string& path, const CheckpointHeader& header,
                       const std::function<void(ArchiveWriter&)>& body);
+
+/// Makes `control` write its checkpoints to `path` with `header` (its step and time filled in at each write;
+/// the header must outlive the control) and ask StopSignals whether to stop; `stop_after` > 0 acts as if
+/// SIGINT arrived after that step (the fault-injection switch --stop-after-step).
+void use_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
+                         std::int64_t stop_after);
 
 class CheckpointReader {
  public:

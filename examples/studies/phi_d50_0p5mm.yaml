@@ -1,14 +1,25 @@
-# Phi = 56 % to 62 %, D50 = 0.5 mm (about 250,000 particles): the same distribution scaled by 1/2, k_N scaled
-# with r_max (2821 N/m, c_g and V_max of the stiffness rule kept) and dt with the contact time (1.25 us),
-# docs/model.md section 5. A long study: each variant runs the 30 ms at twice the steps with eight times the
-# particles of D50 = 1 mm.
+# Phi = 56 % to 62 %, D50 = 0.5 mm (about 250,000 particles; docs/model.md section 7, particle size): the
+# packing-density study's protocol at half the size (examples/packing_phi_d05.yaml: the distribution scaled by
+# 1/2, k_N by the stiffness rule with r_max, 2821 N/m, the cohesion with the size squared), its packings made once
+# into <out>/packings; the damper runs at the scaled k_N and dt (1.25 us: 24,000 steps over the 30 ms). A long
+# study: the preparation takes about 8 to 10 h on 2 threads and checkpoints every 15 min (interrupted, the study
+# goes on with it when run again); each variant about 20 min on 2 threads (docs/performance.md, "Scale").
 kind: study
-base: ../damper_default.yaml
+base: damper_prepared_base.yaml
+prepare: ../packing_phi_d05.yaml
 vary:
-  packing.prepare.packing_density: [0.56, 0.57, 0.58, 0.59, 0.60, 0.61, 0.62]
-  packing.prepare.powder.distribution.d50: [0.5e-3]
-  packing.prepare.powder.distribution.r_min: [0.176707e-3]
-  packing.prepare.powder.distribution.r_max: [0.3536925e-3]
   powder.stiffness: [2821]
   time.dt: [1.25e-6]
-plot: {x: packing.prepare.packing_density}
+  packing.file:
+    - "{prepared}/packing_phi0.560.csv"
+    - "{prepared}/packing_phi0.570.csv"
+    - "{prepared}/packing_phi0.580.csv"
+    - "{prepared}/packing_phi0.590.csv"
+    - "{prepared}/packing_phi0.600.csv"
+    - "{prepared}/packing_phi0.610.csv"
+    - "{prepared}/packing_phi0.620.csv"
+label: "d05_{packing.file|stem}"
+collect: [phi, packing_meta.top_pressure_pa, packing_meta.mean_coordination, packing_meta.sliding_fraction,
+          zeta_1, zeta_2, zeta_bar_5, frequency_hz, tip_release_m, n_particles, energy.dissipated_friction,
+          energy.dissipated_normal, coupling_iterations_mean, wall_s, status]
+plot: {x: [phi, packing_meta.top_pressure_pa], y: [zeta_1, zeta_2, zeta_bar_5]}

@@ -26,8 +26,9 @@ void ProgressLine::update(const scenario::Progress& p) {
   const double fraction =
       by_work ? p.work_done / p.work_total : static_cast<double>(p.step) / static_cast<double>(p.n_steps);
   const double rate = static_cast<double>(p.step - p.steps_before) / std::max(p.wall_seconds, 1e-9);
-  const double eta = by_work ? (p.work_total - p.work_done) / std::max(p.work_done / p.wall_seconds, 1e-9)
-                             : (p.n_steps - p.step) / std::max(rate, 1e-9);
+  const double eta =
+      by_work ? (p.work_total - p.work_done) / std::max((p.work_done - p.work_before) / p.wall_seconds, 1e-9)
+              : (p.n_steps - p.step) / std::max(rate, 1e-9);
   // Measured by work, the steps still to come are only a guess: the line names the steps done.
   const std::string steps =
       by_work ? fmt::format("step {}", p.step) : fmt::format("step {}/{}", p.step, p.n_steps);

@@ -22,8 +22,9 @@ struct Progress {
   double work_done = 0.0;
   double work_total = 0.0;
   /// Steps done before this process started (a run resumed from a checkpoint): the rate counts only the
-  /// others.
+  /// others, over wall_seconds, which are then this process's.
   std::int64_t steps_before = 0;
+  double work_before = 0.0;  ///< likewise, of work_done
 };
 
 class DemObserver {

@@ -112,14 +112,26 @@ class PrepCheckpoints {
     last_ = clock::now();
     if (signal_ != 0) throw Interrupted(signal_, step, system.time(), true, kDuring);
   }
-  /// The step a resumed preparation goes on from (the interval counts from there).
-  void resumed_at(std::int64_t step) { last_step_ = step; }
+  /// Where a resumed preparation goes on from: the checkpoint interval counts from there, and the progress
+  /// line's rate from the work this process does.
+  void resumed_at(const WorkTally& tally) {
+    last_step_ = steps_before_ = tally.steps;
+    work_before_ = tally.particle_steps;
+  }
+  /// The progress report's wall time, steps and work before this process (Progress::steps_before).
+  void set_segment(Progress& progress) const {
+    progress.wall_seconds = std::chrono::duration<double>(clock::now() - segment_start_).count();
+    progress.steps_before = steps_before_;
+    progress.work_before = work_before_;
+  }
 
  private:
   static constexpr const char* kDuring = "the packing preparation";
   const RunControl& control_;
   clock::time_point last_;
-  std::int64_t last_step_ = 0;
+  clock::time_point segment_start_ = clock::now();
+  std::int64_t last_step_ = 0, steps_before_ = 0;
+  double work_before_ = 0.0;
   int signal_ = 0;
 };
 
@@ -165,6 +177,7 @@ class PhaseRunner {
       progress.wall_seconds = seconds();
       progress.work_done = tally_.particle_steps;
       progress.work_total = tally_.particle_steps + rest;
+      if (checkpoints_) checkpoints_->set_segment(progress);
       observer_.on_progress(progress);
     }
     if (checkpoints_) checkpoints_->after_step(system_, tally_.steps);
@@ -983,7 +996,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
 
   PrepCheckpoints checkpoints(control);
-  checkpoints.resumed_at(tally.steps);
+  checkpoints.resumed_at(tally);
   PhaseRunner run(
       system, observer, p.max_time, tally,
       std::chrono::steady_clock::now() - std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -238,6 +238,7 @@ scenario::PreparedPacking read_packing_file(const std::string& path) {
     throw Error(
         fmt::format("{}: {} particles, the header says {}", path, packing.particles.size(), expected));
   }
+  packing.n_particles = packing.particles.size();
   return packing;
 }
 

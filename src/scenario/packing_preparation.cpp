@@ -622,6 +622,7 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
   const double landed_speed2 = 0.25 * p.rain_speed * p.rain_speed;
   std::vector<std::size_t> cells(g.per_layer());
   constexpr std::int64_t kCheckEvery = 20;
+  static_assert(kSafeStepEvery % kCheckEvery == 0, "a checkpoint step must not be a check step");
   while (next < radii.size()) {
     run.step(remaining);
     if (system.step_count() % kCheckEvery != 0) continue;
@@ -746,8 +747,6 @@ bool archive_protocol(Archive& a, ProtocolState& st, Jitter& jitter, WorkTally& 
   a("prep.last_row_phi", st.last_row_phi);
   std::uint8_t has_branch = st.branch != nullptr;
   a("prep.has_branch", has_branch);
-  if constexpr (Archive::kReading) st.branch = nullptr;
-  st.branch_resting = has_branch ? st.branch_resting : 0;
   a("prep.branch_resting", st.branch_resting), a("prep.branch_t0", st.branch_t0);
   a("prep.branch_t1", st.branch_t1), a("prep.plan", st.plan);
   std::string rng;
@@ -841,6 +840,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t_stop = system.walls()[kPlate].motion.times.back();
   const double overlap_limit = p.max_overlap * dist.d50;
   constexpr std::int64_t kCheckEvery = 50;
+  static_assert(kSafeStepEvery % kCheckEvery == 0, "a checkpoint step must not be a check step");
   auto steps_for = [dt](double duration) {
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / dt));
   };
@@ -994,6 +994,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   };
   const double t_contact = shortest_contact_time(p.params.law, params.density, r_min);
   constexpr std::int64_t kCheckEvery = 50;  // steps between checks of the kinetic energy and the overlaps
+  static_assert(kSafeStepEvery % kCheckEvery == 0, "a checkpoint step must not be a check step");
 
   PrepCheckpoints checkpoints(control);
   checkpoints.resumed_at(tally);

@@ -472,8 +472,9 @@ template <bool kAdhesion, bool kRolling, bool kLedger>
 void DemSystem::compute_slab_pairs_batched(std::size_t slab, double history_dt) {
   auto& p = particles_;
   SlabSums& sums = slab_sums_[slab];
-  const ParticleArrays arrays{&p.position.data()->x, &p.velocity.data()->x, &p.angular_velocity.data()->x,
-                              p.radius.data()};
+  // The coordinates as flat doubles; an empty store (an engine built before its state is read) has none.
+  auto flat = [](const std::vector<Vec3>& v) { return v.empty() ? nullptr : &v.front().x; };
+  const ParticleArrays arrays{flat(p.position), flat(p.velocity), flat(p.angular_velocity), p.radius.data()};
   PairHistoryColumns& h = pair_history_;
   const auto columns = h.doubles();  // in PairChunk's order: g_T, f_CT, P, gap
   const auto rolling_columns = h.rolling_doubles();

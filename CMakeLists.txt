@@ -15,6 +15,9 @@ option(PDAMP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # make test-sanitize and make fuzz (docs/reliability.md, "Sanitizers" and "Fuzzing"): both are meant for clang 14.
 option(PDAMP_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(PDAMP_BUILD_FUZZERS "Build the libFuzzer harnesses of tests/fuzz (clang; implies PDAMP_SANITIZE)" OFF)
+# Runs across processes (docs/scaling.md): OpenMPI from Debian. Off by default: make run and make test build
+# without it, and make test builds the MPI tests in a second build folder when mpicxx is there.
+option(PDAMP_MPI "Build with MPI (core/communicator.hpp)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-unused-parameter)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -83,6 +86,11 @@ endfunction()
 
 pdamp_module(core)
 pdamp_link(core fmt::fmt OpenMP::OpenMP_CXX)
+if(PDAMP_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  pdamp_link(core MPI::MPI_CXX)
+  target_compile_definitions(pdamp_core PRIVATE PDAMP_MPI)
+endif()
 target_compile_definitions(pdamp_core PUBLIC PDAMP_VERSION="${PROJECT_VERSION}")
 pdamp_module(dem)
 pdamp_link(dem pdamp_core)

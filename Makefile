@@ -1,6 +1,6 @@
 # pdamp: the two commands of the README's quick start, and a few helpers.
 #   make run   installs missing Debian packages, builds in Release, runs the shipped demo
-#   make test  the same set-up, then every test through CTest
+#   make test  the same set-up, then every test through CTest, the MPI tests included (built in build-mpi)
 #   make test-sanitize  every test again, built by clang 14 with AddressSanitizer and UndefinedBehaviorSanitizer
 #   make fuzz  the libFuzzer harnesses of tests/fuzz, FUZZ_TIME seconds each, one after the other
 #   (docs/reliability.md, "Sanitizers" and "Fuzzing")
@@ -8,6 +8,7 @@ BUILD_DIR ?= build
 JOBS ?= $(shell nproc)
 DEMO ?= examples/demo_damper.yaml
 DEMO_OUT ?= results/demo
+MPI_DIR ?= build-mpi
 SANITIZE_DIR ?= build-sanitize
 FUZZ_DIR ?= build-fuzz
 FUZZ_TIME ?= 600
@@ -19,7 +20,7 @@ export LSAN_OPTIONS = suppressions=$(CURDIR)/tests/sanitize/lsan.supp:print_supp
 export UBSAN_OPTIONS = print_stacktrace=1:halt_on_error=1:suppressions=$(CURDIR)/tests/sanitize/ubsan.supp
 export ASAN_OPTIONS = detect_leaks=1:check_initialization_order=1
 
-.PHONY: all setup setup-clang configure build run test test-sanitize fuzz bench clean
+.PHONY: all setup setup-clang configure build run test test-mpi test-sanitize fuzz bench clean
 
 all: build
 
@@ -37,6 +38,14 @@ run: build
 
 test: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 1500
+	@$(MAKE) --no-print-directory test-mpi
+
+# The MPI tests (docs/scaling.md) need a build with PDAMP_MPI; the default build stays without MPI. Only the
+# MPI test program and the modules it links are built there.
+test-mpi: setup
+	@cmake -S . -B $(MPI_DIR) -DCMAKE_BUILD_TYPE=Release -DPDAMP_MPI=ON -DPDAMP_BUILD_BENCH=OFF > /dev/null
+	@cmake --build $(MPI_DIR) -j $(JOBS) --target test_mpi
+	@cd $(MPI_DIR) && ctest --output-on-failure -L mpi --timeout 1500
 
 setup-clang: setup
 	@bash scripts/setup.sh --clang
@@ -58,4 +67,4 @@ bench: build
 	@$(BUILD_DIR)/pdamp bench dem
 
 clean:
-	@rm -rf $(BUILD_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)
+	@rm -rf $(BUILD_DIR) $(MPI_DIR) $(SANITIZE_DIR) $(FUZZ_DIR)

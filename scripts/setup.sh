@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas-dev libspectra-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-matplotlib python3-meshio python3-numpy
+  libopenmpi-dev openmpi-bin
 )
 if [ "${1:-}" = "--clang" ]; then
   packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)

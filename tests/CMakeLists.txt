@@ -32,3 +32,18 @@ pdamp_test_suite(coupling pdamp_coupling)
 pdamp_test_suite(scenario pdamp_scenario)
 pdamp_test_suite(io pdamp_io)
 pdamp_test_suite(app pdamp_io)
+
+# The MPI tests (docs/scaling.md): built only with PDAMP_MPI, each run on 1, 2 and 3 ranks. The machines have
+# two cores, so 3 ranks oversubscribe; CI runs as root, which OpenMPI refuses unless told.
+if(PDAMP_MPI)
+  file(GLOB mpi_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
+  add_executable(test_mpi ${mpi_test_sources})
+  target_link_libraries(test_mpi PRIVATE pdamp_dem GTest::gtest)
+  foreach(n_ranks 1 2 3)
+    add_test(NAME mpi.ranks_${n_ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n_ranks} --oversubscribe --allow-run-as-root
+                     ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_mpi> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(mpi.ranks_${n_ranks} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS ${n_ranks}
+                         ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  endforeach()
+endif()

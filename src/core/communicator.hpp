@@ -1,0 +1,89 @@
+#pragma once
+// The processes of a run and their messages (docs/scaling.md). Built with PDAMP_MPI, a Communicator wraps an
+// MPI communicator; without, it is the single process of a serial run (rank 0 of 1), and every collective is
+// the identity. MPI's headers stay inside communicator.cpp, so that the rest of pdamp compiles the same
+// either way.
+//
+// The collectives are deterministic: a reduction's result does not depend on the order in which messages
+// arrive (sums over ranks are taken in rank order on every rank), so that every rank sees the same bits.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <type_traits>
+#include <vector>
+
+namespace pdamp {
+
+class Communicator {
+ public:
+  /// The serial communicator: rank 0 of 1.
+  Communicator() = default;
+
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  bool is_serial() const { return size_ == 1; }
+
+  /// Sums over the ranks, added in rank order (the same bits on every rank).
+  double sum(double value) const;
+  std::int64_t sum(std::int64_t value) const;
+  double max(double value) const;
+  std::int64_t max(std::int64_t value) const;
+  /// True on every rank if it is true on any.
+  bool any(bool value) const;
+  /// Element-wise sums over the ranks, in rank order; every rank passes vectors of the same length.
+  void sum_in_place(std::vector<double>& values) const;
+  void sum_in_place(std::vector<std::int64_t>& values) const;
+  /// Every rank's value, in rank order.
+  std::vector<std::int64_t> all_gather(std::int64_t value) const;
+  void barrier() const;
+
+  /// Personalised all-to-all: `send[r]` goes to rank r (send.size() == size()); the result's entry r is what
+  /// rank r sent to this one. The entry of this rank is moved over without a message.
+  std::vector<std::vector<std::byte>> exchange(std::vector<std::vector<std::byte>> send) const;
+
+  /// exchange() of trivially copyable records.
+  template <class T>
+  std::vector<std::vector<T>> exchange_records(const std::vector<std::vector<T>>& send) const {
+    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
+    std::vector<std::vector<std::byte>> bytes(send.size());
+    for (std::size_t r = 0; r < send.size(); ++r) {
+      bytes[r].resize(send[r].size() * sizeof(T));
+      if (!send[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
+    }
+    bytes = exchange(std::move(bytes));
+    std::vector<std::vector<T>> received(bytes.size());
+    for (std::size_t r = 0; r < bytes.size(); ++r) {
+      received[r].resize(bytes[r].size() / sizeof(T));
+      if (!received[r].empty()) std::memcpy(received[r].data(), bytes[r].data(), bytes[r].size());
+    }
+    return received;
+  }
+
+ private:
+  friend class MpiSession;
+  Communicator(int handle, int rank, int size) : handle_(handle), rank_(rank), size_(size) {}
+
+  int handle_ = -1;  ///< the MPI communicator's Fortran handle (MPI_Comm_c2f), -1 when serial
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+/// MPI's lifetime in a process: MPI_Init at construction, MPI_Finalize at destruction (main() holds one).
+/// Without PDAMP_MPI it does nothing and world() is the serial communicator.
+class MpiSession {
+ public:
+  MpiSession(int* argc, char*** argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+
+  /// All the processes of the run.
+  Communicator world() const;
+  /// Whether this build has MPI.
+  static bool available();
+
+ private:
+  bool initialised_here_ = false;
+};
+
+}  // namespace pdamp

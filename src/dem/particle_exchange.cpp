@@ -1,0 +1,130 @@
+#include "dem/particle_exchange.hpp"
+
+#include <algorithm>
+#include <tuple>
+#include <unordered_map>
+
+#include "core/error.hpp"
+
+namespace pdamp::dem {
+
+ParticleRecord particle_record(const ParticleStore& p, Index i) {
+  ParticleRecord r;
+  r.id = p.id[i];
+  r.position = p.position[i], r.velocity = p.velocity[i], r.angular_velocity = p.angular_velocity[i];
+  r.force = p.force[i], r.torque = p.torque[i];
+  r.radius = p.radius[i], r.mass = p.mass[i], r.inverse_mass = p.inverse_mass[i];
+  r.inverse_inertia = p.inverse_inertia[i], r.kinematic = p.kinematic[i];
+  return r;
+}
+
+void append_particle(ParticleStore& p, const ParticleRecord& r) {
+  p.id.push_back(r.id);
+  p.position.push_back(r.position), p.velocity.push_back(r.velocity);
+  p.angular_velocity.push_back(r.angular_velocity);
+  p.force.push_back(r.force), p.torque.push_back(r.torque);
+  p.radius.push_back(r.radius), p.mass.push_back(r.mass), p.inverse_mass.push_back(r.inverse_mass);
+  p.inverse_inertia.push_back(r.inverse_inertia), p.kinematic.push_back(r.kinematic);
+}
+
+void migrate(const Communicator& comm, const Decomposition& decomposition, ParticleStore& owned,
+             const ParticleStore& ghosts, std::vector<PairRecord>& pairs) {
+  const int n_ranks = comm.size(), self = comm.rank();
+  PDAMP_REQUIRE(decomposition.n_ranks() == n_ranks, "migrate: a decomposition of {} ranks on {} ranks",
+                decomposition.n_ranks(), n_ranks);
+
+  // Where every particle known here goes: the owned ones and the ghosts (a pair's other particle).
+  std::unordered_map<std::uint64_t, int> owned_now, destination;
+  owned_now.reserve(owned.size());
+  destination.reserve(owned.size() + ghosts.size());
+  for (Index i = 0; i < owned.size(); ++i) {
+    owned_now.emplace(owned.id[i], 0);
+    destination[owned.id[i]] = decomposition.owner(owned.position[i]);
+  }
+  for (Index i = 0; i < ghosts.size(); ++i)
+    destination.emplace(ghosts.id[i], decomposition.owner(ghosts.position[i]));
+
+  std::vector<std::vector<PairRecord>> pair_mail(n_ranks);
+  for (const PairRecord& pair : pairs) {
+    const bool lower_here = owned_now.count(pair.id_lower) != 0;
+    PDAMP_REQUIRE(lower_here || owned_now.count(pair.id_upper) != 0,
+                  "migrate: rank {} holds the history of pair ({}, {}) but owns neither particle", self,
+                  pair.id_lower, pair.id_upper);
+    if (!lower_here) continue;  // the lower id's owner sends it
+    const auto upper = destination.find(pair.id_upper);
+    PDAMP_REQUIRE(
+        upper != destination.end(),
+        "migrate: particle {} of pair ({}, {}) is neither owned nor a ghost on rank {}: the halo is "
+        "thinner than the contact",
+        pair.id_upper, pair.id_lower, pair.id_upper, self);
+    const int to_lower = destination.at(pair.id_lower), to_upper = upper->second;
+    pair_mail[to_lower].push_back(pair);
+    if (to_upper != to_lower) pair_mail[to_upper].push_back(pair);
+  }
+
+  std::vector<std::vector<ParticleRecord>> particle_mail(n_ranks);
+  std::vector<Index> kept;
+  kept.reserve(owned.size());
+  for (Index i = 0; i < owned.size(); ++i) {
+    const int to = destination.at(owned.id[i]);
+    if (to == self) {
+      kept.push_back(i);
+    } else {
+      particle_mail[to].push_back(particle_record(owned, i));
+    }
+  }
+  particle_mail[self].clear();
+
+  const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(particle_mail);
+  const std::vector<std::vector<PairRecord>> pairs_arrived = comm.exchange_records(pair_mail);
+
+  ParticleStore next;
+  next.reserve(kept.size());
+  for (const Index i : kept) append_particle(next, particle_record(owned, i));
+  for (int r = 0; r < n_ranks; ++r) {
+    for (const ParticleRecord& record : arrived[r]) append_particle(next, record);
+  }
+  owned = std::move(next);
+
+  pairs.clear();
+  for (int r = 0; r < n_ranks; ++r)
+    pairs.insert(pairs.end(), pairs_arrived[r].begin(), pairs_arrived[r].end());
+  std::sort(pairs.begin(), pairs.end(), [](const PairRecord& a, const PairRecord& b) {
+    return std::tie(a.id_lower, a.id_upper) < std::tie(b.id_lower, b.id_upper);
+  });
+}
+
+ParticleStore exchange_ghosts(const Communicator& comm, const Decomposition& decomposition,
+                              const ParticleStore& owned, double halo) {
+  const int n_ranks = comm.size();
+  PDAMP_REQUIRE(decomposition.n_ranks() == n_ranks,
+                "exchange_ghosts: a decomposition of {} ranks on {} ranks", decomposition.n_ranks(), n_ranks);
+  std::vector<std::vector<ParticleRecord>> mail(n_ranks);
+  std::vector<int> ranks;
+  for (Index i = 0; i < owned.size(); ++i) {
+    decomposition.ghost_ranks(owned.position[i], halo, ranks);
+    for (const int r : ranks) mail[r].push_back(particle_record(owned, i));
+  }
+  mail[comm.rank()].clear();
+  const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(mail);
+  ParticleStore ghosts;
+  for (int r = 0; r < n_ranks; ++r) {
+    for (const ParticleRecord& record : arrived[r]) append_particle(ghosts, record);
+  }
+  return ghosts;
+}
+
+CountBelow counting_over_ranks(const Communicator& comm, const std::vector<Vec3>& positions) {
+  return [&comm, &positions](const Box& within, int axis, const std::vector<double>& q) {
+    std::vector<std::int64_t> counts(q.size(), 0);
+    for (const Vec3& x : positions) {
+      if (!within.contains(x)) continue;
+      const double c = axis == 0 ? x.x : (axis == 1 ? x.y : x.z);
+      for (std::size_t k = 0; k < q.size(); ++k) counts[k] += c < q[k] ? 1 : 0;
+    }
+    comm.sum_in_place(counts);
+    return std::vector<double>(counts.begin(), counts.end());
+  };
+}
+
+}  // namespace pdamp::dem

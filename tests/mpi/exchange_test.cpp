@@ -139,16 +139,28 @@ PairRecord record_for(std::uint64_t a, std::uint64_t b) {
   return p;
 }
 
+/// The whole powder drawn from `seed`, dealt to the ranks regardless of position, and the balanced
+/// decomposition it gets, with each particle migrated to its owner (no pair records yet).
+struct DealtPowder {
+  Communicator comm;
+  ParticleStore all;
+  double halo = 0.0;
+  ParticleStore owned;
+  Decomposition decomposition;
+  std::vector<PairRecord> pairs;
+
+  DealtPowder(unsigned seed, Decomposition::Layout layout)
+      : comm(world()), all(whole_powder(seed)), halo(halo_of(all)), owned(scattered_share(all, comm)) {
+    decomposition = balanced(layout, comm, owned);
+    migrate(comm, decomposition, owned, ParticleStore{}, pairs);
+  }
+};
+
 class Exchange : public ::testing::TestWithParam<Decomposition::Layout> {};
 
 TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
-  const Communicator comm = world();
-  const ParticleStore all = whole_powder(21u);
-  const double halo = halo_of(all);
-  ParticleStore owned = scattered_share(all, comm);
-  const Decomposition d = balanced(GetParam(), comm, owned);
-  std::vector<PairRecord> no_pairs;
-  migrate(comm, d, owned, ParticleStore{}, no_pairs);
+  DealtPowder powder(21u, GetParam());
+  const auto& [comm, all, halo, owned, d, pairs] = powder;
   const ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
   expect_owned_and_ghosts_match_brute_force(comm, d, all, owned, ghosts, halo);
   // Balanced: every rank within one particle per cut of an equal share.
@@ -159,13 +171,8 @@ TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
 }
 
 TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
-  const Communicator comm = world();
-  ParticleStore all = whole_powder(22u);
-  const double halo = halo_of(all);
-  ParticleStore owned = scattered_share(all, comm);
-  const Decomposition d = balanced(GetParam(), comm, owned);
-  std::vector<PairRecord> pairs;
-  migrate(comm, d, owned, ParticleStore{}, pairs);
+  DealtPowder powder(22u, GetParam());
+  auto& [comm, all, halo, owned, d, pairs] = powder;
   ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
 
   // The active pairs: those within reach now. This rank holds each one with a particle it owns.
@@ -235,13 +242,8 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
 }
 
 TEST_P(Exchange, RebalancingAfterADriftRestoresEqualShares) {
-  const Communicator comm = world();
-  ParticleStore all = whole_powder(23u);
-  const double halo = halo_of(all);
-  ParticleStore owned = scattered_share(all, comm);
-  const Decomposition d = balanced(GetParam(), comm, owned);
-  std::vector<PairRecord> pairs;
-  migrate(comm, d, owned, ParticleStore{}, pairs);
+  DealtPowder powder(23u, GetParam());
+  auto& [comm, all, halo, owned, d, pairs] = powder;
   // The powder slumps: z shrinks to 60 % toward the floor, and the shares drift apart.
   for (Index i = 0; i < owned.size(); ++i) owned.position[i].z *= 0.6;
   for (Index i = 0; i < all.size(); ++i) all.position[i].z *= 0.6;

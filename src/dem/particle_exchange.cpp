@@ -28,7 +28,7 @@ void append_particle(ParticleStore& p, const ParticleRecord& r) {
 }
 
 void migrate(const Communicator& comm, const Decomposition& decomposition, ParticleStore& owned,
-             const ParticleStore& ghosts, std::vector<PairRecord>& pairs) {
+             const ParticleStore& ghosts, ContactState& contacts) {
   const int n_ranks = comm.size(), self = comm.rank();
   PDAMP_REQUIRE(decomposition.n_ranks() == n_ranks, "migrate: a decomposition of {} ranks on {} ranks",
                 decomposition.n_ranks(), n_ranks);
@@ -45,7 +45,7 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
     destination.emplace(ghosts.id[i], decomposition.owner(ghosts.position[i]));
 
   std::vector<std::vector<PairRecord>> pair_mail(n_ranks);
-  for (const PairRecord& pair : pairs) {
+  for (const PairRecord& pair : contacts.pairs) {
     const bool lower_here = owned_now.count(pair.id_lower) != 0;
     PDAMP_REQUIRE(lower_here || owned_now.count(pair.id_upper) != 0,
                   "migrate: rank {} holds the history of pair ({}, {}) but owns neither particle", self,
@@ -60,6 +60,15 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
     const int to_lower = destination.at(pair.id_lower), to_upper = upper->second;
     pair_mail[to_lower].push_back(pair);
     if (to_upper != to_lower) pair_mail[to_upper].push_back(pair);
+  }
+
+  std::vector<std::vector<WallRecord>> wall_mail(n_ranks);
+  for (const WallRecord& wall : contacts.walls) {
+    PDAMP_REQUIRE(
+        owned_now.count(wall.id) != 0,
+        "migrate: rank {} holds the history of particle {} with wall {} but does not own the particle", self,
+        wall.id, wall.wall);
+    wall_mail[destination.at(wall.id)].push_back(wall);
   }
 
   std::vector<std::vector<ParticleRecord>> particle_mail(n_ranks);
@@ -77,6 +86,7 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
 
   const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(particle_mail);
   const std::vector<std::vector<PairRecord>> pairs_arrived = comm.exchange_records(pair_mail);
+  const std::vector<std::vector<WallRecord>> walls_arrived = comm.exchange_records(wall_mail);
 
   ParticleStore next;
   next.reserve(kept.size());
@@ -86,12 +96,26 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
   }
   owned = std::move(next);
 
+  std::vector<PairRecord>& pairs = contacts.pairs;
   pairs.clear();
-  for (int r = 0; r < n_ranks; ++r)
+  for (int r = 0; r < n_ranks; ++r) {
     pairs.insert(pairs.end(), pairs_arrived[r].begin(), pairs_arrived[r].end());
+  }
   std::sort(pairs.begin(), pairs.end(), [](const PairRecord& a, const PairRecord& b) {
     return std::tie(a.id_lower, a.id_upper) < std::tie(b.id_lower, b.id_upper);
   });
+  std::vector<WallRecord>& walls = contacts.walls;
+  walls.clear();
+  for (int r = 0; r < n_ranks; ++r) {
+    walls.insert(walls.end(), walls_arrived[r].begin(), walls_arrived[r].end());
+  }
+  std::sort(walls.begin(), walls.end(), [](const WallRecord& a, const WallRecord& b) {
+    return std::tie(a.wall, a.id) < std::tie(b.wall, b.id);
+  });
+  contacts.bodies.resize(owned.size());
+  for (Index i = 0; i < owned.size(); ++i) {
+    contacts.bodies[i] = ContactState::Body{owned.id[i], owned.force[i], owned.torque[i]};
+  }
 }
 
 ParticleStore exchange_ghosts(const Communicator& comm, const Decomposition& decomposition,

@@ -1,7 +1,7 @@
 #pragma once
 // The messages of a decomposed powder (docs/scaling.md): particles that cross into another rank's box move
-// there (migration) with the contact histories of their pairs, and particles within the interaction range of
-// another rank's box are copied there (ghosts).
+// there (migration) with the contact histories of their pairs and walls, and particles within the interaction
+// range of another rank's box are copied there (ghosts).
 //
 // The contact histories follow LAMMPS's granular scheme without Newton's third law across ranks: a pair whose
 // particles two ranks own is evaluated on both, each from its own copy of the pair's history. Both copies see
@@ -30,19 +30,25 @@ struct ParticleRecord {
 
 /// A pair's contact history as it travels: the lower id first, the history as seen from its particle.
 using PairRecord = ContactState::Pair;
+/// A particle's contact history with a plane wall, which travels with the particle.
+using WallRecord = ContactState::Wall;
 
 ParticleRecord particle_record(const ParticleStore& particles, Index i);
 /// Appends the record's particle as it is (mass and inverses included, not recomputed from a density).
 void append_particle(ParticleStore& particles, const ParticleRecord& record);
 
-/// Sends each owned particle whose position `decomposition` gives to another rank there, and each pair record
-/// to the new owners of its particles (see above). `ghosts` are this rank's current ghosts, whose positions
-/// tell where a pair's other particle goes. Afterwards `owned` holds the particles kept, in their order, then
-/// those received, by sending rank and in the sender's order; `pairs` holds every record with a particle
-/// owned here, sorted by (id_lower, id_upper). Throws if a record has no particle owned here or its other
-/// particle is neither owned nor a ghost (beyond the halo: the halo is too thin for the contacts).
+/// Sends each owned particle whose position `decomposition` gives to another rank there, with its wall
+/// histories, and each pair record to the new owners of its particles (see above). `ghosts` are this rank's
+/// current ghosts, whose positions tell where a pair's other particle goes. `contacts` is this rank's contact
+/// state (DemSystem::contact_state, keyed by ids). Afterwards `owned` holds the particles kept, in their
+/// order, then those received, by sending rank and in the sender's order; `contacts.pairs` every record with
+/// a particle owned here, sorted by (id_lower, id_upper); `contacts.walls` every wall record of a particle
+/// owned here, sorted by (wall, id); `contacts.bodies` the forces of the owned particles, in their order (a
+/// caller adds its ghosts' before DemSystem::restore_contact_state). The clock is left as it is. Throws if a
+/// record has no particle owned here, or a pair's other particle is neither owned nor a ghost (beyond the
+/// halo: the halo is too thin for the contacts).
 void migrate(const Communicator& comm, const Decomposition& decomposition, ParticleStore& owned,
-             const ParticleStore& ghosts, std::vector<PairRecord>& pairs);
+             const ParticleStore& ghosts, ContactState& contacts);
 
 /// This rank's ghosts: a copy of every particle another rank owns whose position lies within `halo` of this
 /// rank's box, by owning rank and in its order. The halo must be at least the largest distance at which two

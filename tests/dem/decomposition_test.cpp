@@ -113,23 +113,26 @@ TEST(ParticleExchange, OneRankKeepsEveryParticleAndPairAndHasNoGhosts) {
     init.id = 1000 + k, init.position = points[k], init.radius = 1e-4;
     owned.add(init, 7800.0);
   }
-  std::vector<PairRecord> pairs(2);
+  ContactState contacts;
+  std::vector<PairRecord>& pairs = contacts.pairs;
+  pairs.resize(2);
   pairs[0].id_lower = 1003, pairs[0].id_upper = 1010, pairs[0].history.gap = -1e-6;
   pairs[1].id_lower = 1001, pairs[1].id_upper = 1002;
   const ParticleStore before = owned;
   const Decomposition one;
   const ParticleStore ghosts = exchange_ghosts(serial, one, owned, 1e-3);
   EXPECT_EQ(ghosts.size(), 0u);
-  migrate(serial, one, owned, ghosts, pairs);
+  migrate(serial, one, owned, ghosts, contacts);
   EXPECT_EQ(owned.id, before.id);
   EXPECT_EQ(owned.mass, before.mass);
   ASSERT_EQ(pairs.size(), 2u);
   EXPECT_EQ(pairs[0].id_lower, 1001u);  // sorted
   EXPECT_EQ(pairs[1].history.gap, -1e-6);
+  EXPECT_EQ(contacts.bodies.size(), owned.size());
   // A record with neither particle here is a broken invariant, named.
   pairs.emplace_back();
   pairs.back().id_lower = 1, pairs.back().id_upper = 2;
-  EXPECT_THROW(migrate(serial, one, owned, ghosts, pairs), Error);
+  EXPECT_THROW(migrate(serial, one, owned, ghosts, contacts), Error);
 }
 
 }  // namespace

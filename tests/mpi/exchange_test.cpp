@@ -147,20 +147,29 @@ struct DealtPowder {
   double halo = 0.0;
   ParticleStore owned;
   Decomposition decomposition;
-  std::vector<PairRecord> pairs;
+  ContactState contacts;
 
   DealtPowder(unsigned seed, Decomposition::Layout layout)
       : comm(world()), all(whole_powder(seed)), halo(halo_of(all)), owned(scattered_share(all, comm)) {
     decomposition = balanced(layout, comm, owned);
-    migrate(comm, decomposition, owned, ParticleStore{}, pairs);
+    migrate(comm, decomposition, owned, ParticleStore{}, contacts);
   }
 };
+
+/// A wall history that names its wall and particle.
+WallRecord wall_record_for(std::uint32_t wall, std::uint64_t id) {
+  WallRecord w;
+  w.wall = wall, w.id = id;
+  w.history.tangential = Vec3{0.0, 0.0, 1e-9 * static_cast<double>(id) + wall};
+  w.history.touching = 1;
+  return w;
+}
 
 class Exchange : public ::testing::TestWithParam<Decomposition::Layout> {};
 
 TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
   DealtPowder powder(21u, GetParam());
-  const auto& [comm, all, halo, owned, d, pairs] = powder;
+  const auto& [comm, all, halo, owned, d, contacts] = powder;
   const ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
   expect_owned_and_ghosts_match_brute_force(comm, d, all, owned, ghosts, halo);
   // Balanced: every rank within one particle per cut of an equal share.
@@ -172,22 +181,27 @@ TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
 
 TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
   DealtPowder powder(22u, GetParam());
-  auto& [comm, all, halo, owned, d, pairs] = powder;
+  auto& [comm, all, halo, owned, d, contacts] = powder;
   ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
 
-  // The active pairs: those within reach now. This rank holds each one with a particle it owns.
+  // The active pairs: those within reach now. This rank holds each one with a particle it owns, and the wall
+  // histories of its particles near two of the side walls.
   const PairList list = build_pair_list_brute_force(all.position, all.radius, kMargin);
-  std::vector<std::pair<Index, Index>> contacts;
+  std::vector<std::pair<Index, Index>> within_reach;
   for (Index i = 0; i < list.n_rows(); ++i) {
     for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k)
-      contacts.emplace_back(i, list.partners[k]);
+      within_reach.emplace_back(i, list.partners[k]);
   }
-  ASSERT_GT(contacts.size(), 500u);
+  ASSERT_GT(within_reach.size(), 500u);
   {
     const auto owned_at = index_by_id(owned);
-    for (const auto& [i, j] : contacts) {
+    for (const auto& [i, j] : within_reach) {
       if (owned_at.count(all.id[i]) || owned_at.count(all.id[j]))
-        pairs.push_back(record_for(all.id[i], all.id[j]));
+        contacts.pairs.push_back(record_for(all.id[i], all.id[j]));
+    }
+    for (Index i = 0; i < owned.size(); ++i) {
+      if (owned.position[i].x < 5e-4) contacts.walls.push_back(wall_record_for(0, owned.id[i]));
+      if (owned.position[i].y > 3.5e-3) contacts.walls.push_back(wall_record_for(3, owned.id[i]));
     }
   }
 
@@ -209,21 +223,21 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
     EXPECT_GT(n_crossing, 50);
   }
 
-  migrate(comm, d, owned, ghosts, pairs);
+  migrate(comm, d, owned, ghosts, contacts);
   ghosts = exchange_ghosts(comm, d, owned, halo);
   expect_owned_and_ghosts_match_brute_force(comm, d, all, owned, ghosts, halo);
 
   // Exactly the pairs with a particle now owned here, each once, each with its own history to the bit.
   const auto owned_at = index_by_id(owned);
   std::set<std::pair<std::uint64_t, std::uint64_t>> expected;
-  for (const auto& [i, j] : contacts) {
+  for (const auto& [i, j] : within_reach) {
     if (owned_at.count(all.id[i]) || owned_at.count(all.id[j])) {
       expected.emplace(std::min(all.id[i], all.id[j]), std::max(all.id[i], all.id[j]));
     }
   }
-  ASSERT_EQ(pairs.size(), expected.size());
+  ASSERT_EQ(contacts.pairs.size(), expected.size());
   auto e = expected.begin();
-  for (const PairRecord& p : pairs) {
+  for (const PairRecord& p : contacts.pairs) {
     ASSERT_EQ(p.id_lower, e->first);
     ASSERT_EQ(p.id_upper, e->second);
     const PairRecord want = record_for(p.id_lower, p.id_upper);
@@ -235,25 +249,47 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
   }
   // Summed over the ranks: a pair counted once per rank owning one of its particles.
   std::int64_t n_expected_copies = 0;
-  for (const auto& [i, j] : contacts) {
+  for (const auto& [i, j] : within_reach) {
     n_expected_copies += d.owner(all.position[i]) == d.owner(all.position[j]) ? 1 : 2;
   }
-  EXPECT_EQ(comm.sum(static_cast<std::int64_t>(pairs.size())), n_expected_copies);
+  EXPECT_EQ(comm.sum(static_cast<std::int64_t>(contacts.pairs.size())), n_expected_copies);
+
+  // The wall histories went with their particles: exactly those of the particles owned here, once each.
+  std::set<std::pair<std::uint32_t, std::uint64_t>> expected_walls;
+  for (const auto& [id, x] : moved) {
+    if (d.owner(x) != comm.rank()) continue;
+    const Index i = static_cast<Index>(std::find(all.id.begin(), all.id.end(), id) - all.id.begin());
+    const Vec3 at_start = whole_powder(22u).position[i];
+    if (at_start.x < 5e-4) expected_walls.emplace(0, id);
+    if (at_start.y > 3.5e-3) expected_walls.emplace(3, id);
+  }
+  ASSERT_EQ(contacts.walls.size(), expected_walls.size());
+  auto w = expected_walls.begin();
+  for (const WallRecord& wall : contacts.walls) {
+    ASSERT_EQ(wall.wall, w->first);
+    ASSERT_EQ(wall.id, w->second);
+    EXPECT_EQ(wall.history.tangential.z, wall_record_for(wall.wall, wall.id).history.tangential.z);
+    ++w;
+  }
+  EXPECT_GT(comm.sum(static_cast<std::int64_t>(contacts.walls.size())), 100);
+  // The forces of the owned particles, for the engine's restore.
+  ASSERT_EQ(contacts.bodies.size(), owned.size());
+  for (Index i = 0; i < owned.size(); ++i) EXPECT_EQ(contacts.bodies[i].id, owned.id[i]);
 }
 
 TEST_P(Exchange, RebalancingAfterADriftRestoresEqualShares) {
   DealtPowder powder(23u, GetParam());
-  auto& [comm, all, halo, owned, d, pairs] = powder;
+  auto& [comm, all, halo, owned, d, contacts] = powder;
   // The powder slumps: z shrinks to 60 % toward the floor, and the shares drift apart.
   for (Index i = 0; i < owned.size(); ++i) owned.position[i].z *= 0.6;
   for (Index i = 0; i < all.size(); ++i) all.position[i].z *= 0.6;
-  migrate(comm, d, owned, ParticleStore{}, pairs);
+  migrate(comm, d, owned, ParticleStore{}, contacts);
   const double drifted = load_imbalance(comm.all_gather(static_cast<std::int64_t>(owned.size())));
   if (comm.size() > 1) {
     EXPECT_GT(drifted, 0.3);
   }
   const Decomposition rebalanced = balanced(GetParam(), comm, owned);
-  migrate(comm, rebalanced, owned, ParticleStore{}, pairs);
+  migrate(comm, rebalanced, owned, ParticleStore{}, contacts);
   const double now = load_imbalance(comm.all_gather(static_cast<std::int64_t>(owned.size())));
   EXPECT_LE(now, comm.size() * comm.size() / 3000.0);
   const ParticleStore ghosts = exchange_ghosts(comm, rebalanced, owned, halo);

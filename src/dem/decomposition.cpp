@@ -98,7 +98,6 @@ Decomposition Decomposition::balanced_bisection(const Box& bounds, int n_ranks,
   Decomposition d;
   d.layout_ = Layout::kBisection;
   d.boxes_.assign(n_ranks, unbounded_box());
-  d.nodes_.clear();
   // Depth first: node, its box, and the ranks [first, first + count) it shares out.
   struct Pending {
     int node;

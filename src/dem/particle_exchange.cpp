@@ -1,12 +1,26 @@
 #include "dem/particle_exchange.hpp"
 
 #include <algorithm>
-#include <tuple>
 #include <unordered_map>
+#include <unordered_set>
+#include <utility>
 
 #include "core/error.hpp"
 
 namespace pdamp::dem {
+namespace {
+
+/// The records every rank sent, in one vector sorted by `key` (records compare by their ids).
+template <class Record, class Key>
+void collect_sorted(const std::vector<std::vector<Record>>& arrived, Key key, std::vector<Record>& records) {
+  records.clear();
+  for (const std::vector<Record>& from_rank : arrived)
+    records.insert(records.end(), from_rank.begin(), from_rank.end());
+  std::sort(records.begin(), records.end(),
+            [&key](const Record& a, const Record& b) { return key(a) < key(b); });
+}
+
+}  // namespace
 
 ParticleRecord particle_record(const ParticleStore& p, Index i) {
   ParticleRecord r;
@@ -34,11 +48,12 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
                 decomposition.n_ranks(), n_ranks);
 
   // Where every particle known here goes: the owned ones and the ghosts (a pair's other particle).
-  std::unordered_map<std::uint64_t, int> owned_now, destination;
+  std::unordered_set<std::uint64_t> owned_now;
+  std::unordered_map<std::uint64_t, int> destination;
   owned_now.reserve(owned.size());
   destination.reserve(owned.size() + ghosts.size());
   for (Index i = 0; i < owned.size(); ++i) {
-    owned_now.emplace(owned.id[i], 0);
+    owned_now.insert(owned.id[i]);
     destination[owned.id[i]] = decomposition.owner(owned.position[i]);
   }
   for (Index i = 0; i < ghosts.size(); ++i)
@@ -82,7 +97,6 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
       particle_mail[to].push_back(particle_record(owned, i));
     }
   }
-  particle_mail[self].clear();
 
   const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(particle_mail);
   const std::vector<std::vector<PairRecord>> pairs_arrived = comm.exchange_records(pair_mail);
@@ -96,22 +110,10 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
   }
   owned = std::move(next);
 
-  std::vector<PairRecord>& pairs = contacts.pairs;
-  pairs.clear();
-  for (int r = 0; r < n_ranks; ++r) {
-    pairs.insert(pairs.end(), pairs_arrived[r].begin(), pairs_arrived[r].end());
-  }
-  std::sort(pairs.begin(), pairs.end(), [](const PairRecord& a, const PairRecord& b) {
-    return std::tie(a.id_lower, a.id_upper) < std::tie(b.id_lower, b.id_upper);
-  });
-  std::vector<WallRecord>& walls = contacts.walls;
-  walls.clear();
-  for (int r = 0; r < n_ranks; ++r) {
-    walls.insert(walls.end(), walls_arrived[r].begin(), walls_arrived[r].end());
-  }
-  std::sort(walls.begin(), walls.end(), [](const WallRecord& a, const WallRecord& b) {
-    return std::tie(a.wall, a.id) < std::tie(b.wall, b.id);
-  });
+  collect_sorted(
+      pairs_arrived, [](const PairRecord& p) { return std::pair(p.id_lower, p.id_upper); }, contacts.pairs);
+  collect_sorted(
+      walls_arrived, [](const WallRecord& w) { return std::pair(w.wall, w.id); }, contacts.walls);
   contacts.bodies.resize(owned.size());
   for (Index i = 0; i < owned.size(); ++i) {
     contacts.bodies[i] = ContactState::Body{owned.id[i], owned.force[i], owned.torque[i]};
@@ -129,6 +131,7 @@ ParticleStore exchange_ghosts(const Communicator& comm, const Decomposition& dec
     decomposition.ghost_ranks(owned.position[i], halo, ranks);
     for (const int r : ranks) mail[r].push_back(particle_record(owned, i));
   }
+  // A particle not yet migrated may name this rank among its ghost ranks: it is owned here, not a ghost.
   mail[comm.rank()].clear();
   const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(mail);
   ParticleStore ghosts;

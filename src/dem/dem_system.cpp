@@ -44,7 +44,13 @@ int team_size() {
 }  // namespace
 
 DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls)
-    : params_(params), particles_(std::move(particles)), walls_(std::move(walls)) {
+    : DemSystem(params, std::move(particles), std::move(walls), {}) {}
+
+DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls,
+                     std::vector<std::uint8_t> ghost)
+    : params_(params), particles_(std::move(particles)), walls_(std::move(walls)), ghost_(std::move(ghost)) {
+  PDAMP_REQUIRE(ghost_.empty() || ghost_.size() == particles_.size(), "{} ghost flags for {} particles",
+                ghost_.size(), particles_.size());
   PDAMP_REQUIRE(params_.dt > 0.0, "time step {} must be > 0", params_.dt);
   PDAMP_REQUIRE(params_.skin > 0.0, "neighbour skin {} must be > 0", params_.skin);
   PDAMP_REQUIRE(params_.n_threads >= 1, "thread count {} must be >= 1", params_.n_threads);
@@ -255,6 +261,7 @@ void DemSystem::set_wall_motion(std::size_t w, WallMotion motion) {
 }
 
 void DemSystem::add_particles(const std::vector<ParticleInit>& particles) {
+  PDAMP_REQUIRE(ghost_.empty(), "add_particles: not on an engine with ghosts");
   const double energy_before = energy().current_total();
   const std::size_t n_before = particles_.size();
   PDAMP_REQUIRE(n_before + particles.size() < (1u << 31) / 3, "{} particles: one engine holds fewer than {}",
@@ -269,6 +276,7 @@ void DemSystem::add_particles(const std::vector<ParticleInit>& particles) {
 }
 
 void DemSystem::remove_particles(const std::vector<std::uint64_t>& ids) {
+  PDAMP_REQUIRE(ghost_.empty(), "remove_particles: not on an engine with ghosts");
   const double energy_before = energy().current_total();
   const Index n_before = particles_.size();
   std::vector<std::uint8_t> gone(n_before, 0);
@@ -342,6 +350,11 @@ void DemSystem::rebuild_neighbour_list() {
   // Reorder the particles (and their wall contacts) into slabs.
   const SpatialOrder sorted = spatial_order(particles_.position, particles_.radius, margin);
   particles_.permute(sorted.order);
+  if (!ghost_.empty()) {
+    std::vector<std::uint8_t> flags(n);
+    for (Index k = 0; k < n; ++k) flags[k] = ghost_[sorted.order[k]];
+    ghost_.swap(flags);
+  }
   slab_offsets_ = sorted.slab_offsets;
   const std::size_t n_walls = walls_.size();
   if (n_walls > 0) {
@@ -369,6 +382,7 @@ void DemSystem::rebuild_neighbour_list() {
   const PairList& old_pairs = spare_pairs_;
   const PairHistoryColumns& old_history = spare_history_;
   build_pair_list(particles_.position, particles_.radius, margin, params_.n_threads, pairs_);
+  if (!ghost_.empty()) drop_pairs_evaluated_elsewhere();
   position_at_build_ = particles_.position;
   ++n_list_builds_;
 
@@ -459,6 +473,7 @@ void DemSystem::rebuild_neighbour_list() {
     wall_point_at_build_[k] = point;
     for (std::size_t s = 0; s < slabs; ++s) {
       for (Index i = slab_offsets_[s]; i < slab_offsets_[s + 1]; ++i) {
+        if (!ghost_.empty() && ghost_[i]) continue;  // its owner evaluates its wall contacts
         if (dot(particles_.position[i] - point, normal) - particles_.radius[i] <= margin)
           wall_list_.push_back(i);
       }
@@ -466,6 +481,25 @@ void DemSystem::rebuild_neighbour_list() {
     }
   }
   estimate_slab_work();
+}
+
+void DemSystem::drop_pairs_evaluated_elsewhere() {
+  const auto& id = particles_.id;
+  std::uint32_t kept = 0;
+  for (Index a = 0; a < pairs_.n_rows(); ++a) {
+    const std::uint32_t begin = pairs_.offsets[a], end = pairs_.offsets[a + 1];
+    pairs_.offsets[a] = kept;
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const Index b = pairs_.partners[k];
+      const bool keep =
+          ghost_[a] == 0 && ghost_[b] == 0
+              ? true
+              : (ghost_[a] != 0 && ghost_[b] != 0 ? false : id[ghost_[a] ? b : a] < id[ghost_[a] ? a : b]);
+      if (keep) pairs_.partners[kept++] = b;
+    }
+  }
+  pairs_.offsets[pairs_.n_rows()] = kept;
+  pairs_.partners.resize(kept);
 }
 
 template <bool kAdhesion, bool kRolling, bool kLedger>
@@ -767,6 +801,11 @@ void DemSystem::step() {
 }
 
 void DemSystem::begin_step() {
+  drift();
+  evaluate_forces();
+}
+
+void DemSystem::drift() {
   const double dt = params_.dt;
   const double half = 0.5 * dt;
   const Vec3 g = params_.gravity;
@@ -790,8 +829,13 @@ void DemSystem::begin_step() {
   }
   time_ += dt;
   ++step_count_;
-  if (stale != 0 || walls_moved_half_skin()) rebuild_neighbour_list();
-  (this->*compute_)(dt);
+  stale_ = stale != 0;
+}
+
+void DemSystem::evaluate_forces() {
+  if (list_is_stale()) rebuild_neighbour_list();
+  stale_ = false;
+  (this->*compute_)(params_.dt);
 }
 
 void DemSystem::finish_step() {
@@ -843,8 +887,9 @@ EnergyLedger DemSystem::energy() const {
   const Index n = p.size();
   const std::size_t n_walls = walls_.size();
   const bool rolling = params_.law.has_rolling();
+  const bool ghosts = !ghost_.empty();
   for (Index i = 0; i < n; ++i) {
-    if (p.kinematic[i]) continue;  // driven particles are boundaries, like walls
+    if (p.kinematic[i] || (ghosts && ghost_[i])) continue;  // driven particles are boundaries, like walls
     ledger.kinetic_translational += 0.5 * p.mass[i] * norm2(p.velocity[i]);
     ledger.kinetic_rotational +=
         0.5 * 0.4 * p.mass[i] * p.radius[i] * p.radius[i] * norm2(p.angular_velocity[i]);
@@ -865,6 +910,7 @@ EnergyLedger DemSystem::energy() const {
       add(contact_energy(gap, p.radius[i] * p.radius[j] / touch, params_.law,
                          pair_history_.get(pair_eval_[k]), rolling ? &roll : nullptr));
     }
+    if (ghosts && ghost_[i]) continue;  // its pairs here are this rank's; its walls its owner's
     for (std::size_t k = 0; k < n_walls; ++k) {
       const std::size_t slot = k * n + i;
       const double gap = dot(p.position[i] - walls_[k].point_at(time_), walls_[k].normal) - p.radius[i];

@@ -70,6 +70,13 @@ struct ContactState {
 class DemSystem {
  public:
   DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls);
+  /// An engine of one rank of a decomposed powder (docs/scaling.md): `ghost[i]` marks particle i as a copy of
+  /// a particle another rank owns. A ghost is integrated like any particle (its owner's force is put in with
+  /// set_force before finish_step), touches no plane wall and counts in no state energy; of its pairs only
+  /// those with an owned particle of lower id are evaluated here (the others on the rank owning the lower
+  /// id).
+  DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls,
+            std::vector<std::uint8_t> ghost);
 
   /// One velocity-Verlet step: half kick, drift, forces at x_{n+1} with half-step velocities, half kick.
   void step();
@@ -82,6 +89,19 @@ class DemSystem {
   /// so a caller that iterates on its boundary keeps them and re-evaluates only its own forces.
   void begin_step();
   void finish_step();
+  /// begin_step() in its two parts, for a decomposed powder that must agree on a list rebuild across ranks
+  /// between them: drift() is the half kick and the drift; list_is_stale() says whether evaluate_forces(),
+  /// the forces at x_{n+1}, will rebuild the neighbour list first.
+  void drift();
+  bool list_is_stale() const { return stale_ || walls_moved_half_skin(); }
+  void evaluate_forces();
+  /// Replaces particle i's force and torque (a ghost's, by its owner's, before finish_step).
+  void set_force(Index i, const Vec3& force, const Vec3& torque) {
+    particles_.force[i] = force;
+    particles_.torque[i] = torque;
+  }
+  /// Which particles are ghosts (empty for an engine without).
+  const std::vector<std::uint8_t>& ghost_flags() const { return ghost_; }
   /// Adds force and torque to particle i's totals (after begin_step, or after construction for the initial
   /// accelerations).
   void add_force(Index i, const Vec3& force, const Vec3& torque) {
@@ -228,6 +248,9 @@ class DemSystem {
   std::pair<Index, Index> particle_block(int t, int n_threads) const;
   /// Whether a wall has moved more than skin/2 along its normal since the last list build.
   bool walls_moved_half_skin() const;
+  /// Drops from the list just built the pairs of two ghosts and those of a ghost whose owned partner has the
+  /// higher id: another rank evaluates them.
+  void drop_pairs_evaluated_elsewhere();
 
   DemParams params_;
   ParticleStore particles_;
@@ -237,6 +260,8 @@ class DemSystem {
   void (DemSystem::*compute_initial_)(double) = nullptr;  ///< without (initial accelerations)
 
   bool has_kinematic_ = false;
+  std::vector<std::uint8_t> ghost_;  ///< per particle, permuted with them; empty without ghosts
+  bool stale_ = false;               ///< set by drift(), cleared by evaluate_forces()
   bool use_batch_kernel_ = true;
   double time_ = 0.0;
   std::int64_t step_count_ = 0;

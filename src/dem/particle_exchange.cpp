@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <unordered_map>
-#include <unordered_set>
 #include <utility>
 
 #include "core/error.hpp"
@@ -42,49 +41,28 @@ void append_particle(ParticleStore& p, const ParticleRecord& r) {
 }
 
 void migrate(const Communicator& comm, const Decomposition& decomposition, ParticleStore& owned,
-             const ParticleStore& ghosts, ContactState& contacts) {
+             ContactState& contacts) {
   const int n_ranks = comm.size(), self = comm.rank();
   PDAMP_REQUIRE(decomposition.n_ranks() == n_ranks, "migrate: a decomposition of {} ranks on {} ranks",
                 decomposition.n_ranks(), n_ranks);
 
-  // Where every particle known here goes: the owned ones and the ghosts (a pair's other particle).
-  std::unordered_set<std::uint64_t> owned_now;
+  // Where every owned particle goes.
   std::unordered_map<std::uint64_t, int> destination;
-  owned_now.reserve(owned.size());
-  destination.reserve(owned.size() + ghosts.size());
-  for (Index i = 0; i < owned.size(); ++i) {
-    owned_now.insert(owned.id[i]);
-    destination[owned.id[i]] = decomposition.owner(owned.position[i]);
-  }
-  for (Index i = 0; i < ghosts.size(); ++i)
-    destination.emplace(ghosts.id[i], decomposition.owner(ghosts.position[i]));
+  destination.reserve(owned.size());
+  for (Index i = 0; i < owned.size(); ++i) destination[owned.id[i]] = decomposition.owner(owned.position[i]);
+  auto destination_of = [&](std::uint64_t id, const char* what) {
+    const auto it = destination.find(id);
+    PDAMP_REQUIRE(it != destination.end(),
+                  "migrate: rank {} holds the history of {} but does not own particle {}", self, what, id);
+    return it->second;
+  };
 
   std::vector<std::vector<PairRecord>> pair_mail(n_ranks);
-  for (const PairRecord& pair : contacts.pairs) {
-    const bool lower_here = owned_now.count(pair.id_lower) != 0;
-    PDAMP_REQUIRE(lower_here || owned_now.count(pair.id_upper) != 0,
-                  "migrate: rank {} holds the history of pair ({}, {}) but owns neither particle", self,
-                  pair.id_lower, pair.id_upper);
-    if (!lower_here) continue;  // the lower id's owner sends it
-    const auto upper = destination.find(pair.id_upper);
-    PDAMP_REQUIRE(
-        upper != destination.end(),
-        "migrate: particle {} of pair ({}, {}) is neither owned nor a ghost on rank {}: the halo is "
-        "thinner than the contact",
-        pair.id_upper, pair.id_lower, pair.id_upper, self);
-    const int to_lower = destination.at(pair.id_lower), to_upper = upper->second;
-    pair_mail[to_lower].push_back(pair);
-    if (to_upper != to_lower) pair_mail[to_upper].push_back(pair);
-  }
-
+  for (const PairRecord& pair : contacts.pairs)
+    pair_mail[destination_of(pair.id_lower, "a pair")].push_back(pair);
   std::vector<std::vector<WallRecord>> wall_mail(n_ranks);
-  for (const WallRecord& wall : contacts.walls) {
-    PDAMP_REQUIRE(
-        owned_now.count(wall.id) != 0,
-        "migrate: rank {} holds the history of particle {} with wall {} but does not own the particle", self,
-        wall.id, wall.wall);
-    wall_mail[destination.at(wall.id)].push_back(wall);
-  }
+  for (const WallRecord& wall : contacts.walls)
+    wall_mail[destination_of(wall.id, "a wall contact")].push_back(wall);
 
   std::vector<std::vector<ParticleRecord>> particle_mail(n_ranks);
   std::vector<Index> kept;
@@ -120,25 +98,32 @@ void migrate(const Communicator& comm, const Decomposition& decomposition, Parti
   }
 }
 
-ParticleStore exchange_ghosts(const Communicator& comm, const Decomposition& decomposition,
-                              const ParticleStore& owned, double halo) {
+GhostLayer exchange_ghosts(const Communicator& comm, const Decomposition& decomposition,
+                           const ParticleStore& owned, double halo) {
   const int n_ranks = comm.size();
   PDAMP_REQUIRE(decomposition.n_ranks() == n_ranks,
                 "exchange_ghosts: a decomposition of {} ranks on {} ranks", decomposition.n_ranks(), n_ranks);
+  GhostLayer layer;
+  layer.sent.assign(n_ranks, {});
   std::vector<std::vector<ParticleRecord>> mail(n_ranks);
   std::vector<int> ranks;
   for (Index i = 0; i < owned.size(); ++i) {
     decomposition.ghost_ranks(owned.position[i], halo, ranks);
-    for (const int r : ranks) mail[r].push_back(particle_record(owned, i));
+    for (const int r : ranks) {
+      // A particle not yet migrated may name this rank among its ghost ranks: it is owned here, not a ghost.
+      if (r == comm.rank()) continue;
+      mail[r].push_back(particle_record(owned, i));
+      layer.sent[r].push_back(i);
+    }
   }
-  // A particle not yet migrated may name this rank among its ghost ranks: it is owned here, not a ghost.
-  mail[comm.rank()].clear();
   const std::vector<std::vector<ParticleRecord>> arrived = comm.exchange_records(mail);
-  ParticleStore ghosts;
   for (int r = 0; r < n_ranks; ++r) {
-    for (const ParticleRecord& record : arrived[r]) append_particle(ghosts, record);
+    for (const ParticleRecord& record : arrived[r]) {
+      append_particle(layer.particles, record);
+      layer.owner.push_back(r);
+    }
   }
-  return ghosts;
+  return layer;
 }
 
 CountBelow counting_over_ranks(const Communicator& comm, const std::vector<Vec3>& positions) {

@@ -120,19 +120,18 @@ TEST(ParticleExchange, OneRankKeepsEveryParticleAndPairAndHasNoGhosts) {
   pairs[1].id_lower = 1001, pairs[1].id_upper = 1002;
   const ParticleStore before = owned;
   const Decomposition one;
-  const ParticleStore ghosts = exchange_ghosts(serial, one, owned, 1e-3);
-  EXPECT_EQ(ghosts.size(), 0u);
-  migrate(serial, one, owned, ghosts, contacts);
+  EXPECT_EQ(exchange_ghosts(serial, one, owned, 1e-3).particles.size(), 0u);
+  migrate(serial, one, owned, contacts);
   EXPECT_EQ(owned.id, before.id);
   EXPECT_EQ(owned.mass, before.mass);
   ASSERT_EQ(pairs.size(), 2u);
   EXPECT_EQ(pairs[0].id_lower, 1001u);  // sorted
   EXPECT_EQ(pairs[1].history.gap, -1e-6);
   EXPECT_EQ(contacts.bodies.size(), owned.size());
-  // A record with neither particle here is a broken invariant, named.
+  // A record whose lower id is not owned here is a broken invariant, named.
   pairs.emplace_back();
   pairs.back().id_lower = 1, pairs.back().id_upper = 2;
-  EXPECT_THROW(migrate(serial, one, owned, ghosts, contacts), Error);
+  EXPECT_THROW(migrate(serial, one, owned, contacts), Error);
 }
 
 }  // namespace

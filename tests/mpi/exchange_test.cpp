@@ -152,7 +152,7 @@ struct DealtPowder {
   DealtPowder(unsigned seed, Decomposition::Layout layout)
       : comm(world()), all(whole_powder(seed)), halo(halo_of(all)), owned(scattered_share(all, comm)) {
     decomposition = balanced(layout, comm, owned);
-    migrate(comm, decomposition, owned, ParticleStore{}, contacts);
+    migrate(comm, decomposition, owned, contacts);
   }
 };
 
@@ -170,7 +170,7 @@ class Exchange : public ::testing::TestWithParam<Decomposition::Layout> {};
 TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
   DealtPowder powder(21u, GetParam());
   const auto& [comm, all, halo, owned, d, contacts] = powder;
-  const ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
+  const ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo).particles;
   expect_owned_and_ghosts_match_brute_force(comm, d, all, owned, ghosts, halo);
   // Balanced: every rank within one particle per cut of an equal share.
   EXPECT_NEAR(static_cast<double>(owned.size()), 3000.0 / comm.size(), comm.size());
@@ -179,13 +179,13 @@ TEST_P(Exchange, MigrationAndGhostsMatchBruteForce) {
   }
 }
 
-TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
+TEST_P(Exchange, PairHistoriesFollowTheirLowerIdAcrossBordersNoneLostOrDoubled) {
   DealtPowder powder(22u, GetParam());
   auto& [comm, all, halo, owned, d, contacts] = powder;
-  ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo);
+  ParticleStore ghosts = exchange_ghosts(comm, d, owned, halo).particles;
 
-  // The active pairs: those within reach now. This rank holds each one with a particle it owns, and the wall
-  // histories of its particles near two of the side walls.
+  // The active pairs: those within reach now. This rank holds each one whose lower id it owns (it evaluates
+  // them), and the wall histories of its particles near two of the side walls.
   const PairList list = build_pair_list_brute_force(all.position, all.radius, kMargin);
   std::vector<std::pair<Index, Index>> within_reach;
   for (Index i = 0; i < list.n_rows(); ++i) {
@@ -196,7 +196,7 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
   {
     const auto owned_at = index_by_id(owned);
     for (const auto& [i, j] : within_reach) {
-      if (owned_at.count(all.id[i]) || owned_at.count(all.id[j]))
+      if (owned_at.count(std::min(all.id[i], all.id[j])))
         contacts.pairs.push_back(record_for(all.id[i], all.id[j]));
     }
     for (Index i = 0; i < owned.size(); ++i) {
@@ -206,7 +206,7 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
   }
 
   // Everything moves up to 1.5 mm along the long axis (more than the halo: many cross a border), and the
-  // ghosts' positions follow, as the exchange of every step would make them.
+  // ghosts' positions follow, as the ghosts' motion in every step would make them.
   std::mt19937_64 rng(5u);
   std::uniform_real_distribution<double> shift(-1.5e-3, 1.5e-3);
   std::map<std::uint64_t, Vec3> moved;
@@ -223,15 +223,21 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
     EXPECT_GT(n_crossing, 50);
   }
 
-  migrate(comm, d, owned, ghosts, contacts);
-  ghosts = exchange_ghosts(comm, d, owned, halo);
+  migrate(comm, d, owned, contacts);
+  ghosts = exchange_ghosts(comm, d, owned, halo).particles;
   expect_owned_and_ghosts_match_brute_force(comm, d, all, owned, ghosts, halo);
 
-  // Exactly the pairs with a particle now owned here, each once, each with its own history to the bit.
-  const auto owned_at = index_by_id(owned);
+  // Exactly the pairs whose lower id is now owned here, each once, each with its own history to the bit; and
+  // the other particle of each one still within the halo here too (owned or a ghost), so that this rank can
+  // evaluate it (in a run no pair moves apart further than the halo between two exchanges; here some do).
+  const auto owned_at = index_by_id(owned), ghost_at = index_by_id(ghosts);
   std::set<std::pair<std::uint64_t, std::uint64_t>> expected;
   for (const auto& [i, j] : within_reach) {
-    if (owned_at.count(all.id[i]) || owned_at.count(all.id[j])) {
+    const std::uint64_t upper = std::max(all.id[i], all.id[j]);
+    if (owned_at.count(std::min(all.id[i], all.id[j]))) {
+      if (norm(all.position[i] - all.position[j]) <= halo) {
+        EXPECT_TRUE(owned_at.count(upper) || ghost_at.count(upper));
+      }
       expected.emplace(std::min(all.id[i], all.id[j]), std::max(all.id[i], all.id[j]));
     }
   }
@@ -247,12 +253,9 @@ TEST_P(Exchange, PairHistoriesFollowTheirPairsAcrossBordersNoneLostOrDoubled) {
     EXPECT_EQ(p.rolling.angle.y, want.rolling.angle.y);
     ++e;
   }
-  // Summed over the ranks: a pair counted once per rank owning one of its particles.
-  std::int64_t n_expected_copies = 0;
-  for (const auto& [i, j] : within_reach) {
-    n_expected_copies += d.owner(all.position[i]) == d.owner(all.position[j]) ? 1 : 2;
-  }
-  EXPECT_EQ(comm.sum(static_cast<std::int64_t>(contacts.pairs.size())), n_expected_copies);
+  // Summed over the ranks: every pair once.
+  EXPECT_EQ(comm.sum(static_cast<std::int64_t>(contacts.pairs.size())),
+            static_cast<std::int64_t>(within_reach.size()));
 
   // The wall histories went with their particles: exactly those of the particles owned here, once each.
   std::set<std::pair<std::uint32_t, std::uint64_t>> expected_walls;
@@ -283,16 +286,16 @@ TEST_P(Exchange, RebalancingAfterADriftRestoresEqualShares) {
   // The powder slumps: z shrinks to 60 % toward the floor, and the shares drift apart.
   for (Index i = 0; i < owned.size(); ++i) owned.position[i].z *= 0.6;
   for (Index i = 0; i < all.size(); ++i) all.position[i].z *= 0.6;
-  migrate(comm, d, owned, ParticleStore{}, contacts);
+  migrate(comm, d, owned, contacts);
   const double drifted = load_imbalance(comm.all_gather(static_cast<std::int64_t>(owned.size())));
   if (comm.size() > 1) {
     EXPECT_GT(drifted, 0.3);
   }
   const Decomposition rebalanced = balanced(GetParam(), comm, owned);
-  migrate(comm, rebalanced, owned, ParticleStore{}, contacts);
+  migrate(comm, rebalanced, owned, contacts);
   const double now = load_imbalance(comm.all_gather(static_cast<std::int64_t>(owned.size())));
   EXPECT_LE(now, comm.size() * comm.size() / 3000.0);
-  const ParticleStore ghosts = exchange_ghosts(comm, rebalanced, owned, halo);
+  const ParticleStore ghosts = exchange_ghosts(comm, rebalanced, owned, halo).particles;
   expect_owned_and_ghosts_match_brute_force(comm, rebalanced, all, owned, ghosts, halo);
 }
 

@@ -1,0 +1,200 @@
+#include "dem/distributed_system.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <unordered_map>
+
+#include "core/error.hpp"
+
+namespace pdamp::dem {
+namespace {
+
+struct ForceRecord {
+  Vec3 force, torque;
+};
+
+/// The particles' bounding box over all ranks, a little enlarged so that the largest coordinate lies inside.
+Box global_bounds(const Communicator& comm, const std::vector<Vec3>& positions) {
+  double lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::numeric_limits<double>::infinity(), hi[a] = -lo[a];
+    for (const Vec3& x : positions) {
+      const double c = a == 0 ? x.x : (a == 1 ? x.y : x.z);
+      lo[a] = std::min(lo[a], c), hi[a] = std::max(hi[a], c);
+    }
+    lo[a] = -comm.max(-lo[a]), hi[a] = comm.max(hi[a]);
+    const double pad = 1e-9 * std::max(hi[a] - lo[a], 1.0);
+    lo[a] -= pad, hi[a] += pad;
+  }
+  return Box{Vec3{lo[0], lo[1], lo[2]}, Vec3{hi[0], hi[1], hi[2]}};
+}
+
+Decomposition balanced(const Communicator& comm, const DecompositionParams& p, const Box& bounds,
+                       const std::vector<Vec3>& positions) {
+  const CountBelow count = counting_over_ranks(comm, positions);
+  return p.layout == Decomposition::Layout::kSlabs
+             ? Decomposition::balanced_slabs(bounds, p.axis, comm.size(), count)
+             : Decomposition::balanced_bisection(bounds, comm.size(), count);
+}
+
+}  // namespace
+
+DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params,
+                               const ParticleStore& particles, std::vector<PlaneWall> walls,
+                               const DecompositionParams& decomposition)
+    : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
+  for (const PlaneWall& wall : walls_) {
+    PDAMP_REQUIRE(wall.motion.kind == WallMotion::Kind::fixed,
+                  "a decomposed powder takes fixed walls only; wall '{}' moves", wall.name);
+  }
+  double r_max = 0.0;
+  for (const double r : particles.radius) r_max = std::max(r_max, r);
+  r_max = comm_.max(r_max);
+  halo_ = 2.0 * r_max + params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
+  bounds_ = global_bounds(comm_, particles.position);
+  decomposition_ = balanced(comm_, decomposition_params_, bounds_, particles.position);
+  redistribute(particles, ContactState{});
+  // The initial forces: the engine's own are this rank's pairs and walls; the rest comes from the others.
+  exchange_forces();
+  initial_total_ = comm_.sum(engine_->energy().initial_total);
+}
+
+void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
+  const bool restore = engine_ != nullptr;
+  migrate(comm_, decomposition_, owned, contacts);
+  if (comm_.size() > 1 && load_imbalance(comm_.all_gather(static_cast<std::int64_t>(owned.size()))) >
+                              decomposition_params_.rebalance_imbalance) {
+    bounds_ = global_bounds(comm_, owned.position);
+    decomposition_ = balanced(comm_, decomposition_params_, bounds_, owned.position);
+    migrate(comm_, decomposition_, owned, contacts);
+    ++n_rebalances_;
+  }
+  const GhostLayer layer = exchange_ghosts(comm_, decomposition_, owned, halo_);
+
+  ParticleStore local = owned;
+  std::vector<std::uint8_t> ghost(owned.size(), 0);
+  for (Index k = 0; k < layer.particles.size(); ++k) {
+    append_particle(local, particle_record(layer.particles, k));
+    ghost.push_back(1);
+    contacts.bodies.push_back(
+        ContactState::Body{layer.particles.id[k], layer.particles.force[k], layer.particles.torque[k]});
+  }
+  engine_ = std::make_unique<DemSystem>(params_, std::move(local), walls_, std::move(ghost));
+  if (restore) engine_->restore_contact_state(contacts);
+
+  std::unordered_map<std::uint64_t, Index> index;
+  const ParticleStore& p = engine_->particles();
+  index.reserve(p.size());
+  for (Index i = 0; i < p.size(); ++i) index.emplace(p.id[i], i);
+  n_owned_ = owned.size();
+  ghost_index_.resize(layer.particles.size());
+  for (Index k = 0; k < layer.particles.size(); ++k) ghost_index_[k] = index.at(layer.particles.id[k]);
+  ghost_owner_ = layer.owner;
+  sent_index_.assign(comm_.size(), {});
+  for (int r = 0; r < comm_.size(); ++r) {
+    for (const Index i : layer.sent[r]) sent_index_[r].push_back(index.at(owned.id[i]));
+  }
+  ++n_redistributions_;
+}
+
+void DistributedDem::step() {
+  engine_->drift();
+  if (comm_.any(engine_->list_is_stale())) {
+    const EnergyLedger done = engine_->energy();
+    carried_.wall_work += done.wall_work;
+    carried_.dissipated_normal += done.dissipated_normal;
+    carried_.dissipated_friction += done.dissipated_friction;
+    carried_.dissipated_rolling += done.dissipated_rolling;
+    carried_.dissipated_adhesion += done.dissipated_adhesion;
+    ParticleStore owned;
+    const ParticleStore& p = engine_->particles();
+    const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
+    for (Index i = 0; i < p.size(); ++i) {
+      if (ghost.empty() || ghost[i] == 0) append_particle(owned, particle_record(p, i));
+    }
+    redistribute(std::move(owned), engine_->contact_state());
+  }
+  engine_->evaluate_forces();
+  exchange_forces();
+  engine_->finish_step();
+}
+
+void DistributedDem::exchange_forces() {
+  if (comm_.is_serial()) return;
+  const int n_ranks = comm_.size();
+  const ParticleStore& p = engine_->particles();
+  // Back: each ghost's force from this rank's pairs, to its owner, in the order the owner sent it.
+  std::vector<std::vector<ForceRecord>> back(n_ranks);
+  for (std::size_t k = 0; k < ghost_index_.size(); ++k) {
+    back[ghost_owner_[k]].push_back(ForceRecord{p.force[ghost_index_[k]], p.torque[ghost_index_[k]]});
+  }
+  const std::vector<std::vector<ForceRecord>> partial = comm_.exchange_records(back);
+  for (int r = 0; r < n_ranks; ++r) {
+    PDAMP_REQUIRE(partial[r].size() == sent_index_[r].size(),
+                  "rank {}: {} ghost forces from rank {}, {} sent", comm_.rank(), partial[r].size(), r,
+                  sent_index_[r].size());
+    for (std::size_t k = 0; k < partial[r].size(); ++k) {
+      engine_->add_force(sent_index_[r][k], partial[r][k].force, partial[r][k].torque);
+    }
+  }
+  // Out: the owners' totals to their ghosts.
+  std::vector<std::vector<ForceRecord>> out(n_ranks);
+  for (int r = 0; r < n_ranks; ++r) {
+    for (const Index i : sent_index_[r]) out[r].push_back(ForceRecord{p.force[i], p.torque[i]});
+  }
+  const std::vector<std::vector<ForceRecord>> total = comm_.exchange_records(out);
+  std::vector<std::size_t> next(n_ranks, 0);
+  for (std::size_t k = 0; k < ghost_index_.size(); ++k) {
+    const ForceRecord& f = total[ghost_owner_[k]][next[ghost_owner_[k]]++];
+    engine_->set_force(ghost_index_[k], f.force, f.torque);
+  }
+}
+
+EnergyLedger DistributedDem::energy() const {
+  const EnergyLedger e = engine_->energy();
+  std::vector<double> v{e.kinetic_translational,
+                        e.kinetic_rotational,
+                        e.gravitational,
+                        e.normal_spring,
+                        e.tangential_spring,
+                        e.rolling_spring,
+                        e.adhesion,
+                        e.wall_work + carried_.wall_work,
+                        e.dissipated_normal + carried_.dissipated_normal,
+                        e.dissipated_friction + carried_.dissipated_friction,
+                        e.dissipated_rolling + carried_.dissipated_rolling,
+                        e.dissipated_adhesion + carried_.dissipated_adhesion};
+  comm_.sum_in_place(v);
+  EnergyLedger sum;
+  sum.kinetic_translational = v[0], sum.kinetic_rotational = v[1], sum.gravitational = v[2];
+  sum.normal_spring = v[3], sum.tangential_spring = v[4], sum.rolling_spring = v[5], sum.adhesion = v[6];
+  sum.wall_work = v[7], sum.dissipated_normal = v[8], sum.dissipated_friction = v[9];
+  sum.dissipated_rolling = v[10], sum.dissipated_adhesion = v[11];
+  sum.initial_total = initial_total_;
+  return sum;
+}
+
+Vec3 DistributedDem::wall_force(std::size_t w) const {
+  const Vec3 f = engine_->wall_force(w);
+  std::vector<double> v{f.x, f.y, f.z};
+  comm_.sum_in_place(v);
+  return Vec3{v[0], v[1], v[2]};
+}
+
+std::vector<ParticleRecord> DistributedDem::gather_all() const {
+  const ParticleStore& p = engine_->particles();
+  const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
+  std::vector<ParticleRecord> mine;
+  for (Index i = 0; i < p.size(); ++i) {
+    if (ghost.empty() || ghost[i] == 0) mine.push_back(particle_record(p, i));
+  }
+  const std::vector<std::vector<ParticleRecord>> all =
+      comm_.exchange_records(std::vector<std::vector<ParticleRecord>>(comm_.size(), mine));
+  std::vector<ParticleRecord> records;
+  for (const auto& from_rank : all) records.insert(records.end(), from_rank.begin(), from_rank.end());
+  std::sort(records.begin(), records.end(),
+            [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
+  return records;
+}
+
+}  // namespace pdamp::dem

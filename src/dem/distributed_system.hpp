@@ -1,0 +1,77 @@
+#pragma once
+// The powder on several MPI ranks (docs/scaling.md): each rank steps a DemSystem over the particles it owns
+// and the ghosts within the halo of its box.
+//
+// A step: the half kick and drift on every rank (ghosts included: they move exactly as their owners, since
+// they start each step with the same position, velocity and force); if any rank's neighbour list is stale,
+// every rank migrates, re-balances if needed, exchanges the ghosts and rebuilds its engine; the forces (each
+// pair on the rank owning its lower id); the ghosts' forces sent back and added to their owners' in rank
+// order; the owners' totals sent to the ghosts; the second half kick. Two messages per neighbouring rank per
+// step.
+#include <memory>
+#include <vector>
+
+#include "core/communicator.hpp"
+#include "dem/decomposition.hpp"
+#include "dem/dem_system.hpp"
+#include "dem/particle_exchange.hpp"
+
+namespace pdamp::dem {
+
+struct DecompositionParams {
+  Decomposition::Layout layout = Decomposition::Layout::kSlabs;
+  int axis = 2;  ///< the slabs' axis
+  /// A list rebuild re-balances when the largest share exceeds the mean by more than this fraction.
+  double rebalance_imbalance = 0.1;
+};
+
+class DistributedDem {
+ public:
+  /// `particles` is this rank's part of the powder, split in any way (each particle on exactly one rank). The
+  /// walls must not move (a moving wall's list after a rebuild is not there yet).
+  DistributedDem(const Communicator& comm, const DemParams& params, const ParticleStore& particles,
+                 std::vector<PlaneWall> walls, const DecompositionParams& decomposition = {});
+
+  void step();
+
+  /// The powder's energy ledger summed over the ranks (the same on every rank).
+  EnergyLedger energy() const;
+  /// Every particle of the powder, sorted by id, on every rank (tests and small cases: O(N) per rank).
+  std::vector<ParticleRecord> gather_all() const;
+  /// The force the particles exert on plane wall w, summed over the ranks [N].
+  Vec3 wall_force(std::size_t w) const;
+
+  double time() const { return engine_->time(); }
+  const Decomposition& decomposition() const { return decomposition_; }
+  std::size_t n_owned() const { return n_owned_; }
+  std::size_t n_ghosts() const { return ghost_index_.size(); }
+  /// Rebuilds of the decomposition (migration, ghosts, engine) since the start, the first included.
+  std::int64_t n_redistributions() const { return n_redistributions_; }
+  std::int64_t n_rebalances() const { return n_rebalances_; }
+  const DemSystem& engine() const { return *engine_; }
+
+ private:
+  /// Migrates `owned` with `contacts`, re-balances if the shares drifted, exchanges the ghosts and builds the
+  /// engine on the result.
+  void redistribute(ParticleStore owned, ContactState contacts);
+  /// The ghosts' forces back to their owners, then the owners' totals out to the ghosts.
+  void exchange_forces();
+
+  Communicator comm_;
+  DemParams params_;
+  std::vector<PlaneWall> walls_;
+  DecompositionParams decomposition_params_;
+  double halo_ = 0.0;
+  Box bounds_;
+  Decomposition decomposition_;
+  std::unique_ptr<DemSystem> engine_;
+  std::size_t n_owned_ = 0;
+  std::vector<Index> ghost_index_;              ///< engine index of each ghost, in the layer's order
+  std::vector<int> ghost_owner_;                ///< the rank owning each ghost
+  std::vector<std::vector<Index>> sent_index_;  ///< per rank, the engine indices of the owned particles sent
+  EnergyLedger carried_;                        ///< accumulated terms of the engines replaced (this rank's)
+  double initial_total_ = 0.0;                  ///< the powder's initial energy, summed over the ranks
+  std::int64_t n_redistributions_ = 0, n_rebalances_ = 0;
+};
+
+}  // namespace pdamp::dem

@@ -202,6 +202,18 @@ void DemSystem::restore_contact_state(const ContactState& state) {
     return it->second;
   };
   const bool rolling = pair_history_.has_rolling();
+  // The constructor's evaluation of the initial forces left its own values in the histories of the contacts
+  // touching now. A contact the state does not hold starts as after a list build: no history, no wall
+  // contact, and a pair's stored gap one step back (the batch kernel's ledger reads it).
+  pair_history_.assign(pairs_.n_pairs(), rolling);
+  for (Index a = 0; a < n; ++a) {
+    for (std::uint32_t k = pairs_.offsets[a]; k < pairs_.offsets[a + 1]; ++k) {
+      pair_history_.gap[pair_eval_[k]] = gap_one_step_back(a, pairs_.partners[k]);
+    }
+  }
+  std::fill(wall_history_.begin(), wall_history_.end(), ContactHistory{});
+  std::fill(wall_active_.begin(), wall_active_.end(), 0);
+  std::fill(wall_rolling_.begin(), wall_rolling_.end(), RollingHistory{});
   for (const ContactState::Pair& saved : state.pairs) {
     Index a = find(saved.id_lower), b = find(saved.id_upper);
     const bool swapped = a > b;
@@ -401,8 +413,6 @@ void DemSystem::rebuild_neighbour_list() {
   slab_live_end_.resize(slabs);
   wall_damping_.resize(n);
   const auto& m = particles_.mass;
-  const auto& v = particles_.velocity;  // half-step velocities during a step
-  const double dt = params_.dt;
 #pragma omp parallel for schedule(static) num_threads(params_.n_threads)
   for (std::size_t s = 0; s < slabs; ++s) {
     const std::uint32_t first = pairs_.offsets[slab_offsets_[s]];
@@ -426,8 +436,7 @@ void DemSystem::rebuild_neighbour_list() {
         pair_owner_[e] = a;
         pair_partner_[e] = b;
         pair_damping_[e] = normal_damping(params_.law, m[a] * m[b] / (m[a] + m[b]));
-        // The gap at the previous step (x - dt v), which the SIMD kernel's ledger takes from the history.
-        pair_history_.gap[e] = norm(x[b] - x[a] - dt * (v[b] - v[a])) - (r[a] + r[b]);
+        pair_history_.gap[e] = gap_one_step_back(a, b);
       }
     }
   }

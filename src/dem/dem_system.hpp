@@ -248,6 +248,13 @@ class DemSystem {
   std::pair<Index, Index> particle_block(int t, int n_threads) const;
   /// Whether a wall has moved more than skin/2 along its normal since the last list build.
   bool walls_moved_half_skin() const;
+  /// The gap of pair (a, b) at the previous step, estimated as x - dt v (v the half-step velocities during a
+  /// step), which the SIMD kernel's ledger takes from the history of a pair new to the list.
+  double gap_one_step_back(Index a, Index b) const {
+    const auto& x = particles_.position;
+    const auto& v = particles_.velocity;
+    return norm(x[b] - x[a] - params_.dt * (v[b] - v[a])) - (particles_.radius[a] + particles_.radius[b]);
+  }
   /// Drops from the list just built the pairs of two ghosts and those of a ghost whose owned partner has the
   /// higher id: another rank evaluates them.
   void drop_pairs_evaluated_elsewhere();

@@ -1,0 +1,149 @@
+// The decomposed powder against the serial engine (docs/scaling.md): every rank also runs the whole powder
+// serially, and the particles' states and the energy ledger of the distributed run are compared with it.
+// Registered for 1, 2 and 3 ranks (tests/CMakeLists.txt).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "../dem/dem_fixtures.hpp"
+#include "core/communicator.hpp"
+#include "dem/distributed_system.hpp"
+
+namespace pdamp::dem {
+namespace {
+
+using testing::make_box;
+using testing::make_law;
+using testing::make_params;
+
+constexpr double kDt = 5e-7;
+const Vec3 kLo{0.0, 0.0, 0.0}, kHi{3e-3, 3e-3, 12e-3};
+
+/// 4,000 spheres of radius 0.10 to 0.14 mm on a 0.3 mm grid in a closed 3 x 3 x 12 mm box, thrown at up to
+/// 0.5 m/s under gravity: they collide within steps, and cross the ranks' borders within a few hundred.
+ParticleStore thrown_powder() {
+  std::mt19937_64 rng(31u);
+  std::uniform_real_distribution<double> radius(1.0e-4, 1.4e-4), speed(-0.5, 0.5), spin(-200.0, 200.0);
+  std::vector<ParticleInit> inits;
+  for (int k = 0; k < 40; ++k) {
+    for (int j = 0; j < 10; ++j) {
+      for (int i = 0; i < 10; ++i) {
+        ParticleInit p;
+        p.id = 5 + 3 * inits.size();
+        p.position = Vec3{1.5e-4 + 3e-4 * i, 1.5e-4 + 3e-4 * j, 1.5e-4 + 3e-4 * k};
+        p.velocity = Vec3{speed(rng), speed(rng), speed(rng)};
+        p.angular_velocity = Vec3{spin(rng), spin(rng), spin(rng)};
+        p.radius = radius(rng);
+        inits.push_back(p);
+      }
+    }
+  }
+  return testing::make_store(inits);
+}
+
+/// This rank's part of the powder: every particle with index % size == rank, regardless of position.
+ParticleStore share_of(const ParticleStore& all, const Communicator& comm) {
+  ParticleStore share;
+  for (Index i = 0; i < all.size(); ++i) {
+    if (static_cast<int>(i) % comm.size() == comm.rank()) append_particle(share, particle_record(all, i));
+  }
+  return share;
+}
+
+struct Comparison {
+  double position = 0.0, velocity = 0.0, angular_velocity = 0.0;  ///< largest differences
+  bool bitwise = true;
+};
+
+Comparison compare(const std::vector<ParticleRecord>& distributed, const DemSystem& serial) {
+  const ParticleStore& p = serial.particles();
+  std::map<std::uint64_t, Index> index;
+  for (Index i = 0; i < p.size(); ++i) index[p.id[i]] = i;
+  EXPECT_EQ(distributed.size(), static_cast<std::size_t>(p.size()));
+  Comparison c;
+  for (const ParticleRecord& r : distributed) {
+    const Index i = index.at(r.id);
+    c.position = std::max(c.position, norm(r.position - p.position[i]));
+    c.velocity = std::max(c.velocity, norm(r.velocity - p.velocity[i]));
+    c.angular_velocity = std::max(c.angular_velocity, norm(r.angular_velocity - p.angular_velocity[i]));
+    c.bitwise = c.bitwise && r.position.x == p.position[i].x && r.position.y == p.position[i].y &&
+                r.position.z == p.position[i].z && r.velocity.x == p.velocity[i].x &&
+                r.angular_velocity.z == p.angular_velocity[i].z;
+  }
+  return c;
+}
+
+class Distributed : public ::testing::TestWithParam<Decomposition::Layout> {};
+
+TEST_P(Distributed, PowderFollowsTheSerialRunAndItsLedger) {
+  const Communicator comm = MpiSession(nullptr, nullptr).world();
+  const DemParams params = make_params(make_law(0.5, 0.4), kDt, Vec3{0.0, 0.0, -9.81});
+  const ParticleStore all = thrown_powder();
+  DemSystem serial(params, all, make_box(kLo, kHi));
+  DecompositionParams layout;
+  layout.layout = GetParam();
+  DistributedDem distributed(comm, params, share_of(all, comm), make_box(kLo, kHi), layout);
+
+  constexpr int kSteps = 600;
+  for (int n = 0; n < kSteps; ++n) {
+    serial.step();
+    distributed.step();
+  }
+  const Comparison c = compare(distributed.gather_all(), serial);
+  const EnergyLedger e = distributed.energy(), s = serial.energy();
+  if (comm.rank() == 0) {
+    std::printf(
+        "%d ranks: largest differences to the serial run after %d steps: position %.3e m, velocity "
+        "%.3e m/s, angular velocity %.3e rad/s; %lld redistributions, %lld re-balances; friction "
+        "dissipated %.9e J (serial %.9e J), closure %.3e J (serial %.3e J)\n",
+        comm.size(), kSteps, c.position, c.velocity, c.angular_velocity,
+        static_cast<long long>(distributed.n_redistributions()),
+        static_cast<long long>(distributed.n_rebalances()), e.dissipated_friction, s.dissipated_friction,
+        e.closure(), s.closure());
+  }
+  // The motion was real: the powder dissipated, and the ranks rebuilt their shares several times.
+  ASSERT_GT(s.dissipated_friction, 0.0);
+  ASSERT_GT(s.dissipated_normal, 0.0);
+  EXPECT_GT(distributed.n_redistributions(), 3);
+  if (comm.size() == 1) {
+    // One rank is the serial engine with its lists rebuilt through the contact state: the same bits.
+    EXPECT_TRUE(c.bitwise);
+  }
+  // Many particles changed rank, with their contact histories.
+  if (comm.size() > 1) {
+    std::int64_t n_crossed = 0;
+    for (Index i = 0; i < all.size(); ++i) {
+      const Index j = serial.index_of(all.id[i]);
+      n_crossed += distributed.decomposition().owner(all.position[i]) !=
+                           distributed.decomposition().owner(serial.particles().position[j])
+                       ? 1
+                       : 0;
+    }
+    EXPECT_GT(n_crossed, 30);
+  }
+  // On more ranks a particle's force is summed in another order (its rank's pairs, then the other ranks'
+  // parts), so the runs part by rounding, which the collisions amplify: measured 5e-18 m, 8e-15 m/s and
+  // 7e-11 rad/s on 3 ranks; the friction and impact dissipation agree to ten digits.
+  EXPECT_LT(c.position, 1e-14);
+  EXPECT_LT(c.velocity, 1e-10);
+  EXPECT_LT(c.angular_velocity, 1e-7);
+  EXPECT_NEAR(e.dissipated_friction, s.dissipated_friction, 1e-9 * s.dissipated_friction);
+  EXPECT_NEAR(e.dissipated_normal, s.dissipated_normal, 1e-9 * s.dissipated_normal);
+  EXPECT_NEAR(e.kinetic_translational, s.kinetic_translational, 1e-9 * s.kinetic_translational);
+  EXPECT_NEAR(e.initial_total, s.initial_total, 1e-12 * std::abs(s.initial_total));
+  // The ledger closes as the serial one does.
+  EXPECT_LT(std::abs(e.closure()), 10.0 * std::abs(s.closure()) + 1e-12 * std::abs(s.initial_total));
+  for (std::size_t w = 0; w < 6; ++w) {
+    const Vec3 fd = distributed.wall_force(w), fs = serial.wall_force(w);
+    EXPECT_LT(norm(fd - fs), 1e-6 * (norm(fs) + 1e-9)) << "wall " << w;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Layouts, Distributed,
+                         ::testing::Values(Decomposition::Layout::kSlabs, Decomposition::Layout::kBisection));
+
+}  // namespace
+}  // namespace pdamp::dem

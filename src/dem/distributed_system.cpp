@@ -100,12 +100,7 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
 void DistributedDem::step() {
   engine_->drift();
   if (comm_.any(engine_->list_is_stale())) {
-    const EnergyLedger done = engine_->energy();
-    carried_.wall_work += done.wall_work;
-    carried_.dissipated_normal += done.dissipated_normal;
-    carried_.dissipated_friction += done.dissipated_friction;
-    carried_.dissipated_rolling += done.dissipated_rolling;
-    carried_.dissipated_adhesion += done.dissipated_adhesion;
+    carried_.add_accumulated(engine_->energy());
     ParticleStore owned;
     const ParticleStore& p = engine_->particles();
     const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
@@ -151,25 +146,13 @@ void DistributedDem::exchange_forces() {
 }
 
 EnergyLedger DistributedDem::energy() const {
-  const EnergyLedger e = engine_->energy();
-  std::vector<double> v{e.kinetic_translational,
-                        e.kinetic_rotational,
-                        e.gravitational,
-                        e.normal_spring,
-                        e.tangential_spring,
-                        e.rolling_spring,
-                        e.adhesion,
-                        e.wall_work + carried_.wall_work,
-                        e.dissipated_normal + carried_.dissipated_normal,
-                        e.dissipated_friction + carried_.dissipated_friction,
-                        e.dissipated_rolling + carried_.dissipated_rolling,
-                        e.dissipated_adhesion + carried_.dissipated_adhesion};
-  comm_.sum_in_place(v);
-  EnergyLedger sum;
-  sum.kinetic_translational = v[0], sum.kinetic_rotational = v[1], sum.gravitational = v[2];
-  sum.normal_spring = v[3], sum.tangential_spring = v[4], sum.rolling_spring = v[5], sum.adhesion = v[6];
-  sum.wall_work = v[7], sum.dissipated_normal = v[8], sum.dissipated_friction = v[9];
-  sum.dissipated_rolling = v[10], sum.dissipated_adhesion = v[11];
+  EnergyLedger sum = engine_->energy();
+  sum.add_accumulated(carried_);
+  std::vector<double> values;
+  for (const double* term : sum.terms()) values.push_back(*term);
+  comm_.sum_in_place(values);
+  std::size_t k = 0;
+  for (double* term : sum.terms()) *term = values[k++];
   sum.initial_total = initial_total_;
   return sum;
 }

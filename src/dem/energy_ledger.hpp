@@ -1,4 +1,5 @@
 #pragma once
+#include <vector>
 // The energy ledger of the powder: every term of the balance
 //   (initial total + work of moving walls) = (current total + dissipated)
 // so that the closure, their difference, measures the integration error.
@@ -31,6 +32,21 @@ struct EnergyLedger {
   }
   /// (initial + wall work) - (current + dissipated): zero for exact integration.
   double closure() const { return (initial_total + wall_work) - (current_total() + dissipated_total()); }
+
+  /// Every term but the initial total, in declaration order (a reduction over ranks sums them at once).
+  std::vector<double*> terms() {
+    return {&kinetic_translational, &kinetic_rotational,  &gravitational,      &normal_spring,
+            &tangential_spring,     &rolling_spring,      &adhesion,           &wall_work,
+            &dissipated_normal,     &dissipated_friction, &dissipated_rolling, &dissipated_adhesion};
+  }
+  /// Adds the accumulated terms (wall work, dissipation) of `other`.
+  void add_accumulated(const EnergyLedger& other) {
+    wall_work += other.wall_work;
+    dissipated_normal += other.dissipated_normal;
+    dissipated_friction += other.dissipated_friction;
+    dissipated_rolling += other.dissipated_rolling;
+    dissipated_adhesion += other.dissipated_adhesion;
+  }
 };
 
 }  // namespace pdamp::dem

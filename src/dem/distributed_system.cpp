@@ -1,6 +1,7 @@
 #include "dem/distributed_system.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <unordered_map>
 
@@ -98,7 +99,14 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
 }
 
 void DistributedDem::step() {
+  using clock = std::chrono::steady_clock;
+  auto lap = [last = clock::now()](double& total) mutable {
+    const auto now = clock::now();
+    total += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
   engine_->drift();
+  lap(timings_.drift);
   if (comm_.any(engine_->list_is_stale())) {
     carried_.add_accumulated(engine_->energy());
     ParticleStore owned;
@@ -109,9 +117,13 @@ void DistributedDem::step() {
     }
     redistribute(std::move(owned), engine_->contact_state());
   }
+  lap(timings_.redistribute);
   engine_->evaluate_forces();
+  lap(timings_.forces);
   exchange_forces();
+  lap(timings_.exchange);
   engine_->finish_step();
+  lap(timings_.kick);
 }
 
 void DistributedDem::exchange_forces() {

@@ -48,6 +48,18 @@ class DistributedDem {
   /// Rebuilds of the decomposition (migration, ghosts, engine) since the start, the first included.
   std::int64_t n_redistributions() const { return n_redistributions_; }
   std::int64_t n_rebalances() const { return n_rebalances_; }
+  /// Owned particles sent out as ghosts (a particle counts once per rank it goes to).
+  std::size_t n_sent() const {
+    std::size_t n = 0;
+    for (const auto& to_rank : sent_index_) n += to_rank.size();
+    return n;
+  }
+  /// Wall time of this rank's steps by part, since the start [s]: the drift, the redistributions, the forces,
+  /// the force exchange (waiting for the other ranks included) and the second half kick.
+  struct Timings {
+    double drift = 0.0, redistribute = 0.0, forces = 0.0, exchange = 0.0, kick = 0.0;
+  };
+  const Timings& timings() const { return timings_; }
   const DemSystem& engine() const { return *engine_; }
 
  private:
@@ -72,6 +84,7 @@ class DistributedDem {
   EnergyLedger carried_;                        ///< accumulated terms of the engines replaced (this rank's)
   double initial_total_ = 0.0;                  ///< the powder's initial energy, summed over the ranks
   std::int64_t n_redistributions_ = 0, n_rebalances_ = 0;
+  Timings timings_;
 };
 
 }  // namespace pdamp::dem

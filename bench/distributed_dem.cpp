@@ -1,7 +1,7 @@
-// The decomposed powder's cost (docs/scaling.md): the jammed packing of `pdamp bench dem` (read from its folder,
-// or built), stepped by DistributedDem on however many ranks mpirun starts, each with OMP_NUM_THREADS threads.
-// Prints per rank the particles owned, the ghosts, the time per step by part and the bytes of the force exchange
-// per step, then the powder's particle-steps per second.
+// The decomposed powder's cost (docs/scaling.md): the jammed packing of `pdamp bench dem` (read from its
+// folder, or built), stepped by DistributedDem on however many ranks mpirun starts, each with OMP_NUM_THREADS
+// threads. Prints per rank the particles owned, the ghosts, the time per step by part and the bytes of the
+// force exchange per step, then the powder's particle-steps per second.
 //
 //   mpirun -np 2 build-mpi/bench/bench_distributed_dem [FOLDER] [STEPS] [BLOCKS]
 // Built only with PDAMP_MPI (a serial build runs it as one rank).
@@ -38,7 +38,8 @@ int main(int argc, char** argv) {
   if (std::filesystem::exists(std::filesystem::path(folder) / "packing.csv")) {
     box = io::read_packing(folder);
   } else {
-    if (comm.rank() == 0) fmt::print("no packing in {}: building 32,000 particles (every rank alike)\n", folder);
+    if (comm.rank() == 0)
+      fmt::print("no packing in {}: building 32,000 particles (every rank alike)\n", folder);
     scenario::JammedBoxParams jp;
     jp.count = 32000;
     jp.distribution = {1.0e-3, 0.2707, 0.353414e-3, 0.707385e-3};
@@ -70,10 +71,13 @@ int main(int argc, char** argv) {
     comm.barrier();
     if (r != comm.rank()) continue;
     fmt::print(
-        "rank {} of {}, {} threads: {} owned, {} ghosts, {} sent as ghosts; ms per step: drift {:.3f}, "
-        "redistribution {:.3f}, forces {:.3f}, force exchange {:.3f}, kick {:.3f}; force exchange {:.0f} bytes "
+        "rank {} of {}, {} threads: {} owned, {} ghosts, {} sent as ghosts, {} neighbour pairs, {} contacts; "
+        "ms per step: drift {:.3f}, "
+        "redistribution {:.3f}, forces {:.3f}, force exchange {:.3f}, kick {:.3f}; force exchange {:.0f} "
+        "bytes "
         "sent per step in 2 messages of the collective\n",
         comm.rank(), comm.size(), threads, powder.n_owned(), powder.n_ghosts(), powder.n_sent(),
+        powder.engine().n_neighbour_pairs(), powder.engine().n_touching_contacts(),
         1e3 * (t.drift - before.drift) / n, 1e3 * (t.redistribute - before.redistribute) / n,
         1e3 * (t.forces - before.forces) / n, 1e3 * (t.exchange - before.exchange) / n,
         1e3 * (t.kick - before.kick) / n, bytes);
@@ -81,10 +85,11 @@ int main(int argc, char** argv) {
   }
   comm.barrier();
   if (comm.rank() == 0) {
-    fmt::print("{} particles, {} ranks x {} threads: median {:.3f} ms per step ({} blocks of {}), {:.4g} "
-               "particle-steps/s; {} redistributions\n",
-               box.particles.size(), comm.size(), threads, 1e3 * median, blocks, steps,
-               static_cast<double>(box.particles.size()) / median, powder.n_redistributions());
+    fmt::print(
+        "{} particles, {} ranks x {} threads: median {:.3f} ms per step ({} blocks of {}), {:.4g} "
+        "particle-steps/s; {} redistributions\n",
+        box.particles.size(), comm.size(), threads, 1e3 * median, blocks, steps,
+        static_cast<double>(box.particles.size()) / median, powder.n_redistributions());
   }
   return 0;
 }

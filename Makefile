@@ -41,10 +41,10 @@ test: build
 	@$(MAKE) --no-print-directory test-mpi
 
 # The MPI tests (docs/scaling.md) need a build with PDAMP_MPI; the default build stays without MPI. Only the
-# MPI test program and the modules it links are built there.
+# MPI test program and pdamp are built there.
 test-mpi: setup
 	@cmake -S . -B $(MPI_DIR) -DCMAKE_BUILD_TYPE=Release -DPDAMP_MPI=ON -DPDAMP_BUILD_BENCH=OFF > /dev/null
-	@cmake --build $(MPI_DIR) -j $(JOBS) --target test_mpi
+	@cmake --build $(MPI_DIR) -j $(JOBS) --target test_mpi pdamp
 	@cd $(MPI_DIR) && ctest --output-on-failure -L mpi --timeout 1500
 
 setup-clang: setup

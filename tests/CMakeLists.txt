@@ -46,4 +46,17 @@ if(PDAMP_MPI)
     set_tests_properties(mpi.ranks_${n_ranks} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS ${n_ranks}
                          ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
   endforeach()
+  # `mpirun -np N pdamp run` of a powder case against one process, output files included. Debian's python3,
+  # which has python3-meshio, rather than another one first on the PATH.
+  if(EXISTS /usr/bin/python3)
+    set(debian_python /usr/bin/python3)
+  else()
+    set(debian_python python3)
+  endif()
+  foreach(n_ranks 2 3)
+    add_test(NAME mpi.run_cli_ranks_${n_ranks}
+             COMMAND ${debian_python} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_on_ranks.py $<TARGET_FILE:pdamp> ${MPIEXEC_EXECUTABLE}
+                     ${n_ranks} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mpi_cli_${n_ranks})
+    set_tests_properties(mpi.run_cli_ranks_${n_ranks} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS ${n_ranks})
+  endforeach()
 endif()

@@ -5,12 +5,15 @@
 #include <filesystem>
 #include <functional>
 
+#include "core/communicator.hpp"
+
 namespace pdamp::app {
 
 /// What main() runs after parsing: returns the process exit code.
 using Action = std::function<int()>;
 
-void add_run_command(CLI::App& app, Action& action);
+/// `world`: the processes of the run; `pdamp run` of a powder case (kind: dem) decomposes it over them.
+void add_run_command(CLI::App& app, Action& action, const Communicator& world);
 void add_check_command(CLI::App& app, Action& action);
 void add_modes_command(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);

@@ -5,14 +5,18 @@
 #include <exception>
 
 #include "app/commands.hpp"
+#include "core/communicator.hpp"
 #include "core/error.hpp"
 
 int main(int argc, char** argv) {
+  // MPI for the whole process when built with it (docs/scaling.md); otherwise the single serial process.
+  const pdamp::MpiSession mpi(&argc, &argv);
+  const pdamp::Communicator world = mpi.world();
   CLI::App app{"pdamp: DEM-FEM simulation of particle dampers", "pdamp"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "pdamp " PDAMP_VERSION);
   pdamp::app::Action action;
-  pdamp::app::add_run_command(app, action);
+  pdamp::app::add_run_command(app, action, world);
   pdamp::app::add_check_command(app, action);
   pdamp::app::add_modes_command(app, action);
   pdamp::app::add_bench_command(app, action);
@@ -25,13 +29,17 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : pdamp::app::kExitBadInput;
   }
+  int code = 0;
   try {
-    return action();
+    code = action();
   } catch (const pdamp::Error& e) {
     fmt::print(stderr, "pdamp: error: {}\n", e.what());
-    return pdamp::app::kExitBadInput;
+    code = pdamp::app::kExitBadInput;
   } catch (const std::exception& e) {
     fmt::print(stderr, "pdamp: internal error: {}\n", e.what());
-    return pdamp::app::kExitRunFailed;
+    code = pdamp::app::kExitRunFailed;
   }
+  // On several ranks a failure of one must end all: the others may wait for it in a collective.
+  if (code != 0 && !world.is_serial()) world.abort(code);
+  return code;
 }

@@ -83,7 +83,8 @@ class PrepareObserver : public scenario::PackingObserver {
     const bool shared = phase == scenario::PackingPhase::settled && layout_.folder;
     if (vtu_ && phase != scenario::PackingPhase::relaxed) {
       const std::string stem = shared ? (layout_.out / "deposited").string() : layout_.vtu_stem(next_target_);
-      io::write_particle_vtu(fmt::format("{}_{}.vtu", stem, shared ? "bed" : name), system);
+      io::write_particle_vtu(fmt::format("{}_{}.vtu", stem, shared ? "bed" : name),
+                             scenario::EngineView(system));
     }
     if (quiet_) return;
     progress_.finish();
@@ -105,7 +106,8 @@ class PrepareObserver : public scenario::PackingObserver {
   void on_packing(const scenario::PreparedPacking& packing, const dem::DemSystem& relaxed) override {
     const double target = packing.params.packing_density;
     io::write_packing_file(layout_.packing_file(target), packing);
-    if (vtu_) io::write_particle_vtu(layout_.vtu_stem(target) + "_relaxed.vtu", relaxed);
+    if (vtu_)
+      io::write_particle_vtu(layout_.vtu_stem(target) + "_relaxed.vtu", scenario::EngineView(relaxed));
     written_.push_back(layout_.packing_file(target));
     if (!quiet_) {
       progress_.finish();

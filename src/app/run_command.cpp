@@ -231,6 +231,46 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
   }
 }
 
+/// The summary of a finished powder run and its closing message (run_dem and run_dem_on_ranks).
+void finish_dem_run(const io::DemCaseConfig& config, const RunOptions& options,
+                    const std::filesystem::path& out_dir, const scenario::DemRunResult& result,
+                    io::JsonObject& summary) {
+  const double steps_per_second = result.n_steps / std::max(result.wall_seconds, 1e-9);
+  summary.set("status", "ok")
+      .set("reason", "")
+      .set("n_particles", result.n_particles)
+      .set("n_walls", config.dem_case.walls.size())
+      .set("n_steps", result.n_steps)
+      .set("resumed_from_step", result.resumed_from_step)
+      .set("dt_s", config.dem_case.params.dt)
+      .set("simulated_time_s", result.n_steps * config.dem_case.params.dt)
+      .set("wall_s", result.wall_seconds)
+      .set("steps_per_second", steps_per_second)
+      .set("particle_steps_per_second", steps_per_second * static_cast<double>(result.n_particles))
+      .set("n_list_builds", result.n_list_builds)
+      .set("peak_rss_mb", peak_rss_mb())
+      .set("n_contacts", result.n_contacts)
+      .set("max_overlap_m", result.max_overlap_run)
+      .set("max_overlap_end_m", result.max_overlap)
+      .set("energy", ledger_json(result.final_energy))
+      .set("closure_relative_to_dissipated",
+           result.final_energy.dissipated_total() > 0.0
+               ? std::abs(result.final_energy.closure()) / result.final_energy.dissipated_total()
+               : 0.0);
+  const std::filesystem::path plot = out_dir / "energy.png";
+  const bool plotted =
+      options.plot &&
+      io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_energy.py",
+                          fmt::format("'{}' '{}'", (out_dir / "energy.csv").string(), plot.string()));
+  if (!options.quiet) {
+    if (plotted) fmt::print("pdamp run: energy plot {}\n", plot.string());
+    fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
+               result.n_particles, result.n_steps, result.wall_seconds,
+               steps_per_second * static_cast<double>(result.n_particles));
+    fmt::print("pdamp run: results in {}\n", out_dir.string());
+  }
+}
+
 /// Validates, then creates the output folder, runs, and writes summary.json. A failure after the folder
 /// exists leaves summary.json with status "failed" and the reason.
 int run_dem(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir) {
@@ -252,40 +292,34 @@ int run_dem(const CaseSource& source, const RunOptions& options, const std::file
     io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
     const scenario::DemRunResult result = scenario::run_dem_case(config.dem_case, output, control);
     progress.finish();
-    const double steps_per_second = result.n_steps / std::max(result.wall_seconds, 1e-9);
-    summary.set("status", "ok")
-        .set("reason", "")
-        .set("n_particles", result.n_particles)
-        .set("n_walls", config.dem_case.walls.size())
-        .set("n_steps", result.n_steps)
-        .set("resumed_from_step", result.resumed_from_step)
-        .set("dt_s", config.dem_case.params.dt)
-        .set("simulated_time_s", result.n_steps * config.dem_case.params.dt)
-        .set("wall_s", result.wall_seconds)
-        .set("steps_per_second", steps_per_second)
-        .set("particle_steps_per_second", steps_per_second * static_cast<double>(result.n_particles))
-        .set("n_list_builds", result.n_list_builds)
-        .set("peak_rss_mb", peak_rss_mb())
-        .set("n_contacts", result.n_contacts)
-        .set("max_overlap_m", result.max_overlap_run)
-        .set("max_overlap_end_m", result.max_overlap)
-        .set("energy", ledger_json(result.final_energy))
-        .set("closure_relative_to_dissipated",
-             result.final_energy.dissipated_total() > 0.0
-                 ? std::abs(result.final_energy.closure()) / result.final_energy.dissipated_total()
-                 : 0.0);
-    const std::filesystem::path plot = out_dir / "energy.png";
-    const bool plotted =
-        options.plot &&
-        io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_energy.py",
-                            fmt::format("'{}' '{}'", (out_dir / "energy.csv").string(), plot.string()));
-    if (!options.quiet) {
-      if (plotted) fmt::print("pdamp run: energy plot {}\n", plot.string());
-      fmt::print("pdamp run: {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
-                 result.n_particles, result.n_steps, result.wall_seconds,
-                 steps_per_second * static_cast<double>(result.n_particles));
-      fmt::print("pdamp run: results in {}\n", out_dir.string());
-    }
+    finish_dem_run(config, options, out_dir, result, summary);
+  });
+}
+
+/// run_dem on the ranks of `world` (docs/scaling.md): rank 0 writes the folder from the powder reduced and
+/// gathered there; the other ranks step their parts and write nothing. No checkpoints.
+int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
+                     const std::filesystem::path& out_dir, const Communicator& world) {
+  io::DemCaseConfig config =
+      read_or_name_file(source.file, [&] { return io::read_dem_case(source.root, source.dir); });
+  const int threads = options.threads > 0 ? options.threads : config.threads;
+  config.dem_case.params.n_threads = threads;
+  config.resolved["threads"] = threads;
+  config.resolved["ranks"] = world.size();
+  if (world.rank() != 0) {
+    scenario::DemObserver nothing;
+    scenario::run_dem_case_on_ranks(world, config.dem_case, nothing);
+    return 0;
+  }
+  io::JsonObject summary;
+  summary.set("kind", "dem").set("case", source.file).set("threads", threads).set("ranks", world.size());
+  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+    io::ProgressLine progress("pdamp run", options.quiet);
+    io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
+    const scenario::DemRunResult result = scenario::run_dem_case_on_ranks(world, config.dem_case, output);
+    progress.finish();
+    summary.set("checkpoints", "none: a run on several ranks writes no checkpoints yet (docs/scaling.md)");
+    finish_dem_run(config, options, out_dir, result, summary);
   });
 }
 
@@ -573,7 +607,34 @@ int resume_case(const RunOptions& options) {
                           reader.archive().source(), h.kind));
 }
 
-int run_case(const RunOptions& options) {
+/// run_case on several ranks: only powder cases, no --resume (docs/scaling.md).
+int run_case_on_ranks(const RunOptions& options, const Communicator& world) {
+  PDAMP_REQUIRE(
+      options.resume_dir.empty(),
+      "pdamp run --resume on {} ranks: a run on several ranks writes no checkpoints yet; go on with one "
+      "process (docs/scaling.md)",
+      world.size());
+  if (options.case_file.empty()) throw Error("pdamp run: give a case file");
+  const YAML::Node root = io::load_yaml_file(options.case_file);
+  const std::string kind = io::case_kind(root, options.case_file);
+  PDAMP_REQUIRE(
+      kind == "dem",
+      "{}: kind: '{}' on {} ranks: only powder cases (kind: dem) run on several ranks yet; run it with "
+      "one process (docs/scaling.md)",
+      options.case_file, kind, world.size());
+  const std::filesystem::path out_dir = options.out_dir.empty() ? default_out_folder(options.case_file)
+                                                                : std::filesystem::path(options.out_dir);
+  if (world.rank() == 0) claim_out_folder(out_dir, options.force, options.quiet);
+  world.barrier();
+  const CaseSource source{
+      root, options.case_file,
+      std::filesystem::absolute(std::filesystem::path(options.case_file)).parent_path().string(),
+      io::read_text_file(options.case_file), nullptr};
+  return run_dem_on_ranks(source, options, out_dir, world);
+}
+
+int run_case(const RunOptions& options, const Communicator& world) {
+  if (!world.is_serial()) return run_case_on_ranks(options, world);
   const StopSignals signals;  // SIGINT, SIGTERM: finish the step, checkpoint, summary "interrupted"
   if (!options.resume_dir.empty()) return resume_case(options);
   if (options.case_file.empty()) throw Error("pdamp run: give a case file, or --resume DIR");
@@ -767,7 +828,7 @@ std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs
                            : std::filesystem::absolute(runs_folder) / "packings";
 }
 
-void add_run_command(CLI::App& app, Action& action) {
+void add_run_command(CLI::App& app, Action& action, const Communicator& world) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* run =
       app.add_subcommand("run",
@@ -788,7 +849,8 @@ void add_run_command(CLI::App& app, Action& action) {
   run->add_option("--stop-after-step", options->stop_after_step,
                   "Fault injection (tests): stop after this step as on SIGINT, with a checkpoint")
       ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
-  run->callback([options, &action] { action = [options] { return run_case(*options); }; });
+  run->callback(
+      [options, world, &action] { action = [options, world] { return run_case(*options, world); }; });
 }
 
 void add_modes_command(CLI::App& app, Action& action) {

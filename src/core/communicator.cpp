@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cstdlib>
 #include <utility>
 
 #include "core/error.hpp"
@@ -103,6 +104,13 @@ void Communicator::barrier() const {
 #ifdef PDAMP_MPI
   if (!is_serial()) check(MPI_Barrier(comm_of(handle_)), "MPI_Barrier");
 #endif
+}
+
+void Communicator::abort(int code) const {
+#ifdef PDAMP_MPI
+  if (!is_serial()) MPI_Abort(comm_of(handle_), code);
+#endif
+  std::exit(code);
 }
 
 std::vector<std::vector<std::byte>> Communicator::exchange(std::vector<std::vector<std::byte>> send) const {

@@ -36,6 +36,9 @@ class Communicator {
   /// Every rank's value, in rank order.
   std::vector<std::int64_t> all_gather(std::int64_t value) const;
   void barrier() const;
+  /// Ends every process of the run with `code` (MPI_Abort): for an error on some ranks while the others may
+  /// wait in a collective. Serial: std::exit.
+  [[noreturn]] void abort(int code) const;
 
   /// Personalised all-to-all: `send[r]` goes to rank r (send.size() == size()); the result's entry r is what
   /// rank r sent to this one. The entry of this rank is moved over without a message.

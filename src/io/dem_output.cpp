@@ -50,7 +50,7 @@ DemOutput::DemOutput(const std::string& directory, std::vector<std::uint64_t> tr
       progress_(progress),
       pvd_((std::filesystem::path(directory) / "particles.pvd").string()) {}
 
-void DemOutput::on_series(const dem::DemSystem& system) {
+void DemOutput::on_series(const scenario::PowderView& system) {
   const std::filesystem::path dir(directory_);
   const double t = system.time();
   if (!energy_) {
@@ -95,8 +95,8 @@ void DemOutput::on_series(const dem::DemSystem& system) {
   }
 }
 
-void write_particle_vtu(const std::string& path, const dem::DemSystem& system) {
-  write_particle_vtu(path, system.particles(), system.contact_counts());
+void write_particle_vtu(const std::string& path, const scenario::PowderView& powder) {
+  write_particle_vtu(path, powder.particles(), powder.contact_counts());
 }
 
 void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
@@ -118,7 +118,7 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
   write_vtu(path, p.position, {}, {radius, velocity, spin, contacts, id});
 }
 
-void DemOutput::on_snapshot(const dem::DemSystem& system, int index) {
+void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {
   const std::string name = fmt::format("particles_{:05d}.vtu", index);
   write_particle_vtu((std::filesystem::path(directory_) / name).string(), system);
   pvd_.add(system.time(), name);

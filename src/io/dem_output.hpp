@@ -17,8 +17,8 @@ namespace pdamp::io {
 class DemOutput : public scenario::DemObserver {
  public:
   DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress);
-  void on_series(const dem::DemSystem& system) override;
-  void on_snapshot(const dem::DemSystem& system, int index) override;
+  void on_series(const scenario::PowderView& system) override;
+  void on_snapshot(const scenario::PowderView& system, int index) override;
   void on_progress(const scenario::Progress& progress) override;
   void save_output(ArchiveWriter& a) const override;
   void resume_output(ArchiveReader& a) override;
@@ -38,7 +38,7 @@ const std::vector<std::string>& energy_columns();
 std::vector<double> energy_row(double t, const dem::EnergyLedger& ledger);
 
 /// Writes one snapshot of the particles: radius, velocity, angular velocity, contact count, id.
-void write_particle_vtu(const std::string& path, const dem::DemSystem& system);
+void write_particle_vtu(const std::string& path, const scenario::PowderView& powder);
 /// The same with contact counts given (e.g. including the structure's faces).
 void write_particle_vtu(const std::string& path, const dem::ParticleStore& particles,
                         const std::vector<int>& contact_counts);

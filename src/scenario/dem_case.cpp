@@ -9,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "dem/contact_theory.hpp"
+#include "dem/distributed_system.hpp"
+#include "dem/neighbour_search.hpp"
 
 namespace pdamp::scenario {
 
@@ -57,6 +59,7 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
   store.reserve(dem_case.particles.size());
   for (const dem::ParticleInit& p : dem_case.particles) store.add(p, dem_case.params.density);
   dem::DemSystem system(dem_case.params, std::move(store), dem_case.walls);
+  const EngineView view(system);
 
   const double dt = dem_case.params.dt;
   const std::int64_t n_steps = step_count(dem_case.duration, dt);
@@ -88,19 +91,19 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
     first_step = step + 1;
     result.resumed_from_step = step;
   } else {
-    observer.on_series(system);
-    observer.on_snapshot(system, snapshot++);
+    observer.on_series(view);
+    observer.on_snapshot(view, snapshot++);
   }
   for (std::int64_t s = first_step; s <= n_steps; ++s) {
     system.step();
     stop_if_not_finite(system.particles(), s, system.time(), [&] {
-      observer.on_series(system);
-      observer.on_snapshot(system, snapshot);
+      observer.on_series(view);
+      observer.on_snapshot(view, snapshot);
       return snapshot++;
     });
     result.max_overlap_run = std::max(result.max_overlap_run, system.max_overlap_evaluated());
-    if (s % series_every == 0 || s == n_steps) observer.on_series(system);
-    if (s % snapshot_every == 0 || s == n_steps) observer.on_snapshot(system, snapshot++);
+    if (s % series_every == 0 || s == n_steps) observer.on_series(view);
+    if (s % snapshot_every == 0 || s == n_steps) observer.on_snapshot(view, snapshot++);
     if (s % 200 == 0 || s == n_steps)
       observer.on_progress({s, n_steps, system.time(), seconds(), 0.0, 0.0, first_step - 1});
     control.after_step(s, n_steps, system.time(), [&](ArchiveWriter& a) {
@@ -121,6 +124,118 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
   result.n_list_builds = system.n_list_builds();
   result.n_particles = system.particles().size();
   result.n_contacts = system.n_touching_contacts();
+  return result;
+}
+
+namespace {
+
+/// A decomposed powder as its observer sees it: built on every rank at once (it gathers and reduces), read on
+/// rank 0.
+class GatheredView final : public PowderView {
+ public:
+  explicit GatheredView(const dem::DistributedDem& powder)
+      : time_(powder.time()), walls_(powder.engine().walls()), energy_(powder.energy()) {
+    for (const dem::ParticleRecord& r : powder.gather_all()) dem::append_particle(particles_, r);
+    for (std::size_t w = 0; w < walls_.size(); ++w) wall_forces_.push_back(powder.wall_force(w));
+  }
+  double time() const override { return time_; }
+  const std::vector<dem::PlaneWall>& walls() const override { return walls_; }
+  const dem::ParticleStore& particles() const override { return particles_; }
+  dem::EnergyLedger energy() const override { return energy_; }
+  Vec3 wall_force(std::size_t w) const override { return wall_forces_[w]; }
+  /// Counted from the gathered positions: pairs and walls with g_N <= 0, as DemSystem::contact_counts.
+  std::vector<int> contact_counts() const override {
+    const dem::ParticleStore& p = particles_;
+    std::vector<int> counts(p.size(), 0);
+    dem::PairList list;
+    dem::build_pair_list(p.position, p.radius, 0.0, 1, list);
+    for (dem::Index i = 0; i < list.n_rows(); ++i) {
+      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
+        const dem::Index j = list.partners[k];
+        if (norm(p.position[j] - p.position[i]) - (p.radius[i] + p.radius[j]) <= 0.0)
+          ++counts[i], ++counts[j];
+      }
+    }
+    for (const dem::PlaneWall& w : walls_) {
+      for (dem::Index i = 0; i < p.size(); ++i) {
+        if (dot(p.position[i] - w.point_at(time_), w.normal) - p.radius[i] <= 0.0) ++counts[i];
+      }
+    }
+    return counts;
+  }
+
+ private:
+  double time_;
+  std::vector<dem::PlaneWall> walls_;
+  dem::EnergyLedger energy_;
+  dem::ParticleStore particles_;
+  std::vector<Vec3> wall_forces_;
+};
+
+}  // namespace
+
+DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_case, DemObserver& observer) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  const bool root = comm.rank() == 0;
+  dem::ParticleStore share;
+  for (std::size_t k = 0; k < dem_case.particles.size(); ++k) {
+    if (static_cast<int>(k % static_cast<std::size_t>(comm.size())) == comm.rank()) {
+      share.add(dem_case.particles[k], dem_case.params.density);
+    }
+  }
+  dem::DistributedDem powder(comm, dem_case.params, share, dem_case.walls);
+
+  const double dt = dem_case.params.dt;
+  const std::int64_t n_steps = step_count(dem_case.duration, dt);
+  auto every = [&](double interval) {
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
+  };
+  const std::int64_t series_every = every(dem_case.series_interval),
+                     snapshot_every = every(dem_case.snapshot_interval);
+  int snapshot = 0;
+  auto report = [&](bool series, bool snap) {
+    const GatheredView view(powder);  // collective
+    if (!root) return;
+    if (series) observer.on_series(view);
+    if (snap) observer.on_snapshot(view, snapshot);
+  };
+  report(true, true);
+  ++snapshot;
+  double max_overlap = powder.engine().max_overlap();
+  for (std::int64_t s = 1; s <= n_steps; ++s) {
+    powder.step();
+    const dem::Index bad = dem::first_non_finite(powder.engine().particles());
+    if (comm.any(bad < powder.engine().particles().size())) {
+      report(true, true);
+      throw Error(
+          fmt::format("the state is not finite at step {} (t = {:.6g} s) on {} of the {} ranks; snapshot {} "
+                      "holds the state. A time step too long for the contacts, or an input value far out "
+                      "of range, does this",
+                      s, powder.time(), comm.sum(std::int64_t{bad < powder.engine().particles().size()}),
+                      comm.size(), snapshot));
+    }
+    max_overlap = std::max(max_overlap, powder.engine().max_overlap_evaluated());
+    const bool series = s % series_every == 0 || s == n_steps, snap = s % snapshot_every == 0 || s == n_steps;
+    if (series || snap) {
+      report(series, snap);
+      if (snap) ++snapshot;
+    }
+    if (root && (s % 200 == 0 || s == n_steps)) {
+      observer.on_progress({s, n_steps, powder.time(),
+                            std::chrono::duration<double>(clock::now() - start).count(), 0.0, 0.0, 0});
+    }
+  }
+  DemRunResult result;
+  result.n_steps = n_steps;
+  result.wall_seconds = comm.max(std::chrono::duration<double>(clock::now() - start).count());
+  result.final_energy = powder.energy();
+  result.max_overlap = comm.max(powder.engine().max_overlap());
+  result.max_overlap_run = comm.max(max_overlap);
+  result.n_list_builds = powder.n_redistributions();
+  result.n_particles = static_cast<std::size_t>(comm.sum(static_cast<std::int64_t>(powder.n_owned())));
+  result.n_contacts =
+      static_cast<std::size_t>(comm.sum(static_cast<std::int64_t>(powder.engine().n_touching_contacts())));
   return result;
 }
 

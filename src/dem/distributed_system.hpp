@@ -54,7 +54,8 @@ class DistributedDem {
     for (const auto& to_rank : sent_index_) n += to_rank.size();
     return n;
   }
-  /// Wall time of this rank's steps by part, since the start [s]: the drift, the redistributions, the forces,
+  /// Wall time of this rank's steps by part, since the start [s]: the drift, the staleness reduction with the
+  /// redistributions, the forces,
   /// the force exchange (waiting for the other ranks included) and the second half kick.
   struct Timings {
     double drift = 0.0, redistribute = 0.0, forces = 0.0, exchange = 0.0, kick = 0.0;

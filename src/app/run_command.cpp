@@ -296,8 +296,8 @@ int run_dem(const CaseSource& source, const RunOptions& options, const std::file
   });
 }
 
-/// run_dem on the ranks of `world` (docs/scaling.md): rank 0 writes the folder from the powder reduced and
-/// gathered there; the other ranks step their parts and write nothing. No checkpoints.
+/// run_dem on the ranks of `world` (docs/scaling.md): every rank writes its piece of each snapshot, rank 0
+/// the rest of the folder from the powder's reduced figures. No checkpoints.
 int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
                      const std::filesystem::path& out_dir, const Communicator& world) {
   io::DemCaseConfig config =
@@ -307,16 +307,17 @@ int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
   config.resolved["threads"] = threads;
   config.resolved["ranks"] = world.size();
   if (world.rank() != 0) {
-    scenario::DemObserver nothing;
-    scenario::run_dem_case_on_ranks(world, config.dem_case, nothing);
+    io::DemOutput pieces(out_dir.string(), {}, nullptr, world.rank(), world.size());
+    scenario::run_dem_case_on_ranks(world, config.dem_case, pieces);
     return 0;
   }
   io::JsonObject summary;
   summary.set("kind", "dem").set("case", source.file).set("threads", threads).set("ranks", world.size());
   return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
     io::ProgressLine progress("pdamp run", options.quiet);
-    io::DemOutput output(out_dir.string(), config.traced_ids, &progress);
-    const scenario::DemRunResult result = scenario::run_dem_case_on_ranks(world, config.dem_case, output);
+    io::DemOutput output(out_dir.string(), config.traced_ids, &progress, 0, world.size());
+    const scenario::DemRunResult result =
+        scenario::run_dem_case_on_ranks(world, config.dem_case, output, config.traced_ids);
     progress.finish();
     summary.set("checkpoints", "none: a run on several ranks writes no checkpoints yet (docs/scaling.md)");
     finish_dem_run(config, options, out_dir, result, summary);

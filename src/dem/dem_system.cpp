@@ -942,6 +942,7 @@ std::vector<int> DemSystem::contact_counts() const {
         ++counts[j];
       }
     }
+    if (!ghost_.empty() && ghost_[i]) continue;  // its walls are its owner's
     for (const PlaneWall& wall : walls_) {
       if (dot(p.position[i] - wall.point_at(time_), wall.normal) <= p.radius[i]) ++counts[i];
     }

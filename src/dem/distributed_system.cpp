@@ -109,13 +109,7 @@ void DistributedDem::step() {
   lap(timings_.drift);
   if (comm_.any(engine_->list_is_stale())) {
     carried_.add_accumulated(engine_->energy());
-    ParticleStore owned;
-    const ParticleStore& p = engine_->particles();
-    const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
-    for (Index i = 0; i < p.size(); ++i) {
-      if (ghost.empty() || ghost[i] == 0) append_particle(owned, particle_record(p, i));
-    }
-    redistribute(std::move(owned), engine_->contact_state());
+    redistribute(owned_particles(), engine_->contact_state());
   }
   lap(timings_.redistribute);
   engine_->evaluate_forces();
@@ -176,20 +170,68 @@ Vec3 DistributedDem::wall_force(std::size_t w) const {
   return Vec3{v[0], v[1], v[2]};
 }
 
-std::vector<ParticleRecord> DistributedDem::gather_all() const {
-  const ParticleStore& p = engine_->particles();
-  const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
-  std::vector<ParticleRecord> mine;
-  for (Index i = 0; i < p.size(); ++i) {
-    if (ghost.empty() || ghost[i] == 0) mine.push_back(particle_record(p, i));
-  }
+namespace {
+
+/// Every rank's `mine`, on every rank, sorted by id.
+std::vector<ParticleRecord> all_of(const Communicator& comm, const std::vector<ParticleRecord>& mine) {
   const std::vector<std::vector<ParticleRecord>> all =
-      comm_.exchange_records(std::vector<std::vector<ParticleRecord>>(comm_.size(), mine));
+      comm.exchange_records(std::vector<std::vector<ParticleRecord>>(comm.size(), mine));
   std::vector<ParticleRecord> records;
   for (const auto& from_rank : all) records.insert(records.end(), from_rank.begin(), from_rank.end());
   std::sort(records.begin(), records.end(),
             [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
   return records;
+}
+
+}  // namespace
+
+std::vector<ParticleRecord> DistributedDem::gather_all() const {
+  const ParticleStore owned = owned_particles();
+  std::vector<ParticleRecord> mine;
+  for (Index i = 0; i < owned.size(); ++i) mine.push_back(particle_record(owned, i));
+  return all_of(comm_, mine);
+}
+
+std::vector<ParticleRecord> DistributedDem::gather(const std::vector<std::uint64_t>& ids) const {
+  std::vector<std::uint64_t> wanted = ids;
+  std::sort(wanted.begin(), wanted.end());
+  const ParticleStore& p = engine_->particles();
+  const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
+  std::vector<ParticleRecord> mine;
+  for (Index i = 0; i < p.size(); ++i) {
+    if ((ghost.empty() || ghost[i] == 0) && std::binary_search(wanted.begin(), wanted.end(), p.id[i])) {
+      mine.push_back(particle_record(p, i));
+    }
+  }
+  return all_of(comm_, mine);
+}
+
+ParticleStore DistributedDem::owned_particles() const {
+  const ParticleStore& p = engine_->particles();
+  const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
+  ParticleStore owned;
+  for (Index i = 0; i < p.size(); ++i) {
+    if (ghost.empty() || ghost[i] == 0) append_particle(owned, particle_record(p, i));
+  }
+  return owned;
+}
+
+std::vector<int> DistributedDem::owned_contact_counts() const {
+  std::vector<int> counts = engine_->contact_counts();
+  // A pair with a ghost counted here counts for the ghost's owner too.
+  std::vector<std::vector<std::int32_t>> back(comm_.size());
+  for (std::size_t k = 0; k < ghost_index_.size(); ++k)
+    back[ghost_owner_[k]].push_back(counts[ghost_index_[k]]);
+  const std::vector<std::vector<std::int32_t>> arrived = comm_.exchange_records(back);
+  for (int r = 0; r < comm_.size(); ++r) {
+    for (std::size_t k = 0; k < arrived[r].size(); ++k) counts[sent_index_[r][k]] += arrived[r][k];
+  }
+  const std::vector<std::uint8_t>& ghost = engine_->ghost_flags();
+  std::vector<int> owned;
+  for (Index i = 0; i < counts.size(); ++i) {
+    if (ghost.empty() || ghost[i] == 0) owned.push_back(counts[i]);
+  }
+  return owned;
 }
 
 }  // namespace pdamp::dem

@@ -38,6 +38,13 @@ class DistributedDem {
   EnergyLedger energy() const;
   /// Every particle of the powder, sorted by id, on every rank (tests and small cases: O(N) per rank).
   std::vector<ParticleRecord> gather_all() const;
+  /// The particles of `ids` (those that exist), sorted by id, on every rank: O(ids) per rank.
+  std::vector<ParticleRecord> gather(const std::vector<std::uint64_t>& ids) const;
+  /// This rank's owned particles, in the engine's order.
+  ParticleStore owned_particles() const;
+  /// Touching contacts (g_N <= 0) of each owned particle, in the order of owned_particles(), walls and the
+  /// pairs other ranks evaluate included (collective: the ghosts' counts go back to their owners).
+  std::vector<int> owned_contact_counts() const;
   /// The force the particles exert on plane wall w, summed over the ranks [N].
   Vec3 wall_force(std::size_t w) const;
 

@@ -44,8 +44,10 @@ std::vector<double> energy_row(double t, const dem::EnergyLedger& e) {
 }
 
 DemOutput::DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids,
-                     ProgressLine* progress)
+                     ProgressLine* progress, int rank, int n_ranks)
     : directory_(directory),
+      rank_(rank),
+      n_ranks_(n_ranks),
       traced_ids_(std::move(traced_ids)),
       progress_(progress),
       pvd_((std::filesystem::path(directory) / "particles.pvd").string()) {}
@@ -99,8 +101,10 @@ void write_particle_vtu(const std::string& path, const scenario::PowderView& pow
   write_particle_vtu(path, powder.particles(), powder.contact_counts());
 }
 
-void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
-                        const std::vector<int>& counts) {
+namespace {
+
+/// The point arrays of a particle snapshot: radius, velocity, angular velocity, contact count, id.
+std::vector<VtuField> particle_fields(const dem::ParticleStore& p, const std::vector<int>& counts) {
   const std::size_t n = p.size();
   VtuField radius{"radius", 1, p.radius};
   VtuField velocity{"velocity", 3, {}}, spin{"angular_velocity", 3, {}}, contacts{"contact_count", 1, {}},
@@ -115,12 +119,32 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
     id.values.push_back(static_cast<double>(p.id[i]));
   }
   for (int c : counts) contacts.values.push_back(c);
-  write_vtu(path, p.position, {}, {radius, velocity, spin, contacts, id});
+  return {radius, velocity, spin, contacts, id};
+}
+
+}  // namespace
+
+void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
+                        const std::vector<int>& counts) {
+  write_vtu(path, p.position, {}, particle_fields(p, counts));
 }
 
 void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {
-  const std::string name = fmt::format("particles_{:05d}.vtu", index);
-  write_particle_vtu((std::filesystem::path(directory_) / name).string(), system);
+  const std::filesystem::path dir(directory_);
+  if (n_ranks_ == 1) {
+    const std::string name = fmt::format("particles_{:05d}.vtu", index);
+    write_particle_vtu((dir / name).string(), system);
+    pvd_.add(system.time(), name);
+    pvd_.write();
+    return;
+  }
+  // On several ranks: this rank's piece, and on rank 0 the collection of all pieces.
+  write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(), system);
+  if (rank_ != 0) return;
+  std::vector<std::string> pieces;
+  for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
+  const std::string name = fmt::format("particles_{:05d}.pvtu", index);
+  write_pvtu((dir / name).string(), particle_fields(dem::ParticleStore{}, {}), pieces);
   pvd_.add(system.time(), name);
   pvd_.write();
 }

@@ -16,7 +16,10 @@ namespace pdamp::io {
 
 class DemOutput : public scenario::DemObserver {
  public:
-  DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress);
+  /// On several ranks (`n_ranks` > 1) every rank has one: each writes its piece of every snapshot,
+  /// particles_NNNNN_rR.vtu, and rank 0 the series, the particles_NNNNN.pvtu of the pieces and particles.pvd.
+  DemOutput(const std::string& directory, std::vector<std::uint64_t> traced_ids, ProgressLine* progress,
+            int rank = 0, int n_ranks = 1);
   void on_series(const scenario::PowderView& system) override;
   void on_snapshot(const scenario::PowderView& system, int index) override;
   void on_progress(const scenario::Progress& progress) override;
@@ -25,6 +28,7 @@ class DemOutput : public scenario::DemObserver {
 
  private:
   std::string directory_;
+  int rank_ = 0, n_ranks_ = 1;
   std::vector<std::uint64_t> traced_ids_;
   std::vector<std::uint32_t>
       traced_index_;  ///< where each traced particle was last seen (the engine reorders)

@@ -159,6 +159,26 @@ void PvdCollection::add(double time, const std::string& file, int part) {
   entries_.push_back({time, file, part});
 }
 
+void write_pvtu(const std::string& path, const std::vector<VtuField>& point_data,
+                const std::vector<std::string>& pieces) {
+  std::string out =
+      "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" "
+      "byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PUnstructuredGrid GhostLevel=\"0\">\n"
+      "    <PPointData>\n";
+  for (const VtuField& f : point_data) {
+    out += fmt::format("      <PDataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\"/>\n", f.name,
+                       f.components);
+  }
+  out +=
+      "    </PPointData>\n    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
+      "    </PPoints>\n    <PCells>\n      <PDataArray type=\"Int64\" Name=\"connectivity\"/>\n"
+      "      <PDataArray type=\"Int64\" Name=\"offsets\"/>\n      <PDataArray type=\"UInt8\" Name=\"types\"/>\n"
+      "    </PCells>\n";
+  for (const std::string& piece : pieces) out += fmt::format("    <Piece Source=\"{}\"/>\n", piece);
+  out += "  </PUnstructuredGrid>\n</VTKFile>\n";
+  write_text_file(path, out);
+}
+
 void PvdCollection::write() const {
   std::string out =
       "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n";

@@ -28,6 +28,11 @@ struct VtuCells {
 void write_vtu(const std::string& path, const std::vector<Vec3>& points, const VtuCells& cells,
                const std::vector<VtuField>& point_data, const std::vector<VtuField>& cell_data = {});
 
+/// A parallel collection (.pvtu) of the VTU pieces `pieces` (paths relative to the .pvtu's folder), each with
+/// the point arrays named in `point_data` (Float64, as write_vtu writes them; their values are not used).
+void write_pvtu(const std::string& path, const std::vector<VtuField>& point_data,
+                const std::vector<std::string>& pieces);
+
 /// A time series of VTU files; write() rewrites the .pvd so that it is valid after every snapshot.
 class PvdCollection {
  public:

@@ -10,7 +10,6 @@
 #include "core/error.hpp"
 #include "dem/contact_theory.hpp"
 #include "dem/distributed_system.hpp"
-#include "dem/neighbour_search.hpp"
 
 namespace pdamp::scenario {
 
@@ -129,52 +128,43 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
 
 namespace {
 
-/// A decomposed powder as its observer sees it: built on every rank at once (it gathers and reduces), read on
-/// rank 0.
-class GatheredView final : public PowderView {
+/// A decomposed powder as its observer sees it, built on every rank at once (it reduces and gathers): the
+/// ledger and the wall forces of the whole powder, and as particles either this rank's own (a snapshot's
+/// piece, with their whole contact counts) or the traced ones of every rank (a series row).
+class RankView final : public PowderView {
  public:
-  explicit GatheredView(const dem::DistributedDem& powder)
+  enum class Particles { kOwned, kTraced };
+  RankView(const dem::DistributedDem& powder, Particles which, const std::vector<std::uint64_t>& traced_ids)
       : time_(powder.time()), walls_(powder.engine().walls()), energy_(powder.energy()) {
-    for (const dem::ParticleRecord& r : powder.gather_all()) dem::append_particle(particles_, r);
     for (std::size_t w = 0; w < walls_.size(); ++w) wall_forces_.push_back(powder.wall_force(w));
+    if (which == Particles::kOwned) {
+      particles_ = powder.owned_particles();
+      counts_ = powder.owned_contact_counts();
+    } else {
+      for (const dem::ParticleRecord& r : powder.gather(traced_ids)) dem::append_particle(particles_, r);
+      counts_.assign(particles_.size(), 0);
+    }
   }
   double time() const override { return time_; }
   const std::vector<dem::PlaneWall>& walls() const override { return walls_; }
   const dem::ParticleStore& particles() const override { return particles_; }
   dem::EnergyLedger energy() const override { return energy_; }
   Vec3 wall_force(std::size_t w) const override { return wall_forces_[w]; }
-  /// Counted from the gathered positions: pairs and walls with g_N <= 0, as DemSystem::contact_counts.
-  std::vector<int> contact_counts() const override {
-    const dem::ParticleStore& p = particles_;
-    std::vector<int> counts(p.size(), 0);
-    dem::PairList list;
-    dem::build_pair_list(p.position, p.radius, 0.0, 1, list);
-    for (dem::Index i = 0; i < list.n_rows(); ++i) {
-      for (std::uint32_t k = list.offsets[i]; k < list.offsets[i + 1]; ++k) {
-        const dem::Index j = list.partners[k];
-        if (norm(p.position[j] - p.position[i]) - (p.radius[i] + p.radius[j]) <= 0.0)
-          ++counts[i], ++counts[j];
-      }
-    }
-    for (const dem::PlaneWall& w : walls_) {
-      for (dem::Index i = 0; i < p.size(); ++i) {
-        if (dot(p.position[i] - w.point_at(time_), w.normal) - p.radius[i] <= 0.0) ++counts[i];
-      }
-    }
-    return counts;
-  }
+  std::vector<int> contact_counts() const override { return counts_; }
 
  private:
   double time_;
   std::vector<dem::PlaneWall> walls_;
   dem::EnergyLedger energy_;
-  dem::ParticleStore particles_;
   std::vector<Vec3> wall_forces_;
+  dem::ParticleStore particles_;
+  std::vector<int> counts_;
 };
 
 }  // namespace
 
-DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_case, DemObserver& observer) {
+DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_case, DemObserver& observer,
+                                   const std::vector<std::uint64_t>& traced_ids) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const bool root = comm.rank() == 0;
@@ -194,11 +184,13 @@ DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_
   const std::int64_t series_every = every(dem_case.series_interval),
                      snapshot_every = every(dem_case.snapshot_interval);
   int snapshot = 0;
+  // Both views are collective: every rank builds them at the same steps.
   auto report = [&](bool series, bool snap) {
-    const GatheredView view(powder);  // collective
-    if (!root) return;
-    if (series) observer.on_series(view);
-    if (snap) observer.on_snapshot(view, snapshot);
+    if (series) {
+      const RankView view(powder, RankView::Particles::kTraced, traced_ids);
+      if (root) observer.on_series(view);
+    }
+    if (snap) observer.on_snapshot(RankView(powder, RankView::Particles::kOwned, {}), snapshot);
   };
   report(true, true);
   ++snapshot;

@@ -3,7 +3,7 @@
 
 Usage: cli_on_ranks.py PDAMP MPIEXEC N SOURCE_DIR SCRATCH
 The decomposed run must write the same folder (every file, one row per series interval, one snapshot per
-interval, each with every particle) and agree with the serial run: every column of energy.csv and walls.csv
+interval as a .pvtu of one piece per rank, the pieces together holding every particle once) and agree with the serial run: every column of energy.csv and walls.csv
 within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. A damper case and --resume on N ranks are refused
 with a message naming the limitation, a non-zero exit and no summary.json. Exits non-zero on any failure.
 """
@@ -13,6 +13,7 @@ import os
 import shutil
 import subprocess
 import sys
+from xml.etree import ElementTree
 
 import meshio
 
@@ -39,8 +40,11 @@ env = dict(os.environ, OMP_NUM_THREADS="1")
 subprocess.run([pdamp, "run", case, "--out", serial, "--quiet", "--no-plot"], check=True, env=env)
 subprocess.run(mpirun + [pdamp, "run", case, "--out", ranks, "--quiet", "--no-plot"], check=True, env=env)
 
-check(sorted(os.listdir(serial)) == sorted(os.listdir(ranks)),
-      f"files differ: {sorted(os.listdir(serial))} against {sorted(os.listdir(ranks))}")
+# The same files, except that each snapshot is a .pvtu of one piece per rank.
+snapshots = sorted(x[:-4] for x in os.listdir(serial) if x.endswith(".vtu"))
+expected = sorted([x for x in os.listdir(serial) if not x.endswith(".vtu")] + [s + ".pvtu" for s in snapshots] +
+                  [f"{s}_r{r}.vtu" for s in snapshots for r in range(int(n_ranks))])
+check(sorted(os.listdir(ranks)) == expected, f"files: {sorted(os.listdir(ranks))} against {expected}")
 a = json.load(open(os.path.join(serial, "summary.json")))
 b = json.load(open(os.path.join(ranks, "summary.json")))
 check(b["status"] == "ok" and b["ranks"] == int(n_ranks), f"summary: status {b['status']}, ranks {b.get('ranks')}")
@@ -65,18 +69,23 @@ for name in ("energy.csv", "walls.csv", "trajectories.csv"):
         worst = max(abs(ra[c] - rb[c]) for ra, rb in zip(rows_a, rows_b))
         check(worst <= 1e-9 * scale, f"{name} {column}: differs by {worst:.3e} (scale {scale:.3e})")
 
-snapshots = sorted(x for x in os.listdir(ranks) if x.endswith(".vtu"))
 check(len(snapshots) >= 3, f"{len(snapshots)} snapshots")
 for name in snapshots:
-    mesh_a = meshio.read(os.path.join(serial, name))
-    mesh_b = meshio.read(os.path.join(ranks, name))
-    check(len(mesh_b.points) == a["n_particles"], f"{name}: {len(mesh_b.points)} particles")
-    ids_a = sorted(mesh_a.point_data["id"].tolist())
-    ids_b = sorted(mesh_b.point_data["id"].tolist())
-    check(ids_a == ids_b, f"{name}: other particle ids")
-    check(sum(mesh_a.point_data["contact_count"]) == sum(mesh_b.point_data["contact_count"]),
-          f"{name}: contact counts {sum(mesh_a.point_data['contact_count'])} against "
-          f"{sum(mesh_b.point_data['contact_count'])}")
+    mesh_a = meshio.read(os.path.join(serial, name + ".vtu"))
+    collection = ElementTree.parse(os.path.join(ranks, name + ".pvtu")).getroot()
+    pieces = [p.get("Source") for p in collection.iter("Piece")]
+    check(pieces == [f"{name}_r{r}.vtu" for r in range(int(n_ranks))], f"{name}.pvtu lists {pieces}")
+    arrays = [a.get("Name") for a in collection.find("PUnstructuredGrid/PPointData")]
+    check(arrays == list(mesh_a.point_data.keys()), f"{name}.pvtu names {arrays}, the pieces hold "
+          f"{list(mesh_a.point_data.keys())}")
+    ids, counts = [], 0
+    for piece in pieces:
+        mesh_b = meshio.read(os.path.join(ranks, piece))
+        ids += mesh_b.point_data["id"].tolist()
+        counts += int(sum(mesh_b.point_data["contact_count"]))
+    check(sorted(ids) == sorted(mesh_a.point_data["id"].tolist()), f"{name}: the pieces hold other particles")
+    check(counts == int(sum(mesh_a.point_data["contact_count"])),
+          f"{name}: contact counts {counts} against {int(sum(mesh_a.point_data['contact_count']))}")
 
 # What is not there yet is refused, naming it, with no summary claiming a run.
 refused = os.path.join(scratch, "refused")

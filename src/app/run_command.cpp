@@ -424,6 +424,132 @@ io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
   return j;
 }
 
+/// The summary of a finished damper run and its closing message (run_damper and run_damper_on_ranks).
+void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& options,
+                       const scenario::DamperRunResult& result, double packing_seconds, io::JsonObject& summary) {
+  const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
+  // The tip displacement at release: the monitor sample nearest to the release time.
+  double tip_release = 0.0;
+  {
+    const auto it = std::lower_bound(result.time.begin(), result.time.end(), config.release_time - 1e-12);
+    const std::size_t k = std::min<std::size_t>(it - result.time.begin(), result.time.size() - 1);
+    tip_release = result.monitor_displacement[k][component];
+  }
+  const coupling::CouplingStatistics& cs = result.coupling;
+  const fem::SolverStatistics& st = result.structure;
+  const dem::EnergyLedger& e = result.powder_energy;
+  io::JsonObject coupling;
+  coupling.set("iterations_mean", cs.mean_iterations())
+      .set("iterations_max", cs.max_iterations)
+      .set("steps_at_cap", cs.n_steps_at_cap)
+      .set("iterations_total", cs.n_iterations)
+      .set("newton_iterations", st.n_iterations)
+      .set("factorizations", st.n_factorizations)
+      .set("particle_s", cs.particle_seconds)
+      .set("face_s", cs.face_seconds)
+      .set("structure_s", cs.structure_seconds)
+      .set("restore_s", cs.restore_seconds)
+      .set("internal_force_s", st.internal_force_seconds)
+      .set("solve_s", st.solve_seconds)
+      .set("substeps", config.damper.coupling.substeps)
+      .set("interface_dofs", result.n_interface_dofs)
+      .set("interface_work_on_structure_j", result.interface_energy.work_on_structure)
+      .set("interface_work_on_particles_j", result.interface_energy.work_on_particles);
+  summary.set("status", "ok")
+      .set("reason", "")
+      .set("orientation", config.orientation)
+      .set("n_particles", result.n_particles)
+      .set("phi", config.packing_density)
+      .set("packing", config.packing_source)
+      .set("packing_meta", packing_meta_json(config))
+      .set("max_overlap_m", result.initial_max_overlap)
+      .set("max_overlap_end_m", result.max_overlap)
+      .set("n_free_dofs", result.n_free_dofs)
+      .set("structure_mass_kg", result.structure_mass)
+      .set("n_steps", result.n_steps)
+      .set("resumed_from_step", result.resumed_from_step)
+      .set("dt_s", config.damper.dynamics.dt)
+      .set("powder_dt_s", config.damper.powder.dt)
+      .set("substeps", config.damper.coupling.substeps)
+      .set("simulated_time_s", result.n_steps * config.damper.dynamics.dt)
+      .set("release_time_s", config.release_time)
+      .set("monitor_component", config.component)
+      .set("tip_release_m", tip_release)
+      .set("coupling_iterations_mean", cs.mean_iterations())
+      .set("coupling_iterations_max", cs.max_iterations)
+      .set("coupling_steps_at_cap", cs.n_steps_at_cap)
+      .set("coupling", coupling)
+      .set("wall_s", result.wall_seconds)
+      .set("setup_s", result.setup_seconds)
+      .set("output_s", result.output_seconds)
+      .set("packing_s", packing_seconds)
+      .set("ms_per_step",
+           1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
+      .set("peak_rss_mb", peak_rss_mb())
+      .set("energy", ledger_json(e))
+      .set("closure_relative_to_dissipated",
+           e.dissipated_total() > 0.0 ? std::abs(e.closure()) / e.dissipated_total() : 0.0);
+  // The damping of the free decay after the release (docs/model.md section 6), as `pdamp analyze` reports
+  // it.
+  std::vector<double> x(result.monitor_displacement.size());
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = result.monitor_displacement[k][component];
+  io::JsonObject damping;
+  double zeta_1 = NAN, zeta_2 = NAN, zeta_bar_5 = NAN, frequency = NAN;
+  std::vector<std::string> notes;  // why a value is NaN, where the analysis stopped
+  try {
+    analysis::DecayOptions decay;
+    decay.start_time = config.analysis_from;
+    const analysis::DampingResult d = analysis::analyse_decay(result.time, x, decay);
+    io::add_damping_json(damping, d);
+    zeta_1 = d.zeta_1, zeta_2 = d.zeta_2, zeta_bar_5 = d.zeta_bar_5, frequency = d.frequency_hz;
+    notes = d.notes;
+  } catch (const Error& e) {
+    notes = {fmt::format("no damping analysis: {}", e.what())};
+    damping.set("notes", notes);
+  }
+  summary.set("zeta_1", zeta_1)
+      .set("zeta_2", zeta_2)
+      .set("zeta_bar_5", zeta_bar_5)
+      .set("frequency_hz", frequency)
+      .set("damping", damping);
+  if (!options.quiet) {
+    fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n",
+               zeta_1, zeta_2, zeta_bar_5, frequency);
+    for (const std::string& note : notes) fmt::print("pdamp run: analysis note: {}\n", note);
+    fmt::print(
+        "pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
+        result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
+    fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
+  }
+}
+
+/// The decay plot, from the finished summary.json.
+void plot_damper_run(const io::DamperCaseConfig& config, const RunOptions& options,
+                     const std::filesystem::path& out_dir) {
+  const std::filesystem::path plot = out_dir / "decay.png";
+  std::string arguments = fmt::format("'{}' '{}' '{}'", (out_dir / "monitor.csv").string(),
+                                      (out_dir / "summary.json").string(), plot.string());
+  if (!config.measured_file.empty()) arguments += fmt::format(" '{}'", config.measured_file);
+  const bool plotted =
+      options.plot &&
+      io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_decay.py", arguments);
+  if (!options.quiet) {
+    if (plotted) fmt::print("pdamp run: decay plot {}\n", plot.string());
+    fmt::print("pdamp run: results in {}\n", out_dir.string());
+  }
+  }
+
+/// A damper's output that also checks dt against the structure's lowest mode at the set-up, before the first
+/// step, into the summary.
+struct DamperRunOutput : io::DamperOutput {
+  DamperRunOutput(const std::string& dir, io::ProgressLine* line, bool resume, double dt, io::JsonObject& summary,
+                  int rank = 0, int n_ranks = 1)
+      : io::DamperOutput(dir, line, resume, rank, n_ranks), dt_(dt), summary_(summary) {}
+  void on_first_mode(double first_mode_hz) override { check_first_mode(first_mode_hz, dt_, summary_); }
+  double dt_;
+  io::JsonObject& summary_;
+};
+
 int run_damper(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir) {
   io::DamperCaseConfig config =
       read_or_name_file(source.file, [&] { return io::read_damper_case(source.root, source.dir); });
@@ -455,124 +581,76 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
                                    particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
                      steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options);
     io::ProgressLine progress("pdamp run", options.quiet);
-    // Checks dt against the structure's lowest mode at the set-up, before the first step, into the summary.
-    struct Output : io::DamperOutput {
-      Output(const std::string& dir, io::ProgressLine* line, bool resume, double dt, io::JsonObject& summary)
-          : io::DamperOutput(dir, line, resume), dt_(dt), summary_(summary) {}
-      void on_first_mode(double first_mode_hz) override { check_first_mode(first_mode_hz, dt_, summary_); }
-      double dt_;
-      io::JsonObject& summary_;
-    } output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt, summary);
+    DamperRunOutput output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt,
+                           summary);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
-    const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
-    // The tip displacement at release: the monitor sample nearest to the release time.
-    double tip_release = 0.0;
-    {
-      const auto it = std::lower_bound(result.time.begin(), result.time.end(), config.release_time - 1e-12);
-      const std::size_t k = std::min<std::size_t>(it - result.time.begin(), result.time.size() - 1);
-      tip_release = result.monitor_displacement[k][component];
-    }
-    const coupling::CouplingStatistics& cs = result.coupling;
-    const fem::SolverStatistics& st = result.structure;
-    const dem::EnergyLedger& e = result.powder_energy;
-    io::JsonObject coupling;
-    coupling.set("iterations_mean", cs.mean_iterations())
-        .set("iterations_max", cs.max_iterations)
-        .set("steps_at_cap", cs.n_steps_at_cap)
-        .set("iterations_total", cs.n_iterations)
-        .set("newton_iterations", st.n_iterations)
-        .set("factorizations", st.n_factorizations)
-        .set("particle_s", cs.particle_seconds)
-        .set("face_s", cs.face_seconds)
-        .set("structure_s", cs.structure_seconds)
-        .set("restore_s", cs.restore_seconds)
-        .set("internal_force_s", st.internal_force_seconds)
-        .set("solve_s", st.solve_seconds)
-        .set("substeps", config.damper.coupling.substeps)
-        .set("interface_dofs", result.n_interface_dofs)
-        .set("interface_work_on_structure_j", result.interface_energy.work_on_structure)
-        .set("interface_work_on_particles_j", result.interface_energy.work_on_particles);
-    summary.set("status", "ok")
-        .set("reason", "")
-        .set("orientation", config.orientation)
-        .set("n_particles", result.n_particles)
-        .set("phi", config.packing_density)
-        .set("packing", config.packing_source)
-        .set("packing_meta", packing_meta_json(config))
-        .set("max_overlap_m", result.initial_max_overlap)
-        .set("max_overlap_end_m", result.max_overlap)
-        .set("n_free_dofs", result.n_free_dofs)
-        .set("structure_mass_kg", result.structure_mass)
-        .set("n_steps", result.n_steps)
-        .set("resumed_from_step", result.resumed_from_step)
-        .set("dt_s", config.damper.dynamics.dt)
-        .set("powder_dt_s", config.damper.powder.dt)
-        .set("substeps", config.damper.coupling.substeps)
-        .set("simulated_time_s", result.n_steps * config.damper.dynamics.dt)
-        .set("release_time_s", config.release_time)
-        .set("monitor_component", config.component)
-        .set("tip_release_m", tip_release)
-        .set("coupling_iterations_mean", cs.mean_iterations())
-        .set("coupling_iterations_max", cs.max_iterations)
-        .set("coupling_steps_at_cap", cs.n_steps_at_cap)
-        .set("coupling", coupling)
-        .set("wall_s", result.wall_seconds)
-        .set("setup_s", result.setup_seconds)
-        .set("output_s", result.output_seconds)
-        .set("packing_s", packing_seconds)
-        .set("ms_per_step",
-             1e3 * (result.wall_seconds - result.setup_seconds) / std::max<std::int64_t>(1, result.n_steps))
-        .set("peak_rss_mb", peak_rss_mb())
-        .set("energy", ledger_json(e))
-        .set("closure_relative_to_dissipated",
-             e.dissipated_total() > 0.0 ? std::abs(e.closure()) / e.dissipated_total() : 0.0);
-    // The damping of the free decay after the release (docs/model.md section 6), as `pdamp analyze` reports
-    // it.
-    std::vector<double> x(result.monitor_displacement.size());
-    for (std::size_t k = 0; k < x.size(); ++k) x[k] = result.monitor_displacement[k][component];
-    io::JsonObject damping;
-    double zeta_1 = NAN, zeta_2 = NAN, zeta_bar_5 = NAN, frequency = NAN;
-    std::vector<std::string> notes;  // why a value is NaN, where the analysis stopped
-    try {
-      analysis::DecayOptions decay;
-      decay.start_time = config.analysis_from;
-      const analysis::DampingResult d = analysis::analyse_decay(result.time, x, decay);
-      io::add_damping_json(damping, d);
-      zeta_1 = d.zeta_1, zeta_2 = d.zeta_2, zeta_bar_5 = d.zeta_bar_5, frequency = d.frequency_hz;
-      notes = d.notes;
-    } catch (const Error& e) {
-      notes = {fmt::format("no damping analysis: {}", e.what())};
-      damping.set("notes", notes);
-    }
-    summary.set("zeta_1", zeta_1)
-        .set("zeta_2", zeta_2)
-        .set("zeta_bar_5", zeta_bar_5)
-        .set("frequency_hz", frequency)
-        .set("damping", damping);
-    if (!options.quiet) {
-      fmt::print("pdamp run: zeta_1 {:.4g}, zeta_2 {:.4g}, zeta_bar_5 {:.4g}, damped frequency {:.5g} Hz\n",
-                 zeta_1, zeta_2, zeta_bar_5, frequency);
-      for (const std::string& note : notes) fmt::print("pdamp run: analysis note: {}\n", note);
-      fmt::print(
-          "pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
-          result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
-      fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
-    }
+    finish_damper_run(config, options, result, packing_seconds, summary);
   });
   if (code != 0) return code;
-  // The decay plot reads the finished summary.json.
-  const std::filesystem::path plot = out_dir / "decay.png";
-  std::string arguments = fmt::format("'{}' '{}' '{}'", (out_dir / "monitor.csv").string(),
-                                      (out_dir / "summary.json").string(), plot.string());
-  if (!config.measured_file.empty()) arguments += fmt::format(" '{}'", config.measured_file);
-  const bool plotted =
-      options.plot &&
-      io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_decay.py", arguments);
-  if (!options.quiet) {
-    if (plotted) fmt::print("pdamp run: decay plot {}\n", plot.string());
-    fmt::print("pdamp run: results in {}\n", out_dir.string());
+  plot_damper_run(config, options, out_dir);
+  return 0;
+}
+
+/// run_damper on the ranks of `world` (docs/scaling.md): a packing prepared at run time is prepared by rank 0
+/// (the others read it from the cache then); every rank writes its piece of each snapshot, rank 0 the rest of
+/// the folder. No checkpoints.
+int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir,
+                        const Communicator& world) {
+  io::DamperCaseConfig config =
+      read_or_name_file(source.file, [&] { return io::read_damper_case(source.root, source.dir); });
+  const int threads = options.threads > 0 ? options.threads : config.threads;
+  config.damper.powder.n_threads = threads;
+  config.resolved["threads"] = threads;
+  config.resolved["ranks"] = world.size();
+  omp_set_num_threads(threads);
+  const bool root = world.rank() == 0;
+  if (!root) {
+    world.barrier();  // rank 0 has the packing in the cache
+    io::ensure_packing(config, packing_cache(out_dir).string(), threads, nullptr);
+    io::JsonObject unused;
+    DamperRunOutput pieces(out_dir.string(), nullptr, false, config.damper.dynamics.dt, unused, world.rank(),
+                           world.size());
+    scenario::run_damper_case_on_ranks(world, config.damper, pieces);
+    return 0;
   }
+  io::JsonObject summary;
+  summary.set("kind", "damper").set("case", source.file).set("threads", threads).set("ranks", world.size());
+  bool released = false;  // the other ranks wait for the packing until rank 0 releases them
+  const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
+    double packing_seconds = 0.0;
+    if (config.prepare) {
+      io::ProgressLine preparing("pdamp run: packing", options.quiet);
+      const auto t0 = std::chrono::steady_clock::now();
+      io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
+      packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
+      if (!options.quiet)
+        fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
+                   config.damper.particles.size(), config.packing_density);
+    }
+    world.barrier();
+    released = true;
+    io::ProgressLine progress("pdamp run", options.quiet);
+    DamperRunOutput output(out_dir.string(), &progress, false, config.damper.dynamics.dt, summary, 0,
+                           world.size());
+    const scenario::DamperRunResult result = scenario::run_damper_case_on_ranks(world, config.damper, output);
+    progress.finish();
+    summary.set("checkpoints", "none: a run on several ranks writes no checkpoints yet (docs/scaling.md)");
+    const coupling::InterfaceReductionStatistics& r = result.reduction;
+    io::JsonObject reduction;
+    reduction.set("reductions", r.n_reductions)
+        .set("sparse_fraction", r.n_reductions > 0 ? double(r.n_sparse) / double(r.n_reductions * world.size()) : 0.0)
+        .set("bytes_sent", r.bytes_sent)
+        .set("bytes_dense", r.bytes_dense)
+        .set("nodes_loaded_mean", r.n_reductions > 0 ? double(r.nodes_loaded) / double(r.n_reductions * world.size()) : 0.0)
+        .set("interface_nodes", result.n_interface_dofs / 3);
+    summary.set("interface_reduction", reduction);
+    finish_damper_run(config, options, result, packing_seconds, summary);
+  });
+  if (!released) world.abort(code != 0 ? code : kExitRunFailed);
+  if (code != 0) return code;
+  plot_damper_run(config, options, out_dir);
   return 0;
 }
 
@@ -618,11 +696,10 @@ int run_case_on_ranks(const RunOptions& options, const Communicator& world) {
   if (options.case_file.empty()) throw Error("pdamp run: give a case file");
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = io::case_kind(root, options.case_file);
-  PDAMP_REQUIRE(
-      kind == "dem",
-      "{}: kind: '{}' on {} ranks: only powder cases (kind: dem) run on several ranks yet; run it with "
-      "one process (docs/scaling.md)",
-      options.case_file, kind, world.size());
+  PDAMP_REQUIRE(kind == "dem" || kind == "damper",
+                "{}: kind: '{}' on {} ranks: only powder and damper cases (kind: dem, damper) run on several "
+                "ranks yet; run it with one process (docs/scaling.md)",
+                options.case_file, kind, world.size());
   const std::filesystem::path out_dir = options.out_dir.empty() ? default_out_folder(options.case_file)
                                                                 : std::filesystem::path(options.out_dir);
   if (world.rank() == 0) claim_out_folder(out_dir, options.force, options.quiet);
@@ -631,6 +708,7 @@ int run_case_on_ranks(const RunOptions& options, const Communicator& world) {
       root, options.case_file,
       std::filesystem::absolute(std::filesystem::path(options.case_file)).parent_path().string(),
       io::read_text_file(options.case_file), nullptr};
+  if (kind == "damper") return run_damper_on_ranks(source, options, out_dir, world);
   return run_dem_on_ranks(source, options, out_dir, world);
 }
 

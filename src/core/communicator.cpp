@@ -71,6 +71,30 @@ void Communicator::sum_in_place(std::vector<std::int64_t>& values) const {
 #endif
 }
 
+void Communicator::sum_to_root(std::vector<double>& values, int root) const {
+  if (is_serial()) return;
+#ifdef PDAMP_MPI
+  const int n = static_cast<int>(values.size());
+  std::vector<double> all(rank_ == root ? static_cast<std::size_t>(n) * size_ : 0);
+  check(MPI_Gather(values.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, root, comm_of(handle_)),
+        "MPI_Gather");
+  if (rank_ != root) return;
+  for (int k = 0; k < n; ++k) {
+    double s = 0.0;
+    for (int r = 0; r < size_; ++r) s += all[static_cast<std::size_t>(r) * n + k];
+    values[k] = s;
+  }
+#endif
+}
+
+void Communicator::broadcast(std::vector<double>& values, int root) const {
+  if (is_serial()) return;
+#ifdef PDAMP_MPI
+  check(MPI_Bcast(values.data(), static_cast<int>(values.size()), MPI_DOUBLE, root, comm_of(handle_)),
+        "MPI_Bcast");
+#endif
+}
+
 double Communicator::max(double value) const {
   if (is_serial()) return value;
 #ifdef PDAMP_MPI
@@ -149,6 +173,38 @@ std::vector<std::vector<std::byte>> Communicator::exchange(std::vector<std::vect
   for (int r = 0; r < size_; ++r) {
     if (r == rank_) continue;
     received[r].assign(incoming.begin() + receive_offsets[r], incoming.begin() + receive_offsets[r + 1]);
+  }
+#endif
+  return received;
+}
+
+std::vector<std::vector<std::byte>> Communicator::gather(std::vector<std::byte> send, int root) const {
+  std::vector<std::vector<std::byte>> received(rank_ == root ? size_ : 0);
+  if (is_serial()) {
+    received[0] = std::move(send);
+    return received;
+  }
+#ifdef PDAMP_MPI
+  PDAMP_REQUIRE(send.size() < static_cast<std::size_t>(INT_MAX), "Communicator::gather: {} bytes",
+                send.size());
+  const int count = static_cast<int>(send.size());
+  std::vector<int> counts(rank_ == root ? size_ : 0), offsets(rank_ == root ? size_ + 1 : 0, 0);
+  check(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, root, comm_of(handle_)), "MPI_Gather");
+  std::vector<std::byte> incoming;
+  if (rank_ == root) {
+    for (int r = 0; r < size_; ++r) {
+      PDAMP_REQUIRE(static_cast<long long>(offsets[r]) + counts[r] < INT_MAX,
+                    "Communicator::gather: more than 2 GiB in one gather");
+      offsets[r + 1] = offsets[r] + counts[r];
+    }
+    incoming.resize(static_cast<std::size_t>(offsets[size_]));
+  }
+  check(MPI_Gatherv(send.data(), count, MPI_BYTE, incoming.data(), counts.data(), offsets.data(), MPI_BYTE,
+                    root, comm_of(handle_)),
+        "MPI_Gatherv");
+  if (rank_ == root) {
+    for (int r = 0; r < size_; ++r)
+      received[r].assign(incoming.begin() + offsets[r], incoming.begin() + offsets[r + 1]);
   }
 #endif
   return received;

@@ -33,6 +33,11 @@ class Communicator {
   /// Element-wise sums over the ranks, in rank order; every rank passes vectors of the same length.
   void sum_in_place(std::vector<double>& values) const;
   void sum_in_place(std::vector<std::int64_t>& values) const;
+  /// Element-wise sums over the ranks, in rank order, on `root` only (the other ranks' `values` are left as
+  /// they were): one gather of every rank's vector to the root.
+  void sum_to_root(std::vector<double>& values, int root = 0) const;
+  /// `root`'s values to every rank; every rank passes a vector of the same length.
+  void broadcast(std::vector<double>& values, int root = 0) const;
   /// Every rank's value, in rank order.
   std::vector<std::int64_t> all_gather(std::int64_t value) const;
   void barrier() const;
@@ -43,6 +48,25 @@ class Communicator {
   /// Personalised all-to-all: `send[r]` goes to rank r (send.size() == size()); the result's entry r is what
   /// rank r sent to this one. The entry of this rank is moved over without a message.
   std::vector<std::vector<std::byte>> exchange(std::vector<std::vector<std::byte>> send) const;
+
+  /// Every rank's `send` to `root`: on the root, entry r is what rank r sent (its own moved over); elsewhere
+  /// empty.
+  std::vector<std::vector<std::byte>> gather(std::vector<std::byte> send, int root = 0) const;
+
+  /// gather() of trivially copyable records.
+  template <class T>
+  std::vector<std::vector<T>> gather_records(const std::vector<T>& send, int root = 0) const {
+    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
+    std::vector<std::byte> bytes(send.size() * sizeof(T));
+    if (!send.empty()) std::memcpy(bytes.data(), send.data(), bytes.size());
+    const std::vector<std::vector<std::byte>> all = gather(std::move(bytes), root);
+    std::vector<std::vector<T>> received(all.size());
+    for (std::size_t r = 0; r < all.size(); ++r) {
+      received[r].resize(all[r].size() / sizeof(T));
+      if (!received[r].empty()) std::memcpy(received[r].data(), all[r].data(), all[r].size());
+    }
+    return received;
+  }
 
   /// exchange() of trivially copyable records.
   template <class T>

@@ -50,32 +50,19 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
 
   // The initial state: contacts of the powder with the faces at rest, in both partitions.
   structure_.set_initial_state({}, {}, 0.0);
-  interface_displacement(structure_.state(), d_start_);
-  d_ps_ = d_start_;
-  evaluate_faces(d_ps_, 0.0);
+  interface_displacement(faces_.surface(), structure_.state(), d_start_);
+  fixed_point_.d_ps = d_start_;
+  evaluate_faces(fixed_point_.d_ps, 0.0);
   faces_.commit();
   add_face_forces();
   const dem::ContactEnergy e = faces_.committed_energy(powder_.particles());
   powder_.add_initial_energy(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion);
-  assemble_interface_force(interface_force_);
+  scatter_interface_force(faces_.surface(), faces_.node_force(), 1.0, interface_force_);
   structure_.set_initial_state({}, {}, 0.0, interface_force_, interface_timing());
 }
 
-void CoupledSystem::interface_displacement(const fem::StructureState& state, std::vector<double>& d) const {
-  const auto& nodes = faces_.surface().nodes;
-  d.resize(3 * nodes.size());
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    for (int c = 0; c < 3; ++c) d[3 * k + c] = state.displacement[3 * nodes[k] + c];
-}
-
 void CoupledSystem::evaluate_faces(const std::vector<double>& d_ps, double history_dt) {
-  const auto& surface = faces_.surface();
-  for (std::size_t k = 0; k < surface.n_nodes(); ++k) {
-    const Vec3 d{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
-    const Vec3 d0{d_start_[3 * k], d_start_[3 * k + 1], d_start_[3 * k + 2]};
-    node_position_[k] = surface.reference[k] + d;
-    node_step_[k] = d - d0;
-  }
+  interface_motion(faces_.surface(), d_ps, d_start_, node_position_, node_step_);
   faces_.evaluate(powder_.particles(), node_position_, node_step_, history_dt, powder_.n_list_builds());
 }
 
@@ -85,59 +72,9 @@ void CoupledSystem::add_face_forces() {
   for (const dem::Index i : faces_.near_wall_particles()) powder_.add_force(i, f[i], t[i]);
 }
 
-void CoupledSystem::assemble_interface_force(std::vector<double>& f) const {
-  std::fill(f.begin(), f.end(), 0.0);
-  const auto& nodes = faces_.surface().nodes;
-  const auto& node_force = faces_.node_force();
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    for (int c = 0; c < 3; ++c) f[3 * nodes[k] + c] = node_force[k][c];
-}
-
-void CoupledSystem::check_convergence(int k, double scale, bool& converged, double& omega) {
-  interface_displacement(structure_.trial(), d_new_);
-  const std::size_t n = d_new_.size();
-  residual_.resize(n);
-  double r2 = 0.0;
-  for (std::size_t q = 0; q < n; ++q) {
-    residual_[q] = d_new_[q] - d_ps_[q];
-    r2 += residual_[q] * residual_[q];
-  }
-  report_.criterion = std::sqrt(r2) * scale;
-  if (report_.criterion < params_.tolerance) {
-    converged = true;
-    return;
-  }
-  if (k == params_.max_iterations) return;
-  // Relaxation of the interface displacements.
-  if (params_.relaxation == Relaxation::kNone) {
-    omega = 1.0;
-  } else if (params_.relaxation == Relaxation::kAitken && k > 1) {
-    // omega_k = -omega_{k-1} r_{k-1}.(r_k - r_{k-1}) / |r_k - r_{k-1}|^2 (Irons-Tuck, as in Kuettler &
-    // Wall).
-    double num = 0.0, den = 0.0;
-    for (std::size_t q = 0; q < n; ++q) {
-      const double dr = residual_[q] - residual_before_[q];
-      num += residual_before_[q] * dr;
-      den += dr * dr;
-    }
-    if (den > 0.0) omega = -omega * num / den;
-  }
-  for (std::size_t q = 0; q < n; ++q) d_ps_[q] += omega * residual_[q];
-  residual_before_ = residual_;
-}
-
-void CoupledSystem::predict(double h) {
-  const fem::StructureState& start = structure_.state();
-  interface_displacement(start, d_start_);
-  d_ps_ = d_start_;
-  if (params_.predictor == InterfacePredictor::kTaylor) {
-    const auto& nodes = faces_.surface().nodes;
-    for (std::size_t k = 0; k < nodes.size(); ++k)
-      for (int c = 0; c < 3; ++c) {
-        const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-        d_ps_[3 * k + c] += h * start.velocity[dof] + 0.5 * h * h * start.acceleration[dof];
-      }
-  }
+bool CoupledSystem::check_convergence(int k, double scale) {
+  interface_displacement(faces_.surface(), structure_.trial(), fixed_point_.d_new);
+  return fixed_point_.update(params_, k, scale, report_.criterion);
 }
 
 void CoupledSystem::fail_unconverged() {
@@ -156,7 +93,7 @@ const CouplingStepReport& CoupledSystem::step() {
   if (params_.substeps > 1) return substepped_step();
   const double dt = powder_.params().dt;
   report_ = CouplingStepReport{};
-  predict(dt);
+  predict_interface(faces_.surface(), structure_.state(), params_.predictor, dt, d_start_, fixed_point_.d_ps);
   const std::size_t n = d_start_.size();
 
   auto t0 = Clock::now();
@@ -166,7 +103,7 @@ const CouplingStepReport& CoupledSystem::step() {
   statistics_.particle_seconds += seconds_since(t0);
 
   const double scale = 1.0 / (dt * std::sqrt(static_cast<double>(n)));
-  double omega = params_.relaxation_factor;
+  fixed_point_.omega = params_.relaxation_factor;
   bool converged = false;
   for (int k = 1; k <= params_.max_iterations && !converged; ++k) {
     if (params_.full_reevaluation && k > 1) {
@@ -176,8 +113,8 @@ const CouplingStepReport& CoupledSystem::step() {
       statistics_.particle_seconds += seconds_since(t0);
     }
     t0 = Clock::now();
-    evaluate_faces(d_ps_, dt);
-    assemble_interface_force(trial_force_);
+    evaluate_faces(fixed_point_.d_ps, dt);
+    scatter_interface_force(faces_.surface(), faces_.node_force(), 1.0, trial_force_);
     statistics_.face_seconds += seconds_since(t0);
 
     t0 = Clock::now();
@@ -185,7 +122,7 @@ const CouplingStepReport& CoupledSystem::step() {
     statistics_.structure_seconds += seconds_since(t0);
     report_.structural_iterations += newton.iterations;
     report_.iterations = k;
-    check_convergence(k, scale, converged, omega);
+    converged = check_convergence(k, scale);
   }
   if (!converged) fail_unconverged();
 
@@ -242,16 +179,13 @@ void CoupledSystem::run_substeps(const std::vector<double>& d_ps, double* wall_w
     faces_.commit();
     statistics_.particle_seconds += seconds_since(t0);
   }
-  std::fill(trial_force_.begin(), trial_force_.end(), 0.0);
-  const auto& nodes = surface.nodes;
-  for (std::size_t k = 0; k < n_nodes; ++k)
-    for (int c = 0; c < 3; ++c) trial_force_[3 * nodes[k] + c] = node_force_sum_[k][c] / m;
+  scatter_interface_force(surface, node_force_sum_, m, trial_force_);
 }
 
 const CouplingStepReport& CoupledSystem::substepped_step() {
   const double h = structure_.params().dt;
   report_ = CouplingStepReport{};
-  predict(h);
+  predict_interface(faces_.surface(), structure_.state(), params_.predictor, h, d_start_, fixed_point_.d_ps);
   const std::size_t n = d_start_.size();
   // The start-of-step states, for retries; copy-assigned, so that their storage is reused.
   auto t0 = Clock::now();
@@ -265,7 +199,7 @@ const CouplingStepReport& CoupledSystem::substepped_step() {
   statistics_.restore_seconds += seconds_since(t0);
 
   const double scale = 1.0 / (h * std::sqrt(static_cast<double>(n)));
-  double omega = params_.relaxation_factor;
+  fixed_point_.omega = params_.relaxation_factor;
   bool converged = false;
   double wall_work = 0.0;
   for (int k = 1; k <= params_.max_iterations && !converged; ++k) {
@@ -275,13 +209,13 @@ const CouplingStepReport& CoupledSystem::substepped_step() {
       faces_ = *saved_faces_;
       statistics_.restore_seconds += seconds_since(t0);
     }
-    run_substeps(d_ps_, &wall_work);
+    run_substeps(fixed_point_.d_ps, &wall_work);
     t0 = Clock::now();
     const fem::StepReport& newton = structure_.solve_step(trial_force_, fem::InterfaceTiming::kStepMean);
     statistics_.structure_seconds += seconds_since(t0);
     report_.structural_iterations += newton.iterations;
     report_.iterations = k;
-    check_convergence(k, scale, converged, omega);
+    converged = check_convergence(k, scale);
   }
   if (!converged) fail_unconverged();
   accept(wall_work);

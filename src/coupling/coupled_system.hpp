@@ -40,28 +40,11 @@
 #include <vector>
 
 #include "coupling/face_contact.hpp"
+#include "coupling/interface_iteration.hpp"
 #include "dem/dem_system.hpp"
 #include "fem/dynamics.hpp"
 
 namespace pdamp::coupling {
-
-enum class InterfacePredictor {
-  kConstant,  ///< d_ps^1 = d_n
-  kTaylor,    ///< d_ps^1 = d_n + dt v_n + dt^2/2 a_n
-};
-
-enum class Relaxation { kNone, kFixed, kAitken };
-
-struct CouplingParams {
-  double tolerance = 1e-3;  ///< epsilon of the criterion [m/s]
-  int max_iterations = 50;
-  bool continue_at_max = false;  ///< at the cap: false throws pdamp::Error, true warns and accepts the step
-  InterfacePredictor predictor = InterfacePredictor::kTaylor;
-  Relaxation relaxation = Relaxation::kNone;
-  double relaxation_factor = 1.0;  ///< the fixed factor, or Aitken's first factor of every step
-  bool full_reevaluation = false;  ///< restart the whole particle step each iteration (reference)
-  int substeps = 1;                ///< powder steps per structural step (multi-rate stepping)
-};
 
 /// What one coupled step did.
 struct CouplingStepReport {
@@ -138,21 +121,20 @@ class CoupledSystem {
         a("coupling.energy", interface_energy_);
     a("coupling.interface_force", interface_force_), a("coupling.trial_force", trial_force_);
     a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
-    a("coupling.d_start", d_start_), a("coupling.d_ps", d_ps_), a("coupling.d_new", d_new_);
-    a("coupling.residual", residual_), a("coupling.residual_before", residual_before_);
+    a("coupling.d_start", d_start_), a("coupling.d_ps", fixed_point_.d_ps),
+        a("coupling.d_new", fixed_point_.d_new);
+    a("coupling.residual", fixed_point_.residual), a("coupling.residual_before", fixed_point_.residual_before);
     a("coupling.node_force_sum", node_force_sum_);
   }
 
  private:
-  void interface_displacement(const fem::StructureState& state, std::vector<double>& d) const;
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
-  void assemble_interface_force(std::vector<double>& f) const;
   void add_face_forces();
   /// Multi-rate: the powder's `substeps` steps with the faces moving linearly from d_start_ to d_ps; the mean
   /// interface force into trial_force_, the faces' work on the particles into *wall_work.
   void run_substeps(const std::vector<double>& d_ps, double* wall_work);
-  void check_convergence(int k, double scale, bool& converged, double& omega);
-  void predict(double h);
+  /// Iteration k's fixed-point update from the structure's trial solution.
+  bool check_convergence(int k, double scale);
   fem::InterfaceTiming interface_timing() const {
     return params_.substeps > 1 ? fem::InterfaceTiming::kStepMean : fem::InterfaceTiming::kAtStepEnd;
   }
@@ -169,7 +151,8 @@ class CoupledSystem {
   InterfaceEnergy interface_energy_;
   std::vector<double> interface_force_, trial_force_;
   std::vector<Vec3> node_position_, node_step_;
-  std::vector<double> d_start_, d_ps_, d_new_, residual_, residual_before_;
+  std::vector<double> d_start_;
+  FixedPoint fixed_point_;
   std::vector<Vec3> node_force_sum_;
   std::unique_ptr<dem::DemSystem> saved_powder_;  // multi-rate: the start-of-step states for retries
   std::unique_ptr<FaceContactField> saved_faces_;

@@ -172,8 +172,8 @@ void FaceContactField::build_near_wall_list(const dem::ParticleStore& particles,
   const Grid& g = grid_;
   const dem::Index n = particles.size();
   for (dem::Index i = 0; i < n; ++i) {
-    if (particles.kinematic[i])
-      continue;  // driven particles are boundaries of the powder, not of the structure
+    if (particles.kinematic[i] || (!excluded_.empty() && excluded_[i]))
+      continue;  // driven particles are boundaries of the powder, not of the structure; ghosts are elsewhere
     const std::uint32_t slot = slot_of(particles.id[i]);
     PDAMP_REQUIRE(slot != UINT32_MAX, "coupling: unknown particle id {}", particles.id[i]);
     const Vec3 xp = particles.position[i];
@@ -488,6 +488,62 @@ void FaceContactField::commit() {
     committed_count_[e] = static_cast<std::uint8_t>(count);
     trial_written_[e] = 0;
   }
+}
+
+std::vector<ParticleFaceContacts> FaceContactField::committed_contacts(
+    const dem::ParticleStore& particles) const {
+  std::vector<ParticleFaceContacts> records;
+  if (slot_ids_.empty()) return records;
+  for (dem::Index i = 0; i < particles.size(); ++i) {
+    const std::span<const FaceContact> contacts = contacts_of(particles, i);
+    if (contacts.empty()) continue;
+    ParticleFaceContacts r;
+    r.id = particles.id[i];
+    r.position = particles.position[i];
+    r.count = static_cast<std::uint8_t>(contacts.size());
+    std::copy(contacts.begin(), contacts.end(), r.contacts.begin());
+    records.push_back(r);
+  }
+  return records;
+}
+
+void FaceContactField::replace_particles(const dem::ParticleStore& particles,
+                                         std::span<const std::uint8_t> excluded,
+                                         std::span<const ParticleFaceContacts> contacts) {
+  PDAMP_REQUIRE(excluded.empty() || excluded.size() == particles.size(),
+                "coupling: {} exclusion flags for {} particles", excluded.size(), particles.size());
+  excluded_.assign(excluded.begin(), excluded.end());
+  slot_ids_.clear();
+  id_to_slot_.clear();
+  slot_entry_.clear();
+  prepare_slots(particles);
+  // The contacts as entries of a list without candidates: the next evaluation's list build carries them over.
+  const dem::Index n = particles.size();
+  std::vector<dem::Index> index_of_slot(slot_ids_.size(), 0);
+  for (dem::Index i = 0; i < n; ++i) index_of_slot[slot_of(particles.id[i])] = i;
+  near_ = NearWallList{};
+  committed_.assign(contacts.size() * kMaxFaceContacts, FaceContact{});
+  committed_count_.assign(contacts.size(), 0);
+  for (std::size_t e = 0; e < contacts.size(); ++e) {
+    const ParticleFaceContacts& r = contacts[e];
+    const std::uint32_t slot = slot_of(r.id);
+    PDAMP_REQUIRE(slot != UINT32_MAX, "coupling: face contacts of particle {}, which is not here", r.id);
+    slot_entry_[slot] = static_cast<std::uint32_t>(e);
+    near_.particle.push_back(index_of_slot[slot]);
+    near_.slot.push_back(slot);
+    near_.offsets.push_back(0);
+    committed_count_[e] = r.count;
+    std::copy_n(r.contacts.begin(), r.count, committed_.begin() + e * kMaxFaceContacts);
+  }
+  trial_.assign(committed_.size(), FaceContact{});
+  trial_count_.assign(contacts.size(), 0);
+  trial_written_.assign(contacts.size(), 0);
+  particle_force_.assign(n, Vec3{});
+  particle_torque_.assign(n, Vec3{});
+  entry_dissipated_.assign(contacts.size(), dem::ContactDissipation{});
+  entry_wall_work_.assign(contacts.size(), 0.0);
+  list_epoch_ = -1;
+  list_n_particles_ = n;
 }
 
 std::span<const FaceContact> FaceContactField::contacts_of(const dem::ParticleStore& particles,

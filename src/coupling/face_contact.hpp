@@ -77,6 +77,15 @@ struct FaceContact {
   Vec3 force_on_face;  ///< force the particle exerts on the face at the last evaluation [N]
 };
 
+/// The committed face contacts of one particle, as they travel with it to another rank
+/// (FaceContactField::committed_contacts, replace_particles).
+struct ParticleFaceContacts {
+  std::uint64_t id = 0;
+  Vec3 position;  ///< the particle's centre when the contacts were taken [m]
+  std::uint8_t count = 0;
+  std::array<FaceContact, kMaxFaceContacts> contacts{};
+};
+
 struct FaceContactParams {
   dem::ContactLaw law;  ///< the powder's law (wall friction may differ: law.friction)
   double dt = 0.0;      ///< s
@@ -103,6 +112,16 @@ class FaceContactField {
                 std::span<const Vec3> node_step, double history_dt, std::int64_t particle_epoch = -1);
   /// Accepts the last evaluation's histories.
   void commit();
+
+  /// Every particle's committed contacts (particles with none are left out), with its position in
+  /// `particles`, the store of the last evaluation.
+  std::vector<ParticleFaceContacts> committed_contacts(const dem::ParticleStore& particles) const;
+  /// Starts over on another particle set (a decomposed powder's engine after a redistribution): new slots for
+  /// `particles`, the committed contacts of `contacts` (ids in `particles`), no others. Particles whose
+  /// `excluded` flag is set (ghosts: their owner evaluates them) are never evaluated; empty excludes none.
+  /// The next evaluation rebuilds the near-wall list.
+  void replace_particles(const dem::ParticleStore& particles, std::span<const std::uint8_t> excluded,
+                         std::span<const ParticleFaceContacts> contacts);
 
   /// Results of the last evaluation, per particle index of the store passed in (zero for particles away
   /// from the faces).
@@ -197,6 +216,8 @@ class FaceContactField {
   std::vector<std::array<Vec3, 2>> face_box_;  // per face, its bounding box at the last grid build
   std::vector<FaceGeometry> face_geometry_;    // per face, at the last evaluation
   std::int64_t n_grid_builds_ = 0, n_list_builds_ = 0;
+
+  std::vector<std::uint8_t> excluded_;  ///< per particle index: never evaluated (replace_particles)
 
   // Slots: one per particle, by id (stable while the engine reorders its particles).
   std::vector<std::uint32_t> id_to_slot_;

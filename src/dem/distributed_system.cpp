@@ -98,29 +98,78 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
   ++n_redistributions_;
 }
 
-void DistributedDem::step() {
-  using clock = std::chrono::steady_clock;
-  auto lap = [last = clock::now()](double& total) mutable {
+DistributedDem& DistributedDem::operator=(const DistributedDem& other) {
+  if (this == &other) return *this;
+  comm_ = other.comm_;
+  params_ = other.params_;
+  walls_ = other.walls_;
+  decomposition_params_ = other.decomposition_params_;
+  halo_ = other.halo_;
+  bounds_ = other.bounds_;
+  decomposition_ = other.decomposition_;
+  if (engine_ && other.engine_)
+    *engine_ = *other.engine_;  // copy-assigned, so that its storage is reused
+  else
+    engine_ = other.engine_ ? std::make_unique<DemSystem>(*other.engine_) : nullptr;
+  n_owned_ = other.n_owned_;
+  ghost_index_ = other.ghost_index_;
+  ghost_owner_ = other.ghost_owner_;
+  sent_index_ = other.sent_index_;
+  carried_ = other.carried_;
+  initial_total_ = other.initial_total_;
+  n_redistributions_ = other.n_redistributions_;
+  n_rebalances_ = other.n_rebalances_;
+  timings_ = other.timings_;
+  listener_ = other.listener_;
+  return *this;
+}
+
+namespace {
+
+using clock = std::chrono::steady_clock;
+/// Adds the time since the last call to `total`.
+struct Lap {
+  clock::time_point last = clock::now();
+  void operator()(double& total) {
     const auto now = clock::now();
     total += std::chrono::duration<double>(now - last).count();
     last = now;
-  };
+  }
+};
+
+}  // namespace
+
+void DistributedDem::step() {
+  begin_step();
+  finish_step();
+}
+
+void DistributedDem::begin_step() {
+  Lap lap;
   engine_->drift();
   lap(timings_.drift);
   if (comm_.any(engine_->list_is_stale())) {
+    if (listener_) listener_->before_redistribution(*this);
     carried_.add_accumulated(engine_->energy());
     redistribute(owned_particles(), engine_->contact_state());
+    if (listener_) listener_->after_redistribution(*this);
   }
   lap(timings_.redistribute);
   engine_->evaluate_forces();
   lap(timings_.forces);
-  exchange_forces();
+  return_ghost_forces();
+  lap(timings_.exchange);
+}
+
+void DistributedDem::finish_step() {
+  Lap lap;
+  send_totals();
   lap(timings_.exchange);
   engine_->finish_step();
   lap(timings_.kick);
 }
 
-void DistributedDem::exchange_forces() {
+void DistributedDem::return_ghost_forces() {
   if (comm_.is_serial()) return;
   const int n_ranks = comm_.size();
   const ParticleStore& p = engine_->particles();
@@ -138,7 +187,13 @@ void DistributedDem::exchange_forces() {
       engine_->add_force(sent_index_[r][k], partial[r][k].force, partial[r][k].torque);
     }
   }
-  // Out: the owners' totals to their ghosts.
+}
+
+void DistributedDem::send_totals() {
+  if (comm_.is_serial()) return;
+  const int n_ranks = comm_.size();
+  const ParticleStore& p = engine_->particles();
+  // The owners' totals to their ghosts.
   std::vector<std::vector<ForceRecord>> out(n_ranks);
   for (int r = 0; r < n_ranks; ++r) {
     for (const Index i : sent_index_[r]) out[r].push_back(ForceRecord{p.force[i], p.torque[i]});

@@ -25,6 +25,18 @@ struct DecompositionParams {
   double rebalance_imbalance = 0.1;
 };
 
+class DistributedDem;
+
+/// Told of every redistribution (the coupled damper moves its particle-face contacts with their particles):
+/// before() while the engine still holds the particles where they were when the step's drift left them,
+/// after() once the new engine holds the migrated particles and their ghosts. Both are called on every rank.
+class RedistributionListener {
+ public:
+  virtual ~RedistributionListener() = default;
+  virtual void before_redistribution(const DistributedDem& powder) = 0;
+  virtual void after_redistribution(const DistributedDem& powder) = 0;
+};
+
 class DistributedDem {
  public:
   /// `particles` is this rank's part of the powder, split in any way (each particle on exactly one rank). The
@@ -32,7 +44,29 @@ class DistributedDem {
   DistributedDem(const Communicator& comm, const DemParams& params, const ParticleStore& particles,
                  std::vector<PlaneWall> walls, const DecompositionParams& decomposition = {});
 
+  DistributedDem(const DistributedDem& other) { *this = other; }
+  /// A deep copy (the engine included) that keeps the communicator and the listener.
+  DistributedDem& operator=(const DistributedDem& other);
+
+  /// step() = begin_step() + finish_step(). Between the two the owned particles may take forces from outside
+  /// (add_force: particle-face contacts); finish_step() sends the owners' totals to their ghosts, then kicks.
   void step();
+  /// The drift, the redistribution if any rank's list is stale, the forces, and the ghosts' forces back to
+  /// their owners.
+  void begin_step();
+  void finish_step();
+  /// Adds force and torque to owned particle i (an engine index) between begin_step() and finish_step(), or
+  /// after construction (the initial accelerations: then call share_forces()).
+  void add_force(Index i, const Vec3& force, const Vec3& torque) { engine_->add_force(i, force, torque); }
+  /// The owners' totals to their ghosts (after add_force at construction).
+  void share_forces() { send_totals(); }
+  /// Books this rank's share of energy exchanged with outside boundaries (DemSystem::add_boundary_energy).
+  void add_boundary_energy(const ContactDissipation& dissipated, double wall_work) {
+    engine_->add_boundary_energy(dissipated, wall_work);
+  }
+  /// Adds to the powder's initial energy: `total` is the sum over the ranks, the same on every rank.
+  void add_initial_energy(double total) { initial_total_ += total; }
+  void set_listener(RedistributionListener* listener) { listener_ = listener; }
 
   /// The powder's energy ledger summed over the ranks (the same on every rank).
   EnergyLedger energy() const;
@@ -75,7 +109,12 @@ class DistributedDem {
   /// engine on the result.
   void redistribute(ParticleStore owned, ContactState contacts);
   /// The ghosts' forces back to their owners, then the owners' totals out to the ghosts.
-  void exchange_forces();
+  void exchange_forces() {
+    return_ghost_forces();
+    send_totals();
+  }
+  void return_ghost_forces();
+  void send_totals();
 
   Communicator comm_;
   DemParams params_;
@@ -93,6 +132,7 @@ class DistributedDem {
   double initial_total_ = 0.0;                  ///< the powder's initial energy, summed over the ranks
   std::int64_t n_redistributions_ = 0, n_rebalances_ = 0;
   Timings timings_;
+  RedistributionListener* listener_ = nullptr;
 };
 
 }  // namespace pdamp::dem

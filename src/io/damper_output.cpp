@@ -22,11 +22,14 @@ const std::vector<std::string>& damper_energy_columns() {
   return columns;
 }
 
-DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress, bool resume)
+DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress, bool resume, int rank,
+                           int n_ranks)
     : directory_(directory),
       progress_(progress),
+      rank_(rank),
+      n_ranks_(n_ranks),
       pvd_((std::filesystem::path(directory) / "damper.pvd").string()) {
-  if (resume) return;
+  if (resume || rank_ != 0) return;
   const std::filesystem::path dir(directory);
   monitor_ = std::make_unique<CsvWriter>((dir / "monitor.csv").string(),
                                          std::vector<std::string>{"t", "ux", "uy", "uz"});
@@ -39,19 +42,21 @@ DamperOutput::DamperOutput(const std::string& directory, ProgressLine* progress,
 }
 
 void DamperOutput::on_step(const scenario::DamperView& view) {
-  const fem::StructureState& s = view.system.structure().state();
-  const Vec3 u = s.node_displacement(view.monitor_node);
+  if (rank_ != 0) return;
+  const fem::StructureState& s = view.structure_state();
+  const Vec3 u = s.node_displacement(view.monitor_node());
   monitor_->row({s.time, u.x, u.y, u.z});
-  const coupling::CouplingStepReport& r = view.system.report();
+  const coupling::CouplingStepReport& r = view.report();
   coupling_->row(
       {s.time, static_cast<double>(r.iterations), r.criterion, static_cast<double>(r.structural_iterations)});
 }
 
 void DamperOutput::on_series(const scenario::DamperView& view) {
-  const fem::StructureState& s = view.system.structure().state();
-  const dem::EnergyLedger powder = view.system.powder_energy();
+  if (rank_ != 0) return;
+  const fem::StructureState& s = view.structure_state();
+  const dem::EnergyLedger powder = view.powder_energy();
   std::vector<double> row = energy_row(s.time, powder);
-  const coupling::InterfaceEnergy& w = view.system.interface_energy();
+  const coupling::InterfaceEnergy w = view.interface_energy();
   const double numerical = s.external_work - s.kinetic_energy - s.strain_energy;
   // The coupled balance (initial + work of the loads) - (powder and structure energies + powder dissipation +
   // numerical dissipation): the powder's closure less the mismatch of the interface work seen from the two
@@ -65,12 +70,22 @@ void DamperOutput::on_series(const scenario::DamperView& view) {
 
 void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
   const std::filesystem::path dir(directory_);
-  const std::string particles = fmt::format("particles_{:05d}.vtu", index);
   const std::string mesh = fmt::format("mesh_{:05d}.vtu", index);
-  write_particle_vtu((dir / particles).string(), view.system.powder().particles(),
-                     view.system.contact_counts());
-  const fem::StructureState& s = view.system.structure().state();
-  write_mesh_vtu((dir / mesh).string(), view.model.mesh(), s.displacement, s.velocity);
+  std::string particles = fmt::format("particles_{:05d}.vtu", index);
+  if (n_ranks_ > 1) {
+    // This rank's piece; rank 0 also writes the collection of the pieces.
+    write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(), view.particles(),
+                       view.contact_counts());
+    if (rank_ != 0) return;
+    std::vector<std::string> pieces;
+    for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
+    particles = fmt::format("particles_{:05d}.pvtu", index);
+    write_particle_pvtu((dir / particles).string(), pieces);
+  } else {
+    write_particle_vtu((dir / particles).string(), view.particles(), view.contact_counts());
+  }
+  const fem::StructureState& s = view.structure_state();
+  write_mesh_vtu((dir / mesh).string(), view.mesh(), s.displacement, s.velocity);
   pvd_.add(s.time, particles, 0);
   pvd_.add(s.time, mesh, 1);
   pvd_.write();

@@ -129,6 +129,10 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
   write_vtu(path, p.position, {}, particle_fields(p, counts));
 }
 
+void write_particle_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
+  write_pvtu(path, particle_fields(dem::ParticleStore{}, {}), pieces);
+}
+
 void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {
   const std::filesystem::path dir(directory_);
   if (n_ranks_ == 1) {
@@ -144,7 +148,7 @@ void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {
   std::vector<std::string> pieces;
   for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
   const std::string name = fmt::format("particles_{:05d}.pvtu", index);
-  write_pvtu((dir / name).string(), particle_fields(dem::ParticleStore{}, {}), pieces);
+  write_particle_pvtu((dir / name).string(), pieces);
   pvd_.add(system.time(), name);
   pvd_.write();
 }

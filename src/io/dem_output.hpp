@@ -46,5 +46,7 @@ void write_particle_vtu(const std::string& path, const scenario::PowderView& pow
 /// The same with contact counts given (e.g. including the structure's faces).
 void write_particle_vtu(const std::string& path, const dem::ParticleStore& particles,
                         const std::vector<int>& contact_counts);
+/// The ParaView collection (.pvtu) of a snapshot written in pieces, one per rank: the pieces' file names.
+void write_particle_pvtu(const std::string& path, const std::vector<std::string>& pieces);
 
 }  // namespace pdamp::io

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "core/error.hpp"
@@ -27,7 +28,7 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
       powder, structure, coupling::make_interface(model.mesh(), model.mesh().face_set(damper.interface_set)),
       damper.coupling, damper.face_friction);
   const std::int32_t monitor = model.mesh().single_node(damper.monitor);
-  const DamperView view{system, model, monitor};
+  const SystemView view(system, model, monitor);
 
   DamperRunResult result;
   result.n_particles = damper.particles.size();
@@ -122,6 +123,152 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count() + wall_before;
   result.coupling = system.statistics();
   result.structure = structure.statistics();
+  result.powder_energy = system.powder_energy();
+  result.interface_energy = system.interface_energy();
+  result.max_overlap = system.max_overlap();
+  return result;
+}
+
+namespace {
+
+/// The coupled damper on several ranks as its observer sees it. Built on every rank at once for the series
+/// (the powder's ledger and the interface work, reduced) and the snapshots (this rank's piece, with its whole
+/// contact counts); for the steps' rows, on rank 0 alone (nothing reduced).
+class RankDamperView final : public DamperView {
+ public:
+  enum class Parts { kStep, kSeries, kSnapshot };
+  RankDamperView(const coupling::DistributedCoupledSystem& system, const fem::Mesh& mesh, std::int32_t monitor,
+                 Parts parts)
+      : system_(system), mesh_(mesh), monitor_(monitor) {
+    if (parts == Parts::kSeries) {
+      energy_ = system.powder_energy();
+      interface_ = system.interface_energy();
+    } else if (parts == Parts::kSnapshot) {
+      particles_ = system.powder().owned_particles();
+      counts_ = system.owned_contact_counts();
+    }
+  }
+  double time() const override { return system_.time(); }
+  std::int64_t step() const override { return system_.step_count(); }
+  const fem::StructureState& structure_state() const override {
+    return system_.structure() ? system_.structure()->state() : no_structure_;
+  }
+  const fem::Mesh& mesh() const override { return mesh_; }
+  std::int32_t monitor_node() const override { return monitor_; }
+  const coupling::CouplingStepReport& report() const override { return system_.report(); }
+  dem::EnergyLedger powder_energy() const override { return energy_; }
+  coupling::InterfaceEnergy interface_energy() const override { return interface_; }
+  const dem::ParticleStore& particles() const override { return particles_; }
+  std::vector<int> contact_counts() const override { return counts_; }
+
+ private:
+  const coupling::DistributedCoupledSystem& system_;
+  const fem::Mesh& mesh_;
+  std::int32_t monitor_;
+  dem::EnergyLedger energy_;
+  coupling::InterfaceEnergy interface_;
+  dem::ParticleStore particles_;
+  std::vector<int> counts_;
+  fem::StructureState no_structure_;
+};
+
+}  // namespace
+
+DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperCase& damper,
+                                         DamperObserver& observer) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const bool root = comm.rank() == 0;
+  dem::ParticleStore share;
+  for (std::size_t k = 0; k < damper.particles.size(); ++k) {
+    if (static_cast<int>(k % static_cast<std::size_t>(comm.size())) == comm.rank())
+      share.add(damper.particles[k], damper.powder.density);
+  }
+  dem::DistributedDem powder(comm, damper.powder, share, {});
+  // The structure on rank 0 alone; every rank holds the mesh for the interface.
+  std::optional<fem::StructuralModel> model;
+  std::optional<fem::StructuralDynamics> structure;
+  if (root) {
+    model.emplace(damper.mesh, damper.structure);
+    structure.emplace(*model, damper.dynamics);
+  }
+  coupling::DistributedCoupledSystem system(
+      comm, powder, root ? &*structure : nullptr,
+      coupling::make_interface(damper.mesh, damper.mesh.face_set(damper.interface_set)), damper.coupling,
+      damper.face_friction);
+  const std::int32_t monitor = damper.mesh.single_node(damper.monitor);
+  using Parts = RankDamperView::Parts;
+
+  DamperRunResult result;
+  result.n_ranks = comm.size();
+  result.n_particles = damper.particles.size();
+  result.n_interface_dofs = system.faces().surface().n_dofs();
+  if (root) {
+    result.n_free_dofs = model->n_free_dofs();
+    result.structure_mass = model->total_mass();
+    result.first_mode_hz = fem::first_natural_frequency(*model);
+    observer.on_first_mode(result.first_mode_hz);
+  }
+  result.initial_max_overlap = system.max_overlap();
+  const double dt = damper.dynamics.dt;
+  const std::int64_t n_steps = step_count(damper.duration, dt);
+  auto every = [dt, n_steps](double interval) {
+    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
+  };
+  const std::int64_t series_every = every(damper.series_interval);
+  const std::int64_t snapshot_every = every(damper.snapshot_interval);
+  int snapshot = 0;
+  // The steps' rows on rank 0; the series and the snapshots are collective.
+  auto on_step = [&] {
+    if (!root) return;
+    const fem::StructureState& s = structure->state();
+    result.time.push_back(s.time);
+    result.monitor_displacement.push_back(s.node_displacement(monitor));
+    observer.on_step(RankDamperView(system, damper.mesh, monitor, Parts::kStep));
+  };
+  auto report = [&](bool series, bool snap) {
+    if (series) {
+      const RankDamperView view(system, damper.mesh, monitor, Parts::kSeries);
+      if (root) observer.on_series(view);
+    }
+    if (snap) observer.on_snapshot(RankDamperView(system, damper.mesh, monitor, Parts::kSnapshot), snapshot++);
+  };
+  on_step();
+  report(true, true);
+  result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  const auto t_run = Clock::now();
+  Clock::duration in_output{};
+  for (std::int64_t k = 1; k <= n_steps; ++k) {
+    system.step();
+    // A state that is no longer finite stops the run within its step on every rank.
+    const bool bad_powder = dem::first_non_finite(powder.engine().particles()) < powder.engine().particles().size();
+    const std::string bad_structure = root ? structure->state().first_non_finite() : std::string();
+    if (comm.any(bad_powder || !bad_structure.empty())) {
+      const int shot = snapshot;
+      report(true, true);
+      throw Error(fmt::format(
+          "the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state", k, system.time(),
+          bad_structure.empty() ? std::string("a particle's position, velocity or angular velocity")
+                                : "the structure's " + bad_structure.substr(4),
+          shot));
+    }
+    const auto t_output = Clock::now();
+    on_step();
+    report(k % series_every == 0 || k == n_steps, k % snapshot_every == 0 || k == n_steps);
+    if (root && (k % 20 == 0 || k == n_steps)) {
+      observer.on_progress(
+          {k, n_steps, system.time(), std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0, 0});
+    }
+    in_output += Clock::now() - t_output;
+  }
+  result.output_seconds = std::chrono::duration<double>(in_output).count();
+  result.n_steps = n_steps;
+  result.wall_seconds = comm.max(std::chrono::duration<double>(Clock::now() - t0).count());
+  result.coupling = system.statistics();
+  if (root) result.structure = structure->statistics();
+  const coupling::InterfaceReductionStatistics& r = system.reduction_statistics();
+  result.reduction = {r.n_reductions, comm.sum(r.n_sparse), comm.sum(r.bytes_sent), comm.sum(r.bytes_dense),
+                      comm.sum(r.nodes_loaded)};
   result.powder_energy = system.powder_energy();
   result.interface_energy = system.interface_energy();
   result.max_overlap = system.max_overlap();

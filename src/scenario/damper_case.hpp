@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "core/archive.hpp"
+#include "core/communicator.hpp"
 #include "core/run_control.hpp"
 #include "coupling/coupled_system.hpp"
+#include "coupling/distributed_coupled.hpp"
 #include "dem/dem_system.hpp"
 #include "fem/dynamics.hpp"
 #include "fem/mesh.hpp"
@@ -31,13 +33,47 @@ struct DamperCase {
   std::string monitor = "monitor";  ///< one-node set whose displacement is recorded
 };
 
-/// What the observer of a damper run sees.
-struct DamperView {
-  const coupling::CoupledSystem& system;
-  const fem::StructuralModel& model;
-  std::int32_t monitor_node;
-  double time() const { return system.structure().state().time; }
-  std::int64_t step() const { return system.structure().state().step; }
+/// What the observer of a damper run sees: one process's coupled system (SystemView), or on several ranks
+/// (run_damper_case_on_ranks) rank 0's structure with the powder reduced over the ranks and this rank's piece
+/// of it.
+class DamperView {
+ public:
+  virtual ~DamperView() = default;
+  virtual double time() const = 0;
+  virtual std::int64_t step() const = 0;
+  /// The structure's committed state (on several ranks: rank 0's only).
+  virtual const fem::StructureState& structure_state() const = 0;
+  virtual const fem::Mesh& mesh() const = 0;
+  virtual std::int32_t monitor_node() const = 0;
+  virtual const coupling::CouplingStepReport& report() const = 0;
+  /// The powder's ledger, face contacts included.
+  virtual dem::EnergyLedger powder_energy() const = 0;
+  virtual coupling::InterfaceEnergy interface_energy() const = 0;
+  /// The particles (on several ranks: this rank's piece) and their touching contacts, faces included.
+  virtual const dem::ParticleStore& particles() const = 0;
+  virtual std::vector<int> contact_counts() const = 0;
+};
+
+/// The view of one process's coupled system.
+class SystemView final : public DamperView {
+ public:
+  SystemView(const coupling::CoupledSystem& system, const fem::StructuralModel& model, std::int32_t monitor)
+      : system_(system), model_(model), monitor_(monitor) {}
+  double time() const override { return system_.structure().state().time; }
+  std::int64_t step() const override { return system_.structure().state().step; }
+  const fem::StructureState& structure_state() const override { return system_.structure().state(); }
+  const fem::Mesh& mesh() const override { return model_.mesh(); }
+  std::int32_t monitor_node() const override { return monitor_; }
+  const coupling::CouplingStepReport& report() const override { return system_.report(); }
+  dem::EnergyLedger powder_energy() const override { return system_.powder_energy(); }
+  coupling::InterfaceEnergy interface_energy() const override { return system_.interface_energy(); }
+  const dem::ParticleStore& particles() const override { return system_.powder().particles(); }
+  std::vector<int> contact_counts() const override { return system_.contact_counts(); }
+
+ private:
+  const coupling::CoupledSystem& system_;
+  const fem::StructuralModel& model_;
+  std::int32_t monitor_;
 };
 
 class DamperObserver {
@@ -65,6 +101,8 @@ struct DamperRunResult {
   std::int32_t n_free_dofs = 0;
   std::size_t n_interface_dofs = 0;
   coupling::CouplingStatistics coupling;
+  int n_ranks = 1;
+  coupling::InterfaceReductionStatistics reduction;  ///< on several ranks: summed over the ranks
   fem::SolverStatistics structure;
   dem::EnergyLedger powder_energy;
   coupling::InterfaceEnergy interface_energy;
@@ -82,5 +120,12 @@ struct DamperRunResult {
 /// interruption").
 DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
                                 const RunControl& control = {});
+
+/// run_damper_case with the powder on the ranks of `comm` (docs/scaling.md): every rank takes every
+/// size()-th particle of the case, rank 0 builds and solves the structure. Every rank has an observer: each
+/// sees its piece of the powder at the snapshots; rank 0's also sees every step and the series. The result's
+/// structural parts are rank 0's. No checkpoints.
+DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperCase& damper,
+                                         DamperObserver& observer);
 
 }  // namespace pdamp::scenario

@@ -1,0 +1,62 @@
+#pragma once
+// The pieces of the Dirichlet-Neumann iteration (coupled_system.hpp) that do not depend on where the powder
+// lives: one process (CoupledSystem) or several ranks (DistributedCoupledSystem). Interface vectors are
+// node-major, three components per interface node.
+#include <span>
+#include <vector>
+
+#include "coupling/face_contact.hpp"
+#include "fem/dynamics.hpp"
+
+namespace pdamp::coupling {
+
+enum class InterfacePredictor {
+  kConstant,  ///< d_ps^1 = d_n
+  kTaylor,    ///< d_ps^1 = d_n + dt v_n + dt^2/2 a_n
+};
+
+enum class Relaxation { kNone, kFixed, kAitken };
+
+struct CouplingParams {
+  double tolerance = 1e-3;  ///< epsilon of the criterion [m/s]
+  int max_iterations = 50;
+  bool continue_at_max = false;  ///< at the cap: false throws pdamp::Error, true warns and accepts the step
+  InterfacePredictor predictor = InterfacePredictor::kTaylor;
+  Relaxation relaxation = Relaxation::kNone;
+  double relaxation_factor = 1.0;  ///< the fixed factor, or Aitken's first factor of every step
+  bool full_reevaluation = false;  ///< restart the whole particle step each iteration (reference)
+  int substeps = 1;                ///< powder steps per structural step (multi-rate stepping)
+};
+
+
+/// The interface nodes' displacements in `state`.
+void interface_displacement(const InterfaceSurface& surface, const fem::StructureState& state,
+                            std::vector<double>& d);
+
+/// The start of a step of length h from the committed state `start`: d_start, and the first trial d_ps
+/// (d_start, or with the predictor's Taylor terms).
+void predict_interface(const InterfaceSurface& surface, const fem::StructureState& start,
+                       InterfacePredictor predictor, double h, std::vector<double>& d_start,
+                       std::vector<double>& d_ps);
+
+/// The faces at trial displacements d_ps: node positions, and their motion over the step from d_start.
+void interface_motion(const InterfaceSurface& surface, const std::vector<double>& d_ps,
+                      const std::vector<double>& d_start, std::vector<Vec3>& node_position,
+                      std::vector<Vec3>& node_step);
+
+/// Full-size nodal force vector f from the interface nodes' forces, each divided by `divisor`.
+void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force, double divisor,
+                             std::vector<double>& f);
+
+/// The fixed point's state between the iterations of a step, and its update.
+struct FixedPoint {
+  std::vector<double> d_ps, d_new, residual, residual_before;
+  double omega = 1.0;
+
+  /// Iteration k with the structure's answer d_new: the residual r = d_new - d_ps and the criterion
+  /// |r|_2 * scale. Returns whether it is below the tolerance; if not (and k is below the cap) relaxes d_ps
+  /// (params.relaxation: none, fixed, or Aitken's factor from the last two residuals).
+  bool update(const CouplingParams& params, int k, double scale, double& criterion);
+};
+
+}  // namespace pdamp::coupling

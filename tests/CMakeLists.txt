@@ -38,7 +38,7 @@ pdamp_test_suite(app pdamp_io)
 if(PDAMP_MPI)
   file(GLOB mpi_test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/*.cpp)
   add_executable(test_mpi ${mpi_test_sources})
-  target_link_libraries(test_mpi PRIVATE pdamp_dem GTest::gtest)
+  target_link_libraries(test_mpi PRIVATE pdamp_coupling GTest::gtest)
   foreach(n_ranks 1 2 3)
     add_test(NAME mpi.ranks_${n_ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n_ranks} --oversubscribe --allow-run-as-root

@@ -337,7 +337,11 @@ void DistributedCoupledSystem::before_redistribution(const dem::DistributedDem& 
 void DistributedCoupledSystem::after_redistribution(const dem::DistributedDem& powder) {
   // Each particle's face contacts go where the particle went: the owner of its position then.
   std::vector<std::vector<ParticleFaceContacts>> send(comm_.size());
-  for (const ParticleFaceContacts& r : leaving_) send[powder.decomposition().owner(r.position)].push_back(r);
+  for (const ParticleFaceContacts& r : leaving_) {
+    const int owner = powder.decomposition().owner(r.position);
+    n_face_contacts_moved_ += owner != comm_.rank() ? 1 : 0;
+    send[owner].push_back(r);
+  }
   leaving_.clear();
   const std::vector<std::vector<ParticleFaceContacts>> arrived = comm_.exchange_records(send);
   std::vector<ParticleFaceContacts> mine;

@@ -59,6 +59,8 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
   const fem::StructuralDynamics* structure() const { return structure_; }
   const dem::DistributedDem& powder() const { return powder_; }
   const FaceContactField& faces() const { return faces_; }
+  /// Particles whose face contacts this rank sent to another rank at a redistribution, since the start.
+  std::int64_t n_face_contacts_moved() const { return n_face_contacts_moved_; }
   /// The structure's time and step, on every rank.
   double time() const { return time_; }
   std::int64_t step_count() const { return statistics_.n_steps; }
@@ -90,6 +92,7 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
   InterfaceReductionStatistics reduction_;
   InterfaceEnergy interface_energy_;  ///< this rank's: the structure's side on rank 0 only
   double time_ = 0.0;
+  std::int64_t n_face_contacts_moved_ = 0;
   std::vector<double> interface_force_, trial_force_;  ///< rank 0
   std::vector<Vec3> node_position_, node_step_, node_force_sum_;
   std::vector<double> d_start_;

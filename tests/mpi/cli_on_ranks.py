@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""`mpirun -np N pdamp run` of a powder case against the same case on one process (docs/scaling.md).
+"""`mpirun -np N pdamp run` of a powder case and of a damper case against the same cases on one process
+(docs/scaling.md).
 
 Usage: cli_on_ranks.py PDAMP MPIEXEC N SOURCE_DIR SCRATCH
 The decomposed run must write the same folder (every file, one row per series interval, one snapshot per
 interval as a .pvtu of one piece per rank, the pieces together holding every particle once) and agree with the serial run: every column of energy.csv and walls.csv
-within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. A damper case and --resume on N ranks are refused
-with a message naming the limitation, a non-zero exit and no summary.json. Exits non-zero on any failure.
+within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. The damper likewise:
+monitor.csv, coupling.csv and energy.csv within 1e-9 of their scales, the same damping ratios, the mesh
+snapshots and the particles' pieces in damper.pvd. A structure case and --resume on N ranks are refused with a
+message naming the limitation, a non-zero exit and no summary.json. Exits non-zero on any failure.
 """
 import csv
 import json
@@ -87,13 +90,88 @@ for name in snapshots:
     check(counts == int(sum(mesh_a.point_data["contact_count"])),
           f"{name}: contact counts {counts} against {int(sum(mesh_a.point_data['contact_count']))}")
 
+# The coupled damper: a small filled beam (256 particles of 1 mm on a grid, 400 steps), bent and released.
+damper_case = os.path.join(scratch, "damper.yaml")
+with open(damper_case, "w") as f:
+    f.write("""kind: damper
+time: {dt: 2.5e-6, duration: 1.0e-3}
+mesh:
+  box:
+    size: [0.006, 0.006, 0.020]
+    element_size: 0.001
+    cavities:
+      - {min: [0.001, 0.001, 0.002], size: [0.004, 0.004, 0.016]}
+loads:
+  - face_set: load
+    pressure: 2.0e5
+    curve: [[0, 0], [2.0e-4, 1], [2.5e-4, 1], [2.5e-4, 0]]
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+packing:
+  generate:
+    distribution: {d50: 1.0e-3}
+    arrangement: grid
+    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
+analysis: {from: 2.5e-4}
+output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
+""")
+serial_d, ranks_d = os.path.join(scratch, "damper_serial"), os.path.join(scratch, "damper_ranks")
+subprocess.run([pdamp, "run", damper_case, "--out", serial_d, "--quiet", "--no-plot"], check=True, env=env)
+subprocess.run(mpirun + [pdamp, "run", damper_case, "--out", ranks_d, "--quiet", "--no-plot"], check=True, env=env)
+particle_shots = sorted(x[:-4] for x in os.listdir(serial_d) if x.startswith("particles_") and x.endswith(".vtu"))
+expected = sorted([x for x in os.listdir(serial_d) if not x.startswith("particles_")] +
+                  [s + ".pvtu" for s in particle_shots] +
+                  [f"{s}_r{r}.vtu" for s in particle_shots for r in range(int(n_ranks))])
+check(sorted(os.listdir(ranks_d)) == expected, f"damper files: {sorted(os.listdir(ranks_d))} against {expected}")
+a = json.load(open(os.path.join(serial_d, "summary.json")))
+b = json.load(open(os.path.join(ranks_d, "summary.json")))
+check(b["status"] == "ok" and b["ranks"] == int(n_ranks), f"damper summary: {b['status']}, {b.get('ranks')}")
+for key in ("n_particles", "n_steps", "n_free_dofs", "coupling_iterations_max"):
+    check(a[key] == b[key], f"damper summary {key}: {a[key]} against {b[key]}")
+for key in ("zeta_1", "zeta_2", "frequency_hz", "tip_release_m", "coupling_iterations_mean"):
+    check(abs(a[key] - b[key]) <= 1e-9 * abs(a[key]), f"damper summary {key}: {a[key]} against {b[key]}")
+r = b.get("interface_reduction", {})
+check(r.get("reductions", 0) >= b["n_steps"] and 0 < r.get("bytes_sent", 0) <= r.get("bytes_dense", 0),
+      f"damper summary interface_reduction: {r}")
+for name in ("monitor.csv", "coupling.csv", "energy.csv"):
+    head_a, rows_a = table(serial_d, name)
+    head_b, rows_b = table(ranks_d, name)
+    check(head_a == head_b and len(rows_a) == len(rows_b), f"damper {name}: columns or row count differ")
+    largest = max(abs(x) for r in rows_a for x in r[1:])
+    for c, column in enumerate(head_a):
+        # A closure's scale is its terms'; a displacement component's the displacement's (uy and uz of the
+        # monitor are rounding beside ux).
+        whole = "closure" in column or name == "monitor.csv"
+        scale = largest if whole else max(max(abs(r[c]) for r in rows_a), 1e-30)
+        worst = max(abs(ra[c] - rb[c]) for ra, rb in zip(rows_a, rows_b))
+        check(worst <= 1e-9 * scale, f"damper {name} {column}: differs by {worst:.3e} (scale {scale:.3e})")
+# damper.pvd: the same times, part 0 the particles' collections of pieces, part 1 the mesh.
+pvd_a = ElementTree.parse(os.path.join(serial_d, "damper.pvd")).getroot()
+pvd_b = ElementTree.parse(os.path.join(ranks_d, "damper.pvd")).getroot()
+sets_a = [(d.get("timestep"), d.get("part"), d.get("file")) for d in pvd_a.iter("DataSet")]
+sets_b = [(d.get("timestep"), d.get("part"), d.get("file")) for d in pvd_b.iter("DataSet")]
+check([(t, p, f.replace(".vtu", ".pvtu") if f.startswith("particles_") else f) for t, p, f in sets_a] == sets_b,
+      f"damper.pvd: {sets_b} against {sets_a}")
+check(len(particle_shots) >= 3, f"damper: {len(particle_shots)} snapshots")
+for name in particle_shots:
+    mesh_a = meshio.read(os.path.join(serial_d, name + ".vtu"))
+    ids, counts = [], 0
+    for piece in range(int(n_ranks)):
+        mesh_b = meshio.read(os.path.join(ranks_d, f"{name}_r{piece}.vtu"))
+        ids += mesh_b.point_data["id"].tolist()
+        counts += int(sum(mesh_b.point_data["contact_count"]))
+    check(sorted(ids) == sorted(mesh_a.point_data["id"].tolist()), f"damper {name}: the pieces hold other ids")
+    check(counts == int(sum(mesh_a.point_data["contact_count"])),
+          f"damper {name}: contact counts (faces included) {counts} against "
+          f"{int(sum(mesh_a.point_data['contact_count']))}")
+
 # What is not there yet is refused, naming it, with no summary claiming a run.
 refused = os.path.join(scratch, "refused")
-damper = subprocess.run(mpirun + [pdamp, "run", os.path.join(source, "examples", "demo_damper.yaml"), "--out",
-                                  refused, "--quiet", "--no-plot"], capture_output=True, text=True, env=env)
-check(damper.returncode != 0 and "only powder cases (kind: dem) run on several ranks" in damper.stderr,
-      f"damper on {n_ranks} ranks: exit {damper.returncode}, {damper.stderr.strip()[:300]}")
-check(not os.path.exists(os.path.join(refused, "summary.json")), "damper refused but a summary.json was written")
+structure = subprocess.run(mpirun + [pdamp, "run", os.path.join(source, "examples", "beam_empty_coarse.yaml"),
+                                     "--out", refused, "--quiet", "--no-plot"],
+                           capture_output=True, text=True, env=env)
+check(structure.returncode != 0 and "only powder and damper cases (kind: dem, damper) run on several ranks"
+      in structure.stderr, f"structure on {n_ranks} ranks: exit {structure.returncode}, {structure.stderr.strip()[:300]}")
+check(not os.path.exists(os.path.join(refused, "summary.json")), "structure refused but a summary.json was written")
 resume = subprocess.run(mpirun + [pdamp, "run", "--resume", ranks, "--quiet"], capture_output=True, text=True,
                         env=env)
 check(resume.returncode != 0 and "writes no checkpoints yet" in resume.stderr,

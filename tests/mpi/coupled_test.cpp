@@ -1,0 +1,213 @@
+// The coupled damper with its powder on 1, 2 and 3 ranks against the one-process CoupledSystem
+// (docs/scaling.md): a clamped box whose cavity holds a thrown powder, bent by a side load. Every rank also
+// runs the whole case in one process; the monitor history, the particles and the energies are compared.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <optional>
+#include <random>
+
+#include "core/communicator.hpp"
+#include "coupling/coupled_system.hpp"
+#include "coupling/distributed_coupled.hpp"
+#include "dem/distributed_system.hpp"
+#include "fem/mesh.hpp"
+
+namespace pdamp::coupling {
+namespace {
+
+constexpr double kDensity = 8000.0;
+constexpr double kDt = 2.5e-6;
+
+dem::DemParams powder_params() {
+  dem::DemParams p;
+  p.law.normal_stiffness = 5642.0;
+  p.law.tangential_stiffness = dem::tangential_stiffness_from_poisson(5642.0, 0.27);
+  p.law.damping_factor = dem::damping_factor_from_restitution(0.4);
+  p.law.friction = 0.4;
+  p.density = kDensity;
+  p.gravity = Vec3{0.0, 0.0, -9.81};
+  p.dt = kDt;
+  p.skin = 1e-4;
+  return p;
+}
+
+/// A clamped 6 x 6 x 40 mm box with a 4 x 4 x 36 mm cavity, loaded on its side (5e5 Pa ramped over
+/// 0.3 ms, then released).
+fem::Mesh box_mesh() {
+  return fem::make_box_mesh(fem::BoxMeshParams{
+      {0.006, 0.006, 0.040}, {fem::BoxCavity{{0.001, 0.001, 0.002}, {0.004, 0.004, 0.036}}}, 0.001});
+}
+fem::StructureParams box_structure() {
+  fem::StructureParams sp;
+  fem::SurfaceLoad load;
+  load.face_set = "load";
+  load.pressure = 5e5;
+  load.curve = fem::TimeCurve{{{0.0, 0.0}, {3e-4, 1.0}, {3e-4, 0.0}}};
+  sp.surface_loads = {load};
+  return sp;
+}
+
+/// 576 spheres of radius 0.40 to 0.46 mm on the cavity's 1 mm grid, thrown at up to 0.6 m/s: they hit each
+/// other and the walls at once, and those near the ranks' borders cross them.
+std::vector<dem::ParticleInit> thrown_powder() {
+  std::mt19937_64 rng(7u);
+  std::uniform_real_distribution<double> radius(0.40e-3, 0.46e-3), speed(-0.6, 0.6);
+  std::vector<dem::ParticleInit> p;
+  for (int k = 0; k < 36; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i) {
+        dem::ParticleInit q;
+        q.id = 3 + 2 * p.size();
+        q.position = Vec3{0.0015 + 0.001 * i, 0.0015 + 0.001 * j, 0.0025 + 0.001 * k};
+        q.velocity = Vec3{speed(rng), speed(rng), speed(rng)};
+        q.radius = radius(rng);
+        p.push_back(q);
+      }
+  return p;
+}
+
+fem::DynamicsParams dynamics(int substeps) {
+  fem::DynamicsParams d;
+  d.dt = substeps * kDt;
+  d.rho_inf = 0.8;
+  return d;
+}
+
+struct RunResult {
+  std::vector<double> monitor;  // x of the monitor node, every step (rank 0)
+  std::map<std::uint64_t, Vec3> position;
+  dem::EnergyLedger ledger;
+  InterfaceEnergy interface;
+  CouplingStatistics statistics;
+};
+
+RunResult serial_run(const CouplingParams& cp, int steps) {
+  const fem::StructuralModel model(box_mesh(), box_structure());
+  fem::StructuralDynamics structure(model, dynamics(cp.substeps));
+  dem::ParticleStore store;
+  for (const auto& p : thrown_powder()) store.add(p, kDensity);
+  dem::DemSystem powder(powder_params(), std::move(store), {});
+  CoupledSystem system(powder, structure, make_interface(model.mesh(), model.mesh().face_set("cavity")), cp);
+  const std::int32_t monitor = model.mesh().single_node("monitor");
+  RunResult run;
+  for (int k = 0; k < steps; ++k) {
+    system.step();
+    run.monitor.push_back(structure.state().node_displacement(monitor).x);
+  }
+  const dem::ParticleStore& p = powder.particles();
+  for (dem::Index i = 0; i < p.size(); ++i) run.position[p.id[i]] = p.position[i];
+  run.ledger = system.powder_energy();
+  run.interface = system.interface_energy();
+  run.statistics = system.statistics();
+  return run;
+}
+
+struct Variant {
+  int substeps;
+  dem::Decomposition::Layout layout;
+  int axis;
+};
+
+class DistributedDamper : public ::testing::TestWithParam<Variant> {};
+
+TEST_P(DistributedDamper, FollowsTheOneProcessRun) {
+  const Communicator comm = MpiSession(nullptr, nullptr).world();
+  CouplingParams cp;
+  cp.substeps = GetParam().substeps;
+  dem::DecompositionParams layout;
+  layout.layout = GetParam().layout;
+  layout.axis = GetParam().axis;
+  const int steps = 600 / cp.substeps;
+  const RunResult serial = serial_run(cp, steps);
+
+  // The same case with the powder on the ranks and the structure on rank 0.
+  const fem::Mesh mesh = box_mesh();
+  std::optional<fem::StructuralModel> model;
+  std::optional<fem::StructuralDynamics> structure;
+  if (comm.rank() == 0) {
+    model.emplace(mesh, box_structure());
+    structure.emplace(*model, dynamics(cp.substeps));
+  }
+  const std::vector<dem::ParticleInit> all = thrown_powder();
+  dem::ParticleStore share;
+  for (std::size_t k = 0; k < all.size(); ++k)
+    if (static_cast<int>(k) % comm.size() == comm.rank()) share.add(all[k], kDensity);
+  dem::DistributedDem powder(comm, powder_params(), share, {}, layout);
+  DistributedCoupledSystem system(comm, powder, comm.rank() == 0 ? &*structure : nullptr,
+                                  make_interface(mesh, mesh.face_set("cavity")), cp);
+  const std::int32_t monitor = mesh.single_node("monitor");
+  std::vector<double> history;
+  for (int k = 0; k < steps; ++k) {
+    system.step();
+    if (comm.rank() == 0) history.push_back(structure->state().node_displacement(monitor).x);
+  }
+  const dem::EnergyLedger e = system.powder_energy(), s = serial.ledger;
+  const InterfaceEnergy w = system.interface_energy();
+  const std::int64_t moved = comm.sum(system.n_face_contacts_moved());
+  const CouplingStatistics& st = system.statistics();
+
+  double position = 0.0;
+  std::size_t n_found = 0;
+  for (const dem::ParticleRecord& r : powder.gather_all()) {
+    position = std::max(position, norm(r.position - serial.position.at(r.id)));
+    ++n_found;
+  }
+  EXPECT_EQ(n_found, all.size());
+  // The powder moved, hit the walls, and dissipated; the structure bent.
+  ASSERT_GT(s.dissipated_friction, 0.0);
+  ASSERT_GT(std::abs(serial.interface.work_on_particles), 0.0);
+  EXPECT_GT(powder.n_redistributions(), 3);
+  // Across the slabs of axis x, particles sliding along the y walls change rank with their face contacts
+  // (measured: 4 on 2 ranks, 8 to 11 on 3); without them the runs part at 1e-5 of the friction energy.
+  if (comm.size() > 1 && layout.layout == dem::Decomposition::Layout::kSlabs && layout.axis == 0) {
+    EXPECT_GT(moved, 2) << "too few particles took their face contacts to another rank";
+  }
+  EXPECT_EQ(st.n_iterations, serial.statistics.n_iterations);
+
+  if (comm.rank() == 0) {
+    double amplitude = 0.0, worst = 0.0;
+    bool bitwise = true;
+    for (std::size_t k = 0; k < history.size(); ++k) {
+      amplitude = std::max(amplitude, std::abs(serial.monitor[k]));
+      worst = std::max(worst, std::abs(history[k] - serial.monitor[k]));
+      bitwise = bitwise && history[k] == serial.monitor[k];
+    }
+    std::printf(
+        "%d ranks, %d substeps, layout %d axis %d: monitor deviation %.3e of %.3e m, particle positions %.3e m; friction "
+        "%.9e J (one process %.9e J), interface work on the particles %.9e J (%.9e J); %lld "
+        "redistributions, %lld particles took face contacts to another rank; %.3f iterations/step\n",
+        comm.size(), cp.substeps, static_cast<int>(layout.layout), layout.axis, worst, amplitude, position, e.dissipated_friction, s.dissipated_friction,
+        w.work_on_particles, serial.interface.work_on_particles,
+        static_cast<long long>(powder.n_redistributions()), static_cast<long long>(moved),
+        st.mean_iterations());
+    ASSERT_GT(amplitude, 1e-7);
+    // One rank is the one-process run: the same sums in the same order.
+    if (comm.size() == 1) EXPECT_TRUE(bitwise);
+    // On more ranks the particles' and the nodes' forces are summed in another order: rounding, which the
+    // collisions amplify.
+    EXPECT_LT(worst, 1e-9 * amplitude);
+  }
+  EXPECT_LT(position, 1e-12);
+  EXPECT_NEAR(e.dissipated_friction, s.dissipated_friction, 1e-8 * s.dissipated_friction);
+  EXPECT_NEAR(e.dissipated_normal, s.dissipated_normal, 1e-8 * s.dissipated_normal);
+  EXPECT_NEAR(w.work_on_particles, serial.interface.work_on_particles,
+              1e-8 * std::abs(serial.interface.work_on_particles));
+  EXPECT_NEAR(w.work_on_structure, serial.interface.work_on_structure,
+              1e-8 * std::abs(serial.interface.work_on_structure));
+  EXPECT_LT(std::abs(e.closure() - s.closure()), 1e-8 * s.dissipated_total());
+}
+
+// Slabs along the cavity's long axis (z), as pdamp run lays them out; slabs across it (x), whose borders the
+// particles sliding along the y walls cross with their face contacts; recursive bisection; multi-rate steps.
+INSTANTIATE_TEST_SUITE_P(Layouts, DistributedDamper,
+                         ::testing::Values(Variant{1, dem::Decomposition::Layout::kSlabs, 2},
+                                           Variant{1, dem::Decomposition::Layout::kSlabs, 0},
+                                           Variant{1, dem::Decomposition::Layout::kBisection, 2},
+                                           Variant{4, dem::Decomposition::Layout::kSlabs, 0}));
+
+}  // namespace
+}  // namespace pdamp::coupling

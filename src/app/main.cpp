@@ -39,7 +39,9 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "pdamp: internal error: {}\n", e.what());
     code = pdamp::app::kExitRunFailed;
   }
-  // On several ranks a failure of one must end all: the others may wait for it in a collective.
-  if (code != 0 && !world.is_serial()) world.abort(code);
+  // On several ranks a failure of one must end all: the others may wait for it in a collective. A run stopped
+  // by a signal (128 + its number) stopped on every rank after the same step, and ends normally.
+  const bool stopped = code > 128;
+  if (code != 0 && !stopped && !world.is_serial()) world.abort(code);
   return code;
 }

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -85,6 +86,71 @@ RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHead
   return control;
 }
 
+/// Rank r's checkpoint in a run folder of a run on several ranks (docs/scaling.md, "Checkpoints").
+std::filesystem::path rank_checkpoint(const std::filesystem::path& dir, int rank) {
+  return dir / fmt::format("checkpoint_r{}.bin", rank);
+}
+
+/// make_control for one rank of a run on several: each rank writes its own checkpoint_rR.bin, first under a
+/// new name, and renames it over the last once every rank's new file is whole; a stop request on any rank
+/// stops every rank after the same step. A resume checks that the ranks' checkpoints are of one step.
+RunControl make_rank_control(const std::filesystem::path& out_dir, io::CheckpointHeader& header,
+                             const CaseSource& source, std::uint64_t hash, std::int64_t every,
+                             const RunOptions& options, const Communicator& world) {
+  header.case_hash = hash;
+  header.case_file = source.file;
+  header.case_dir = source.dir;
+  header.case_text = source.text;
+  RunControl control;
+  control.checkpoint_every = every;
+  const std::string path = rank_checkpoint(out_dir, world.rank()).string();
+  control.checkpoint = [path, &header, world](std::int64_t step, double time,
+                                              const std::function<void(ArchiveWriter&)>& body) {
+    header.step = step;
+    header.time = time;
+    io::write_checkpoint(path + ".new", header, body);
+    world.barrier();
+    std::filesystem::rename(path + ".new", path);
+  };
+  const std::int64_t stop_after = options.stop_after_step;
+  control.stop_requested = [world, stop_after](std::int64_t step) {
+    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
+    return static_cast<int>(world.max(static_cast<std::int64_t>(StopSignals::requested())));
+  };
+  if (source.resume) {
+    source.resume->expect_case(hash);
+    const std::vector<std::int64_t> steps = world.all_gather(source.resume->header().step);
+    if (std::adjacent_find(steps.begin(), steps.end(), std::not_equal_to<>()) != steps.end())
+      throw Error(fmt::format(
+          "--resume {}: the ranks' checkpoints are of different steps ({} on rank 0, {} on rank {}): the run "
+          "stopped while it was writing them; start it again",
+          out_dir.string(), steps.front(),
+          *std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps.front(); }),
+          std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps.front(); }) -
+              steps.begin()));
+    control.resume = &source.resume->archive();
+    io::CheckpointReader* reader = source.resume;
+    control.on_resumed = [reader] { reader->expect_end(); };
+    if (!options.quiet && world.rank() == 0)
+      fmt::print("pdamp run: going on on {} ranks from {} at step {} (t = {:.6g} s)\n", world.size(),
+                 rank_checkpoint(out_dir, 0).string(), reader->header().step, reader->header().time);
+  }
+  return control;
+}
+
+/// A rank other than 0 of a run on several ranks: runs `body`; a stop request ends it quietly (rank 0 reports
+/// it), a finished run removes this rank's checkpoint.
+int run_as_other_rank(const std::filesystem::path& out_dir, const Communicator& world,
+                      const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const Interrupted& e) {
+    return 128 + e.signal();
+  }
+  std::filesystem::remove(rank_checkpoint(out_dir, world.rank()));
+  return 0;
+}
+
 /// The time step against the structure's lowest mode (docs/fem.md, "Unresolved modes"): recorded in the
 /// summary, and a warning on stderr and in `warnings` when a period has fewer than 20 steps.
 void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary) {
@@ -142,8 +208,9 @@ std::uint64_t mesh_hash(const fem::Mesh& mesh, Fnv1a hash = {}) {
 /// tables, record, plots and ParaView files. `--force` removes these and nothing else.
 bool written_by_a_run(const std::string& name) {
   static const std::regex pattern(
-      R"((summary\.json|config\.resolved\.yaml|checkpoint\.bin(\.tmp)?|(monitor|energy|coupling|trajectories|walls|powder_column)\.csv|)"
-      R"((decay|energy)\.png|(particles|mesh|damper)\.pvd|(particles|mesh)_[0-9]+\.vtu))");
+      R"((summary\.json|config\.resolved\.yaml|checkpoint(_r[0-9]+)?\.bin(\.new)?(\.tmp)?|)"
+      R"((monitor|energy|coupling|trajectories|walls|powder_column)\.csv|(decay|energy)\.png|)"
+      R"((particles|mesh|damper)\.pvd|(particles|mesh)_[0-9]+\.vtu|particles_[0-9]+(_r[0-9]+\.vtu|\.pvtu)))");
   return std::regex_match(name, pattern);
 }
 
@@ -201,7 +268,7 @@ auto read_or_name_file(const std::string& file, Read read) {
 /// code 1; a stale summary.json of an earlier run is removed first, so no file ever claims a success that did
 /// not happen.
 int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolved, io::JsonObject summary,
-                  const std::function<void(io::JsonObject&)>& body) {
+                  const std::function<void(io::JsonObject&)>& body, int n_ranks = 1) {
   std::filesystem::create_directories(out_dir);
   const std::filesystem::path summary_path = out_dir / "summary.json";
   std::filesystem::remove(summary_path);
@@ -211,14 +278,18 @@ int run_in_folder(const std::filesystem::path& out_dir, const YAML::Node& resolv
     io::write_text_file(summary_path.string(), summary.dump());
     // A finished run needs no checkpoint (docs/reliability.md): it cannot go on.
     std::filesystem::remove(out_dir / io::kCheckpointName);
+    std::filesystem::remove(rank_checkpoint(out_dir, 0));
     return 0;
   } catch (const Interrupted& e) {
+    const std::string launch = n_ranks > 1 ? fmt::format("mpirun -np {} ", n_ranks) : "";
     const std::string how = e.checkpointed()
-                                ? fmt::format("pdamp run --resume {}", out_dir.string())
+                                ? fmt::format("{}pdamp run --resume {}", launch, out_dir.string())
                                 : "the same command again (nothing was checkpointed before the first step)";
+    const std::filesystem::path checkpoint =
+        n_ranks > 1 ? out_dir / "checkpoint_r*.bin" : out_dir / io::kCheckpointName;
     summary.set("status", "interrupted")
         .set("reason", fmt::format("{}; go on with: {}", e.what(), how))
-        .set("checkpoint", e.checkpointed() ? (out_dir / io::kCheckpointName).string() : "")
+        .set("checkpoint", e.checkpointed() ? checkpoint.string() : "")
         .set("checkpoint_step", e.step());
     io::write_text_file(summary_path.string(), summary.dump());
     fmt::print(stderr, "\npdamp run: interrupted: {}\npdamp run: go on with: {}\n", e.what(), how);
@@ -306,22 +377,30 @@ int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
   config.dem_case.params.n_threads = threads;
   config.resolved["threads"] = threads;
   config.resolved["ranks"] = world.size();
+  io::CheckpointHeader header;
+  header.kind = "dem";
+  const RunControl control = make_rank_control(
+      out_dir, header, source, io::case_hash(config.resolved, particles_hash(config.dem_case.particles)),
+      steps_between(config.checkpoint_interval, config.dem_case.params.dt), options, world);
   if (world.rank() != 0) {
-    io::DemOutput pieces(out_dir.string(), {}, nullptr, world.rank(), world.size());
-    scenario::run_dem_case_on_ranks(world, config.dem_case, pieces);
-    return 0;
+    return run_as_other_rank(out_dir, world, [&] {
+      io::DemOutput pieces(out_dir.string(), {}, nullptr, world.rank(), world.size());
+      scenario::run_dem_case_on_ranks(world, config.dem_case, pieces, {}, control);
+    });
   }
   io::JsonObject summary;
   summary.set("kind", "dem").set("case", source.file).set("threads", threads).set("ranks", world.size());
-  return run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
-    io::ProgressLine progress("pdamp run", options.quiet);
-    io::DemOutput output(out_dir.string(), config.traced_ids, &progress, 0, world.size());
-    const scenario::DemRunResult result =
-        scenario::run_dem_case_on_ranks(world, config.dem_case, output, config.traced_ids);
-    progress.finish();
-    summary.set("checkpoints", "none: a run on several ranks writes no checkpoints yet (docs/scaling.md)");
-    finish_dem_run(config, options, out_dir, result, summary);
-  });
+  return run_in_folder(
+      out_dir, config.resolved, summary,
+      [&](io::JsonObject& summary) {
+        io::ProgressLine progress("pdamp run", options.quiet);
+        io::DemOutput output(out_dir.string(), config.traced_ids, &progress, 0, world.size());
+        const scenario::DemRunResult result =
+            scenario::run_dem_case_on_ranks(world, config.dem_case, output, config.traced_ids, control);
+        progress.finish();
+        finish_dem_run(config, options, out_dir, result, summary);
+      },
+      world.size());
 }
 
 /// A structure-only case: the empty beam excited as in docs/model.md section 5, or any mesh and loads.
@@ -605,14 +684,25 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, con
   config.resolved["ranks"] = world.size();
   omp_set_num_threads(threads);
   const bool root = world.rank() == 0;
+  io::CheckpointHeader header;
+  header.kind = "damper";
+  // The case hash covers the packing, known only once it is prepared.
+  auto control_for = [&] {
+    return make_rank_control(
+        out_dir, header, source,
+        io::case_hash(config.resolved, particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
+        steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options, world);
+  };
   if (!root) {
     world.barrier();  // rank 0 has the packing in the cache
     io::ensure_packing(config, packing_cache(out_dir).string(), threads, nullptr);
-    io::JsonObject unused;
-    DamperRunOutput pieces(out_dir.string(), nullptr, false, config.damper.dynamics.dt, unused, world.rank(),
-                           world.size());
-    scenario::run_damper_case_on_ranks(world, config.damper, pieces);
-    return 0;
+    const RunControl control = control_for();
+    return run_as_other_rank(out_dir, world, [&] {
+      io::JsonObject unused;
+      DamperRunOutput pieces(out_dir.string(), nullptr, source.resume != nullptr, config.damper.dynamics.dt,
+                             unused, world.rank(), world.size());
+      scenario::run_damper_case_on_ranks(world, config.damper, pieces, control);
+    });
   }
   io::JsonObject summary;
   summary.set("kind", "damper").set("case", source.file).set("threads", threads).set("ranks", world.size());
@@ -631,12 +721,13 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, con
     }
     world.barrier();
     released = true;
+    const RunControl control = control_for();
     io::ProgressLine progress("pdamp run", options.quiet);
-    DamperRunOutput output(out_dir.string(), &progress, false, config.damper.dynamics.dt, summary, 0,
-                           world.size());
-    const scenario::DamperRunResult result = scenario::run_damper_case_on_ranks(world, config.damper, output);
+    DamperRunOutput output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt,
+                           summary, 0, world.size());
+    const scenario::DamperRunResult result =
+        scenario::run_damper_case_on_ranks(world, config.damper, output, control);
     progress.finish();
-    summary.set("checkpoints", "none: a run on several ranks writes no checkpoints yet (docs/scaling.md)");
     const coupling::InterfaceReductionStatistics& r = result.reduction;
     io::JsonObject reduction;
     reduction.set("reductions", r.n_reductions)
@@ -647,7 +738,7 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, con
         .set("interface_nodes", result.n_interface_dofs / 3);
     summary.set("interface_reduction", reduction);
     finish_damper_run(config, options, result, packing_seconds, summary);
-  });
+  }, world.size());
   if (!released) world.abort(code != 0 ? code : kExitRunFailed);
   if (code != 0) return code;
   plot_damper_run(config, options, out_dir);
@@ -686,13 +777,44 @@ int resume_case(const RunOptions& options) {
                           reader.archive().source(), h.kind));
 }
 
-/// run_case on several ranks: only powder cases, no --resume (docs/scaling.md).
+/// `mpirun -np N pdamp run --resume DIR`: each rank goes on from its checkpoint_rR.bin, on the number of ranks
+/// that wrote them (docs/scaling.md, "Checkpoints").
+int resume_case_on_ranks(const RunOptions& options, const Communicator& world) {
+  namespace fs = std::filesystem;
+  const fs::path dir = options.resume_dir;
+  if (!options.case_file.empty())
+    throw Error(
+        fmt::format("--resume {}: give the folder only; the case is the checkpoint's ({} was given too)",
+                    dir.string(), options.case_file));
+  if (!options.out_dir.empty())
+    throw Error(fmt::format("--resume {}: the run goes on in its own folder; --out {} is not for a resume",
+                            dir.string(), options.out_dir));
+  if (!fs::is_directory(dir)) throw Error(fmt::format("--resume {}: no such folder", dir.string()));
+  int n_written = 0;
+  while (fs::exists(rank_checkpoint(dir, n_written))) ++n_written;
+  if (n_written == 0) {
+    throw Error(fmt::format(
+        "--resume {} on {} ranks: {}", dir.string(), world.size(),
+        fs::exists(dir / io::kCheckpointName)
+            ? "its checkpoint.bin is of a run in one process; go on with pdamp run --resume without mpirun"
+            : "no checkpoint_r0.bin there (the run wrote none, or it finished)"));
+  }
+  if (n_written != world.size())
+    throw Error(fmt::format("--resume {}: its checkpoints are of a run on {} ranks, not {}; go on with "
+                            "mpirun -np {} (docs/scaling.md, \"Checkpoints\")",
+                            dir.string(), n_written, world.size(), n_written));
+  io::CheckpointReader reader(rank_checkpoint(dir, world.rank()).string());
+  const io::CheckpointHeader& h = reader.header();
+  CaseSource source{YAML::Load(h.case_text), h.case_file, h.case_dir, h.case_text, &reader};
+  if (h.kind == "dem") return run_dem_on_ranks(source, options, dir, world);
+  if (h.kind == "damper") return run_damper_on_ranks(source, options, dir, world);
+  throw Error(fmt::format("{}: a checkpoint of kind '{}', which this version cannot run on several ranks",
+                          reader.archive().source(), h.kind));
+}
+
+/// run_case on several ranks: powder and damper cases (docs/scaling.md).
 int run_case_on_ranks(const RunOptions& options, const Communicator& world) {
-  PDAMP_REQUIRE(
-      options.resume_dir.empty(),
-      "pdamp run --resume on {} ranks: a run on several ranks writes no checkpoints yet; go on with one "
-      "process (docs/scaling.md)",
-      world.size());
+  if (!options.resume_dir.empty()) return resume_case_on_ranks(options, world);
   if (options.case_file.empty()) throw Error("pdamp run: give a case file");
   const YAML::Node root = io::load_yaml_file(options.case_file);
   const std::string kind = io::case_kind(root, options.case_file);
@@ -713,8 +835,8 @@ int run_case_on_ranks(const RunOptions& options, const Communicator& world) {
 }
 
 int run_case(const RunOptions& options, const Communicator& world) {
-  if (!world.is_serial()) return run_case_on_ranks(options, world);
   const StopSignals signals;  // SIGINT, SIGTERM: finish the step, checkpoint, summary "interrupted"
+  if (!world.is_serial()) return run_case_on_ranks(options, world);
   if (!options.resume_dir.empty()) return resume_case(options);
   if (options.case_file.empty()) throw Error("pdamp run: give a case file, or --resume DIR");
   const YAML::Node root = io::load_yaml_file(options.case_file);

@@ -65,6 +65,25 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
   double time() const { return time_; }
   std::int64_t step_count() const { return statistics_.n_steps; }
 
+  /// Reads or writes this rank's whole coupled state between steps (core/archive.hpp): its powder and face
+  /// contacts, rank 0's structure, the iteration's state. On the same ranks, built from the same case, it
+  /// steps on bit for bit (a decomposed run's checkpoints, one file per rank).
+  template <class Archive>
+  void archive_state(Archive& a) {
+    powder_.archive_state(a);
+    if (structure_) structure_->archive_state(a);
+    faces_.archive_state(a);
+    if constexpr (Archive::kReading) faces_.restore_excluded(powder_.engine().ghost_flags());
+    a("coupling.report", report_), a("coupling.statistics", statistics_), a("coupling.reduction", reduction_);
+    a("coupling.energy", interface_energy_), a("coupling.time", time_);
+    a("coupling.face_contacts_moved", n_face_contacts_moved_);
+    a("coupling.interface_force", interface_force_), a("coupling.trial_force", trial_force_);
+    a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
+    a("coupling.node_force_sum", node_force_sum_), a("coupling.d_start", d_start_);
+    a("coupling.d_ps", fixed_point_.d_ps), a("coupling.d_new", fixed_point_.d_new);
+    a("coupling.residual", fixed_point_.residual), a("coupling.residual_before", fixed_point_.residual_before);
+  }
+
   void before_redistribution(const dem::DistributedDem& powder) override;
   void after_redistribution(const dem::DistributedDem& powder) override;
 

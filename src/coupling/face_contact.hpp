@@ -122,6 +122,10 @@ class FaceContactField {
   /// The next evaluation rebuilds the near-wall list.
   void replace_particles(const dem::ParticleStore& particles, std::span<const std::uint8_t> excluded,
                          std::span<const ParticleFaceContacts> contacts);
+  /// Sets the exclusion flags alone (a field read back from an archive, whose flags are the engine's ghosts).
+  void restore_excluded(std::span<const std::uint8_t> excluded) {
+    excluded_.assign(excluded.begin(), excluded.end());
+  }
 
   /// Results of the last evaluation, per particle index of the store passed in (zero for particles away
   /// from the faces).

@@ -62,6 +62,13 @@ class Decomposition {
   /// The ranks other than owner(x) whose boxes lie within `halo` of x (distance <= halo), ascending.
   void ghost_ranks(const Vec3& x, double halo, std::vector<int>& ranks) const;
 
+  /// Reads or writes the whole decomposition (core/archive.hpp; a decomposed run's checkpoints).
+  template <class Archive>
+  void archive_state(Archive& a) {
+    a("decomposition.layout", layout_), a("decomposition.axis", axis_), a("decomposition.cuts", cuts_);
+    a("decomposition.nodes", nodes_), a("decomposition.boxes", boxes_);
+  }
+
  private:
   /// A node of the bisection tree: an inner node cuts its box on `axis` at `cut` (children below and above);
   /// a leaf (axis < 0) is rank `rank`'s box. Slabs are a tree too (a chain of cuts on one axis), searched by

@@ -160,6 +160,12 @@ void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffne
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
+void DemSystem::restore_ghost_flags(std::vector<std::uint8_t> ghost) {
+  PDAMP_REQUIRE(ghost.empty() || ghost.size() == particles_.size(), "{} ghost flags for {} particles",
+                ghost.size(), particles_.size());
+  ghost_ = std::move(ghost);
+}
+
 ContactState DemSystem::contact_state() const {
   ContactState state;
   state.time = time_;

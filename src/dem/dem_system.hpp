@@ -102,6 +102,9 @@ class DemSystem {
   }
   /// Which particles are ghosts (empty for an engine without).
   const std::vector<std::uint8_t>& ghost_flags() const { return ghost_; }
+  /// Gives an engine just read from an archive its ghost flags, in the archived particle order (a decomposed
+  /// run's checkpoints: the engine's own archive, shared with one-process runs, holds none).
+  void restore_ghost_flags(std::vector<std::uint8_t> ghost);
   /// Adds force and torque to particle i's totals (after begin_step, or after construction for the initial
   /// accelerations).
   void add_force(Index i, const Vec3& force, const Vec3& torque) {

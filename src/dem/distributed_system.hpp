@@ -104,6 +104,13 @@ class DistributedDem {
   const Timings& timings() const { return timings_; }
   const DemSystem& engine() const { return *engine_; }
 
+  /// Reads or writes this rank's whole state between steps (core/archive.hpp): the decomposition, the engine
+  /// with its ghosts, the exchange lists, the ledger carried over. A DistributedDem built on the same ranks
+  /// from the same case and given each rank's archive steps on bit for bit (a decomposed run's checkpoints,
+  /// one file per rank).
+  template <class Archive>
+  void archive_state(Archive& a);
+
  private:
   /// Migrates `owned` with `contacts`, re-balances if the shares drifted, exchanges the ghosts and builds the
   /// engine on the result.
@@ -134,5 +141,28 @@ class DistributedDem {
   Timings timings_;
   RedistributionListener* listener_ = nullptr;
 };
+
+template <class Archive>
+void DistributedDem::archive_state(Archive& a) {
+  std::int32_t n_ranks = comm_.size();
+  a("distributed.ranks", n_ranks);
+  if constexpr (Archive::kReading) {
+    if (n_ranks != comm_.size())
+      a.fail("the state of a run on {} ranks, read on {}: go on with mpirun -np {}", n_ranks, comm_.size(),
+             n_ranks);
+  }
+  a("distributed.halo", halo_), a("distributed.bounds", bounds_);
+  decomposition_.archive_state(a);
+  if constexpr (Archive::kReading) engine_ = std::make_unique<DemSystem>(params_, ParticleStore{}, walls_);
+  engine_->archive_state(a);
+  std::vector<std::uint8_t> ghost = engine_->ghost_flags();
+  a("distributed.ghost", ghost);
+  if constexpr (Archive::kReading) engine_->restore_ghost_flags(std::move(ghost));
+  a("distributed.n_owned", n_owned_), a("distributed.ghost_index", ghost_index_);
+  a("distributed.ghost_owner", ghost_owner_), a("distributed.sent_index", sent_index_);
+  a("distributed.carried", carried_), a("distributed.initial_total", initial_total_);
+  a("distributed.n_redistributions", n_redistributions_), a("distributed.n_rebalances", n_rebalances_);
+  a("distributed.timings", timings_);
+}
 
 }  // namespace pdamp::dem

@@ -175,7 +175,7 @@ class RankDamperView final : public DamperView {
 }  // namespace
 
 DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperCase& damper,
-                                         DamperObserver& observer) {
+                                         DamperObserver& observer, const RunControl& control) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const bool root = comm.rank() == 0;
@@ -233,37 +233,67 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
     }
     if (snap) observer.on_snapshot(RankDamperView(system, damper.mesh, monitor, Parts::kSnapshot), snapshot++);
   };
-  on_step();
-  report(true, true);
+  std::int64_t first_step = 1;
+  double wall_before = 0.0;  // run time of the segments before a resume
+  // Each rank's checkpoint: the loop's state, rank 0's output and monitor history, this rank's system.
+  auto archive_run = [&](auto& a, std::int64_t& step) {
+    archive_run_header(a, RunKind::kDamper, n_steps, step);
+    a("run.snapshot", snapshot);
+    a("run.wall_before", wall_before), a("run.time", result.time);
+    a("run.monitor_displacement", result.monitor_displacement);
+  };
+  if (control.resume) {
+    ArchiveReader& a = *control.resume;
+    std::int64_t step = 0;
+    archive_run(a, step);
+    if (root) observer.resume_output(a);
+    system.archive_state(a);
+    if (control.on_resumed) control.on_resumed();
+    first_step = step + 1;
+    result.resumed_from_step = step;
+  } else {
+    on_step();
+    report(true, true);
+  }
   result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto t_run = Clock::now();
   Clock::duration in_output{};
-  for (std::int64_t k = 1; k <= n_steps; ++k) {
+  for (std::int64_t k = first_step; k <= n_steps; ++k) {
     system.step();
     // A state that is no longer finite stops the run within its step on every rank.
-    const bool bad_powder = dem::first_non_finite(powder.engine().particles()) < powder.engine().particles().size();
+    const bool bad_powder =
+        dem::first_non_finite(powder.engine().particles()) < powder.engine().particles().size();
     const std::string bad_structure = root ? structure->state().first_non_finite() : std::string();
     if (comm.any(bad_powder || !bad_structure.empty())) {
       const int shot = snapshot;
       report(true, true);
-      throw Error(fmt::format(
-          "the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state", k, system.time(),
-          bad_structure.empty() ? std::string("a particle's position, velocity or angular velocity")
-                                : "the structure's " + bad_structure.substr(4),
-          shot));
+      throw Error(fmt::format("the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state",
+                              k, system.time(),
+                              bad_structure.empty() ? std::string("a particle's position, velocity or angular velocity")
+                                                    : "the structure's " + bad_structure.substr(4),
+                              shot));
     }
     const auto t_output = Clock::now();
     on_step();
     report(k % series_every == 0 || k == n_steps, k % snapshot_every == 0 || k == n_steps);
     if (root && (k % 20 == 0 || k == n_steps)) {
-      observer.on_progress(
-          {k, n_steps, system.time(), std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0, 0});
+      observer.on_progress({k, n_steps, system.time(), std::chrono::duration<double>(Clock::now() - t_run).count(),
+                            0.0, 0.0, first_step - 1});
     }
+    control.after_step(k, n_steps, system.time(), [&](ArchiveWriter& a) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - t_run).count();
+      wall_before += elapsed;
+      std::int64_t step = k;
+      archive_run(a, step);
+      wall_before -= elapsed;
+      if (root) observer.save_output(a);
+      system.archive_state(a);
+    });
     in_output += Clock::now() - t_output;
   }
   result.output_seconds = std::chrono::duration<double>(in_output).count();
   result.n_steps = n_steps;
-  result.wall_seconds = comm.max(std::chrono::duration<double>(Clock::now() - t0).count());
+  result.wall_seconds = comm.max(std::chrono::duration<double>(Clock::now() - t0).count() + wall_before);
   result.coupling = system.statistics();
   if (root) result.structure = structure->statistics();
   const coupling::InterfaceReductionStatistics& r = system.reduction_statistics();

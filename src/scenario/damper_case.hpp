@@ -124,8 +124,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
 /// run_damper_case with the powder on the ranks of `comm` (docs/scaling.md): every rank takes every
 /// size()-th particle of the case, rank 0 builds and solves the structure. Every rank has an observer: each
 /// sees its piece of the powder at the snapshots; rank 0's also sees every step and the series. The result's
-/// structural parts are rank 0's. No checkpoints.
+/// structural parts are rank 0's. Checkpoints and resumes per rank, as run_dem_case_on_ranks.
 DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperCase& damper,
-                                         DamperObserver& observer);
+                                         DamperObserver& observer, const RunControl& control = {});
 
 }  // namespace pdamp::scenario

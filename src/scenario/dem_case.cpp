@@ -164,7 +164,7 @@ class RankView final : public PowderView {
 }  // namespace
 
 DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_case, DemObserver& observer,
-                                   const std::vector<std::uint64_t>& traced_ids) {
+                                   const std::vector<std::uint64_t>& traced_ids, const RunControl& control) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   const bool root = comm.rank() == 0;
@@ -192,10 +192,31 @@ DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_
     }
     if (snap) observer.on_snapshot(RankView(powder, RankView::Particles::kOwned, {}), snapshot);
   };
-  report(true, true);
-  ++snapshot;
   double max_overlap = powder.engine().max_overlap();
-  for (std::int64_t s = 1; s <= n_steps; ++s) {
+  double wall_before = 0.0;
+  std::int64_t first_step = 1;
+  // Each rank's checkpoint: the loop's state, rank 0's output, this rank's powder.
+  auto archive_run = [&](auto& a, std::int64_t& step) {
+    archive_run_header(a, RunKind::kDem, n_steps, step);
+    a("run.snapshot", snapshot);
+    a("run.wall_before", wall_before), a("run.max_overlap", max_overlap);
+  };
+  DemRunResult result;
+  if (control.resume) {
+    ArchiveReader& a = *control.resume;
+    std::int64_t step = 0;
+    archive_run(a, step);
+    if (root) observer.resume_output(a);
+    powder.archive_state(a);
+    if (control.on_resumed) control.on_resumed();
+    first_step = step + 1;
+    result.resumed_from_step = step;
+  } else {
+    report(true, true);
+    ++snapshot;
+  }
+  auto seconds = [&] { return std::chrono::duration<double>(clock::now() - start).count(); };
+  for (std::int64_t s = first_step; s <= n_steps; ++s) {
     powder.step();
     const dem::Index bad = dem::first_non_finite(powder.engine().particles());
     if (comm.any(bad < powder.engine().particles().size())) {
@@ -213,14 +234,20 @@ DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_
       report(series, snap);
       if (snap) ++snapshot;
     }
-    if (root && (s % 200 == 0 || s == n_steps)) {
-      observer.on_progress({s, n_steps, powder.time(),
-                            std::chrono::duration<double>(clock::now() - start).count(), 0.0, 0.0, 0});
-    }
+    if (root && (s % 200 == 0 || s == n_steps))
+      observer.on_progress({s, n_steps, powder.time(), seconds(), 0.0, 0.0, first_step - 1});
+    control.after_step(s, n_steps, powder.time(), [&](ArchiveWriter& a) {
+      const double elapsed = seconds();
+      wall_before += elapsed;
+      std::int64_t step = s;
+      archive_run(a, step);
+      wall_before -= elapsed;
+      if (root) observer.save_output(a);
+      powder.archive_state(a);
+    });
   }
-  DemRunResult result;
   result.n_steps = n_steps;
-  result.wall_seconds = comm.max(std::chrono::duration<double>(clock::now() - start).count());
+  result.wall_seconds = comm.max(seconds() + wall_before);
   result.final_energy = powder.energy();
   result.max_overlap = comm.max(powder.engine().max_overlap());
   result.max_overlap_run = comm.max(max_overlap);

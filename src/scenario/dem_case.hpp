@@ -50,10 +50,14 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
 /// The case on the ranks of `comm` (docs/scaling.md): each rank takes every size()-th particle of the case
 /// and dem::DistributedDem decomposes the powder. Every rank's observer gets its snapshot piece (its own
 /// particles, with the whole powder's ledger and wall forces); rank 0's also the series rows and the
-/// progress, its view's particles being the traced ones (`traced_ids`) gathered from all ranks. No
-/// checkpoints are written on several ranks yet. Every rank returns the whole powder's figures.
+/// progress, its view's particles being the traced ones (`traced_ids`) gathered from all ranks. Each rank
+/// gets its own `control`: its checkpoints hold the loop's state, rank 0's output and that rank's powder, and
+/// a resume on the same number of ranks goes on bit for bit. Every control must take the same decisions at
+/// the same steps (the app's stop requests are reduced over the ranks). Every rank returns the whole
+/// powder's figures.
 DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_case, DemObserver& observer,
-                                   const std::vector<std::uint64_t>& traced_ids = {});
+                                   const std::vector<std::uint64_t>& traced_ids = {},
+                                   const RunControl& control = {});
 
 /// The paper's powder (docs/model.md section 5): k_N 5642 N/m, e 0.4, mu 0.4, nu 0.27, rho 8000 kg/m^3,
 /// dt 2.5 us, gravity -z, skin 0.2 r_min of the paper's distribution.

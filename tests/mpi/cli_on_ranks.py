@@ -8,7 +8,9 @@ interval as a .pvtu of one piece per rank, the pieces together holding every par
 within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. The damper likewise:
 monitor.csv, coupling.csv and energy.csv within 1e-9 of their scales, the same damping ratios, the mesh
 snapshots and the particles' pieces in damper.pvd. A structure case and --resume on N ranks are refused with a
-message naming the limitation, a non-zero exit and no summary.json. Exits non-zero on any failure.
+message naming the limitation, a non-zero exit and no summary.json. Both cases stopped after a step and resumed
+from their per-rank checkpoints give the uninterrupted run's files byte for byte; a resume on another number
+of ranks is refused. Exits non-zero on any failure.
 """
 import csv
 import json
@@ -172,10 +174,38 @@ structure = subprocess.run(mpirun + [pdamp, "run", os.path.join(source, "example
 check(structure.returncode != 0 and "only powder and damper cases (kind: dem, damper) run on several ranks"
       in structure.stderr, f"structure on {n_ranks} ranks: exit {structure.returncode}, {structure.stderr.strip()[:300]}")
 check(not os.path.exists(os.path.join(refused, "summary.json")), "structure refused but a summary.json was written")
-resume = subprocess.run(mpirun + [pdamp, "run", "--resume", ranks, "--quiet"], capture_output=True, text=True,
-                        env=env)
-check(resume.returncode != 0 and "writes no checkpoints yet" in resume.stderr,
-      f"--resume on {n_ranks} ranks: exit {resume.returncode}, {resume.stderr.strip()[:300]}")
+
+# Checkpoints per rank: stopped after a step, each rank's checkpoint_rR.bin; --resume on the same ranks gives
+# the uninterrupted run's files byte for byte; on another number of ranks it is refused, naming both.
+def stopped_and_resumed(case, folder, step, reference, files):
+    stop = subprocess.run(mpirun + [pdamp, "run", case, "--out", folder, "--quiet", "--no-plot",
+                                    "--stop-after-step", str(step)], capture_output=True, text=True, env=env)
+    check(stop.returncode == 130, f"{case} stopped after step {step}: exit {stop.returncode}, {stop.stderr[-300:]}")
+    written = sorted(x for x in os.listdir(folder) if x.startswith("checkpoint"))
+    check(written == [f"checkpoint_r{r}.bin" for r in range(int(n_ranks))], f"{folder}: checkpoints {written}")
+    summary = json.load(open(os.path.join(folder, "summary.json")))
+    check(summary["status"] == "interrupted" and f"mpirun -np {n_ranks} pdamp run --resume" in summary["reason"],
+          f"{folder}: interrupted summary {summary['status']}: {summary['reason']}")
+    other = str(int(n_ranks) + 1)
+    wrong = subprocess.run([mpiexec, "-np", other, "--oversubscribe", "--allow-run-as-root", pdamp, "run",
+                            "--resume", folder, "--quiet", "--no-plot"], capture_output=True, text=True, env=env)
+    check(wrong.returncode != 0 and f"a run on {n_ranks} ranks, not {other}" in wrong.stderr,
+          f"--resume on {other} ranks: exit {wrong.returncode}, {wrong.stderr.strip()[:300]}")
+    go_on = subprocess.run(mpirun + [pdamp, "run", "--resume", folder, "--quiet", "--no-plot"],
+                           capture_output=True, text=True, env=env)
+    check(go_on.returncode == 0, f"--resume {folder}: exit {go_on.returncode}, {go_on.stderr[-300:]}")
+    summary = json.load(open(os.path.join(folder, "summary.json")))
+    check(summary["status"] == "ok" and summary["resumed_from_step"] == step, f"{folder}: resumed summary")
+    check(not any(x.startswith("checkpoint") for x in os.listdir(folder)), f"{folder}: checkpoints left")
+    for name in files:
+        with open(os.path.join(folder, name), "rb") as f, open(os.path.join(reference, name), "rb") as g:
+            check(f.read() == g.read(), f"{folder}/{name}: not the uninterrupted run's bytes")
+
+
+stopped_and_resumed(case, os.path.join(scratch, "resumed"), 5000, ranks,
+                    ["energy.csv", "walls.csv", "trajectories.csv", "particles.pvd", "particles_00003_r0.vtu"])
+stopped_and_resumed(damper_case, os.path.join(scratch, "damper_resumed"), 150, ranks_d,
+                    ["monitor.csv", "coupling.csv", "energy.csv", "damper.pvd", "particles_00004_r1.vtu"])
 
 for f in failures:
     print("FAILED:", f)

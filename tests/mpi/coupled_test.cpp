@@ -9,7 +9,9 @@
 #include <map>
 #include <optional>
 #include <random>
+#include <sstream>
 
+#include "core/archive.hpp"
 #include "core/communicator.hpp"
 #include "coupling/coupled_system.hpp"
 #include "coupling/distributed_coupled.hpp"
@@ -203,6 +205,68 @@ TEST_P(DistributedDamper, FollowsTheOneProcessRun) {
 
 // Slabs along the cavity's long axis (z), as pdamp run lays them out; slabs across it (x), whose borders the
 // particles sliding along the y walls cross with their face contacts; recursive bisection; multi-rate steps.
+// A checkpoint of the coupled damper on the ranks: each rank's archive read by a system built afresh from the
+// case on the same ranks, which then steps on bit for bit with the one that wrote it.
+TEST(DistributedDamperRestart, ArchivedRanksGoOnBitForBit) {
+  const Communicator comm = MpiSession(nullptr, nullptr).world();
+  const bool root = comm.rank() == 0;
+  CouplingParams cp;
+  const fem::Mesh mesh = box_mesh();
+  const std::int32_t monitor = mesh.single_node("monitor");
+  dem::DecompositionParams layout;
+  layout.axis = 0;  // across the y walls, so that face contacts change rank
+  struct Case {
+    std::optional<fem::StructuralModel> model;
+    std::optional<fem::StructuralDynamics> structure;
+    std::optional<dem::DistributedDem> powder;
+    std::optional<DistributedCoupledSystem> system;
+  };
+  auto build = [&](Case& c) {
+    if (root) {
+      c.model.emplace(mesh, box_structure());
+      c.structure.emplace(*c.model, dynamics(1));
+    }
+    const std::vector<dem::ParticleInit> all = thrown_powder();
+    dem::ParticleStore share;
+    for (std::size_t k = 0; k < all.size(); ++k)
+      if (static_cast<int>(k) % comm.size() == comm.rank()) share.add(all[k], kDensity);
+    c.powder.emplace(comm, powder_params(), share, std::vector<dem::PlaneWall>{}, layout);
+    c.system.emplace(comm, *c.powder, root ? &*c.structure : nullptr, make_interface(mesh, mesh.face_set("cavity")),
+                     cp);
+  };
+  Case original, resumed;
+  build(original);
+  for (int k = 0; k < 250; ++k) original.system->step();
+  std::stringstream buffer;
+  ArchiveWriter writer(buffer);
+  original.system->archive_state(writer);
+  build(resumed);
+  ArchiveReader reader(buffer, "the archive");
+  resumed.system->archive_state(reader);
+  const std::int64_t at_archive = original.powder->n_redistributions();
+  bool same_monitor = true;
+  for (int k = 0; k < 250; ++k) {
+    original.system->step();
+    resumed.system->step();
+    if (root)
+      same_monitor = same_monitor && original.structure->state().node_displacement(monitor).x ==
+                                         resumed.structure->state().node_displacement(monitor).x;
+  }
+  EXPECT_TRUE(same_monitor);
+  EXPECT_GT(resumed.powder->n_redistributions(), at_archive);
+  const std::vector<dem::ParticleRecord> a = original.powder->gather_all(), b = resumed.powder->gather_all();
+  ASSERT_EQ(a.size(), b.size());
+  bool same_particles = true;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    same_particles = same_particles && a[k].id == b[k].id && a[k].position.x == b[k].position.x &&
+                     a[k].position.z == b[k].position.z && a[k].velocity.y == b[k].velocity.y;
+  EXPECT_TRUE(same_particles);
+  const dem::EnergyLedger e = original.system->powder_energy(), f = resumed.system->powder_energy();
+  EXPECT_EQ(e.dissipated_friction, f.dissipated_friction);
+  EXPECT_EQ(e.closure(), f.closure());
+  EXPECT_EQ(original.system->statistics().n_iterations, resumed.system->statistics().n_iterations);
+}
+
 INSTANTIATE_TEST_SUITE_P(Layouts, DistributedDamper,
                          ::testing::Values(Variant{1, dem::Decomposition::Layout::kSlabs, 2},
                                            Variant{1, dem::Decomposition::Layout::kSlabs, 0},

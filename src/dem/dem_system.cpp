@@ -251,6 +251,10 @@ void DemSystem::restore_contact_state(const ContactState& state) {
   }
   time_ = state.time;
   step_count_ = state.step_count;
+  // The constructor built the wall lists with the walls at t = 0; a moving wall is elsewhere now.
+  if (std::any_of(walls_.begin(), walls_.end(),
+                  [](const PlaneWall& w) { return w.motion.kind != WallMotion::Kind::fixed; }))
+    build_wall_lists();
   accumulated_ = EnergyLedger{};
   accumulated_.initial_total = energy().current_total();
 }
@@ -479,7 +483,13 @@ void DemSystem::rebuild_neighbour_list() {
   slab_sums_.resize(n_slabs());
   for (SlabSums& sums : slab_sums_) sums.wall_force.assign(n_walls, Vec3{});
 
-  // Wall neighbour lists, slab by slab in particle order.
+  build_wall_lists();
+}
+
+void DemSystem::build_wall_lists() {
+  // Wall neighbour lists, slab by slab in particle order, with the walls where they are now.
+  const std::size_t n_walls = walls_.size(), slabs = n_slabs();
+  const double margin = params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
   wall_point_at_build_.resize(n_walls);
   wall_list_offsets_.assign(n_walls * slabs + 1, 0);
   wall_list_.clear();

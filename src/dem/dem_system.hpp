@@ -236,6 +236,8 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// The wall neighbour lists at the walls' positions now (part of every list build).
+  void build_wall_lists();
   /// The wall laws and the kernels for params_.law (the constructor and set_contact_law).
   void choose_laws();
   /// After the particle set changed: wall histories re-laid out, the list rebuilt, forces recomputed, ledger

@@ -44,10 +44,6 @@ DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params
                                const ParticleStore& particles, std::vector<PlaneWall> walls,
                                const DecompositionParams& decomposition)
     : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
-  for (const PlaneWall& wall : walls_) {
-    PDAMP_REQUIRE(wall.motion.kind == WallMotion::Kind::fixed,
-                  "a decomposed powder takes fixed walls only; wall '{}' moves", wall.name);
-  }
   double r_max = 0.0;
   for (const double r : particles.radius) r_max = std::max(r_max, r);
   r_max = comm_.max(r_max);
@@ -82,6 +78,10 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
   }
   engine_ = std::make_unique<DemSystem>(params_, std::move(local), walls_, std::move(ghost));
   if (restore) engine_->restore_contact_state(contacts);
+  // The engine must never rebuild its own list (its particle order is what the exchange lists index): a new
+  // engine is fresh, its walls' lists built where the walls are now.
+  PDAMP_REQUIRE(!engine_->list_is_stale(), "rank {}: a redistributed engine's neighbour lists are stale at once",
+                comm_.rank());
 
   std::unordered_map<std::uint64_t, Index> index;
   const ParticleStore& p = engine_->particles();

@@ -40,7 +40,8 @@ class RedistributionListener {
 class DistributedDem {
  public:
   /// `particles` is this rank's part of the powder, split in any way (each particle on exactly one rank). The
-  /// walls must not move (a moving wall's list after a rebuild is not there yet).
+  /// walls may move (every rank has them all; a rank's new engine after a redistribution builds their lists
+  /// where they are then).
   DistributedDem(const Communicator& comm, const DemParams& params, const ParticleStore& particles,
                  std::vector<PlaneWall> walls, const DecompositionParams& decomposition = {});
 

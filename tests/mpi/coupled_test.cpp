@@ -188,7 +188,9 @@ TEST_P(DistributedDamper, FollowsTheOneProcessRun) {
         st.mean_iterations());
     ASSERT_GT(amplitude, 1e-7);
     // One rank is the one-process run: the same sums in the same order.
-    if (comm.size() == 1) EXPECT_TRUE(bitwise);
+    if (comm.size() == 1) {
+      EXPECT_TRUE(bitwise);
+    }
     // On more ranks the particles' and the nodes' forces are summed in another order: rounding, which the
     // collisions amplify.
     EXPECT_LT(worst, 1e-9 * amplitude);

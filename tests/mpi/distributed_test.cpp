@@ -114,6 +114,46 @@ TEST_P(Distributed, PowderFollowsTheSerialRunAndItsLedger) {
   }
 }
 
+// A moving wall: the lid comes down at 0.5 m/s onto the thrown powder. Every redistribution builds the new
+// engines' wall lists where the lid is then (with its list built at t = 0 the lid would pass through the
+// particles it has met since).
+TEST(DistributedWalls, AMovingLidFollowsTheSerialRun) {
+  const Communicator comm = MpiSession(nullptr, nullptr).world();
+  const DemParams params = make_params(make_law(0.5, 0.4), kDt, Vec3{0.0, 0.0, -9.81});
+  const ParticleStore all = thrown_powder();
+  std::vector<PlaneWall> walls = make_box(kLo, Vec3{kHi.x, kHi.y, 12.1e-3});
+  walls.back().motion.kind = WallMotion::Kind::velocity;
+  walls.back().motion.velocity = Vec3{0.0, 0.0, -0.5};
+  DemSystem serial(params, all, walls);
+  DistributedDem distributed(comm, params, share_of(all, comm), walls);
+  constexpr int kSteps = 800;  // 0.2 mm of the lid's travel, into the top layer
+  for (int n = 0; n < kSteps; ++n) {
+    serial.step();
+    distributed.step();
+  }
+  const Comparison c = compare(distributed.gather_all(), serial);
+  const Vec3 lid = distributed.wall_force(5), lid_serial = serial.wall_force(5);
+  if (comm.rank() == 0) {
+    std::printf("%d ranks, moving lid: position %.3e m, velocity %.3e m/s; lid force %.9e N (serial %.9e N); %lld "
+                "redistributions\n",
+                comm.size(), c.position, c.velocity, lid.z, lid_serial.z,
+                static_cast<long long>(distributed.n_redistributions()));
+  }
+  ASSERT_GT(lid_serial.z, 0.0);  // the powder pushes the lid back
+  // A few redistributions, not one per step (a list left at t = 0 would be stale at once, every step).
+  EXPECT_GT(distributed.n_redistributions(), 3);
+  EXPECT_LT(distributed.n_redistributions(), 40);
+  if (comm.size() == 1) {
+    EXPECT_TRUE(c.bitwise);
+  }
+  EXPECT_LT(c.position, 1e-14);
+  EXPECT_LT(c.velocity, 1e-10);
+  EXPECT_LT(norm(lid - lid_serial), 1e-6 * norm(lid_serial));
+  const EnergyLedger e = distributed.energy(), s = serial.energy();
+  EXPECT_NEAR(e.wall_work, s.wall_work, 1e-9 * std::abs(s.wall_work));
+  EXPECT_NEAR(e.dissipated_friction, s.dissipated_friction, 1e-9 * s.dissipated_friction);
+}
+
 INSTANTIATE_TEST_SUITE_P(Layouts, Distributed,
                          ::testing::Values(Decomposition::Layout::kSlabs, Decomposition::Layout::kBisection));
 

@@ -31,6 +31,14 @@ int main(int argc, char** argv) {
   }
   int code = 0;
   try {
+    // Only `pdamp run` divides its work among ranks; any other command on several would do the same work on
+    // each and write the same files from each (docs/scaling.md).
+    if (!world.is_serial() && !app.got_subcommand("run")) {
+      const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
+      throw pdamp::Error(fmt::format("pdamp {} on {} ranks: only pdamp run runs on several ranks (kind: dem and "
+                                     "damper cases); run pdamp {} without mpirun (docs/scaling.md)",
+                                     name, world.size(), name));
+    }
     code = action();
   } catch (const pdamp::Error& e) {
     fmt::print(stderr, "pdamp: error: {}\n", e.what());

@@ -178,6 +178,41 @@ std::vector<std::vector<std::byte>> Communicator::exchange(std::vector<std::vect
   return received;
 }
 
+std::vector<std::vector<std::byte>> Communicator::exchange_known(
+    std::vector<std::vector<std::byte>> send, const std::vector<std::size_t>& receive_bytes) const {
+  PDAMP_REQUIRE(send.size() == static_cast<std::size_t>(size_) && receive_bytes.size() == send.size(),
+                "Communicator::exchange_known: {} buffers and {} sizes for {} ranks", send.size(),
+                receive_bytes.size(), size_);
+  std::vector<std::vector<std::byte>> received(send.size());
+  received[rank_] = std::move(send[rank_]);
+  if (is_serial()) return received;
+#ifdef PDAMP_MPI
+  constexpr int kTag = 41;
+  std::vector<MPI_Request> requests;
+  for (int r = 0; r < size_; ++r) {
+    if (r == rank_ || receive_bytes[r] == 0) continue;
+    PDAMP_REQUIRE(receive_bytes[r] < static_cast<std::size_t>(INT_MAX),
+                  "Communicator::exchange_known: {} bytes from rank {}", receive_bytes[r], r);
+    received[r].resize(receive_bytes[r]);
+    requests.emplace_back();
+    check(MPI_Irecv(received[r].data(), static_cast<int>(receive_bytes[r]), MPI_BYTE, r, kTag, comm_of(handle_),
+                    &requests.back()),
+          "MPI_Irecv");
+  }
+  for (int r = 0; r < size_; ++r) {
+    if (r == rank_ || send[r].empty()) continue;
+    PDAMP_REQUIRE(send[r].size() < static_cast<std::size_t>(INT_MAX),
+                  "Communicator::exchange_known: {} bytes for rank {}", send[r].size(), r);
+    requests.emplace_back();
+    check(MPI_Isend(send[r].data(), static_cast<int>(send[r].size()), MPI_BYTE, r, kTag, comm_of(handle_),
+                    &requests.back()),
+          "MPI_Isend");
+  }
+  check(MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE), "MPI_Waitall");
+#endif
+  return received;
+}
+
 std::vector<std::vector<std::byte>> Communicator::gather(std::vector<std::byte> send, int root) const {
   std::vector<std::vector<std::byte>> received(rank_ == root ? size_ : 0);
   if (is_serial()) {

@@ -68,6 +68,34 @@ class Communicator {
     return received;
   }
 
+  /// Point-to-point exchange between partners that know each other's sizes: `send[r]` goes to rank r, and
+  /// `receive_bytes[r]` bytes are expected from rank r. Only the non-empty messages travel (one MPI_Isend and
+  /// one MPI_Irecv each), and no counts are exchanged: the cost grows with the number of neighbours, not of
+  /// ranks (LAMMPS's forward and reverse communication). Successive calls between two ranks arrive in order.
+  std::vector<std::vector<std::byte>> exchange_known(std::vector<std::vector<std::byte>> send,
+                                                     const std::vector<std::size_t>& receive_bytes) const;
+
+  /// exchange_known() of trivially copyable records: `receive_counts[r]` records from rank r.
+  template <class T>
+  std::vector<std::vector<T>> exchange_records_known(const std::vector<std::vector<T>>& send,
+                                                     const std::vector<std::size_t>& receive_counts) const {
+    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
+    std::vector<std::vector<std::byte>> bytes(send.size());
+    for (std::size_t r = 0; r < send.size(); ++r) {
+      bytes[r].resize(send[r].size() * sizeof(T));
+      if (!send[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
+    }
+    std::vector<std::size_t> sizes(receive_counts.size());
+    for (std::size_t r = 0; r < sizes.size(); ++r) sizes[r] = receive_counts[r] * sizeof(T);
+    bytes = exchange_known(std::move(bytes), sizes);
+    std::vector<std::vector<T>> received(bytes.size());
+    for (std::size_t r = 0; r < bytes.size(); ++r) {
+      received[r].resize(bytes[r].size() / sizeof(T));
+      if (!received[r].empty()) std::memcpy(received[r].data(), bytes[r].data(), bytes[r].size());
+    }
+    return received;
+  }
+
   /// exchange() of trivially copyable records.
   template <class T>
   std::vector<std::vector<T>> exchange_records(const std::vector<std::vector<T>>& send) const {

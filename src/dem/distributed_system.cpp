@@ -92,9 +92,13 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
   for (Index k = 0; k < layer.particles.size(); ++k) ghost_index_[k] = index.at(layer.particles.id[k]);
   ghost_owner_ = layer.owner;
   sent_index_.assign(comm_.size(), {});
+  sent_count_.assign(comm_.size(), 0);
+  ghost_count_.assign(comm_.size(), 0);
   for (int r = 0; r < comm_.size(); ++r) {
     for (const Index i : layer.sent[r]) sent_index_[r].push_back(index.at(owned.id[i]));
+    sent_count_[r] = sent_index_[r].size();
   }
+  for (const int owner : ghost_owner_) ++ghost_count_[owner];
   ++n_redistributions_;
 }
 
@@ -115,6 +119,8 @@ DistributedDem& DistributedDem::operator=(const DistributedDem& other) {
   ghost_index_ = other.ghost_index_;
   ghost_owner_ = other.ghost_owner_;
   sent_index_ = other.sent_index_;
+  sent_count_ = other.sent_count_;
+  ghost_count_ = other.ghost_count_;
   carried_ = other.carried_;
   initial_total_ = other.initial_total_;
   n_redistributions_ = other.n_redistributions_;
@@ -178,7 +184,7 @@ void DistributedDem::return_ghost_forces() {
   for (std::size_t k = 0; k < ghost_index_.size(); ++k) {
     back[ghost_owner_[k]].push_back(ForceRecord{p.force[ghost_index_[k]], p.torque[ghost_index_[k]]});
   }
-  const std::vector<std::vector<ForceRecord>> partial = comm_.exchange_records(back);
+  const std::vector<std::vector<ForceRecord>> partial = comm_.exchange_records_known(back, sent_count_);
   for (int r = 0; r < n_ranks; ++r) {
     PDAMP_REQUIRE(partial[r].size() == sent_index_[r].size(),
                   "rank {}: {} ghost forces from rank {}, {} sent", comm_.rank(), partial[r].size(), r,
@@ -198,7 +204,7 @@ void DistributedDem::send_totals() {
   for (int r = 0; r < n_ranks; ++r) {
     for (const Index i : sent_index_[r]) out[r].push_back(ForceRecord{p.force[i], p.torque[i]});
   }
-  const std::vector<std::vector<ForceRecord>> total = comm_.exchange_records(out);
+  const std::vector<std::vector<ForceRecord>> total = comm_.exchange_records_known(out, ghost_count_);
   std::vector<std::size_t> next(n_ranks, 0);
   for (std::size_t k = 0; k < ghost_index_.size(); ++k) {
     const ForceRecord& f = total[ghost_owner_[k]][next[ghost_owner_[k]]++];
@@ -277,7 +283,7 @@ std::vector<int> DistributedDem::owned_contact_counts() const {
   std::vector<std::vector<std::int32_t>> back(comm_.size());
   for (std::size_t k = 0; k < ghost_index_.size(); ++k)
     back[ghost_owner_[k]].push_back(counts[ghost_index_[k]]);
-  const std::vector<std::vector<std::int32_t>> arrived = comm_.exchange_records(back);
+  const std::vector<std::vector<std::int32_t>> arrived = comm_.exchange_records_known(back, sent_count_);
   for (int r = 0; r < comm_.size(); ++r) {
     for (std::size_t k = 0; k < arrived[r].size(); ++k) counts[sent_index_[r][k]] += arrived[r][k];
   }

@@ -7,7 +7,7 @@
 // every rank migrates, re-balances if needed, exchanges the ghosts and rebuilds its engine; the forces (each
 // pair on the rank owning its lower id); the ghosts' forces sent back and added to their owners' in rank
 // order; the owners' totals sent to the ghosts; the second half kick. Two messages per neighbouring rank per
-// step.
+// step, point to point (Communicator::exchange_known): only neighbours exchange, and no counts travel.
 #include <memory>
 #include <vector>
 
@@ -136,6 +136,8 @@ class DistributedDem {
   std::vector<Index> ghost_index_;              ///< engine index of each ghost, in the layer's order
   std::vector<int> ghost_owner_;                ///< the rank owning each ghost
   std::vector<std::vector<Index>> sent_index_;  ///< per rank, the engine indices of the owned particles sent
+  std::vector<std::size_t> sent_count_;         ///< per rank, sent_index_[r].size(): what comes back from r
+  std::vector<std::size_t> ghost_count_;        ///< per rank, the ghosts it owns here: what comes from r
   EnergyLedger carried_;                        ///< accumulated terms of the engines replaced (this rank's)
   double initial_total_ = 0.0;                  ///< the powder's initial energy, summed over the ranks
   std::int64_t n_redistributions_ = 0, n_rebalances_ = 0;
@@ -161,6 +163,7 @@ void DistributedDem::archive_state(Archive& a) {
   if constexpr (Archive::kReading) engine_->restore_ghost_flags(std::move(ghost));
   a("distributed.n_owned", n_owned_), a("distributed.ghost_index", ghost_index_);
   a("distributed.ghost_owner", ghost_owner_), a("distributed.sent_index", sent_index_);
+  a("distributed.sent_count", sent_count_), a("distributed.ghost_count", ghost_count_);
   a("distributed.carried", carried_), a("distributed.initial_total", initial_total_);
   a("distributed.n_redistributions", n_redistributions_), a("distributed.n_rebalances", n_rebalances_);
   a("distributed.timings", timings_);

@@ -329,5 +329,49 @@ TEST(Communicator, ExchangeDeliversEachBufferToItsRank) {
   }
 }
 
+// The point-to-point exchange with known sizes: each rank writes only to its next rank (a ring, as neighbouring
+// slabs do) and expects a message only from its previous one; two calls in a row arrive in order; the
+// collectives, gather and broadcast.
+TEST(Communicator, KnownExchangeGatherAndBroadcast) {
+  const Communicator comm = world();
+  const int n = comm.size(), next = (comm.rank() + 1) % n, previous = (comm.rank() + n - 1) % n;
+  for (int call = 0; call < 2; ++call) {
+    std::vector<std::vector<std::int64_t>> send(n);
+    for (int k = 0; k <= comm.rank(); ++k) send[next].push_back(100 * call + 10 * comm.rank() + k);
+    std::vector<std::size_t> expect(n, 0);
+    expect[previous] = static_cast<std::size_t>(previous + 1);
+    const auto received = comm.exchange_records_known(send, expect);
+    for (int r = 0; r < n; ++r) {
+      if (r != previous) {
+        EXPECT_TRUE(received[r].empty()) << "from rank " << r;
+        continue;
+      }
+      ASSERT_EQ(received[r].size(), static_cast<std::size_t>(previous + 1));
+      for (int k = 0; k <= previous; ++k) EXPECT_EQ(received[r][k], 100 * call + 10 * previous + k);
+    }
+  }
+  // gather: rank r sends r + 1 records to rank 0.
+  const std::vector<std::int32_t> mine(comm.rank() + 1, comm.rank());
+  const auto gathered = comm.gather_records(mine);
+  if (comm.rank() == 0) {
+    ASSERT_EQ(gathered.size(), static_cast<std::size_t>(n));
+    for (int r = 0; r < n; ++r) EXPECT_EQ(gathered[r], std::vector<std::int32_t>(r + 1, r));
+  } else {
+    EXPECT_TRUE(gathered.empty());
+  }
+  // sum_to_root in rank order, broadcast from rank 0.
+  std::vector<double> values{1.0 + comm.rank(), 0.1 * comm.rank()};
+  comm.sum_to_root(values);
+  if (comm.rank() == 0) {
+    double a = 0.0, b = 0.0;
+    for (int r = 0; r < n; ++r) a += 1.0 + r, b += 0.1 * r;
+    EXPECT_EQ(values[0], a);
+    EXPECT_EQ(values[1], b);
+  }
+  std::vector<double> message = comm.rank() == 0 ? std::vector<double>{3.5, -2.0} : std::vector<double>{0, 0};
+  comm.broadcast(message);
+  EXPECT_EQ(message, (std::vector<double>{3.5, -2.0}));
+}
+
 }  // namespace
 }  // namespace pdamp::dem

@@ -283,7 +283,7 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 SparseCholesky::SparseCholesky(const SymmetricPattern& pattern, const CholeskyOptions& options)
     : pattern_(pattern), impl_(std::make_unique<Impl>()) {
   const auto start = std::chrono::steady_clock::now();
-  factorization_threads_ = options.factorization_threads > 0 ? options.factorization_threads : blas_threads();
+  factorization_threads_ = options.factorization_threads > 0 ? options.factorization_threads : 1;
   set_blas_threads(1);
   cholmod_common& c = impl_->common;
   cholmod_start(&c);

@@ -25,8 +25,11 @@ struct CholeskyOptions {
   /// Fill-reducing orderings CHOLMOD tries (its Common->nmethods): 0 = its default (AMD, then METIS if
   /// AMD fills much), up to 9 = all; the ordering with the least fill is kept.
   int n_orderings = 0;
-  /// OpenBLAS threads for the numeric factorisation (dense supernode updates, worth threading);
-  /// 0 = the count OpenBLAS had when this object was made (OPENBLAS_NUM_THREADS). Solves always run
+  /// OpenBLAS threads for the numeric factorisation (dense supernode updates); 0 = one. On more than one,
+  /// OpenBLAS's threaded kernels make the factor differ by rounding from one factorisation to the next (two
+  /// identical coupled runs on 2 threads parted by 1.5e-27 m after two steps), so that a run and its resume
+  /// from a checkpoint, which factors again, would no longer agree to the bit; two threads gave no gain on
+  /// the paper's mesh (docs/performance.md). Solves always run
   /// BLAS on one thread: the triangular solves are memory-bound, and OpenBLAS's spinning worker
   /// threads would otherwise compete with the OpenMP threads of the element loops for the cores
   /// (measured: 50x slower steps on 2 cores with both at 2 threads).

@@ -64,14 +64,18 @@ TEST_P(OneRankDamper, EqualsTheOneProcessCouplingBitForBit) {
     const Vec3 x = reference.position.at(r.id);
     EXPECT_TRUE(r.position.x == x.x && r.position.y == x.y && r.position.z == x.z) << "particle " << r.id;
   }
+  // The state is the same to the bit; the ledger's accumulated terms are summed in another order (each
+  // engine's since its redistribution, then the engines'), which moves their last digits.
   const dem::EnergyLedger e = one.system.powder_energy();
-  EXPECT_EQ(e.dissipated_friction, reference.ledger.dissipated_friction);
-  EXPECT_EQ(e.closure(), reference.ledger.closure());
+  EXPECT_NEAR(e.dissipated_friction, reference.ledger.dissipated_friction,
+              1e-13 * reference.ledger.dissipated_friction);
+  EXPECT_NEAR(e.closure(), reference.ledger.closure(), 1e-12 * reference.ledger.dissipated_total());
   EXPECT_EQ(one.system.interface_energy().work_on_structure, reference.interface.work_on_structure);
   EXPECT_EQ(one.system.statistics().n_iterations, reference.statistics.n_iterations);
-  // One rank sends its nodal forces as a list whenever fewer than three quarters of the nodes carry one.
+  // A reduction per iteration and one for the initial state; as a list whenever fewer than three quarters of
+  // the nodes carry a force.
   const InterfaceReductionStatistics& r = one.system.reduction_statistics();
-  EXPECT_EQ(r.n_reductions, reference.statistics.n_iterations);
+  EXPECT_EQ(r.n_reductions, reference.statistics.n_iterations + 1);
   EXPECT_LE(r.bytes_sent, r.bytes_dense);
 }
 

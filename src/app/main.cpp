@@ -35,9 +35,10 @@ int main(int argc, char** argv) {
     // each and write the same files from each (docs/scaling.md).
     if (!world.is_serial() && !app.got_subcommand("run")) {
       const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
-      throw pdamp::Error(fmt::format("pdamp {} on {} ranks: only pdamp run runs on several ranks (kind: dem and "
-                                     "damper cases); run pdamp {} without mpirun (docs/scaling.md)",
-                                     name, world.size(), name));
+      throw pdamp::Error(
+          fmt::format("pdamp {} on {} ranks: only pdamp run runs on several ranks (kind: dem and "
+                      "damper cases); run pdamp {} without mpirun (docs/scaling.md)",
+                      name, world.size(), name));
     }
     code = action();
   } catch (const pdamp::Error& e) {

@@ -505,7 +505,8 @@ io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
 
 /// The summary of a finished damper run and its closing message (run_damper and run_damper_on_ranks).
 void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& options,
-                       const scenario::DamperRunResult& result, double packing_seconds, io::JsonObject& summary) {
+                       const scenario::DamperRunResult& result, double packing_seconds,
+                       io::JsonObject& summary) {
   const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
   // The tip displacement at release: the monitor sample nearest to the release time.
   double tip_release = 0.0;
@@ -616,13 +617,13 @@ void plot_damper_run(const io::DamperCaseConfig& config, const RunOptions& optio
     if (plotted) fmt::print("pdamp run: decay plot {}\n", plot.string());
     fmt::print("pdamp run: results in {}\n", out_dir.string());
   }
-  }
+}
 
 /// A damper's output that also checks dt against the structure's lowest mode at the set-up, before the first
 /// step, into the summary.
 struct DamperRunOutput : io::DamperOutput {
-  DamperRunOutput(const std::string& dir, io::ProgressLine* line, bool resume, double dt, io::JsonObject& summary,
-                  int rank = 0, int n_ranks = 1)
+  DamperRunOutput(const std::string& dir, io::ProgressLine* line, bool resume, double dt,
+                  io::JsonObject& summary, int rank = 0, int n_ranks = 1)
       : io::DamperOutput(dir, line, resume, rank, n_ranks), dt_(dt), summary_(summary) {}
   void on_first_mode(double first_mode_hz) override { check_first_mode(first_mode_hz, dt_, summary_); }
   double dt_;
@@ -674,8 +675,8 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
 /// run_damper on the ranks of `world` (docs/scaling.md): a packing prepared at run time is prepared by rank 0
 /// (the others read it from the cache then); every rank writes its piece of each snapshot, rank 0 the rest of
 /// the folder. No checkpoints.
-int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, const std::filesystem::path& out_dir,
-                        const Communicator& world) {
+int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
+                        const std::filesystem::path& out_dir, const Communicator& world) {
   io::DamperCaseConfig config =
       read_or_name_file(source.file, [&] { return io::read_damper_case(source.root, source.dir); });
   const int threads = options.threads > 0 ? options.threads : config.threads;
@@ -688,10 +689,11 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, con
   header.kind = "damper";
   // The case hash covers the packing, known only once it is prepared.
   auto control_for = [&] {
-    return make_rank_control(
-        out_dir, header, source,
-        io::case_hash(config.resolved, particles_hash(config.damper.particles) ^ mesh_hash(config.damper.mesh)),
-        steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options, world);
+    return make_rank_control(out_dir, header, source,
+                             io::case_hash(config.resolved, particles_hash(config.damper.particles) ^
+                                                                mesh_hash(config.damper.mesh)),
+                             steps_between(config.checkpoint_interval, config.damper.dynamics.dt), options,
+                             world);
   };
   if (!root) {
     world.barrier();  // rank 0 has the packing in the cache
@@ -707,38 +709,43 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options, con
   io::JsonObject summary;
   summary.set("kind", "damper").set("case", source.file).set("threads", threads).set("ranks", world.size());
   bool released = false;  // the other ranks wait for the packing until rank 0 releases them
-  const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
-    double packing_seconds = 0.0;
-    if (config.prepare) {
-      io::ProgressLine preparing("pdamp run: packing", options.quiet);
-      const auto t0 = std::chrono::steady_clock::now();
-      io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
-      packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
-      if (!options.quiet)
-        fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
-                   config.damper.particles.size(), config.packing_density);
-    }
-    world.barrier();
-    released = true;
-    const RunControl control = control_for();
-    io::ProgressLine progress("pdamp run", options.quiet);
-    DamperRunOutput output(out_dir.string(), &progress, source.resume != nullptr, config.damper.dynamics.dt,
-                           summary, 0, world.size());
-    const scenario::DamperRunResult result =
-        scenario::run_damper_case_on_ranks(world, config.damper, output, control);
-    progress.finish();
-    const coupling::InterfaceReductionStatistics& r = result.reduction;
-    io::JsonObject reduction;
-    reduction.set("reductions", r.n_reductions)
-        .set("sparse_fraction", r.n_reductions > 0 ? double(r.n_sparse) / double(r.n_reductions * world.size()) : 0.0)
-        .set("bytes_sent", r.bytes_sent)
-        .set("bytes_dense", r.bytes_dense)
-        .set("nodes_loaded_mean", r.n_reductions > 0 ? double(r.nodes_loaded) / double(r.n_reductions * world.size()) : 0.0)
-        .set("interface_nodes", result.n_interface_dofs / 3);
-    summary.set("interface_reduction", reduction);
-    finish_damper_run(config, options, result, packing_seconds, summary);
-  }, world.size());
+  const int code = run_in_folder(
+      out_dir, config.resolved, summary,
+      [&](io::JsonObject& summary) {
+        double packing_seconds = 0.0;
+        if (config.prepare) {
+          io::ProgressLine preparing("pdamp run: packing", options.quiet);
+          const auto t0 = std::chrono::steady_clock::now();
+          io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
+          packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
+          if (!options.quiet)
+            fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
+                       config.damper.particles.size(), config.packing_density);
+        }
+        world.barrier();
+        released = true;
+        const RunControl control = control_for();
+        io::ProgressLine progress("pdamp run", options.quiet);
+        DamperRunOutput output(out_dir.string(), &progress, source.resume != nullptr,
+                               config.damper.dynamics.dt, summary, 0, world.size());
+        const scenario::DamperRunResult result =
+            scenario::run_damper_case_on_ranks(world, config.damper, output, control);
+        progress.finish();
+        const coupling::InterfaceReductionStatistics& r = result.reduction;
+        io::JsonObject reduction;
+        reduction.set("reductions", r.n_reductions)
+            .set("sparse_fraction",
+                 r.n_reductions > 0 ? double(r.n_sparse) / double(r.n_reductions * world.size()) : 0.0)
+            .set("bytes_sent", r.bytes_sent)
+            .set("bytes_dense", r.bytes_dense)
+            .set("nodes_loaded_mean",
+                 r.n_reductions > 0 ? double(r.nodes_loaded) / double(r.n_reductions * world.size()) : 0.0)
+            .set("interface_nodes", result.n_interface_dofs / 3);
+        summary.set("interface_reduction", reduction);
+        finish_damper_run(config, options, result, packing_seconds, summary);
+      },
+      world.size());
   if (!released) world.abort(code != 0 ? code : kExitRunFailed);
   if (code != 0) return code;
   plot_damper_run(config, options, out_dir);
@@ -777,8 +784,8 @@ int resume_case(const RunOptions& options) {
                           reader.archive().source(), h.kind));
 }
 
-/// `mpirun -np N pdamp run --resume DIR`: each rank goes on from its checkpoint_rR.bin, on the number of ranks
-/// that wrote them (docs/scaling.md, "Checkpoints").
+/// `mpirun -np N pdamp run --resume DIR`: each rank goes on from its checkpoint_rR.bin, on the number of
+/// ranks that wrote them (docs/scaling.md, "Checkpoints").
 int resume_case_on_ranks(const RunOptions& options, const Communicator& world) {
   namespace fs = std::filesystem;
   const fs::path dir = options.resume_dir;
@@ -800,9 +807,10 @@ int resume_case_on_ranks(const RunOptions& options, const Communicator& world) {
             : "no checkpoint_r0.bin there (the run wrote none, or it finished)"));
   }
   if (n_written != world.size())
-    throw Error(fmt::format("--resume {}: its checkpoints are of a run on {} ranks, not {}; go on with "
-                            "mpirun -np {} (docs/scaling.md, \"Checkpoints\")",
-                            dir.string(), n_written, world.size(), n_written));
+    throw Error(
+        fmt::format("--resume {}: its checkpoints are of a run on {} ranks, not {}; go on with "
+                    "mpirun -np {} (docs/scaling.md, \"Checkpoints\")",
+                    dir.string(), n_written, world.size(), n_written));
   io::CheckpointReader reader(rank_checkpoint(dir, world.rank()).string());
   const io::CheckpointHeader& h = reader.header();
   CaseSource source{YAML::Load(h.case_text), h.case_file, h.case_dir, h.case_text, &reader};

@@ -195,8 +195,8 @@ std::vector<std::vector<std::byte>> Communicator::exchange_known(
                   "Communicator::exchange_known: {} bytes from rank {}", receive_bytes[r], r);
     received[r].resize(receive_bytes[r]);
     requests.emplace_back();
-    check(MPI_Irecv(received[r].data(), static_cast<int>(receive_bytes[r]), MPI_BYTE, r, kTag, comm_of(handle_),
-                    &requests.back()),
+    check(MPI_Irecv(received[r].data(), static_cast<int>(receive_bytes[r]), MPI_BYTE, r, kTag,
+                    comm_of(handle_), &requests.back()),
           "MPI_Irecv");
   }
   for (int r = 0; r < size_; ++r) {

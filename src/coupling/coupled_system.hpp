@@ -123,7 +123,8 @@ class CoupledSystem {
     a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
     a("coupling.d_start", d_start_), a("coupling.d_ps", fixed_point_.d_ps),
         a("coupling.d_new", fixed_point_.d_new);
-    a("coupling.residual", fixed_point_.residual), a("coupling.residual_before", fixed_point_.residual_before);
+    a("coupling.residual", fixed_point_.residual),
+        a("coupling.residual_before", fixed_point_.residual_before);
     a("coupling.node_force_sum", node_force_sum_);
   }
 

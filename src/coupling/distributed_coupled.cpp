@@ -28,11 +28,7 @@ DistributedCoupledSystem::DistributedCoupledSystem(const Communicator& comm, dem
                                                    fem::StructuralDynamics* structure,
                                                    InterfaceSurface interface, const CouplingParams& params,
                                                    double face_friction)
-    : comm_(comm),
-      powder_(powder),
-      structure_(structure),
-      params_(params),
-      faces_(std::move(interface), [&] {
+    : comm_(comm), powder_(powder), structure_(structure), params_(params), faces_(std::move(interface), [&] {
         FaceContactParams p;
         p.law = powder.engine().params().law;
         if (face_friction >= 0.0) p.law.friction = face_friction;
@@ -76,12 +72,13 @@ DistributedCoupledSystem::DistributedCoupledSystem(const Communicator& comm, dem
   add_face_forces();
   powder_.share_forces();
   const dem::ContactEnergy e = faces_.committed_energy(powder_.engine().particles());
-  powder_.add_initial_energy(comm_.sum(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion));
+  powder_.add_initial_energy(
+      comm_.sum(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion));
   reduce_interface_force(faces_.node_force(), 1.0, interface_force_);
   if (root()) {
-    structure_->set_initial_state({}, {}, 0.0, interface_force_,
-                                  params_.substeps > 1 ? fem::InterfaceTiming::kStepMean
-                                                       : fem::InterfaceTiming::kAtStepEnd);
+    structure_->set_initial_state(
+        {}, {}, 0.0, interface_force_,
+        params_.substeps > 1 ? fem::InterfaceTiming::kStepMean : fem::InterfaceTiming::kAtStepEnd);
   }
 }
 

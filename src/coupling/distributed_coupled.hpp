@@ -53,7 +53,8 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
   InterfaceEnergy interface_energy() const;
   dem::EnergyLedger powder_energy() const;
   double max_overlap() const;
-  /// Touching contacts of each owned particle, faces included, in the order of owned_particles() (collective).
+  /// Touching contacts of each owned particle, faces included, in the order of owned_particles()
+  /// (collective).
   std::vector<int> owned_contact_counts() const;
   /// Rank 0's structure (nullptr elsewhere).
   const fem::StructuralDynamics* structure() const { return structure_; }
@@ -81,7 +82,8 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
     a("coupling.node_position", node_position_), a("coupling.node_step", node_step_);
     a("coupling.node_force_sum", node_force_sum_), a("coupling.d_start", d_start_);
     a("coupling.d_ps", fixed_point_.d_ps), a("coupling.d_new", fixed_point_.d_new);
-    a("coupling.residual", fixed_point_.residual), a("coupling.residual_before", fixed_point_.residual_before);
+    a("coupling.residual", fixed_point_.residual),
+        a("coupling.residual_before", fixed_point_.residual_before);
   }
 
   void before_redistribution(const dem::DistributedDem& powder) override;

@@ -40,8 +40,8 @@ void interface_motion(const InterfaceSurface& surface, const std::vector<double>
   }
 }
 
-void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force, double divisor,
-                             std::vector<double>& f) {
+void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force,
+                             double divisor, std::vector<double>& f) {
   std::fill(f.begin(), f.end(), 0.0);
   const auto& nodes = surface.nodes;
   for (std::size_t k = 0; k < nodes.size(); ++k)

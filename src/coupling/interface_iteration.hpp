@@ -28,7 +28,6 @@ struct CouplingParams {
   int substeps = 1;                ///< powder steps per structural step (multi-rate stepping)
 };
 
-
 /// The interface nodes' displacements in `state`.
 void interface_displacement(const InterfaceSurface& surface, const fem::StructureState& state,
                             std::vector<double>& d);
@@ -45,8 +44,8 @@ void interface_motion(const InterfaceSurface& surface, const std::vector<double>
                       std::vector<Vec3>& node_step);
 
 /// Full-size nodal force vector f from the interface nodes' forces, each divided by `divisor`.
-void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force, double divisor,
-                             std::vector<double>& f);
+void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force,
+                             double divisor, std::vector<double>& f);
 
 /// The fixed point's state between the iterations of a step, and its update.
 struct FixedPoint {

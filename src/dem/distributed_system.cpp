@@ -80,8 +80,8 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
   if (restore) engine_->restore_contact_state(contacts);
   // The engine must never rebuild its own list (its particle order is what the exchange lists index): a new
   // engine is fresh, its walls' lists built where the walls are now.
-  PDAMP_REQUIRE(!engine_->list_is_stale(), "rank {}: a redistributed engine's neighbour lists are stale at once",
-                comm_.rank());
+  PDAMP_REQUIRE(!engine_->list_is_stale(),
+                "rank {}: a redistributed engine's neighbour lists are stale at once", comm_.rank());
 
   std::unordered_map<std::uint64_t, Index> index;
   const ParticleStore& p = engine_->particles();

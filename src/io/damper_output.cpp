@@ -74,8 +74,8 @@ void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
   std::string particles = fmt::format("particles_{:05d}.vtu", index);
   if (n_ranks_ > 1) {
     // This rank's piece; rank 0 also writes the collection of the pieces.
-    write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(), view.particles(),
-                       view.contact_counts());
+    write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(),
+                       view.particles(), view.contact_counts());
     if (rank_ != 0) return;
     std::vector<std::string> pieces;
     for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));

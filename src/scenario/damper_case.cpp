@@ -137,8 +137,8 @@ namespace {
 class RankDamperView final : public DamperView {
  public:
   enum class Parts { kStep, kSeries, kSnapshot };
-  RankDamperView(const coupling::DistributedCoupledSystem& system, const fem::Mesh& mesh, std::int32_t monitor,
-                 Parts parts)
+  RankDamperView(const coupling::DistributedCoupledSystem& system, const fem::Mesh& mesh,
+                 std::int32_t monitor, Parts parts)
       : system_(system), mesh_(mesh), monitor_(monitor) {
     if (parts == Parts::kSeries) {
       energy_ = system.powder_energy();
@@ -231,7 +231,8 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
       const RankDamperView view(system, damper.mesh, monitor, Parts::kSeries);
       if (root) observer.on_series(view);
     }
-    if (snap) observer.on_snapshot(RankDamperView(system, damper.mesh, monitor, Parts::kSnapshot), snapshot++);
+    if (snap)
+      observer.on_snapshot(RankDamperView(system, damper.mesh, monitor, Parts::kSnapshot), snapshot++);
   };
   std::int64_t first_step = 1;
   double wall_before = 0.0;  // run time of the segments before a resume
@@ -267,18 +268,20 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
     if (comm.any(bad_powder || !bad_structure.empty())) {
       const int shot = snapshot;
       report(true, true);
-      throw Error(fmt::format("the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state",
-                              k, system.time(),
-                              bad_structure.empty() ? std::string("a particle's position, velocity or angular velocity")
-                                                    : "the structure's " + bad_structure.substr(4),
-                              shot));
+      throw Error(fmt::format(
+          "the state is not finite at step {} (t = {:.6g} s): {}; snapshot {} holds the state", k,
+          system.time(),
+          bad_structure.empty() ? std::string("a particle's position, velocity or angular velocity")
+                                : "the structure's " + bad_structure.substr(4),
+          shot));
     }
     const auto t_output = Clock::now();
     on_step();
     report(k % series_every == 0 || k == n_steps, k % snapshot_every == 0 || k == n_steps);
     if (root && (k % 20 == 0 || k == n_steps)) {
-      observer.on_progress({k, n_steps, system.time(), std::chrono::duration<double>(Clock::now() - t_run).count(),
-                            0.0, 0.0, first_step - 1});
+      observer.on_progress({k, n_steps, system.time(),
+                            std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0,
+                            first_step - 1});
     }
     control.after_step(k, n_steps, system.time(), [&](ArchiveWriter& a) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - t_run).count();

@@ -11,13 +11,13 @@
 #include <random>
 #include <sstream>
 
+#include "../coupling/thrown_box.hpp"
 #include "core/archive.hpp"
 #include "core/communicator.hpp"
 #include "coupling/coupled_system.hpp"
 #include "coupling/distributed_coupled.hpp"
 #include "dem/distributed_system.hpp"
 #include "fem/mesh.hpp"
-#include "../coupling/thrown_box.hpp"
 
 namespace pdamp::coupling {
 namespace {
@@ -102,11 +102,12 @@ TEST_P(DistributedDamper, FollowsTheOneProcessRun) {
       bitwise = bitwise && history[k] == serial.monitor[k];
     }
     std::printf(
-        "%d ranks, %d substeps, layout %d axis %d: monitor deviation %.3e of %.3e m, particle positions %.3e m; friction "
+        "%d ranks, %d substeps, layout %d axis %d: monitor deviation %.3e of %.3e m, particle positions %.3e "
+        "m; friction "
         "%.9e J (one process %.9e J), interface work on the particles %.9e J (%.9e J); %lld "
         "redistributions, %lld particles took face contacts to another rank; %.3f iterations/step\n",
-        comm.size(), cp.substeps, static_cast<int>(layout.layout), layout.axis, worst, amplitude, position, e.dissipated_friction, s.dissipated_friction,
-        w.work_on_particles, serial.interface.work_on_particles,
+        comm.size(), cp.substeps, static_cast<int>(layout.layout), layout.axis, worst, amplitude, position,
+        e.dissipated_friction, s.dissipated_friction, w.work_on_particles, serial.interface.work_on_particles,
         static_cast<long long>(powder.n_redistributions()), static_cast<long long>(moved),
         st.mean_iterations());
     ASSERT_GT(amplitude, 1e-7);
@@ -156,8 +157,8 @@ TEST(DistributedDamperRestart, ArchivedRanksGoOnBitForBit) {
     for (std::size_t k = 0; k < all.size(); ++k)
       if (static_cast<int>(k) % comm.size() == comm.rank()) share.add(all[k], kDensity);
     c.powder.emplace(comm, powder_params(), share, std::vector<dem::PlaneWall>{}, layout);
-    c.system.emplace(comm, *c.powder, root ? &*c.structure : nullptr, make_interface(mesh, mesh.face_set("cavity")),
-                     cp);
+    c.system.emplace(comm, *c.powder, root ? &*c.structure : nullptr,
+                     make_interface(mesh, mesh.face_set("cavity")), cp);
   };
   Case original, resumed;
   build(original);

@@ -16,12 +16,12 @@
 namespace pdamp::dem {
 namespace {
 
-using testing::make_box;
-using testing::make_law;
-using testing::make_params;
 using testing::kDt;
 using testing::kHi;
 using testing::kLo;
+using testing::make_box;
+using testing::make_law;
+using testing::make_params;
 using testing::share_of;
 using testing::thrown_powder;
 
@@ -134,10 +134,11 @@ TEST(DistributedWalls, AMovingLidFollowsTheSerialRun) {
   const Comparison c = compare(distributed.gather_all(), serial);
   const Vec3 lid = distributed.wall_force(5), lid_serial = serial.wall_force(5);
   if (comm.rank() == 0) {
-    std::printf("%d ranks, moving lid: position %.3e m, velocity %.3e m/s; lid force %.9e N (serial %.9e N); %lld "
-                "redistributions\n",
-                comm.size(), c.position, c.velocity, lid.z, lid_serial.z,
-                static_cast<long long>(distributed.n_redistributions()));
+    std::printf(
+        "%d ranks, moving lid: position %.3e m, velocity %.3e m/s; lid force %.9e N (serial %.9e N); %lld "
+        "redistributions\n",
+        comm.size(), c.position, c.velocity, lid.z, lid_serial.z,
+        static_cast<long long>(distributed.n_redistributions()));
   }
   ASSERT_GT(lid_serial.z, 0.0);  // the powder pushes the lid back
   // A few redistributions, not one per step (a list left at t = 0 would be stale at once, every step).

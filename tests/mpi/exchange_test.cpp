@@ -329,9 +329,9 @@ TEST(Communicator, ExchangeDeliversEachBufferToItsRank) {
   }
 }
 
-// The point-to-point exchange with known sizes: each rank writes only to its next rank (a ring, as neighbouring
-// slabs do) and expects a message only from its previous one; two calls in a row arrive in order; the
-// collectives, gather and broadcast.
+// The point-to-point exchange with known sizes: each rank writes only to its next rank (a ring, as
+// neighbouring slabs do) and expects a message only from its previous one; two calls in a row arrive in
+// order; the collectives, gather and broadcast.
 TEST(Communicator, KnownExchangeGatherAndBroadcast) {
   const Communicator comm = world();
   const int n = comm.size(), next = (comm.rank() + 1) % n, previous = (comm.rank() + n - 1) % n;

@@ -1,6 +1,6 @@
 // Checkpoints of a decomposed run (docs/scaling.md, "Checkpoints"): each rank archives its state, a system
-// built afresh on the same ranks reads it and steps on bit for bit with the one that wrote it; read on another
-// number of ranks it is refused, naming both counts. Registered for 1, 2 and 3 ranks.
+// built afresh on the same ranks reads it and steps on bit for bit with the one that wrote it; read on
+// another number of ranks it is refused, naming both counts. Registered for 1, 2 and 3 ranks.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -94,7 +94,8 @@ TEST(DistributedRestart, AnotherNumberOfRanksIsRefusedNamingBoth) {
     FAIL() << "an archive of " << other << " ranks was read on " << comm.size();
   } catch (const Error& e) {
     const std::string message = e.what();
-    EXPECT_NE(message.find(fmt::format("a run on {} ranks, read on {}", other, comm.size())), std::string::npos)
+    EXPECT_NE(message.find(fmt::format("a run on {} ranks, read on {}", other, comm.size())),
+              std::string::npos)
         << message;
   }
 }

@@ -619,6 +619,22 @@ void plot_damper_run(const io::DamperCaseConfig& config, const RunOptions& optio
   }
 }
 
+/// A packing prepared at run time (packing.prepare), from the cache beside the folder or made there; the
+/// seconds it took. Nothing for a case whose packing is given.
+double prepare_packing_of_run(io::DamperCaseConfig& config, const RunOptions& options,
+                              const std::filesystem::path& out_dir, int threads) {
+  if (!config.prepare) return 0.0;
+  io::ProgressLine preparing("pdamp run: packing", options.quiet);
+  const auto t0 = std::chrono::steady_clock::now();
+  io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
+  if (!options.quiet)
+    fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
+               config.damper.particles.size(), config.packing_density);
+  return seconds;
+}
+
 /// A damper's output that also checks dt against the structure's lowest mode at the set-up, before the first
 /// step, into the summary.
 struct DamperRunOutput : io::DamperOutput {
@@ -643,17 +659,7 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
   io::CheckpointHeader header;
   header.kind = "damper";
   const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
-    double packing_seconds = 0.0;
-    if (config.prepare) {
-      io::ProgressLine preparing("pdamp run: packing", options.quiet);
-      const auto t0 = std::chrono::steady_clock::now();
-      io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
-      packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
-      if (!options.quiet)
-        fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
-                   config.damper.particles.size(), config.packing_density);
-    }
+    const double packing_seconds = prepare_packing_of_run(config, options, out_dir, threads);
     // The case hash covers the packing, known only now when it is prepared at run time.
     const RunControl control =
         make_control(out_dir, header, source,
@@ -712,17 +718,7 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
   const int code = run_in_folder(
       out_dir, config.resolved, summary,
       [&](io::JsonObject& summary) {
-        double packing_seconds = 0.0;
-        if (config.prepare) {
-          io::ProgressLine preparing("pdamp run: packing", options.quiet);
-          const auto t0 = std::chrono::steady_clock::now();
-          io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
-          packing_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
-          if (!options.quiet)
-            fmt::print("pdamp run: packing {} ({} particles, phi {:.4f})\n", config.packing_source,
-                       config.damper.particles.size(), config.packing_density);
-        }
+        const double packing_seconds = prepare_packing_of_run(config, options, out_dir, threads);
         world.barrier();
         released = true;
         const RunControl control = control_for();

@@ -144,32 +144,18 @@ void CoupledSystem::run_substeps(const std::vector<double>& d_ps, double* wall_w
   const std::size_t n_nodes = surface.n_nodes();
   // The trapezoidal rule over the step's m powder steps, f_0 being the last evaluation of the step before
   // (the faces' state at the start of this one): the impulse velocity Verlet gives the particles.
-  node_force_sum_.resize(n_nodes);
-  {
-    const auto& first = faces_.node_force();
-    for (std::size_t k = 0; k < n_nodes; ++k) node_force_sum_[k] = 0.5 * first[k];
-  }
-  for (std::size_t k = 0; k < n_nodes; ++k) {
-    const Vec3 d0{d_start_[3 * k], d_start_[3 * k + 1], d_start_[3 * k + 2]};
-    const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
-    node_step_[k] = (1.0 / m) * (d1 - d0);
-  }
+  node_force_sum_.assign(n_nodes, Vec3{});
+  add_weighted(node_force_sum_, faces_.node_force(), 0.5);
+  substep_node_step(surface, d_start_, d_ps, m, node_step_);
   *wall_work = 0.0;
   for (int j = 1; j <= m; ++j) {
     auto t0 = Clock::now();
     powder_.begin_step();
     statistics_.particle_seconds += seconds_since(t0);
     t0 = Clock::now();
-    const double fraction = static_cast<double>(j) / m;
-    for (std::size_t k = 0; k < n_nodes; ++k) {
-      const Vec3 d0{d_start_[3 * k], d_start_[3 * k + 1], d_start_[3 * k + 2]};
-      const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
-      node_position_[k] = surface.reference[k] + (j == m ? d1 : d0 + fraction * (d1 - d0));
-    }
+    substep_node_position(surface, d_start_, d_ps, j, m, node_position_);
     faces_.evaluate(powder_.particles(), node_position_, node_step_, dt, powder_.n_list_builds());
-    const auto& node_force = faces_.node_force();
-    const double weight = j == m ? 0.5 : 1.0;
-    for (std::size_t k = 0; k < n_nodes; ++k) node_force_sum_[k] += weight * node_force[k];
+    add_weighted(node_force_sum_, faces_.node_force(), j == m ? 0.5 : 1.0);
     statistics_.face_seconds += seconds_since(t0);
     t0 = Clock::now();
     add_face_forces();

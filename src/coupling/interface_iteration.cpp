@@ -40,6 +40,32 @@ void interface_motion(const InterfaceSurface& surface, const std::vector<double>
   }
 }
 
+void substep_node_step(const InterfaceSurface& surface, const std::vector<double>& d_start,
+                       const std::vector<double>& d_ps, int m, std::vector<Vec3>& node_step) {
+  node_step.resize(surface.n_nodes());
+  for (std::size_t k = 0; k < surface.n_nodes(); ++k) {
+    const Vec3 d0{d_start[3 * k], d_start[3 * k + 1], d_start[3 * k + 2]};
+    const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
+    node_step[k] = (1.0 / m) * (d1 - d0);
+  }
+}
+
+void substep_node_position(const InterfaceSurface& surface, const std::vector<double>& d_start,
+                           const std::vector<double>& d_ps, int j, int m, std::vector<Vec3>& node_position) {
+  node_position.resize(surface.n_nodes());
+  const double fraction = static_cast<double>(j) / m;
+  for (std::size_t k = 0; k < surface.n_nodes(); ++k) {
+    const Vec3 d0{d_start[3 * k], d_start[3 * k + 1], d_start[3 * k + 2]};
+    const Vec3 d1{d_ps[3 * k], d_ps[3 * k + 1], d_ps[3 * k + 2]};
+    node_position[k] = surface.reference[k] + (j == m ? d1 : d0 + fraction * (d1 - d0));
+  }
+}
+
+void add_weighted(std::vector<Vec3>& sum, std::span<const Vec3> f, double weight) {
+  sum.resize(f.size());
+  for (std::size_t k = 0; k < f.size(); ++k) sum[k] += weight * f[k];
+}
+
 void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force,
                              double divisor, std::vector<double>& f) {
   std::fill(f.begin(), f.end(), 0.0);

@@ -43,6 +43,16 @@ void interface_motion(const InterfaceSurface& surface, const std::vector<double>
                       const std::vector<double>& d_start, std::vector<Vec3>& node_position,
                       std::vector<Vec3>& node_step);
 
+/// Multi-rate steps: the faces move linearly from d_start to d_ps over the m powder steps of a structural
+/// step. The motion of each powder step, (d_ps - d_start) / m.
+void substep_node_step(const InterfaceSurface& surface, const std::vector<double>& d_start,
+                       const std::vector<double>& d_ps, int m, std::vector<Vec3>& node_step);
+/// The node positions at the end of powder step j of m (exactly reference + d_ps at j = m).
+void substep_node_position(const InterfaceSurface& surface, const std::vector<double>& d_start,
+                           const std::vector<double>& d_ps, int j, int m, std::vector<Vec3>& node_position);
+/// sum += weight f, node by node (the trapezoidal rule's sum of the node forces).
+void add_weighted(std::vector<Vec3>& sum, std::span<const Vec3> f, double weight);
+
 /// Full-size nodal force vector f from the interface nodes' forces, each divided by `divisor`.
 void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force,
                              double divisor, std::vector<double>& f);

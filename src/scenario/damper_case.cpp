@@ -14,6 +14,21 @@
 
 namespace pdamp::scenario {
 
+namespace {
+
+/// A damper run loop's own state in a checkpoint: the header, the snapshot count, the wall time of the
+/// segments before, the monitor's history.
+template <class Archive>
+void archive_damper_loop(Archive& a, std::int64_t n_steps, std::int64_t& step, int& snapshot,
+                         double& wall_before, DamperRunResult& result) {
+  archive_run_header(a, RunKind::kDamper, n_steps, step);
+  a("run.snapshot", snapshot);
+  a("run.wall_before", wall_before), a("run.time", result.time);
+  a("run.monitor_displacement", result.monitor_displacement);
+}
+
+}  // namespace
+
 DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
                                 const RunControl& control) {
   using Clock = std::chrono::steady_clock;
@@ -57,10 +72,7 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   double wall_before = 0.0;  // run time of the segments before a resume
   // The loop's state and the engines', in one archive (checkpoints); a resume reads it in the same order.
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    archive_run_header(a, RunKind::kDamper, n_steps, step);
-    a("run.snapshot", snapshot);
-    a("run.wall_before", wall_before), a("run.time", result.time);
-    a("run.monitor_displacement", result.monitor_displacement);
+    archive_damper_loop(a, n_steps, step, snapshot, wall_before, result);
   };
   if (control.resume) {
     ArchiveReader& a = *control.resume;
@@ -238,10 +250,7 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
   double wall_before = 0.0;  // run time of the segments before a resume
   // Each rank's checkpoint: the loop's state, rank 0's output and monitor history, this rank's system.
   auto archive_run = [&](auto& a, std::int64_t& step) {
-    archive_run_header(a, RunKind::kDamper, n_steps, step);
-    a("run.snapshot", snapshot);
-    a("run.wall_before", wall_before), a("run.time", result.time);
-    a("run.monitor_displacement", result.monitor_displacement);
+    archive_damper_loop(a, n_steps, step, snapshot, wall_before, result);
   };
   if (control.resume) {
     ArchiveReader& a = *control.resume;

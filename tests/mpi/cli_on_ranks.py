@@ -8,7 +8,7 @@ interval as a .pvtu of one piece per rank, the pieces together holding every par
 within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. The damper likewise:
 monitor.csv, coupling.csv and energy.csv within 1e-9 of their scales, the same damping ratios, the mesh
 snapshots and the particles' pieces in damper.pvd. A structure case and --resume on N ranks are refused with a
-message naming the limitation, a non-zero exit and no summary.json. Both cases stopped after a step and resumed
+message naming the limitation, a non-zero exit and no summary.json, as is `pdamp prepare` (no packing file). Both cases stopped after a step and resumed
 from their per-rank checkpoints give the uninterrupted run's files byte for byte; a resume on another number
 of ranks is refused. Exits non-zero on any failure.
 """
@@ -63,16 +63,21 @@ def table(folder, name):
     return rows[0], [[float(x) for x in row] for row in rows[1:]]
 
 
-for name in ("energy.csv", "walls.csv", "trajectories.csv"):
-    head_a, rows_a = table(serial, name)
-    head_b, rows_b = table(ranks, name)
-    check(head_a == head_b and len(rows_a) == len(rows_b), f"{name}: columns or row count differ")
+def compare_tables(folder_a, folder_b, name, whole_scale=lambda column: "closure" in column):
+    """Every column of two CSV series within 1e-9 of its scale: its largest value, or for the columns
+    whole_scale picks (a closure, a difference of the ledger's terms) the table's largest value."""
+    head_a, rows_a = table(folder_a, name)
+    head_b, rows_b = table(folder_b, name)
+    check(head_a == head_b and len(rows_a) == len(rows_b), f"{folder_b}/{name}: columns or row count differ")
     largest = max(abs(x) for r in rows_a for x in r[1:])
     for c, column in enumerate(head_a):
-        # The closure is a difference of the ledger's terms: its scale is theirs.
-        scale = largest if column == "closure" else max(max(abs(r[c]) for r in rows_a), 1e-30)
+        scale = largest if whole_scale(column) else max(max(abs(r[c]) for r in rows_a), 1e-30)
         worst = max(abs(ra[c] - rb[c]) for ra, rb in zip(rows_a, rows_b))
-        check(worst <= 1e-9 * scale, f"{name} {column}: differs by {worst:.3e} (scale {scale:.3e})")
+        check(worst <= 1e-9 * scale, f"{folder_b}/{name} {column}: differs by {worst:.3e} (scale {scale:.3e})")
+
+
+for name in ("energy.csv", "walls.csv", "trajectories.csv"):
+    compare_tables(serial, ranks, name)
 
 check(len(snapshots) >= 3, f"{len(snapshots)} snapshots")
 for name in snapshots:
@@ -134,18 +139,10 @@ for key in ("zeta_1", "zeta_2", "frequency_hz", "tip_release_m", "coupling_itera
 r = b.get("interface_reduction", {})
 check(r.get("reductions", 0) >= b["n_steps"] and 0 < r.get("bytes_sent", 0) <= r.get("bytes_dense", 0),
       f"damper summary interface_reduction: {r}")
-for name in ("monitor.csv", "coupling.csv", "energy.csv"):
-    head_a, rows_a = table(serial_d, name)
-    head_b, rows_b = table(ranks_d, name)
-    check(head_a == head_b and len(rows_a) == len(rows_b), f"damper {name}: columns or row count differ")
-    largest = max(abs(x) for r in rows_a for x in r[1:])
-    for c, column in enumerate(head_a):
-        # A closure's scale is its terms'; a displacement component's the displacement's (uy and uz of the
-        # monitor are rounding beside ux).
-        whole = "closure" in column or name == "monitor.csv"
-        scale = largest if whole else max(max(abs(r[c]) for r in rows_a), 1e-30)
-        worst = max(abs(ra[c] - rb[c]) for ra, rb in zip(rows_a, rows_b))
-        check(worst <= 1e-9 * scale, f"damper {name} {column}: differs by {worst:.3e} (scale {scale:.3e})")
+# A displacement component's scale is the displacement's (uy and uz of the monitor are rounding beside ux).
+compare_tables(serial_d, ranks_d, "monitor.csv", lambda column: True)
+for name in ("coupling.csv", "energy.csv"):
+    compare_tables(serial_d, ranks_d, name)
 # damper.pvd: the same times, part 0 the particles' collections of pieces, part 1 the mesh.
 pvd_a = ElementTree.parse(os.path.join(serial_d, "damper.pvd")).getroot()
 pvd_b = ElementTree.parse(os.path.join(ranks_d, "damper.pvd")).getroot()
@@ -174,6 +171,12 @@ structure = subprocess.run(mpirun + [pdamp, "run", os.path.join(source, "example
 check(structure.returncode != 0 and "only powder and damper cases (kind: dem, damper) run on several ranks"
       in structure.stderr, f"structure on {n_ranks} ranks: exit {structure.returncode}, {structure.stderr.strip()[:300]}")
 check(not os.path.exists(os.path.join(refused, "summary.json")), "structure refused but a summary.json was written")
+packing = os.path.join(scratch, "refused_packing.csv")
+prepare = subprocess.run(mpirun + [pdamp, "prepare", os.path.join(source, "examples", "packing_quick.yaml"), "--out",
+                                   packing, "--quiet"], capture_output=True, text=True, env=env)
+check(prepare.returncode != 0 and "only pdamp run runs on several ranks" in prepare.stderr,
+      f"prepare on {n_ranks} ranks: exit {prepare.returncode}, {prepare.stderr.strip()[:300]}")
+check(not os.path.exists(packing), "prepare refused but a packing was written")
 
 # Checkpoints per rank: stopped after a step, each rank's checkpoint_rR.bin; --resume on the same ranks gives
 # the uninterrupted run's files byte for byte; on another number of ranks it is refused, naming both.

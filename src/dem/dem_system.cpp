@@ -160,6 +160,12 @@ void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffne
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
+void DemSystem::recompute_forces() {
+  std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
+  std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3{});
+  (this->*compute_initial_)(0.0);
+}
+
 void DemSystem::restore_ghost_flags(std::vector<std::uint8_t> ghost) {
   PDAMP_REQUIRE(ghost.empty() || ghost.size() == particles_.size(), "{} ghost flags for {} particles",
                 ghost.size(), particles_.size());

@@ -105,6 +105,10 @@ class DemSystem {
   /// Gives an engine just read from an archive its ghost flags, in the archived particle order (a decomposed
   /// run's checkpoints: the engine's own archive, shared with one-process runs, holds none).
   void restore_ghost_flags(std::vector<std::uint8_t> ghost);
+  /// Recomputes every force at the current state, histories not advanced and nothing booked, as the engine
+  /// does after add_particles (a decomposed powder changing its particle set or its law across the ranks,
+  /// DistributedDem).
+  void recompute_forces();
   /// Adds force and torque to particle i's totals (after begin_step, or after construction for the initial
   /// accelerations).
   void add_force(Index i, const Vec3& force, const Vec3& torque) {

@@ -44,16 +44,130 @@ DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params
                                const ParticleStore& particles, std::vector<PlaneWall> walls,
                                const DecompositionParams& decomposition)
     : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
-  double r_max = 0.0;
-  for (const double r : particles.radius) r_max = std::max(r_max, r);
-  r_max = comm_.max(r_max);
-  halo_ = 2.0 * r_max + params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
+  update_halo(particles);
   bounds_ = global_bounds(comm_, particles.position);
   decomposition_ = balanced(comm_, decomposition_params_, bounds_, particles.position);
   redistribute(particles, ContactState{});
   // The initial forces: the engine's own are this rank's pairs and walls; the rest comes from the others.
   exchange_forces();
   initial_total_ = comm_.sum(engine_->energy().initial_total);
+}
+
+void DistributedDem::update_halo(const ParticleStore& owned) {
+  double r_max = 0.0;
+  for (const double r : owned.radius) r_max = std::max(r_max, r);
+  r_max = comm_.max(r_max);
+  halo_ = 2.0 * r_max + params_.skin + (params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0);
+}
+
+void DistributedDem::rebuild(ParticleStore owned, ContactState contacts, bool recompute) {
+  carried_.add_accumulated(engine_->energy());
+  update_halo(owned);
+  redistribute(std::move(owned), std::move(contacts));
+  if (recompute) {
+    engine_->recompute_forces();
+    exchange_forces();
+  }
+}
+
+void DistributedDem::add_particles(const std::vector<ParticleInit>& particles) {
+  const double before = energy().current_total();
+  ParticleStore owned = owned_particles();
+  for (const ParticleInit& q : particles) {
+    if (decomposition_.owner(q.position) == comm_.rank()) owned.add(q, params_.density);
+  }
+  rebuild(std::move(owned), engine_->contact_state(), true);
+  initial_total_ += energy().current_total() - before;
+}
+
+void DistributedDem::remove_particles(const std::vector<std::uint64_t>& ids) {
+  const double before = energy().current_total();
+  std::vector<std::uint64_t> gone = ids;
+  std::sort(gone.begin(), gone.end());
+  auto removed = [&](std::uint64_t id) { return std::binary_search(gone.begin(), gone.end(), id); };
+  const ParticleStore all = owned_particles();
+  ParticleStore owned;
+  std::int64_t found = 0;
+  for (Index i = 0; i < all.size(); ++i) {
+    if (removed(all.id[i]))
+      ++found;
+    else
+      append_particle(owned, particle_record(all, i));
+  }
+  found = comm_.sum(found);
+  PDAMP_REQUIRE(found == static_cast<std::int64_t>(gone.size()) &&
+                    std::adjacent_find(gone.begin(), gone.end()) == gone.end(),
+                "remove_particles: {} ids given, {} distinct particles found", ids.size(), found);
+  ContactState contacts = engine_->contact_state();
+  std::erase_if(contacts.pairs,
+                [&](const ContactState::Pair& c) { return removed(c.id_lower) || removed(c.id_upper); });
+  std::erase_if(contacts.walls, [&](const ContactState::Wall& c) { return removed(c.id); });
+  std::erase_if(contacts.bodies, [&](const ContactState::Body& c) { return removed(c.id); });
+  rebuild(std::move(owned), std::move(contacts), true);
+  initial_total_ += energy().current_total() - before;
+}
+
+void DistributedDem::set_contact_law(const ContactLaw& law) {
+  const ContactLaw& old = params_.law;
+  PDAMP_REQUIRE(law.normal_stiffness == old.normal_stiffness &&
+                    law.tangential_stiffness == old.tangential_stiffness &&
+                    law.damping_factor == old.damping_factor,
+                "set_contact_law: the stiffnesses and the damping factor must stay");
+  const double before = energy().current_total();
+  const double range_before = old.has_adhesion() ? old.adhesion_distance : 0.0;
+  const double range_after = law.has_adhesion() ? law.adhesion_distance : 0.0;
+  if (range_after > range_before) {
+    // A longer range needs longer lists and a wider halo: a rebuild, as one engine rebuilds its list.
+    ContactState contacts = engine_->contact_state();
+    params_.law = law;
+    rebuild(owned_particles(), std::move(contacts), false);
+  } else {
+    // Otherwise each engine changes its law in place, without a rebuild (one engine does not rebuild either,
+    // and a rebuild's estimate of the new pairs' last gaps would book a little other dissipation).
+    params_.law = law;
+    engine_->set_contact_law(law);
+  }
+  initial_total_ += energy().current_total() - before;
+}
+
+void DistributedDem::set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) {
+  PDAMP_REQUIRE(normal_stiffness > 0.0 && tangential_stiffness > 0.0 && dt > 0.0,
+                "set_stiffness: k_N {}, k_T {} and dt {} must be > 0", normal_stiffness, tangential_stiffness,
+                dt);
+  ContactLaw& law = params_.law;
+  if (normal_stiffness == law.normal_stiffness && tangential_stiffness == law.tangential_stiffness &&
+      dt == params_.dt)
+    return;
+  const double before = energy().current_total();
+  ContactState contacts = engine_->contact_state();
+  // Each spring keeps the force it carries (as DemSystem::set_stiffness).
+  const double scale = law.tangential_stiffness / tangential_stiffness;
+  for (ContactState::Pair& c : contacts.pairs) {
+    c.history.tangential = scale * c.history.tangential;
+    c.rolling.angle = scale * c.rolling.angle;
+  }
+  for (ContactState::Wall& c : contacts.walls) {
+    c.history.tangential = scale * c.history.tangential;
+    c.rolling.angle = scale * c.rolling.angle;
+  }
+  law.normal_stiffness = normal_stiffness;
+  law.tangential_stiffness = tangential_stiffness;
+  params_.dt = dt;
+  rebuild(owned_particles(), std::move(contacts), true);
+  initial_total_ += energy().current_total() - before;
+}
+
+void DistributedDem::set_gravity(const Vec3& gravity) {
+  const double before = energy().current_total();
+  params_.gravity = gravity;
+  engine_->set_gravity(gravity);
+  initial_total_ += energy().current_total() - before;
+}
+
+void DistributedDem::set_wall_motion(std::size_t w, WallMotion motion) {
+  PDAMP_REQUIRE(w < walls_.size(), "set_wall_motion: wall {} of {}", w, walls_.size());
+  engine_->set_wall_motion(w, motion);
+  walls_[w].motion = std::move(motion);
 }
 
 void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {

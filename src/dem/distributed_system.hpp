@@ -69,6 +69,25 @@ class DistributedDem {
   void add_initial_energy(double total) { initial_total_ += total; }
   void set_listener(RedistributionListener* listener) { listener_ = listener; }
 
+  // Changes between steps, each called on every rank with the same arguments (the preparation's operations,
+  // DemSystem's of the same names): each redistributes the powder at once, so that the ghosts and the
+  // exchange lists follow, and the ledger's initial total takes the jump of the stored energy as in one
+  // engine.
+  /// Adds particles (every rank passes the whole list; each keeps those its box holds); their forces and
+  /// the others' at the current state are recomputed, histories not advanced.
+  void add_particles(const std::vector<ParticleInit>& particles);
+  /// Removes the particles with these ids (every rank passes the whole list), with their contacts.
+  void remove_particles(const std::vector<std::uint64_t>& ids);
+  /// DemSystem::set_contact_law on every rank (the halo follows the adhesion range).
+  void set_contact_law(const ContactLaw& law);
+  /// DemSystem::set_stiffness: the stored tangential springs and rolling angles scaled by k_T,old / k_T,new,
+  /// the forces recomputed at the current state.
+  void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt);
+  void set_gravity(const Vec3& gravity);
+  void set_wall_motion(std::size_t w, WallMotion motion);
+  const DemParams& params() const { return params_; }
+  const std::vector<PlaneWall>& walls() const { return walls_; }
+
   /// The powder's energy ledger summed over the ranks (the same on every rank).
   EnergyLedger energy() const;
   /// Every particle of the powder, sorted by id, on every rank (tests and small cases: O(N) per rank).
@@ -123,6 +142,11 @@ class DistributedDem {
   }
   void return_ghost_forces();
   void send_totals();
+  /// The halo for the particles of this rank's `owned` (the largest radius over the ranks) and params_.
+  void update_halo(const ParticleStore& owned);
+  /// A new engine on `owned` with `contacts` (migrated and re-balanced as at a redistribution), the
+  /// accumulated ledger carried over; with `recompute` the forces at the current state, exchanged.
+  void rebuild(ParticleStore owned, ContactState contacts, bool recompute);
 
   Communicator comm_;
   DemParams params_;

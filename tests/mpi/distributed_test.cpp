@@ -155,6 +155,87 @@ TEST(DistributedWalls, AMovingLidFollowsTheSerialRun) {
   EXPECT_NEAR(e.dissipated_friction, s.dissipated_friction, 1e-9 * s.dissipated_friction);
 }
 
+// The changes a preparation makes between steps (DemSystem's add_particles, remove_particles, set_gravity,
+// set_contact_law, set_stiffness, set_wall_motion), made on every rank of a decomposed powder and on the
+// serial engine alike, with steps between them: the runs stay together and the ledgers close alike.
+TEST(DistributedOperations, APreparationsChangesFollowTheSerialRun) {
+  const Communicator comm = MpiSession(nullptr, nullptr).world();
+  const DemParams params = make_params(make_law(0.5, 0.4), kDt, Vec3{0.0, 0.0, -9.81});
+  const ParticleStore all = thrown_powder();
+  std::vector<PlaneWall> walls = make_box(kLo, Vec3{kHi.x, kHi.y, 12.95e-3});
+  DemSystem serial(params, all, walls);
+  DistributedDem distributed(comm, params, share_of(all, comm), walls);
+  auto run = [&](int steps) {
+    for (int n = 0; n < steps; ++n) {
+      serial.step();
+      distributed.step();
+    }
+  };
+  run(150);
+  // Every fifth particle of the lower half goes; a layer of 100 new ones comes in above the powder.
+  std::vector<std::uint64_t> gone;
+  for (Index i = 0; i < all.size(); i += 5)
+    if (all.position[i].z < 6e-3) gone.push_back(all.id[i]);
+  serial.remove_particles(gone);
+  distributed.remove_particles(gone);
+  run(150);
+  std::vector<ParticleInit> layer;
+  for (int j = 0; j < 10; ++j)
+    for (int i = 0; i < 10; ++i) {
+      ParticleInit p;
+      p.id = 100000 + layer.size();
+      p.position = Vec3{1.5e-4 + 3e-4 * i, 1.5e-4 + 3e-4 * j, 12.75e-3};
+      p.velocity = Vec3{0.0, 0.0, -0.3};
+      p.radius = 1.2e-4;
+      layer.push_back(p);
+    }
+  serial.add_particles(layer);
+  distributed.add_particles(layer);
+  run(150);
+  serial.set_gravity(Vec3{});
+  distributed.set_gravity(Vec3{});
+  ContactLaw law = params.law;
+  law.friction = 0.2;
+  serial.set_contact_law(law);
+  distributed.set_contact_law(law);
+  run(150);
+  serial.set_stiffness(2.0 * law.normal_stiffness, 2.0 * law.tangential_stiffness, kDt / std::sqrt(2.0));
+  distributed.set_stiffness(2.0 * law.normal_stiffness, 2.0 * law.tangential_stiffness, kDt / std::sqrt(2.0));
+  run(150);
+  WallMotion down;  // from now on, at 2 m/s
+  down.kind = WallMotion::Kind::displacement_table;
+  down.times = {serial.time(), serial.time() + 1e-3};
+  down.displacements = {Vec3{}, Vec3{0.0, 0.0, -2e-3}};
+  serial.set_wall_motion(5, down);
+  distributed.set_wall_motion(5, down);
+  run(300);
+
+  const Comparison c = compare(distributed.gather_all(), serial);
+  const EnergyLedger e = distributed.energy(), s = serial.energy();
+  if (comm.rank() == 0) {
+    std::printf(
+        "%d ranks, a preparation's changes: position %.3e m, velocity %.3e m/s; friction %.9e J (serial "
+        "%.9e J), wall work %.9e J (%.9e J), closure %.3e J (%.3e J), initial %.9e J (%.9e J); %lld "
+        "redistributions\n",
+        comm.size(), c.position, c.velocity, e.dissipated_friction, s.dissipated_friction, e.wall_work,
+        s.wall_work, e.closure(), s.closure(), e.initial_total, s.initial_total,
+        static_cast<long long>(distributed.n_redistributions()));
+  }
+  EXPECT_EQ(comm.sum(static_cast<std::int64_t>(distributed.n_owned())),
+            static_cast<std::int64_t>(serial.particles().size()));
+  ASSERT_GT(std::abs(s.wall_work), 0.0);  // the lid came down onto the powder
+  if (comm.size() == 1) {
+    EXPECT_TRUE(c.bitwise);
+  }
+  EXPECT_LT(c.position, 1e-12);
+  EXPECT_LT(c.velocity, 1e-8);
+  EXPECT_NEAR(e.dissipated_friction, s.dissipated_friction, 1e-8 * s.dissipated_friction);
+  EXPECT_NEAR(e.dissipated_normal, s.dissipated_normal, 1e-8 * s.dissipated_normal);
+  EXPECT_NEAR(e.wall_work, s.wall_work, 1e-8 * std::abs(s.wall_work));
+  EXPECT_NEAR(e.initial_total, s.initial_total, 1e-10 * std::abs(s.initial_total));
+  EXPECT_LT(std::abs(e.closure() - s.closure()), 1e-8 * s.dissipated_total());
+}
+
 INSTANTIATE_TEST_SUITE_P(Layouts, Distributed,
                          ::testing::Values(Decomposition::Layout::kSlabs, Decomposition::Layout::kBisection));
 

@@ -162,54 +162,15 @@ TEST(DistributedOperations, APreparationsChangesFollowTheSerialRun) {
   const Communicator comm = MpiSession(nullptr, nullptr).world();
   const DemParams params = make_params(make_law(0.5, 0.4), kDt, Vec3{0.0, 0.0, -9.81});
   const ParticleStore all = thrown_powder();
-  std::vector<PlaneWall> walls = make_box(kLo, Vec3{kHi.x, kHi.y, 12.95e-3});
-  DemSystem serial(params, all, walls);
-  DistributedDem distributed(comm, params, share_of(all, comm), walls);
+  DemSystem serial(params, all, testing::preparation_box());
+  DistributedDem distributed(comm, params, share_of(all, comm), testing::preparation_box());
   auto run = [&](int steps) {
     for (int n = 0; n < steps; ++n) {
       serial.step();
       distributed.step();
     }
   };
-  run(150);
-  // Every fifth particle of the lower half goes; a layer of 100 new ones comes in above the powder.
-  std::vector<std::uint64_t> gone;
-  for (Index i = 0; i < all.size(); i += 5)
-    if (all.position[i].z < 6e-3) gone.push_back(all.id[i]);
-  serial.remove_particles(gone);
-  distributed.remove_particles(gone);
-  run(150);
-  std::vector<ParticleInit> layer;
-  for (int j = 0; j < 10; ++j)
-    for (int i = 0; i < 10; ++i) {
-      ParticleInit p;
-      p.id = 100000 + layer.size();
-      p.position = Vec3{1.5e-4 + 3e-4 * i, 1.5e-4 + 3e-4 * j, 12.75e-3};
-      p.velocity = Vec3{0.0, 0.0, -0.3};
-      p.radius = 1.2e-4;
-      layer.push_back(p);
-    }
-  serial.add_particles(layer);
-  distributed.add_particles(layer);
-  run(150);
-  serial.set_gravity(Vec3{});
-  distributed.set_gravity(Vec3{});
-  ContactLaw law = params.law;
-  law.friction = 0.2;
-  serial.set_contact_law(law);
-  distributed.set_contact_law(law);
-  run(150);
-  serial.set_stiffness(2.0 * law.normal_stiffness, 2.0 * law.tangential_stiffness, kDt / std::sqrt(2.0));
-  distributed.set_stiffness(2.0 * law.normal_stiffness, 2.0 * law.tangential_stiffness, kDt / std::sqrt(2.0));
-  run(150);
-  WallMotion down;  // from now on, at 2 m/s
-  down.kind = WallMotion::Kind::displacement_table;
-  down.times = {serial.time(), serial.time() + 1e-3};
-  down.displacements = {Vec3{}, Vec3{0.0, 0.0, -2e-3}};
-  serial.set_wall_motion(5, down);
-  distributed.set_wall_motion(5, down);
-  run(300);
-
+  testing::make_preparation_changes(serial, distributed, params.law, all, run);
   const Comparison c = compare(distributed.gather_all(), serial);
   const EnergyLedger e = distributed.energy(), s = serial.energy();
   if (comm.rank() == 0) {

@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
         "ms per step: drift {:.3f}, "
         "redistribution {:.3f}, forces {:.3f}, force exchange {:.3f}, kick {:.3f}; force exchange {:.0f} "
         "bytes "
-        "sent per step in 2 messages of the collective\n",
+        "sent per step, point to point, 2 messages per neighbouring rank\n",
         comm.rank(), comm.size(), threads, powder.n_owned(), powder.n_ghosts(), powder.n_sent(),
         powder.engine().n_neighbour_pairs(), powder.engine().n_touching_contacts(),
         1e3 * (t.drift - before.drift) / n, 1e3 * (t.redistribute - before.redistribute) / n,

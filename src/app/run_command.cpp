@@ -748,8 +748,8 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
   return 0;
 }
 
-/// The case of `pdamp run --resume DIR`: the checkpoint's, with its folder as the output.
-int resume_case(const RunOptions& options) {
+/// The folder of `pdamp run --resume DIR`, checked: it exists, and no case or --out was given beside it.
+std::filesystem::path resume_folder(const RunOptions& options) {
   namespace fs = std::filesystem;
   const fs::path dir = options.resume_dir;
   if (!options.case_file.empty())
@@ -760,6 +760,13 @@ int resume_case(const RunOptions& options) {
     throw Error(fmt::format("--resume {}: the run goes on in its own folder; --out {} is not for a resume",
                             dir.string(), options.out_dir));
   if (!fs::is_directory(dir)) throw Error(fmt::format("--resume {}: no such folder", dir.string()));
+  return dir;
+}
+
+/// The case of `pdamp run --resume DIR`: the checkpoint's, with its folder as the output.
+int resume_case(const RunOptions& options) {
+  namespace fs = std::filesystem;
+  const fs::path dir = resume_folder(options);
   if (!fs::exists(dir / io::kCheckpointName)) {
     const bool finished =
         fs::exists(dir / "summary.json") &&
@@ -784,15 +791,7 @@ int resume_case(const RunOptions& options) {
 /// ranks that wrote them (docs/scaling.md, "Checkpoints").
 int resume_case_on_ranks(const RunOptions& options, const Communicator& world) {
   namespace fs = std::filesystem;
-  const fs::path dir = options.resume_dir;
-  if (!options.case_file.empty())
-    throw Error(
-        fmt::format("--resume {}: give the folder only; the case is the checkpoint's ({} was given too)",
-                    dir.string(), options.case_file));
-  if (!options.out_dir.empty())
-    throw Error(fmt::format("--resume {}: the run goes on in its own folder; --out {} is not for a resume",
-                            dir.string(), options.out_dir));
-  if (!fs::is_directory(dir)) throw Error(fmt::format("--resume {}: no such folder", dir.string()));
+  const fs::path dir = resume_folder(options);
   int n_written = 0;
   while (fs::exists(rank_checkpoint(dir, n_written))) ++n_written;
   if (n_written == 0) {

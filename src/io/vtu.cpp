@@ -172,7 +172,8 @@ void write_pvtu(const std::string& path, const std::vector<VtuField>& point_data
   out +=
       "    </PPointData>\n    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n"
       "    </PPoints>\n    <PCells>\n      <PDataArray type=\"Int64\" Name=\"connectivity\"/>\n"
-      "      <PDataArray type=\"Int64\" Name=\"offsets\"/>\n      <PDataArray type=\"UInt8\" Name=\"types\"/>\n"
+      "      <PDataArray type=\"Int64\" Name=\"offsets\"/>\n      <PDataArray type=\"UInt8\" "
+      "Name=\"types\"/>\n"
       "    </PCells>\n";
   for (const std::string& piece : pieces) out += fmt::format("    <Piece Source=\"{}\"/>\n", piece);
   out += "  </PUnstructuredGrid>\n</VTKFile>\n";

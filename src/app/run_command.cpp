@@ -63,22 +63,33 @@ struct CaseSource {
 /// The checkpoints and the stop on signals of a run in `out_dir` (docs/reliability.md, "Restart and
 /// interruption"): a checkpoint every `every` steps and on a stop, into out_dir/checkpoint.bin; going on from
 /// `source.resume` when set, once its case hash matches `hash`.
-RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHeader& header,
-                        const CaseSource& source, std::uint64_t hash, std::int64_t every,
-                        const RunOptions& options) {
+/// What make_control and make_rank_control share: the header's case, the interval, and going on from
+/// `source.resume` once its case hash matches `hash`.
+RunControl control_of_case(io::CheckpointHeader& header, const CaseSource& source, std::uint64_t hash,
+                           std::int64_t every) {
   header.case_hash = hash;
   header.case_file = source.file;
   header.case_dir = source.dir;
   header.case_text = source.text;
   RunControl control;
   control.checkpoint_every = every;
-  const std::string path = (out_dir / io::kCheckpointName).string();
-  io::use_checkpoint_file(control, path, header, options.stop_after_step);
   if (source.resume) {
     source.resume->expect_case(hash);
     control.resume = &source.resume->archive();
     io::CheckpointReader* reader = source.resume;
     control.on_resumed = [reader] { reader->expect_end(); };
+  }
+  return control;
+}
+
+RunControl make_control(const std::filesystem::path& out_dir, io::CheckpointHeader& header,
+                        const CaseSource& source, std::uint64_t hash, std::int64_t every,
+                        const RunOptions& options) {
+  RunControl control = control_of_case(header, source, hash, every);
+  const std::string path = (out_dir / io::kCheckpointName).string();
+  io::use_checkpoint_file(control, path, header, options.stop_after_step);
+  if (source.resume) {
+    const io::CheckpointReader* reader = source.resume;
     if (!options.quiet)
       fmt::print("pdamp run: going on from {} at step {} (t = {:.6g} s)\n", path, reader->header().step,
                  reader->header().time);
@@ -97,12 +108,7 @@ std::filesystem::path rank_checkpoint(const std::filesystem::path& dir, int rank
 RunControl make_rank_control(const std::filesystem::path& out_dir, io::CheckpointHeader& header,
                              const CaseSource& source, std::uint64_t hash, std::int64_t every,
                              const RunOptions& options, const Communicator& world) {
-  header.case_hash = hash;
-  header.case_file = source.file;
-  header.case_dir = source.dir;
-  header.case_text = source.text;
-  RunControl control;
-  control.checkpoint_every = every;
+  RunControl control = control_of_case(header, source, hash, every);
   const std::string path = rank_checkpoint(out_dir, world.rank()).string();
   control.checkpoint = [path, &header, world](std::int64_t step, double time,
                                               const std::function<void(ArchiveWriter&)>& body) {
@@ -118,19 +124,15 @@ RunControl make_rank_control(const std::filesystem::path& out_dir, io::Checkpoin
     return static_cast<int>(world.max(static_cast<std::int64_t>(StopSignals::requested())));
   };
   if (source.resume) {
-    source.resume->expect_case(hash);
     const std::vector<std::int64_t> steps = world.all_gather(source.resume->header().step);
-    if (std::adjacent_find(steps.begin(), steps.end(), std::not_equal_to<>()) != steps.end())
+    const auto other =
+        std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps[0]; });
+    if (other != steps.end())
       throw Error(fmt::format(
           "--resume {}: the ranks' checkpoints are of different steps ({} on rank 0, {} on rank {}): the run "
           "stopped while it was writing them; start it again",
-          out_dir.string(), steps.front(),
-          *std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps.front(); }),
-          std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps.front(); }) -
-              steps.begin()));
-    control.resume = &source.resume->archive();
-    io::CheckpointReader* reader = source.resume;
-    control.on_resumed = [reader] { reader->expect_end(); };
+          out_dir.string(), steps[0], *other, other - steps.begin()));
+    const io::CheckpointReader* reader = source.resume;
     if (!options.quiet && world.rank() == 0)
       fmt::print("pdamp run: going on on {} ranks from {} at step {} (t = {:.6g} s)\n", world.size(),
                  rank_checkpoint(out_dir, 0).string(), reader->header().step, reader->header().time);
@@ -367,8 +369,8 @@ int run_dem(const CaseSource& source, const RunOptions& options, const std::file
   });
 }
 
-/// run_dem on the ranks of `world` (docs/scaling.md): every rank writes its piece of each snapshot, rank 0
-/// the rest of the folder from the powder's reduced figures. No checkpoints.
+/// run_dem on the ranks of `world` (docs/scaling.md): every rank writes its piece of each snapshot and its
+/// checkpoint, rank 0 the rest of the folder from the powder's reduced figures.
 int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
                      const std::filesystem::path& out_dir, const Communicator& world) {
   io::DemCaseConfig config =
@@ -679,8 +681,8 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
 }
 
 /// run_damper on the ranks of `world` (docs/scaling.md): a packing prepared at run time is prepared by rank 0
-/// (the others read it from the cache then); every rank writes its piece of each snapshot, rank 0 the rest of
-/// the folder. No checkpoints.
+/// (the others read it from the cache then); every rank writes its piece of each snapshot and its checkpoint,
+/// rank 0 the rest of the folder.
 int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
                         const std::filesystem::path& out_dir, const Communicator& world) {
   io::DamperCaseConfig config =

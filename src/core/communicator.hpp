@@ -56,16 +56,7 @@ class Communicator {
   /// gather() of trivially copyable records.
   template <class T>
   std::vector<std::vector<T>> gather_records(const std::vector<T>& send, int root = 0) const {
-    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
-    std::vector<std::byte> bytes(send.size() * sizeof(T));
-    if (!send.empty()) std::memcpy(bytes.data(), send.data(), bytes.size());
-    const std::vector<std::vector<std::byte>> all = gather(std::move(bytes), root);
-    std::vector<std::vector<T>> received(all.size());
-    for (std::size_t r = 0; r < all.size(); ++r) {
-      received[r].resize(all[r].size() / sizeof(T));
-      if (!received[r].empty()) std::memcpy(received[r].data(), all[r].data(), all[r].size());
-    }
-    return received;
+    return from_bytes<T>(gather(to_bytes(send), root));
   }
 
   /// Point-to-point exchange between partners that know each other's sizes: `send[r]` goes to rank r, and
@@ -79,43 +70,43 @@ class Communicator {
   template <class T>
   std::vector<std::vector<T>> exchange_records_known(const std::vector<std::vector<T>>& send,
                                                      const std::vector<std::size_t>& receive_counts) const {
-    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
-    std::vector<std::vector<std::byte>> bytes(send.size());
-    for (std::size_t r = 0; r < send.size(); ++r) {
-      bytes[r].resize(send[r].size() * sizeof(T));
-      if (!send[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
-    }
     std::vector<std::size_t> sizes(receive_counts.size());
     for (std::size_t r = 0; r < sizes.size(); ++r) sizes[r] = receive_counts[r] * sizeof(T);
-    bytes = exchange_known(std::move(bytes), sizes);
-    std::vector<std::vector<T>> received(bytes.size());
-    for (std::size_t r = 0; r < bytes.size(); ++r) {
-      received[r].resize(bytes[r].size() / sizeof(T));
-      if (!received[r].empty()) std::memcpy(received[r].data(), bytes[r].data(), bytes[r].size());
-    }
-    return received;
+    return from_bytes<T>(exchange_known(to_bytes(send), sizes));
   }
 
   /// exchange() of trivially copyable records.
   template <class T>
   std::vector<std::vector<T>> exchange_records(const std::vector<std::vector<T>>& send) const {
-    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
-    std::vector<std::vector<std::byte>> bytes(send.size());
-    for (std::size_t r = 0; r < send.size(); ++r) {
-      bytes[r].resize(send[r].size() * sizeof(T));
-      if (!send[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
-    }
-    bytes = exchange(std::move(bytes));
-    std::vector<std::vector<T>> received(bytes.size());
-    for (std::size_t r = 0; r < bytes.size(); ++r) {
-      received[r].resize(bytes[r].size() / sizeof(T));
-      if (!received[r].empty()) std::memcpy(received[r].data(), bytes[r].data(), bytes[r].size());
-    }
-    return received;
+    return from_bytes<T>(exchange(to_bytes(send)));
   }
 
  private:
   friend class MpiSession;
+  /// Records as bytes and back: the messages carry bytes.
+  template <class T>
+  static std::vector<std::byte> to_bytes(const std::vector<T>& records) {
+    static_assert(std::is_trivially_copyable_v<T>, "records travel as bytes");
+    std::vector<std::byte> bytes(records.size() * sizeof(T));
+    if (!records.empty()) std::memcpy(bytes.data(), records.data(), bytes.size());
+    return bytes;
+  }
+  template <class T>
+  static std::vector<std::vector<std::byte>> to_bytes(const std::vector<std::vector<T>>& records) {
+    std::vector<std::vector<std::byte>> bytes(records.size());
+    for (std::size_t r = 0; r < records.size(); ++r) bytes[r] = to_bytes(records[r]);
+    return bytes;
+  }
+  template <class T>
+  static std::vector<std::vector<T>> from_bytes(const std::vector<std::vector<std::byte>>& bytes) {
+    std::vector<std::vector<T>> records(bytes.size());
+    for (std::size_t r = 0; r < bytes.size(); ++r) {
+      records[r].resize(bytes[r].size() / sizeof(T));
+      if (!records[r].empty()) std::memcpy(records[r].data(), bytes[r].data(), bytes[r].size());
+    }
+    return records;
+  }
+
   Communicator(int handle, int rank, int size) : handle_(handle), rank_(rank), size_(size) {}
 
   int handle_ = -1;  ///< the MPI communicator's Fortran handle (MPI_Comm_c2f), -1 when serial

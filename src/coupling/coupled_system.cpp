@@ -54,7 +54,7 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
   fixed_point_.d_ps = d_start_;
   evaluate_faces(fixed_point_.d_ps, 0.0);
   faces_.commit();
-  add_face_forces();
+  add_face_forces(faces_, powder_);
   const dem::ContactEnergy e = faces_.committed_energy(powder_.particles());
   powder_.add_initial_energy(e.normal_spring + e.tangential_spring + e.rolling_spring + e.adhesion);
   scatter_interface_force(faces_.surface(), faces_.node_force(), 1.0, interface_force_);
@@ -64,12 +64,6 @@ CoupledSystem::CoupledSystem(dem::DemSystem& powder, fem::StructuralDynamics& st
 void CoupledSystem::evaluate_faces(const std::vector<double>& d_ps, double history_dt) {
   interface_motion(faces_.surface(), d_ps, d_start_, node_position_, node_step_);
   faces_.evaluate(powder_.particles(), node_position_, node_step_, history_dt, powder_.n_list_builds());
-}
-
-void CoupledSystem::add_face_forces() {
-  const auto& f = faces_.particle_force();
-  const auto& t = faces_.particle_torque();
-  for (const dem::Index i : faces_.near_wall_particles()) powder_.add_force(i, f[i], t[i]);
 }
 
 bool CoupledSystem::check_convergence(int k, double scale) {
@@ -128,7 +122,7 @@ const CouplingStepReport& CoupledSystem::step() {
 
   // Accept: the powder ends its step with the last face forces, the structure commits their solution.
   t0 = Clock::now();
-  add_face_forces();
+  add_face_forces(faces_, powder_);
   powder_.finish_step();
   powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
   faces_.commit();
@@ -158,7 +152,7 @@ void CoupledSystem::run_substeps(const std::vector<double>& d_ps, double* wall_w
     add_weighted(node_force_sum_, faces_.node_force(), j == m ? 0.5 : 1.0);
     statistics_.face_seconds += seconds_since(t0);
     t0 = Clock::now();
-    add_face_forces();
+    add_face_forces(faces_, powder_);
     powder_.finish_step();
     powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
     *wall_work += faces_.wall_work();
@@ -215,17 +209,8 @@ void CoupledSystem::accept(double step_wall_work) {
 
   // Interface work on the structure as the structure books it: by the trapezoidal rule for forces at the
   // step's end, as the mean force times the displacement for multi-rate steps.
-  const auto& nodes = faces_.surface().nodes;
-  const fem::StructureState& now = structure_.state();
-  const bool mean = params_.substeps > 1;
-  double work = 0.0;
-  for (std::size_t k = 0; k < nodes.size(); ++k)
-    for (int c = 0; c < 3; ++c) {
-      const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-      const double f = mean ? trial_force_[dof] : 0.5 * (interface_force_[dof] + trial_force_[dof]);
-      work += f * (now.displacement[dof] - d_start_[3 * k + c]);
-    }
-  interface_energy_.work_on_structure += work;
+  interface_energy_.work_on_structure += interface_work(faces_.surface(), structure_.state(), d_start_,
+                                                        interface_force_, trial_force_, params_.substeps > 1);
   interface_energy_.work_on_particles += step_wall_work;
   interface_force_.swap(trial_force_);
 

@@ -130,7 +130,6 @@ class CoupledSystem {
 
  private:
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
-  void add_face_forces();
   /// Multi-rate: the powder's `substeps` steps with the faces moving linearly from d_start_ to d_ps; the mean
   /// interface force into trial_force_, the faces' work on the particles into *wall_work.
   void run_substeps(const std::vector<double>& d_ps, double* wall_work);

@@ -69,7 +69,7 @@ DistributedCoupledSystem::DistributedCoupledSystem(const Communicator& comm, dem
   powder_.set_listener(this);
   evaluate_faces(fixed_point_.d_ps, 0.0);
   faces_.commit();
-  add_face_forces();
+  add_face_forces(faces_, powder_);
   powder_.share_forces();
   const dem::ContactEnergy e = faces_.committed_energy(powder_.engine().particles());
   powder_.add_initial_energy(
@@ -90,12 +90,6 @@ void DistributedCoupledSystem::evaluate_faces(const std::vector<double>& d_ps, d
   interface_motion(faces_.surface(), d_ps, d_start_, node_position_, node_step_);
   faces_.evaluate(powder_.engine().particles(), node_position_, node_step_, history_dt,
                   powder_.n_redistributions());
-}
-
-void DistributedCoupledSystem::add_face_forces() {
-  const auto& f = faces_.particle_force();
-  const auto& t = faces_.particle_torque();
-  for (const dem::Index i : faces_.near_wall_particles()) powder_.add_force(i, f[i], t[i]);
 }
 
 void DistributedCoupledSystem::reduce_interface_force(std::span<const Vec3> node_force, double divisor,
@@ -217,7 +211,7 @@ const CouplingStepReport& DistributedCoupledSystem::step() {
     }
     if (!converged) fail_unconverged();
     t0 = Clock::now();
-    add_face_forces();
+    add_face_forces(faces_, powder_);
     powder_.finish_step();
     powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
     faces_.commit();
@@ -274,7 +268,7 @@ void DistributedCoupledSystem::run_substeps(const std::vector<double>& d_ps, dou
     add_weighted(node_force_sum_, faces_.node_force(), j == m ? 0.5 : 1.0);
     statistics_.face_seconds += seconds_since(t0);
     t0 = Clock::now();
-    add_face_forces();
+    add_face_forces(faces_, powder_);
     powder_.finish_step();
     powder_.add_boundary_energy(faces_.dissipated(), faces_.wall_work());
     *wall_work += faces_.wall_work();
@@ -290,17 +284,9 @@ void DistributedCoupledSystem::accept(double step_wall_work) {
     structure_->commit_step();
     statistics_.structure_seconds += seconds_since(t0);
     // The interface work on the structure as CoupledSystem::accept books it.
-    const auto& nodes = faces_.surface().nodes;
     const fem::StructureState& now = structure_->state();
-    const bool mean = params_.substeps > 1;
-    double work = 0.0;
-    for (std::size_t k = 0; k < nodes.size(); ++k)
-      for (int c = 0; c < 3; ++c) {
-        const std::size_t dof = 3 * static_cast<std::size_t>(nodes[k]) + c;
-        const double f = mean ? trial_force_[dof] : 0.5 * (interface_force_[dof] + trial_force_[dof]);
-        work += f * (now.displacement[dof] - d_start_[3 * k + c]);
-      }
-    interface_energy_.work_on_structure += work;
+    interface_energy_.work_on_structure +=
+        interface_work(faces_.surface(), now, d_start_, interface_force_, trial_force_, params_.substeps > 1);
     interface_force_.swap(trial_force_);
     time_ = now.time;
   } else {

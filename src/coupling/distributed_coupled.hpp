@@ -92,7 +92,6 @@ class DistributedCoupledSystem final : public dem::RedistributionListener {
  private:
   bool root() const { return comm_.rank() == 0; }
   void evaluate_faces(const std::vector<double>& d_ps, double history_dt);
-  void add_face_forces();
   /// The ranks' node forces (divided by `divisor`) summed on rank 0 into the full-size vector f.
   void reduce_interface_force(std::span<const Vec3> node_force, double divisor, std::vector<double>& f);
   /// Rank 0 starts the step (d_start_, the first trial) and tells every rank.

@@ -74,6 +74,19 @@ void scatter_interface_force(const InterfaceSurface& surface, std::span<const Ve
     for (int c = 0; c < 3; ++c) f[3 * nodes[k] + c] = node_force[k][c] / divisor;
 }
 
+double interface_work(const InterfaceSurface& surface, const fem::StructureState& now,
+                      const std::vector<double>& d_start, const std::vector<double>& force_before,
+                      const std::vector<double>& force_after, bool mean) {
+  double work = 0.0;
+  for (std::size_t k = 0; k < surface.nodes.size(); ++k)
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t dof = 3 * static_cast<std::size_t>(surface.nodes[k]) + c;
+      const double f = mean ? force_after[dof] : 0.5 * (force_before[dof] + force_after[dof]);
+      work += f * (now.displacement[dof] - d_start[3 * k + c]);
+    }
+  return work;
+}
+
 bool FixedPoint::update(const CouplingParams& params, int k, double scale, double& criterion) {
   const std::size_t n = d_new.size();
   residual.resize(n);

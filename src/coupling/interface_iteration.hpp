@@ -57,6 +57,22 @@ void add_weighted(std::vector<Vec3>& sum, std::span<const Vec3> f, double weight
 void scatter_interface_force(const InterfaceSurface& surface, std::span<const Vec3> node_force,
                              double divisor, std::vector<double>& f);
 
+/// The work of the interface forces on the structure over the step that took it from the interface
+/// displacements d_start to those of `now`: the trapezoidal rule between force_before and force_after (forces
+/// at the step's end), or force_after held over the step (`mean`: multi-rate steps' mean force).
+double interface_work(const InterfaceSurface& surface, const fem::StructureState& now,
+                      const std::vector<double>& d_start, const std::vector<double>& force_before,
+                      const std::vector<double>& force_after, bool mean);
+
+/// Adds the faces' forces and torques of the last evaluation to the near-wall particles of `powder` (a
+/// DemSystem, or a DistributedDem's owned particles).
+template <class Powder>
+void add_face_forces(const FaceContactField& faces, Powder& powder) {
+  const auto& f = faces.particle_force();
+  const auto& t = faces.particle_torque();
+  for (const dem::Index i : faces.near_wall_particles()) powder.add_force(i, f[i], t[i]);
+}
+
 /// The fixed point's state between the iterations of a step, and its update.
 struct FixedPoint {
   std::vector<double> d_ps, d_new, residual, residual_before;

@@ -132,14 +132,18 @@ void DemSystem::set_contact_law(const ContactLaw& law) {
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
-void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) {
+bool stiffness_changes(const DemParams& params, double normal_stiffness, double tangential_stiffness,
+                       double dt) {
   PDAMP_REQUIRE(normal_stiffness > 0.0 && tangential_stiffness > 0.0 && dt > 0.0,
                 "set_stiffness: k_N {}, k_T {} and dt {} must be > 0", normal_stiffness, tangential_stiffness,
                 dt);
+  return normal_stiffness != params.law.normal_stiffness ||
+         tangential_stiffness != params.law.tangential_stiffness || dt != params.dt;
+}
+
+void DemSystem::set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) {
+  if (!stiffness_changes(params_, normal_stiffness, tangential_stiffness, dt)) return;
   ContactLaw& law = params_.law;
-  if (normal_stiffness == law.normal_stiffness && tangential_stiffness == law.tangential_stiffness &&
-      dt == params_.dt)
-    return;
   const double energy_before = energy().current_total();
   const double scale = law.tangential_stiffness / tangential_stiffness;
   for (auto* column : {&pair_history_.gtx, &pair_history_.gty, &pair_history_.gtz})

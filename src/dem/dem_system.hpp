@@ -67,6 +67,10 @@ struct ContactState {
   std::int64_t step_count = 0;
 };
 
+/// Whether set_stiffness with these values changes `params` (the values must be > 0: an error names them).
+bool stiffness_changes(const DemParams& params, double normal_stiffness, double tangential_stiffness,
+                       double dt);
+
 class DemSystem {
  public:
   DemSystem(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <unordered_map>
 
@@ -70,18 +71,23 @@ void DistributedDem::rebuild(ParticleStore owned, ContactState contacts, bool re
   }
 }
 
-void DistributedDem::add_particles(const std::vector<ParticleInit>& particles) {
+void DistributedDem::booking_the_jump(const std::function<void()>& change) {
   const double before = energy().current_total();
-  ParticleStore owned = owned_particles();
-  for (const ParticleInit& q : particles) {
-    if (decomposition_.owner(q.position) == comm_.rank()) owned.add(q, params_.density);
-  }
-  rebuild(std::move(owned), engine_->contact_state(), true);
+  change();
   initial_total_ += energy().current_total() - before;
 }
 
+void DistributedDem::add_particles(const std::vector<ParticleInit>& particles) {
+  booking_the_jump([&] {
+    ParticleStore owned = owned_particles();
+    for (const ParticleInit& q : particles) {
+      if (decomposition_.owner(q.position) == comm_.rank()) owned.add(q, params_.density);
+    }
+    rebuild(std::move(owned), engine_->contact_state(), true);
+  });
+}
+
 void DistributedDem::remove_particles(const std::vector<std::uint64_t>& ids) {
-  const double before = energy().current_total();
   std::vector<std::uint64_t> gone = ids;
   std::sort(gone.begin(), gone.end());
   auto removed = [&](std::uint64_t id) { return std::binary_search(gone.begin(), gone.end(), id); };
@@ -98,70 +104,55 @@ void DistributedDem::remove_particles(const std::vector<std::uint64_t>& ids) {
   PDAMP_REQUIRE(found == static_cast<std::int64_t>(gone.size()) &&
                     std::adjacent_find(gone.begin(), gone.end()) == gone.end(),
                 "remove_particles: {} ids given, {} distinct particles found", ids.size(), found);
-  ContactState contacts = engine_->contact_state();
-  std::erase_if(contacts.pairs,
-                [&](const ContactState::Pair& c) { return removed(c.id_lower) || removed(c.id_upper); });
-  std::erase_if(contacts.walls, [&](const ContactState::Wall& c) { return removed(c.id); });
-  std::erase_if(contacts.bodies, [&](const ContactState::Body& c) { return removed(c.id); });
-  rebuild(std::move(owned), std::move(contacts), true);
-  initial_total_ += energy().current_total() - before;
+  booking_the_jump([&] {
+    ContactState contacts = engine_->contact_state();
+    std::erase_if(contacts.pairs,
+                  [&](const ContactState::Pair& c) { return removed(c.id_lower) || removed(c.id_upper); });
+    std::erase_if(contacts.walls, [&](const ContactState::Wall& c) { return removed(c.id); });
+    std::erase_if(contacts.bodies, [&](const ContactState::Body& c) { return removed(c.id); });
+    rebuild(std::move(owned), std::move(contacts), true);
+  });
 }
 
 void DistributedDem::set_contact_law(const ContactLaw& law) {
-  const ContactLaw& old = params_.law;
-  PDAMP_REQUIRE(law.normal_stiffness == old.normal_stiffness &&
-                    law.tangential_stiffness == old.tangential_stiffness &&
-                    law.damping_factor == old.damping_factor,
-                "set_contact_law: the stiffnesses and the damping factor must stay");
-  const double before = energy().current_total();
-  const double range_before = old.has_adhesion() ? old.adhesion_distance : 0.0;
+  const double range_before = params_.law.has_adhesion() ? params_.law.adhesion_distance : 0.0;
   const double range_after = law.has_adhesion() ? law.adhesion_distance : 0.0;
-  if (range_after > range_before) {
-    // A longer range needs longer lists and a wider halo: a rebuild, as one engine rebuilds its list.
-    ContactState contacts = engine_->contact_state();
-    params_.law = law;
-    rebuild(owned_particles(), std::move(contacts), false);
-  } else {
-    // Otherwise each engine changes its law in place, without a rebuild (one engine does not rebuild either,
-    // and a rebuild's estimate of the new pairs' last gaps would book a little other dissipation).
-    params_.law = law;
+  booking_the_jump([&] {
+    // Each engine changes its law as one engine does (which checks it). Only a longer adhesion range needs
+    // more: longer lists and a wider halo, a rebuild; otherwise a rebuild's estimate of the new pairs' last
+    // gaps would book a little other dissipation than one engine does.
     engine_->set_contact_law(law);
-  }
-  initial_total_ += energy().current_total() - before;
+    params_.law = law;
+    if (range_after > range_before) rebuild(owned_particles(), engine_->contact_state(), false);
+  });
 }
 
 void DistributedDem::set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) {
-  PDAMP_REQUIRE(normal_stiffness > 0.0 && tangential_stiffness > 0.0 && dt > 0.0,
-                "set_stiffness: k_N {}, k_T {} and dt {} must be > 0", normal_stiffness, tangential_stiffness,
-                dt);
-  ContactLaw& law = params_.law;
-  if (normal_stiffness == law.normal_stiffness && tangential_stiffness == law.tangential_stiffness &&
-      dt == params_.dt)
-    return;
-  const double before = energy().current_total();
-  ContactState contacts = engine_->contact_state();
-  // Each spring keeps the force it carries (as DemSystem::set_stiffness).
-  const double scale = law.tangential_stiffness / tangential_stiffness;
-  for (ContactState::Pair& c : contacts.pairs) {
-    c.history.tangential = scale * c.history.tangential;
-    c.rolling.angle = scale * c.rolling.angle;
-  }
-  for (ContactState::Wall& c : contacts.walls) {
-    c.history.tangential = scale * c.history.tangential;
-    c.rolling.angle = scale * c.rolling.angle;
-  }
-  law.normal_stiffness = normal_stiffness;
-  law.tangential_stiffness = tangential_stiffness;
-  params_.dt = dt;
-  rebuild(owned_particles(), std::move(contacts), true);
-  initial_total_ += energy().current_total() - before;
+  if (!stiffness_changes(params_, normal_stiffness, tangential_stiffness, dt)) return;
+  booking_the_jump([&] {
+    // Each spring keeps the force it carries (as DemSystem::set_stiffness scales its histories).
+    ContactState contacts = engine_->contact_state();
+    const double scale = params_.law.tangential_stiffness / tangential_stiffness;
+    for (ContactState::Pair& c : contacts.pairs) {
+      c.history.tangential = scale * c.history.tangential;
+      c.rolling.angle = scale * c.rolling.angle;
+    }
+    for (ContactState::Wall& c : contacts.walls) {
+      c.history.tangential = scale * c.history.tangential;
+      c.rolling.angle = scale * c.rolling.angle;
+    }
+    params_.law.normal_stiffness = normal_stiffness;
+    params_.law.tangential_stiffness = tangential_stiffness;
+    params_.dt = dt;
+    rebuild(owned_particles(), std::move(contacts), true);
+  });
 }
 
 void DistributedDem::set_gravity(const Vec3& gravity) {
-  const double before = energy().current_total();
-  params_.gravity = gravity;
-  engine_->set_gravity(gravity);
-  initial_total_ += energy().current_total() - before;
+  booking_the_jump([&] {
+    params_.gravity = gravity;
+    engine_->set_gravity(gravity);
+  });
 }
 
 void DistributedDem::set_wall_motion(std::size_t w, WallMotion motion) {

@@ -8,6 +8,7 @@
 // pair on the rank owning its lower id); the ghosts' forces sent back and added to their owners' in rank
 // order; the owners' totals sent to the ghosts; the second half kick. Two messages per neighbouring rank per
 // step, point to point (Communicator::exchange_known): only neighbours exchange, and no counts travel.
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -142,6 +143,8 @@ class DistributedDem {
   }
   void return_ghost_forces();
   void send_totals();
+  /// Runs `change` and books the jump of the stored energy into the initial total, as one engine does.
+  void booking_the_jump(const std::function<void()>& change);
   /// The halo for the particles of this rank's `owned` (the largest radius over the ranks) and params_.
   void update_halo(const ParticleStore& owned);
   /// A new engine on `owned` with `contacts` (migrated and re-balanced as at a redistribution), the

@@ -70,20 +70,10 @@ void DamperOutput::on_series(const scenario::DamperView& view) {
 
 void DamperOutput::on_snapshot(const scenario::DamperView& view, int index) {
   const std::filesystem::path dir(directory_);
+  const std::string particles =
+      write_particle_snapshot(directory_, index, rank_, n_ranks_, view.particles(), view.contact_counts());
+  if (particles.empty()) return;  // another rank's piece; rank 0 writes the rest
   const std::string mesh = fmt::format("mesh_{:05d}.vtu", index);
-  std::string particles = fmt::format("particles_{:05d}.vtu", index);
-  if (n_ranks_ > 1) {
-    // This rank's piece; rank 0 also writes the collection of the pieces.
-    write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(),
-                       view.particles(), view.contact_counts());
-    if (rank_ != 0) return;
-    std::vector<std::string> pieces;
-    for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
-    particles = fmt::format("particles_{:05d}.pvtu", index);
-    write_particle_pvtu((dir / particles).string(), pieces);
-  } else {
-    write_particle_vtu((dir / particles).string(), view.particles(), view.contact_counts());
-  }
   const fem::StructureState& s = view.structure_state();
   write_mesh_vtu((dir / mesh).string(), view.mesh(), s.displacement, s.velocity);
   pvd_.add(s.time, particles, 0);

@@ -129,26 +129,29 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
   write_vtu(path, p.position, {}, particle_fields(p, counts));
 }
 
-void write_particle_pvtu(const std::string& path, const std::vector<std::string>& pieces) {
-  write_pvtu(path, particle_fields(dem::ParticleStore{}, {}), pieces);
+std::string write_particle_snapshot(const std::string& directory, int index, int rank, int n_ranks,
+                                    const dem::ParticleStore& particles,
+                                    const std::vector<int>& contact_counts) {
+  const std::filesystem::path dir(directory);
+  if (n_ranks == 1) {
+    const std::string name = fmt::format("particles_{:05d}.vtu", index);
+    write_particle_vtu((dir / name).string(), particles, contact_counts);
+    return name;
+  }
+  write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank)).string(), particles,
+                     contact_counts);
+  if (rank != 0) return {};
+  std::vector<std::string> pieces;
+  for (int r = 0; r < n_ranks; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
+  const std::string name = fmt::format("particles_{:05d}.pvtu", index);
+  write_pvtu((dir / name).string(), particle_fields(dem::ParticleStore{}, {}), pieces);
+  return name;
 }
 
 void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {
-  const std::filesystem::path dir(directory_);
-  if (n_ranks_ == 1) {
-    const std::string name = fmt::format("particles_{:05d}.vtu", index);
-    write_particle_vtu((dir / name).string(), system);
-    pvd_.add(system.time(), name);
-    pvd_.write();
-    return;
-  }
-  // On several ranks: this rank's piece, and on rank 0 the collection of all pieces.
-  write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank_)).string(), system);
-  if (rank_ != 0) return;
-  std::vector<std::string> pieces;
-  for (int r = 0; r < n_ranks_; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
-  const std::string name = fmt::format("particles_{:05d}.pvtu", index);
-  write_particle_pvtu((dir / name).string(), pieces);
+  const std::string name = write_particle_snapshot(directory_, index, rank_, n_ranks_, system.particles(),
+                                                   system.contact_counts());
+  if (name.empty()) return;
   pvd_.add(system.time(), name);
   pvd_.write();
 }

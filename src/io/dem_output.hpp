@@ -46,7 +46,11 @@ void write_particle_vtu(const std::string& path, const scenario::PowderView& pow
 /// The same with contact counts given (e.g. including the structure's faces).
 void write_particle_vtu(const std::string& path, const dem::ParticleStore& particles,
                         const std::vector<int>& contact_counts);
-/// The ParaView collection (.pvtu) of a snapshot written in pieces, one per rank: the pieces' file names.
-void write_particle_pvtu(const std::string& path, const std::vector<std::string>& pieces);
+/// Snapshot `index` of the particles in `directory`: particles_NNNNN.vtu on one rank; on several, this rank's
+/// piece particles_NNNNN_rR.vtu and on rank 0 particles_NNNNN.pvtu, the collection of the pieces. Returns the
+/// file name a .pvd lists (empty on ranks other than 0).
+std::string write_particle_snapshot(const std::string& directory, int index, int rank, int n_ranks,
+                                    const dem::ParticleStore& particles,
+                                    const std::vector<int>& contact_counts);
 
 }  // namespace pdamp::io

@@ -55,11 +55,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
   result.initial_max_overlap = system.max_overlap();
   const double dt = damper.dynamics.dt;
   const std::int64_t n_steps = step_count(damper.duration, dt);
-  auto every = [dt, n_steps](double interval) {
-    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
-  };
-  const std::int64_t series_every = every(damper.series_interval);
-  const std::int64_t snapshot_every = every(damper.snapshot_interval);
+  const std::int64_t series_every = output_every(damper.series_interval, dt, n_steps);
+  const std::int64_t snapshot_every = output_every(damper.snapshot_interval, dt, n_steps);
   auto record = [&]() {
     const fem::StructureState& s = structure.state();
     result.time.push_back(s.time);
@@ -224,11 +221,8 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
   result.initial_max_overlap = system.max_overlap();
   const double dt = damper.dynamics.dt;
   const std::int64_t n_steps = step_count(damper.duration, dt);
-  auto every = [dt, n_steps](double interval) {
-    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
-  };
-  const std::int64_t series_every = every(damper.series_interval);
-  const std::int64_t snapshot_every = every(damper.snapshot_interval);
+  const std::int64_t series_every = output_every(damper.series_interval, dt, n_steps);
+  const std::int64_t snapshot_every = output_every(damper.snapshot_interval, dt, n_steps);
   int snapshot = 0;
   // The steps' rows on rank 0; the series and the snapshots are collective.
   auto on_step = [&] {

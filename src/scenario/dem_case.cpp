@@ -17,6 +17,10 @@ std::int64_t step_count(double duration, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(duration / dt)));
 }
 
+std::int64_t output_every(double interval, double dt, std::int64_t n_steps) {
+  return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
+}
+
 dem::DemParams paper_powder_params() {
   dem::DemParams params;
   params.law.normal_stiffness = 5642.0;
@@ -62,13 +66,8 @@ DemRunResult run_dem_case(const DemCase& dem_case, DemObserver& observer, const 
 
   const double dt = dem_case.params.dt;
   const std::int64_t n_steps = step_count(dem_case.duration, dt);
-  const std::int64_t series_every =
-      dem_case.series_interval > 0.0 ? std::max<std::int64_t>(1, std::llround(dem_case.series_interval / dt))
-                                     : n_steps;
-  const std::int64_t snapshot_every =
-      dem_case.snapshot_interval > 0.0
-          ? std::max<std::int64_t>(1, std::llround(dem_case.snapshot_interval / dt))
-          : n_steps;
+  const std::int64_t series_every = output_every(dem_case.series_interval, dt, n_steps);
+  const std::int64_t snapshot_every = output_every(dem_case.snapshot_interval, dt, n_steps);
   DemRunResult result;
   int snapshot = 0;
   std::int64_t first_step = 1;
@@ -178,11 +177,8 @@ DemRunResult run_dem_case_on_ranks(const Communicator& comm, const DemCase& dem_
 
   const double dt = dem_case.params.dt;
   const std::int64_t n_steps = step_count(dem_case.duration, dt);
-  auto every = [&](double interval) {
-    return interval > 0.0 ? std::max<std::int64_t>(1, std::llround(interval / dt)) : n_steps;
-  };
-  const std::int64_t series_every = every(dem_case.series_interval),
-                     snapshot_every = every(dem_case.snapshot_interval);
+  const std::int64_t series_every = output_every(dem_case.series_interval, dt, n_steps),
+                     snapshot_every = output_every(dem_case.snapshot_interval, dt, n_steps);
   int snapshot = 0;
   // Both views are collective: every rank builds them at the same steps.
   auto report = [&](bool series, bool snap) {

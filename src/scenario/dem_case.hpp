@@ -36,6 +36,9 @@ struct DemRunResult {
 
 /// Number of steps for a duration: round(duration / dt), at least 1.
 std::int64_t step_count(double duration, double dt);
+/// Steps between two outputs of a run of n_steps: interval / dt rounded, at least 1; every n_steps (the end)
+/// for an interval of 0.
+std::int64_t output_every(double interval, double dt, std::int64_t n_steps);
 
 /// Stops a run whose particles' state is no longer finite (docs/reliability.md), within the step it went:
 /// `last_snapshot()` writes the state as it is and returns that snapshot's number; then an Error names the

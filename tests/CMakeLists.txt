@@ -58,5 +58,9 @@ if(PDAMP_MPI)
              COMMAND ${debian_python} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/cli_on_ranks.py $<TARGET_FILE:pdamp> ${MPIEXEC_EXECUTABLE}
                      ${n_ranks} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/mpi_cli_${n_ranks})
     set_tests_properties(mpi.run_cli_ranks_${n_ranks} PROPERTIES LABELS mpi TIMEOUT 600 PROCESSORS ${n_ranks})
+    add_test(NAME mpi.prepare_cli_ranks_${n_ranks}
+             COMMAND ${debian_python} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/prepare_on_ranks.py $<TARGET_FILE:pdamp>
+                     ${MPIEXEC_EXECUTABLE} ${n_ranks} ${CMAKE_CURRENT_BINARY_DIR}/mpi_prepare_${n_ranks})
+    set_tests_properties(mpi.prepare_cli_ranks_${n_ranks} PROPERTIES LABELS mpi TIMEOUT 900 PROCESSORS ${n_ranks})
   endforeach()
 endif()

@@ -17,7 +17,7 @@ void add_run_command(CLI::App& app, Action& action, const Communicator& world);
 void add_check_command(CLI::App& app, Action& action);
 void add_modes_command(CLI::App& app, Action& action);
 void add_bench_command(CLI::App& app, Action& action);
-void add_prepare_command(CLI::App& app, Action& action);
+void add_prepare_command(CLI::App& app, Action& action, const Communicator& world);
 void add_study_command(CLI::App& app, Action& action);
 void add_analyze_commands(CLI::App& app, Action& action);  // analyze and analytic
 

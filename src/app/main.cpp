@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   pdamp::app::add_check_command(app, action);
   pdamp::app::add_modes_command(app, action);
   pdamp::app::add_bench_command(app, action);
-  pdamp::app::add_prepare_command(app, action);
+  pdamp::app::add_prepare_command(app, action, world);
   pdamp::app::add_study_command(app, action);
   pdamp::app::add_analyze_commands(app, action);
   try {
@@ -31,13 +31,13 @@ int main(int argc, char** argv) {
   }
   int code = 0;
   try {
-    // Only `pdamp run` divides its work among ranks; any other command on several would do the same work on
+    // Only `pdamp run` and `pdamp prepare` divide their work among ranks; any other command on several would do the same work on
     // each and write the same files from each (docs/scaling.md).
-    if (!world.is_serial() && !app.got_subcommand("run")) {
+    if (!world.is_serial() && !app.got_subcommand("run") && !app.got_subcommand("prepare")) {
       const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
       throw pdamp::Error(
-          fmt::format("pdamp {} on {} ranks: only pdamp run runs on several ranks (kind: dem and "
-                      "damper cases); run pdamp {} without mpirun (docs/scaling.md)",
+          fmt::format("pdamp {} on {} ranks: only pdamp run (kind: dem and damper cases) and pdamp prepare "
+                      "run on several ranks; run pdamp {} without mpirun (docs/scaling.md)",
                       name, world.size(), name));
     }
     code = action();

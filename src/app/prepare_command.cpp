@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <thread>
 
 #include "app/commands.hpp"
 #include "core/error.hpp"
@@ -58,6 +59,12 @@ struct PrepareLayout {
   double r_max = 0.0;
   fs::path out;  ///< the packing file, or the folder
   fs::path summary, resolved, checkpoint;
+  /// The checkpoint of rank r of a preparation on several ranks: checkpoint_rR.bin in the folder, or FILE's
+  /// stem with .checkpoint_rR.bin.
+  fs::path rank_checkpoint(int rank) const {
+    const std::string name = checkpoint.string();
+    return name.substr(0, name.size() - 4) + fmt::format("_r{}.bin", rank);
+  }
   std::string packing_file(double target) const {
     return folder ? (out / fmt::format("packing_phi{:.3f}.csv", target)).string() : out.string();
   }
@@ -71,10 +78,11 @@ struct PrepareLayout {
 /// and optionally a VTU snapshot of each phase.
 class PrepareObserver : public scenario::PackingObserver {
  public:
-  PrepareObserver(io::ProgressLine& progress, bool quiet, bool vtu, const PrepareLayout& layout)
-      : progress_(progress), quiet_(quiet), vtu_(vtu), layout_(layout) {}
+  /// On several ranks every rank has one: rank 0 reports and writes the files, each writes its VTU pieces.
+  PrepareObserver(io::ProgressLine& progress, bool quiet, bool vtu, const PrepareLayout& layout, int rank)
+      : progress_(progress), quiet_(quiet || rank != 0), vtu_(vtu), rank0_(rank == 0), layout_(layout) {}
   void on_progress(const scenario::Progress& p) override { progress_.update(p); }
-  void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
+  void on_phase_end(scenario::PackingPhase phase, const scenario::PrepPowder& powder) override {
     const char* name = phase == scenario::PackingPhase::settled      ? "settled"
                        : phase == scenario::PackingPhase::compressed ? "compressed"
                        : phase == scenario::PackingPhase::filled     ? "filled"
@@ -83,31 +91,29 @@ class PrepareObserver : public scenario::PackingObserver {
     const bool shared = phase == scenario::PackingPhase::settled && layout_.folder;
     if (vtu_ && phase != scenario::PackingPhase::relaxed) {
       const std::string stem = shared ? (layout_.out / "deposited").string() : layout_.vtu_stem(next_target_);
-      io::write_particle_vtu(fmt::format("{}_{}.vtu", stem, shared ? "bed" : name),
-                             scenario::EngineView(system));
+      write_vtu(fmt::format("{}_{}", stem, shared ? "bed" : name), powder);
     }
+    // The powder's queries are collective: every rank asks them, rank 0 prints.
+    const double overlap = powder.max_overlap();
+    const bool settled = phase == scenario::PackingPhase::settled;
+    const Vec3 size = layout_.cavity;
+    const double h = settled ? powder.surface_height(size.x, size.y, 2.0 * layout_.r_max) : 0.0;
+    const double volume = settled ? powder.volume_below(std::numeric_limits<double>::infinity()) : 0.0;
+    const double box_phi = settled ? powder.density_in_box(Vec3{}, size) : 0.0;
     if (quiet_) return;
     progress_.finish();
-    fmt::print("pdamp prepare: {} at t = {:.4f} s (step {}), largest overlap {:.3g} m\n", name, system.time(),
-               system.step_count(), system.max_overlap());
-    if (phase == scenario::PackingPhase::settled) {
-      const dem::ParticleStore& s = system.particles();
-      const Vec3 size = layout_.cavity;
-      const double h =
-          scenario::bed_surface_height(s.position, s.radius, size.x, size.y, 2.0 * layout_.r_max);
-      double volume = 0.0;
-      for (double r : s.radius) volume += 4.0 / 3.0 * M_PI * r * r * r;
+    fmt::print("pdamp prepare: {} at t = {:.4f} s (step {}), largest overlap {:.3g} m\n", name, powder.time(),
+               powder.step_count(), overlap);
+    if (settled) {
       fmt::print("pdamp prepare: deposited bed {:.4g} m high, Phi {:.4f} (bed), {:.4f} in the cavity's box\n",
-                 h, volume / (size.x * size.y * h),
-                 scenario::packing_density_in_box(s.position, s.radius, Vec3{}, size));
+                 h, volume / (size.x * size.y * h), box_phi);
     }
     std::fflush(stdout);  // phases show up in a log file as they happen
   }
-  void on_packing(const scenario::PreparedPacking& packing, const dem::DemSystem& relaxed) override {
+  void on_packing(const scenario::PreparedPacking& packing, const scenario::PrepPowder& relaxed) override {
     const double target = packing.params.packing_density;
-    io::write_packing_file(layout_.packing_file(target), packing);
-    if (vtu_)
-      io::write_particle_vtu(layout_.vtu_stem(target) + "_relaxed.vtu", scenario::EngineView(relaxed));
+    if (rank0_) io::write_packing_file(layout_.packing_file(target), packing);
+    if (vtu_) write_vtu(layout_.vtu_stem(target) + "_relaxed", relaxed);
     written_.push_back(layout_.packing_file(target));
     if (!quiet_) {
       progress_.finish();
@@ -133,8 +139,14 @@ class PrepareObserver : public scenario::PackingObserver {
   const std::vector<std::string>& written() const { return written_; }
 
  private:
+  /// STEM.vtu, or on several ranks this rank's piece and rank 0's STEM.pvtu.
+  static void write_vtu(const std::string& stem, const scenario::PrepPowder& powder) {
+    const std::vector<int> counts = powder.local_contact_counts();
+    io::write_particle_pieces(stem, powder.rank(), powder.n_ranks(), powder.local_particles(), counts);
+  }
+
   io::ProgressLine& progress_;
-  bool quiet_, vtu_;
+  bool quiet_, vtu_, rank0_;
   const PrepareLayout& layout_;
   double next_target_ = 0.0;
   std::vector<std::string> written_;
@@ -181,7 +193,47 @@ io::JsonObject packing_json(const scenario::PreparedPacking& r) {
   return j;
 }
 
-int prepare(const PrepareOptions& o) {
+/// The checkpoints of a preparation on this many ranks and where they are: checks that a --resume finds the
+/// set an interrupted run on as many ranks left, and that a fresh start finds none.
+void check_checkpoints(const PrepareLayout& layout, const Communicator& world, bool resume,
+                       const std::string& again) {
+  int n_written = 0;
+  while (fs::exists(layout.rank_checkpoint(n_written))) ++n_written;
+  const bool serial_file = fs::exists(layout.checkpoint);
+  const std::string launch = world.is_serial() ? "" : fmt::format("mpirun -np {} ", world.size());
+  if (!resume) {
+    if (serial_file || n_written > 0) {
+      throw Error(fmt::format(
+          "{} holds an interrupted preparation: go on with {}{} --resume, or delete it to start over",
+          (serial_file ? layout.checkpoint : layout.rank_checkpoint(0)).string(),
+          serial_file ? "" : fmt::format("mpirun -np {} ", n_written), again));
+    }
+    return;
+  }
+  if (world.is_serial()) {
+    if (serial_file) return;
+    throw Error(n_written > 0
+                    ? fmt::format("--resume: {} is of a preparation on {} ranks; go on with mpirun -np {} {} "
+                                  "--resume (docs/scaling.md)",
+                                  layout.rank_checkpoint(0).string(), n_written, n_written, again)
+                    : fmt::format("--resume: no checkpoint {} to go on from (run without --resume to start)",
+                                  layout.checkpoint.string()));
+  }
+  if (n_written == world.size()) return;
+  throw Error(
+      n_written > 0
+          ? fmt::format("--resume: {} holds the checkpoints of a preparation on {} ranks, not {}; go on with "
+                        "mpirun -np {} {} --resume (docs/scaling.md, \"Checkpoints\")",
+                        layout.rank_checkpoint(0).string(), n_written, world.size(), n_written, again)
+      : serial_file ? fmt::format("--resume: {} is of a preparation in one process; go on with {} --resume "
+                                  "without mpirun",
+                                  layout.checkpoint.string(), again)
+                    : fmt::format("--resume: no checkpoint {} to go on from (run without --resume to start)",
+                                  layout.rank_checkpoint(0).string()));
+}
+
+int prepare(const PrepareOptions& o, const Communicator& world) {
+  const bool rank0 = world.rank() == 0;
   const YAML::Node root = io::load_yaml_file(o.case_file);
   io::PackingConfig config;
   try {
@@ -203,6 +255,7 @@ int prepare(const PrepareOptions& o) {
   config.resolved["threads"] = threads;
   const YAML::Node derived = config.resolved["derived"];
   if (o.check_only) {
+    if (!rank0) return 0;
     fmt::print(
         "{}: valid packing case, {} particles, grid {:.4g} m high, dt {:.4g} s ({:.1f} per shortest "
         "contact)\n",
@@ -237,12 +290,12 @@ int prepare(const PrepareOptions& o) {
                     layout.out.string(), (layout.out / "packing.csv").string()));
   }
   if (layout.folder) {
-    fs::create_directories(layout.out);
+    if (rank0) fs::create_directories(layout.out);
     layout.summary = layout.out / "summary.json";
     layout.resolved = layout.out / "resolved.yaml";
     layout.checkpoint = layout.out / io::kCheckpointName;
   } else {
-    if (layout.out.has_parent_path()) fs::create_directories(layout.out.parent_path());
+    if (rank0 && layout.out.has_parent_path()) fs::create_directories(layout.out.parent_path());
     const fs::path stem = layout.out.parent_path() / layout.out.stem();
     layout.summary = stem.string() + ".summary.json";
     layout.resolved = stem.string() + ".resolved.yaml";
@@ -253,22 +306,21 @@ int prepare(const PrepareOptions& o) {
   const std::uint64_t hash = io::case_hash(config.resolved, 0);
   std::unique_ptr<io::CheckpointReader> resume;
   const std::string again = fmt::format("pdamp prepare {} --out {}", o.case_file, layout.out.string());
+  world.barrier();  // the folder exists
+  check_checkpoints(layout, world, o.resume, again);
+  const std::string checkpoint_path =
+      (world.is_serial() ? layout.checkpoint : layout.rank_checkpoint(world.rank())).string();
   if (o.resume) {
-    if (!fs::exists(layout.checkpoint)) {
-      throw Error(fmt::format("--resume: no checkpoint {} to go on from (run without --resume to start)",
-                              layout.checkpoint.string()));
-    }
-    resume = std::make_unique<io::CheckpointReader>(layout.checkpoint.string());
-    resume->expect_case(hash);
     if (config.params.method != scenario::PackingMethod::settle)
       throw Error("--resume: the gas fill (preparation.method: fill) has no checkpoints");
-  } else if (fs::exists(layout.checkpoint)) {
-    throw Error(
-        fmt::format("{} holds an interrupted preparation: go on with {} --resume, or delete it to start over",
-                    layout.checkpoint.string(), again));
+    resume = std::make_unique<io::CheckpointReader>(checkpoint_path);
+    resume->expect_case(hash);
+    io::expect_one_step(*resume, world, layout.out.string());
   }
-  fs::remove(layout.summary);
-  io::write_yaml_file(layout.resolved.string(), config.resolved);
+  if (rank0) {
+    fs::remove(layout.summary);
+    io::write_yaml_file(layout.resolved.string(), config.resolved);
+  }
 
   const StopSignals signals;  // SIGINT, SIGTERM: finish the step, checkpoint, summary "interrupted"
   io::CheckpointHeader header;
@@ -279,13 +331,15 @@ int prepare(const PrepareOptions& o) {
   header.case_text = io::read_text_file(o.case_file);
   RunControl control;
   control.checkpoint_wall_seconds = 60.0 * o.checkpoint_minutes;
-  const std::string checkpoint_path = layout.checkpoint.string();
-  io::use_checkpoint_file(control, checkpoint_path, header, o.stop_after_step);
+  if (world.is_serial())
+    io::use_checkpoint_file(control, checkpoint_path, header, o.stop_after_step);
+  else
+    io::use_rank_checkpoint_file(control, checkpoint_path, header, o.stop_after_step, world);
   if (resume) {
     control.resume = &resume->archive();
     io::CheckpointReader* reader = resume.get();
     control.on_resumed = [reader] { reader->expect_end(); };
-    if (!o.quiet)
+    if (!o.quiet && rank0)
       fmt::print("pdamp prepare: going on from {} at step {} (t = {:.6g} s)\n", checkpoint_path,
                  reader->header().step, reader->header().time);
   }
@@ -294,31 +348,44 @@ int prepare(const PrepareOptions& o) {
   summary.set("kind", "packing")
       .set("case", o.case_file)
       .set("out", layout.out.string())
-      .set("threads", threads);
+      .set("threads", threads)
+      .set("ranks", world.size());
   if (!layout.folder) summary.set("file", layout.out.string());
-  io::ProgressLine progress("pdamp prepare", o.quiet);
-  PrepareObserver observer(progress, o.quiet, o.vtu, layout);
+  io::ProgressLine progress("pdamp prepare", o.quiet || !rank0);
+  PrepareObserver observer(progress, o.quiet, o.vtu, layout, world.rank());
   const std::vector<double> targets = config.params.target_list();
   observer.set_next_target(targets.front());
-  if (!o.quiet) {
-    fmt::print("pdamp prepare: {} particles for packing density {} in a {} x {} x {} m cavity\n",
+  if (!o.quiet && rank0) {
+    fmt::print("pdamp prepare: {} particles for packing density {} in a {} x {} x {} m cavity{}\n",
                derived["n_particles"].as<std::size_t>(), fmt::join(targets, ", "),
-               config.params.cavity_size.x, config.params.cavity_size.y, config.params.cavity_size.z);
+               config.params.cavity_size.x, config.params.cavity_size.y, config.params.cavity_size.z,
+               world.is_serial() ? "" : fmt::format(", on {} ranks", world.size()));
     std::fflush(stdout);
   }
   scenario::PreparationResult result;
+  const std::string launch = world.is_serial() ? "" : fmt::format("mpirun -np {} ", world.size());
   try {
-    result = scenario::prepare_packings(config.params, observer, control);
+    if (world.is_serial()) {
+      result = scenario::prepare_packings(config.params, observer, control);
+    } else {
+      // The powder decomposed in slabs along the cavity's length, as a run's (docs/scaling.md).
+      result = scenario::prepare_packings(config.params, observer, control,
+                                          scenario::RankPowderMaker(world, dem::DecompositionParams{}));
+    }
     progress.finish();
   } catch (const Interrupted& e) {
     progress.finish();
+    if (!rank0) return 128 + e.signal();
     const std::string how =
-        e.checkpointed() ? again + " --resume"
+        e.checkpointed() ? launch + again + " --resume"
                          : "the same command again (nothing was checkpointed: the stop came before the "
                            "deposition's first step, or in a gas fill)";
     summary.set("status", "interrupted")
         .set("reason", fmt::format("{}; go on with: {}", e.what(), how))
-        .set("checkpoint", e.checkpointed() ? checkpoint_path : "")
+        .set("checkpoint", e.checkpointed() ? (world.is_serial() ? checkpoint_path
+                                                                   : layout.rank_checkpoint(0).string() +
+                                                                         fmt::format(" (of {} ranks)", world.size()))
+                                            : "")
         .set("checkpoint_step", e.step())
         .set("packing_files", observer.written());
     io::write_text_file(layout.summary.string(), summary.dump());
@@ -326,10 +393,21 @@ int prepare(const PrepareOptions& o) {
     return 128 + e.signal();
   } catch (const std::exception& e) {
     progress.finish();
+    if (!rank0) {
+      // Rank 0 takes the same decisions, so it fails alike, reports and ends every rank; a failure of this
+      // rank alone ends them after a grace that lets rank 0 write its summary if it fails too.
+      std::this_thread::sleep_for(std::chrono::seconds(10));
+      fmt::print(stderr, "pdamp prepare: rank {}: failed: {}\n", world.rank(), e.what());
+      return kExitRunFailed;
+    }
     summary.set("status", "failed").set("reason", e.what()).set("packing_files", observer.written());
     io::write_text_file(layout.summary.string(), summary.dump());
     fmt::print(stderr, "pdamp prepare: failed: {}\n", e.what());
     return kExitRunFailed;
+  }
+  if (!rank0) {
+    fs::remove(checkpoint_path);  // a finished preparation cannot go on
+    return 0;
   }
   std::vector<io::JsonObject> packings;
   for (const scenario::PreparedPacking& packing : result.packings) packings.push_back(packing_json(packing));
@@ -364,7 +442,7 @@ int prepare(const PrepareOptions& o) {
     }
   }
   io::write_text_file(layout.summary.string(), summary.dump());
-  fs::remove(layout.checkpoint);  // a finished preparation cannot go on
+  fs::remove(checkpoint_path);  // a finished preparation cannot go on
   if (!o.quiet) {
     for (const scenario::PreparedPacking& packing : result.packings) {
       fmt::print(
@@ -382,7 +460,7 @@ int prepare(const PrepareOptions& o) {
 
 }  // namespace
 
-void add_prepare_command(CLI::App& app, Action& action) {
+void add_prepare_command(CLI::App& app, Action& action, const Communicator& world) {
   auto options = std::make_shared<PrepareOptions>();
   CLI::App* cmd = app.add_subcommand(
       "prepare",
@@ -409,7 +487,7 @@ void add_prepare_command(CLI::App& app, Action& action) {
   cmd->add_option("--stop-after-step", options->stop_after_step,
                   "Fault injection: act as if SIGINT arrived after this step (tests)")
       ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
-  cmd->callback([options, &action] { action = [options] { return prepare(*options); }; });
+  cmd->callback([options, &action, world] { action = [options, world] { return prepare(*options, world); }; });
 }
 
 }  // namespace pdamp::app

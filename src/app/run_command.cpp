@@ -109,29 +109,10 @@ RunControl make_rank_control(const std::filesystem::path& out_dir, io::Checkpoin
                              const CaseSource& source, std::uint64_t hash, std::int64_t every,
                              const RunOptions& options, const Communicator& world) {
   RunControl control = control_of_case(header, source, hash, every);
-  const std::string path = rank_checkpoint(out_dir, world.rank()).string();
-  control.checkpoint = [path, &header, world](std::int64_t step, double time,
-                                              const std::function<void(ArchiveWriter&)>& body) {
-    header.step = step;
-    header.time = time;
-    io::write_checkpoint(path + ".new", header, body);
-    world.barrier();
-    std::filesystem::rename(path + ".new", path);
-  };
-  const std::int64_t stop_after = options.stop_after_step;
-  control.stop_requested = [world, stop_after](std::int64_t step) {
-    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
-    return static_cast<int>(world.max(static_cast<std::int64_t>(StopSignals::requested())));
-  };
+  io::use_rank_checkpoint_file(control, rank_checkpoint(out_dir, world.rank()).string(), header,
+                               options.stop_after_step, world);
   if (source.resume) {
-    const std::vector<std::int64_t> steps = world.all_gather(source.resume->header().step);
-    const auto other =
-        std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps[0]; });
-    if (other != steps.end())
-      throw Error(fmt::format(
-          "--resume {}: the ranks' checkpoints are of different steps ({} on rank 0, {} on rank {}): the run "
-          "stopped while it was writing them; start it again",
-          out_dir.string(), steps[0], *other, other - steps.begin()));
+    io::expect_one_step(*source.resume, world, out_dir.string());
     const io::CheckpointReader* reader = source.resume;
     if (!options.quiet && world.rank() == 0)
       fmt::print("pdamp run: going on on {} ranks from {} at step {} (t = {:.6g} s)\n", world.size(),

@@ -103,6 +103,15 @@ double Communicator::max(double value) const {
   return value;
 }
 
+void Communicator::max_in_place(std::vector<double>& values) const {
+  if (is_serial()) return;
+#ifdef PDAMP_MPI
+  check(MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_DOUBLE, MPI_MAX,
+                      comm_of(handle_)),
+        "MPI_Allreduce");
+#endif
+}
+
 std::int64_t Communicator::max(std::int64_t value) const {
   if (is_serial()) return value;
 #ifdef PDAMP_MPI

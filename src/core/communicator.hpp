@@ -33,6 +33,8 @@ class Communicator {
   /// Element-wise sums over the ranks, in rank order; every rank passes vectors of the same length.
   void sum_in_place(std::vector<double>& values) const;
   void sum_in_place(std::vector<std::int64_t>& values) const;
+  /// Element-wise maxima over the ranks (exact, so the same on every rank).
+  void max_in_place(std::vector<double>& values) const;
   /// Element-wise sums over the ranks, in rank order, on `root` only (the other ranks' `values` are left as
   /// they were): one gather of every rank's vector to the root.
   void sum_to_root(std::vector<double>& values, int root = 0) const;

@@ -43,15 +43,35 @@ Decomposition balanced(const Communicator& comm, const DecompositionParams& p, c
 
 DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params,
                                const ParticleStore& particles, std::vector<PlaneWall> walls,
-                               const DecompositionParams& decomposition)
+                               const DecompositionParams& decomposition, const ContactState* restored)
     : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
   update_halo(particles);
   bounds_ = global_bounds(comm_, particles.position);
   decomposition_ = balanced(comm_, decomposition_params_, bounds_, particles.position);
-  redistribute(particles, ContactState{});
-  // The initial forces: the engine's own are this rank's pairs and walls; the rest comes from the others.
-  exchange_forces();
+  if (restored) {
+    // Every rank holds the whole state: each keeps the records of its particles (a pair's, of its lower id),
+    // which migration then moves on with them.
+    std::unordered_map<std::uint64_t, bool> here;
+    for (Index i = 0; i < particles.size(); ++i) here.emplace(particles.id[i], true);
+    ContactState mine;
+    mine.time = restored->time, mine.step_count = restored->step_count;
+    for (const ContactState::Pair& c : restored->pairs)
+      if (here.contains(c.id_lower)) mine.pairs.push_back(c);
+    for (const ContactState::Wall& c : restored->walls)
+      if (here.contains(c.id)) mine.walls.push_back(c);
+    redistribute(particles, std::move(mine), true);
+  } else {
+    redistribute(particles, ContactState{});
+    // The initial forces: the engine's own are this rank's pairs and walls; the rest comes from the others.
+    exchange_forces();
+  }
   initial_total_ = comm_.sum(engine_->energy().initial_total);
+}
+
+DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params, std::vector<PlaneWall> walls,
+                               const DecompositionParams& decomposition, ArchiveReader& a)
+    : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
+  archive_state(a);
 }
 
 void DistributedDem::update_halo(const ParticleStore& owned) {
@@ -161,8 +181,8 @@ void DistributedDem::set_wall_motion(std::size_t w, WallMotion motion) {
   walls_[w].motion = std::move(motion);
 }
 
-void DistributedDem::redistribute(ParticleStore owned, ContactState contacts) {
-  const bool restore = engine_ != nullptr;
+void DistributedDem::redistribute(ParticleStore owned, ContactState contacts, bool restore) {
+  restore = restore || engine_ != nullptr;
   migrate(comm_, decomposition_, owned, contacts);
   if (comm_.size() > 1 && load_imbalance(comm_.all_gather(static_cast<std::int64_t>(owned.size()))) >
                               decomposition_params_.rebalance_imbalance) {

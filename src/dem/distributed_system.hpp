@@ -12,6 +12,7 @@
 #include <memory>
 #include <vector>
 
+#include "core/archive.hpp"
 #include "core/communicator.hpp"
 #include "dem/decomposition.hpp"
 #include "dem/dem_system.hpp"
@@ -43,8 +44,16 @@ class DistributedDem {
   /// `particles` is this rank's part of the powder, split in any way (each particle on exactly one rank). The
   /// walls may move (every rank has them all; a rank's new engine after a redistribution builds their lists
   /// where they are then).
+  /// With `restored`, the contact state of the whole powder as a saved bed holds it (keyed by ids, every rank
+  /// passing all of it): the histories go with their particles, and the particles' forces are taken as they
+  /// are in `particles` (a saved bed's last evaluation) instead of evaluated.
   DistributedDem(const Communicator& comm, const DemParams& params, const ParticleStore& particles,
-                 std::vector<PlaneWall> walls, const DecompositionParams& decomposition = {});
+                 std::vector<PlaneWall> walls, const DecompositionParams& decomposition = {},
+                 const ContactState* restored = nullptr);
+  /// The state archive_state wrote on this rank, read from `a` (a decomposed preparation's checkpoint, whose
+  /// params and walls change between its phases).
+  DistributedDem(const Communicator& comm, const DemParams& params, std::vector<PlaneWall> walls,
+                 const DecompositionParams& decomposition, ArchiveReader& a);
 
   DistributedDem(const DistributedDem& other) { *this = other; }
   /// A deep copy (the engine included) that keeps the communicator and the listener.
@@ -135,7 +144,7 @@ class DistributedDem {
  private:
   /// Migrates `owned` with `contacts`, re-balances if the shares drifted, exchanges the ghosts and builds the
   /// engine on the result.
-  void redistribute(ParticleStore owned, ContactState contacts);
+  void redistribute(ParticleStore owned, ContactState contacts, bool restore = false);
   /// The ghosts' forces back to their owners, then the owners' totals out to the ghosts.
   void exchange_forces() {
     return_ghost_forces();

@@ -59,6 +59,32 @@ void use_checkpoint_file(RunControl& control, const std::string& path, Checkpoin
   };
 }
 
+void use_rank_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
+                              std::int64_t stop_after, const Communicator& world) {
+  control.checkpoint = [path, &header, world](std::int64_t step, double time,
+                                              const std::function<void(ArchiveWriter&)>& body) {
+    header.step = step;
+    header.time = time;
+    write_checkpoint(path + ".new", header, body);
+    world.barrier();
+    std::filesystem::rename(path + ".new", path);
+  };
+  control.stop_requested = [world, stop_after](std::int64_t step) {
+    if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
+    return static_cast<int>(world.max(static_cast<std::int64_t>(StopSignals::requested())));
+  };
+}
+
+void expect_one_step(const CheckpointReader& reader, const Communicator& world, const std::string& what) {
+  const std::vector<std::int64_t> steps = world.all_gather(reader.header().step);
+  const auto other = std::find_if(steps.begin(), steps.end(), [&](std::int64_t s) { return s != steps[0]; });
+  if (other != steps.end())
+    throw Error(fmt::format(
+        "--resume {}: the ranks' checkpoints are of different steps ({} on rank 0, {} on rank {}): the run "
+        "stopped while it was writing them; start it again",
+        what, steps[0], *other, other - steps.begin()));
+}
+
 void write_checkpoint(const std::string& path, const CheckpointHeader& header,
                       const std::function<void(ArchiveWriter&)>& body) {
   const std::string temporary = path + ".tmp";

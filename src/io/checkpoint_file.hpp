@@ -19,6 +19,7 @@
 #include <string>
 
 #include "core/archive.hpp"
+#include "core/communicator.hpp"
 #include "core/run_control.hpp"
 
 namespace pdamp::io {
@@ -52,6 +53,12 @@ void write_checkpoint(const std::string& path, const CheckpointHeader& header,
 /// SIGINT arrived after that step (the fault-injection switch --stop-after-step).
 void use_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
                          std::int64_t stop_after);
+/// The same for one rank of a run on several (docs/scaling.md, "Checkpoints"): each rank writes its own
+/// `path`, first under a new name, and renames it over the last once every rank's new file is whole; a stop
+/// request on any rank stops every rank after the same step.
+void use_rank_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
+                              std::int64_t stop_after, const Communicator& world);
+
 
 class CheckpointReader {
  public:
@@ -70,5 +77,8 @@ class CheckpointReader {
   std::unique_ptr<ArchiveReader> archive_;
   CheckpointHeader header_;
 };
+
+/// Throws unless every rank's checkpoint `reader` is of the same step (`what`: the folder or file named).
+void expect_one_step(const CheckpointReader& reader, const Communicator& world, const std::string& what);
 
 }  // namespace pdamp::io

@@ -129,23 +129,27 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
   write_vtu(path, p.position, {}, particle_fields(p, counts));
 }
 
+std::string write_particle_pieces(const std::string& stem, int rank, int n_ranks,
+                                  const dem::ParticleStore& particles, const std::vector<int>& contact_counts) {
+  const std::filesystem::path base(stem);
+  const std::string name = base.filename().string();
+  if (n_ranks == 1) {
+    write_particle_vtu(stem + ".vtu", particles, contact_counts);
+    return name + ".vtu";
+  }
+  write_particle_vtu(fmt::format("{}_r{}.vtu", stem, rank), particles, contact_counts);
+  if (rank != 0) return {};
+  std::vector<std::string> pieces;
+  for (int r = 0; r < n_ranks; ++r) pieces.push_back(fmt::format("{}_r{}.vtu", name, r));
+  write_pvtu(stem + ".pvtu", particle_fields(dem::ParticleStore{}, {}), pieces);
+  return name + ".pvtu";
+}
+
 std::string write_particle_snapshot(const std::string& directory, int index, int rank, int n_ranks,
                                     const dem::ParticleStore& particles,
                                     const std::vector<int>& contact_counts) {
-  const std::filesystem::path dir(directory);
-  if (n_ranks == 1) {
-    const std::string name = fmt::format("particles_{:05d}.vtu", index);
-    write_particle_vtu((dir / name).string(), particles, contact_counts);
-    return name;
-  }
-  write_particle_vtu((dir / fmt::format("particles_{:05d}_r{}.vtu", index, rank)).string(), particles,
-                     contact_counts);
-  if (rank != 0) return {};
-  std::vector<std::string> pieces;
-  for (int r = 0; r < n_ranks; ++r) pieces.push_back(fmt::format("particles_{:05d}_r{}.vtu", index, r));
-  const std::string name = fmt::format("particles_{:05d}.pvtu", index);
-  write_pvtu((dir / name).string(), particle_fields(dem::ParticleStore{}, {}), pieces);
-  return name;
+  return write_particle_pieces((std::filesystem::path(directory) / fmt::format("particles_{:05d}", index)).string(),
+                               rank, n_ranks, particles, contact_counts);
 }
 
 void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {

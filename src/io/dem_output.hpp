@@ -46,6 +46,11 @@ void write_particle_vtu(const std::string& path, const scenario::PowderView& pow
 /// The same with contact counts given (e.g. including the structure's faces).
 void write_particle_vtu(const std::string& path, const dem::ParticleStore& particles,
                         const std::vector<int>& contact_counts);
+/// The particles as STEM.vtu on one rank; on several, this rank's piece STEM_rR.vtu and on rank 0 STEM.pvtu,
+/// the collection of the pieces. Returns the name (without folder) of STEM.vtu or STEM.pvtu (empty on ranks
+/// other than 0).
+std::string write_particle_pieces(const std::string& stem, int rank, int n_ranks,
+                                  const dem::ParticleStore& particles, const std::vector<int>& contact_counts);
 /// Snapshot `index` of the particles in `directory`: particles_NNNNN.vtu on one rank; on several, this rank's
 /// piece particles_NNNNN_rR.vtu and on rank 0 particles_NNNNN.pvtu, the collection of the pieces. Returns the
 /// file name a .pvd lists (empty on ranks other than 0).

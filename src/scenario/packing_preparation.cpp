@@ -46,35 +46,6 @@ Vec3 in_cell(const Vec3& corner, const std::size_t index[3], double pitch, doubl
   return x;
 }
 
-/// Translational kinetic energy of the particles [J]. The spin is left out on purpose: a rattler spinning
-/// about the normal of its only contact, or against frictionless walls, keeps its spin for ever (point
-/// contacts do not resist spin about the normal) without changing the packing.
-double kinetic_energy(const dem::ParticleStore& p) {
-  double e = 0.0;
-  for (dem::Index i = 0; i < p.size(); ++i) e += 0.5 * p.mass[i] * norm2(p.velocity[i]);
-  return e;
-}
-
-/// Largest particle-particle overlap and the number of touching pairs, from the engine's neighbour list.
-struct PairContacts {
-  double max_overlap = 0.0;
-  std::size_t n_touching = 0;
-};
-PairContacts pair_contacts(const dem::DemSystem& system) {
-  const dem::ParticleStore& p = system.particles();
-  const dem::PairList& pairs = system.pair_list();
-  PairContacts out;
-  for (dem::Index i = 0; i < pairs.n_rows(); ++i) {
-    for (std::uint32_t k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
-      const dem::Index j = pairs.partners[k];
-      const double overlap = p.radius[i] + p.radius[j] - norm(p.position[j] - p.position[i]);
-      out.max_overlap = std::max(out.max_overlap, overlap);
-      out.n_touching += overlap >= 0.0;
-    }
-  }
-  return out;
-}
-
 /// The work of a whole preparation, shared by the bed's runner and every packing's (whose rests step copies
 /// of the bed): steps and particle-steps done, so that one progress line moves forward through all the
 /// phases, and its ETA weighs a step by its particles (the first rained layers cost little, the full bed
@@ -97,7 +68,7 @@ class PrepCheckpoints {
   std::function<void(ArchiveWriter&)> state;
 
   /// After step `step` of the preparation (the bed's or a packing's engine `system`).
-  void after_step(const dem::DemSystem& system, std::int64_t step) {
+  void after_step(const PrepPowder& system, std::int64_t step) {
     if (signal_ == 0 && control_.stop_requested) signal_ = control_.stop_requested(step);
     const bool can_write = state && control_.checkpoint;
     if (signal_ != 0 && !can_write) throw Interrupted(signal_, step, system.time(), false, kDuring);
@@ -142,7 +113,7 @@ class PhaseRunner {
   using clock = std::chrono::steady_clock;
   /// `start`: when the preparation began (a packing's runner continues the bed's clock, so that the progress
   /// line and the wall times run on).
-  PhaseRunner(dem::DemSystem& system, DemObserver& observer, double max_time, WorkTally& tally,
+  PhaseRunner(PrepPowder& system, DemObserver& observer, double max_time, WorkTally& tally,
               clock::time_point start = clock::now(), PrepCheckpoints* checkpoints = nullptr)
       : system_(system),
         observer_(observer),
@@ -165,7 +136,7 @@ class PhaseRunner {
     system_.begin_step();
     if (extra_forces) extra_forces();
     system_.finish_step();
-    const double n = static_cast<double>(std::max<dem::Index>(system_.particles().size(), 1));
+    const double n = static_cast<double>(std::max<std::size_t>(system_.n_particles(), 1));
     ++tally_.steps;
     tally_.particle_steps += n;
     if (tally_.steps % 200 == 0) {
@@ -185,7 +156,7 @@ class PhaseRunner {
   double seconds() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
  private:
-  dem::DemSystem& system_;
+  PrepPowder& system_;
   DemObserver& observer_;
   double max_time_;
   WorkTally& tally_;
@@ -197,36 +168,27 @@ constexpr std::size_t kFloor = 4, kPlate = 5;  // wall indices of the container:
 
 /// The extraction (both methods): the particles of the box [0, cavity_size] between floor, plate and side
 /// walls, at rest, and what describes them; then the check of the target's tolerance.
-void extract_packing(const dem::DemSystem& system, const PackingParams& p, const PhaseRunner& run,
+void extract_packing(const PrepPowder& system, const PackingParams& p, const PhaseRunner& run,
                      PreparedPacking& out) {
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
   const dem::SizeDistribution& dist = p.distribution;
   const double r_max = dist.largest_radius();
   const double box_volume = area * size.z;
-  const dem::ParticleStore& s = system.particles();
-  out.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+  const std::vector<dem::ParticleRecord> all = system.gathered();
+  out.packing_density = system.density_in_box(Vec3{}, size);
   out.max_overlap = system.max_overlap();
-  const PairContacts pairs = pair_contacts(system);
+  const PairContacts pairs = system.pair_contacts();
   out.max_overlap_pair = pairs.max_overlap;
-  out.mean_coordination = 2.0 * static_cast<double>(pairs.n_touching) / static_cast<double>(s.size());
+  out.mean_coordination = 2.0 * static_cast<double>(pairs.n_touching) / static_cast<double>(all.size());
   out.top_pressure = std::abs(system.wall_force(kPlate).z) / area;
   out.bottom_pressure = std::abs(system.wall_force(kFloor).z) / area;
-  const int n_slices = std::max(1, p.profile_slices);
-  const double slice = size.z / n_slices;
-  out.density_profile.assign(n_slices, 0.0);
-  for (dem::Index i = 0; i < s.size(); ++i) {
-    for (int k = 0; k < n_slices; ++k) {
-      out.density_profile[k] +=
-          sphere_volume_in_slab(s.position[i].z, s.radius[i], k * slice, (k + 1) * slice);
-    }
-  }
-  for (double& phi : out.density_profile) phi /= area * slice;
-  for (dem::Index i = 0; i < s.size(); ++i) {
-    const Vec3& x = s.position[i];
+  out.density_profile = system.density_profile(area, size.z, p.profile_slices);
+  for (const dem::ParticleRecord& q : all) {
+    const Vec3& x = q.position;
     PDAMP_REQUIRE(x.x > 0.0 && x.x < size.x && x.y > 0.0 && x.y < size.y && x.z > 0.0 && x.z < size.z,
-                  "packing: particle {} at [{}, {}, {}] left the container", s.id[i], x.x, x.y, x.z);
-    out.particles.push_back(dem::ParticleInit{s.id[i], x, {}, {}, s.radius[i], false});
+                  "packing: particle {} at [{}, {}, {}] left the container", q.id, x.x, x.y, x.z);
+    out.particles.push_back(dem::ParticleInit{q.id, x, {}, {}, q.radius, false});
   }
   std::sort(out.particles.begin(), out.particles.end(),
             [](const dem::ParticleInit& a, const dem::ParticleInit& b) { return a.id < b.id; });
@@ -267,8 +229,8 @@ double packing_density_in_box(const std::vector<Vec3>& centres, const std::vecto
   return volume / ((hi.x - lo.x) * (hi.y - lo.y) * (hi.z - lo.z));
 }
 
-double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<double>& radii, double size_x,
-                          double size_y, double cell) {
+std::vector<double> column_tops(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                double size_x, double size_y, double cell) {
   const int nx = std::max(1, static_cast<int>(std::floor(size_x / cell)));
   const int ny = std::max(1, static_cast<int>(std::floor(size_y / cell)));
   std::vector<double> top(static_cast<std::size_t>(nx) * ny, 0.0);
@@ -278,6 +240,12 @@ double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<do
     double& column = top[static_cast<std::size_t>(iy) * nx + ix];
     column = std::max(column, centres[i].z + radii[i]);
   }
+  return top;
+}
+
+double bed_surface_height(const std::vector<Vec3>& centres, const std::vector<double>& radii, double size_x,
+                          double size_y, double cell) {
+  const std::vector<double> top = column_tops(centres, radii, size_x, size_y, cell);
   double sum = 0.0;
   for (double h : top) sum += h;
   return sum / static_cast<double>(top.size());
@@ -366,7 +334,8 @@ namespace {
 /// t_T while the gas is hotter than at the start (Berendsen's weak coupling, t_T = 20 shortest contact
 /// times). The random motion mixes the gas and makes the arrangement random. At the end the particles are put
 /// at rest.
-PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, const RunControl& control) {
+PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, const RunControl& control,
+                             const PrepPowderMaker& maker) {
   const dem::SizeDistribution& dist = p.distribution;
   const double r_max = dist.largest_radius();
   const double r_min = dist.smallest_radius();
@@ -423,7 +392,8 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, 
     w.motion.times = {0.0, p.fill_time};
     w.motion.displacements = {Vec3{}, dot(target - w.point, w.normal) * w.normal};
   }
-  dem::DemSystem system(params, std::move(store), std::move(walls));
+  const std::unique_ptr<PrepPowder> gas = maker.make(params, std::move(store), std::move(walls));
+  PrepPowder& system = *gas;
   const double dt = params.dt;
   const auto n_steps = static_cast<std::int64_t>(std::ceil(p.fill_time / dt));
   const double overlap_limit = p.max_overlap * dist.d50;
@@ -431,22 +401,16 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, 
   const double t_contact = shortest_contact_time(params.law, params.density, r_min);
   const double coupling_time = 20.0 * t_contact;
   const double target = p.gas_velocity * p.gas_velocity;  // mean square of the initial random velocities
+  const auto n_particles = static_cast<double>(system.n_particles());
   auto thermostat = [&] {
-    const dem::ParticleStore& q = system.particles();
     const double rate = flow_rate(system.time() - 0.5 * dt);
-    double sum = 0.0;
-    for (dem::Index i = 0; i < q.size(); ++i) sum += norm2(q.velocity[i] - rate * (q.position[i] - centre));
-    const double ratio = sum / static_cast<double>(q.size()) / target;
+    const double ratio = system.flow_fluctuation(rate, centre) / n_particles / target;
     if (!(ratio > 1.0)) return;
-    const double drag = (ratio - 1.0) / coupling_time;
-    for (dem::Index i = 0; i < q.size(); ++i) {
-      system.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
-    }
+    system.add_flow_drag((ratio - 1.0) / coupling_time, rate, centre);
   };
   WorkTally tally;
   PrepCheckpoints stops(control);  // a stop without a checkpoint: the fill has none
   PhaseRunner run(system, observer, p.max_time, tally, std::chrono::steady_clock::now(), &stops);
-  const auto n_particles = static_cast<double>(system.particles().size());
   for (std::int64_t s = 1; s <= n_steps; ++s) {
     run.step([&] { return static_cast<double>(n_steps - s) * n_particles; }, thermostat);
     if (s % 50 != 0 && s != n_steps) continue;
@@ -467,7 +431,7 @@ PreparedPacking fill_packing(const PackingParams& p, PackingObserver& observer, 
   out.container_height = expansion * size.z;
   out.fill_expansion = expansion;
   out.compression_time = system.time();
-  out.kinetic_energy = kinetic_energy(system.particles());
+  out.kinetic_energy = system.kinetic_energy();
   extract_packing(system, p, run, out);
   observer.on_packing(out, system);
   return out;
@@ -483,9 +447,8 @@ struct RestCriterion {
   double weight = 0.0;        ///< sum(m_i) g [N]
 };
 
-RestCriterion rest_criterion(const dem::DemSystem& system, const PackingParams& p) {
-  double mass = 0.0;
-  for (double m : system.particles().mass) mass += m;
+RestCriterion rest_criterion(const PrepPowder& system, const PackingParams& p) {
+  const double mass = system.mass();
   return {mass * p.gravity * p.distribution.d50, mass * p.gravity};
 }
 
@@ -493,9 +456,9 @@ RestCriterion rest_criterion(const dem::DemSystem& system, const PackingParams& 
 /// weight plus plate force. The kinetic energy alone is not enough there: an elastic oscillation of the
 /// whole bed between floor and plate passes through zero velocity twice a period, with its largest force
 /// imbalance just then.
-bool at_rest(const dem::DemSystem& system, const PackingParams& p, bool in_equilibrium) {
+bool at_rest(const PrepPowder& system, const PackingParams& p, bool in_equilibrium) {
   const RestCriterion rest = rest_criterion(system, p);
-  if (kinetic_energy(system.particles()) >= p.kinetic_energy_ratio * rest.energy_scale) return false;
+  if (system.kinetic_energy() >= p.kinetic_energy_ratio * rest.energy_scale) return false;
   if (!in_equilibrium) return true;
   double carried = 0.0;
   for (std::size_t w = 0; w < system.walls().size(); ++w) carried -= system.wall_force(w).z;
@@ -503,38 +466,22 @@ bool at_rest(const dem::DemSystem& system, const PackingParams& p, bool in_equil
          p.force_balance * (rest.weight + std::abs(system.wall_force(kPlate).z));
 }
 
-double highest_top(const dem::ParticleStore& s) {
-  double top = 0.0;
-  for (dem::Index i = 0; i < s.size(); ++i) top = std::max(top, s.position[i].z + s.radius[i]);
-  return top;
-}
-
-std::vector<double> density_profile(const dem::ParticleStore& s, double area, double height, int n_slices) {
-  std::vector<double> profile(std::max(1, n_slices), 0.0);
-  const double slice = height / static_cast<double>(profile.size());
-  for (dem::Index i = 0; i < s.size(); ++i)
-    for (std::size_t k = 0; k < profile.size(); ++k)
-      profile[k] += sphere_volume_in_slab(s.position[i].z, s.radius[i], k * slice, (k + 1) * slice);
-  for (double& phi : profile) phi /= area * slice;
-  return profile;
-}
-
 /// The bed's state for the compression record.
-CompressionRow bed_row(const dem::DemSystem& system, const PackingParams& p) {
-  const dem::ParticleStore& s = system.particles();
+CompressionRow bed_row(const PrepPowder& system, const PackingParams& p) {
   const Vec3 size = p.cavity_size;
   CompressionRow row;
   row.time = system.time();
   row.plate_height = system.walls()[kPlate].point_at(system.time()).z;
-  row.packing_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
+  row.packing_density = system.density_in_box(Vec3{}, size);
   row.plate_pressure = std::abs(system.wall_force(kPlate).z) / (size.x * size.y);
   const dem::ContactCensus census = system.contact_census();
-  row.coordination = 2.0 * static_cast<double>(census.n_touching) / std::max<double>(1.0, s.size());
+  row.coordination =
+      2.0 * static_cast<double>(census.n_touching) / std::max<double>(1.0, static_cast<double>(system.n_particles()));
   row.sliding_fraction = census.n_touching > 0
                              ? static_cast<double>(census.n_sliding) / static_cast<double>(census.n_touching)
                              : 0.0;
   row.max_overlap = census.max_overlap;
-  row.kinetic_energy = kinetic_energy(s);
+  row.kinetic_energy = system.kinetic_energy();
   return row;
 }
 
@@ -614,7 +561,7 @@ dem::ParticleStore whole_grid(const PackingParams& p, const LayerGrid& g, const 
 /// highest point of the landed bed (particles slower than half the rain speed) as soon as every falling
 /// particle lies below that height, moving down at rain_speed. `next`: the first particle not yet in (the
 /// first layer's are in already). Returns once all are in.
-void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid& g,
+void rain_layers(PrepPowder& system, const PackingParams& p, const LayerGrid& g,
                  const std::vector<double>& radii, Jitter& jitter, PhaseRunner& run, double plate_z,
                  const std::function<double()>& remaining, std::uint64_t& next) {
   const double r_max = p.distribution.largest_radius();
@@ -628,14 +575,9 @@ void rain_layers(dem::DemSystem& system, const PackingParams& p, const LayerGrid
     if (system.step_count() % kCheckEvery != 0) continue;
     // The bed's highest landed point, and the highest point of what is still falling: the next layer goes in
     // once the falling particles are below drop_height over the bed.
-    const dem::ParticleStore& s = system.particles();
-    double landed_top = 0.0, falling_top = 0.0;
-    for (dem::Index i = 0; i < s.size(); ++i) {
-      double& top = norm2(s.velocity[i]) < landed_speed2 ? landed_top : falling_top;
-      top = std::max(top, s.position[i].z + s.radius[i]);
-    }
-    const double z_base = landed_top + drop;
-    if (falling_top >= z_base) continue;
+    const RainTops tops = system.rain_tops(landed_speed2);
+    const double z_base = tops.landed + drop;
+    if (tops.falling >= z_base) continue;
     PDAMP_REQUIRE(
         z_base + 2.0 * g.pitch < plate_z,
         "packing: the rained bed reached the container's top at {:.4g} m (a looser bed than planned)",
@@ -665,50 +607,12 @@ struct ProtocolState {
   std::uint64_t k = 0;          ///< the targets whose packings are made
   double last_row_phi = -1.0;   ///< Phi of the compression record's last bed row
   /// The engine of the packing being made (a branch of the bed), or null; its phase and plan.
-  dem::DemSystem* branch = nullptr;
+  PrepPowder* branch = nullptr;
   std::int32_t branch_resting = 0;  ///< 0 while the closing plate moves, 1 at rest
   double branch_t0 = 0.0;           ///< the closing's start [s]
   double branch_t1 = 0.0;           ///< the rest's start [s]
   RestPlan plan;
 };
-
-/// Each wall's prescribed motion (the plate's changes during a preparation; the walls' geometry does not).
-template <class Archive>
-void archive_motions(Archive& a, std::vector<dem::PlaneWall>& walls) {
-  auto n = static_cast<std::uint64_t>(walls.size());
-  a("prep.n_walls", n);
-  if constexpr (Archive::kReading) {
-    if (n != walls.size()) a.fail("a preparation with {} walls, this one has {}", n, walls.size());
-  }
-  for (dem::PlaneWall& w : walls) {
-    auto kind = static_cast<std::int32_t>(w.motion.kind);
-    a("prep.wall.kind", kind);
-    w.motion.kind = static_cast<dem::WallMotion::Kind>(kind);
-    a("prep.wall.velocity", w.motion.velocity), a("prep.wall.times", w.motion.times);
-    a("prep.wall.displacements", w.motion.displacements);
-  }
-}
-
-/// An engine of the preparation: its params (law, stiffness, dt, gravity change between the phases), its
-/// walls' motions and its state.
-void write_engine(ArchiveWriter& a, dem::DemSystem& system) {
-  dem::DemParams params = system.params();
-  a("prep.params", params);
-  std::vector<dem::PlaneWall> walls = system.walls();
-  archive_motions(a, walls);
-  system.archive_state(a);
-}
-
-/// The engine write_engine wrote, with the container's walls `walls`, on `n_threads` threads.
-dem::DemSystem read_engine(ArchiveReader& a, std::vector<dem::PlaneWall> walls, int n_threads) {
-  dem::DemParams params;
-  a("prep.params", params);
-  params.n_threads = n_threads;
-  archive_motions(a, walls);
-  dem::DemSystem system(params, dem::ParticleStore{}, std::move(walls));
-  system.archive_state(a);
-  return system;
-}
 
 /// A packing's description (its particles are in its file); `p` gives a reader the rest of its params.
 template <class Archive>
@@ -785,45 +689,45 @@ bool archive_protocol(Archive& a, ProtocolState& st, Jitter& jitter, WorkTally& 
 /// target's volume are kept, a plate closes the box at z = L, and the packing relaxes there. `st` holds the
 /// branch's phase and plan (st.plan is the caller's) while it runs; `resumed`, if not null, is the branch's
 /// engine read from a checkpoint, which goes on where st says.
-PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& p, double target,
+PreparedPacking close_and_relax(const PrepPowder& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
-                                PhaseRunner& bed_run, ProtocolState& st, dem::DemSystem* resumed) {
-  dem::DemSystem system = resumed ? std::move(*resumed) : dem::DemSystem(bed);
+                                PhaseRunner& bed_run, ProtocolState& st, std::unique_ptr<PrepPowder> resumed) {
+  const bool is_resumed = resumed != nullptr;
+  const std::unique_ptr<PrepPowder> branch = is_resumed ? std::move(resumed) : bed.clone();
+  PrepPowder& system = *branch;
   const Vec3 size = p.cavity_size;
   const double area = size.x * size.y;
   const dem::SizeDistribution& dist = p.distribution;
   const double dt = system.params().dt;
   const RestPlan& plan = st.plan;
-  if (!resumed) {
-    const dem::ParticleStore& s = system.particles();
-    std::vector<dem::Index> order(s.size());
-    for (dem::Index i = 0; i < s.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&s](dem::Index a, dem::Index b) {
-      return s.position[a].z != s.position[b].z ? s.position[a].z < s.position[b].z : s.id[a] < s.id[b];
+  if (!is_resumed) {
+    std::vector<ParticleHeight> order = system.heights();
+    std::sort(order.begin(), order.end(), [](const ParticleHeight& a, const ParticleHeight& b) {
+      return a.z != b.z ? a.z < b.z : a.id < b.id;
     });
     // The count whose volume is nearest to the target's.
     const double wanted = target * area * size.z;
     double volume = 0.0;
     std::size_t keep = 0;
     while (keep < order.size()) {
-      const double v = sphere_volume(s.radius[order[keep]]);
+      const double v = sphere_volume(order[keep].radius);
       if (volume + v > wanted && volume + v - wanted > wanted - volume) break;
       volume += v;
       ++keep;
     }
     std::vector<std::uint64_t> removed;
-    for (std::size_t k = keep; k < order.size(); ++k) removed.push_back(s.id[order[k]]);
+    for (std::size_t k = keep; k < order.size(); ++k) removed.push_back(order[k].id);
     system.remove_particles(removed);
   }
   PackingParams pk = p;
   pk.packing_density = target;
   // The closing plate: from where the compression plate is now, down to just above the kept particles within
   // one step, then to z = L, slowing down to rest.
-  if (!resumed) {
+  if (!is_resumed) {
     st.branch_t0 = system.time();
     st.branch_resting = 0;
     const double z_plate = system.walls()[kPlate].point_at(st.branch_t0).z;
-    const double z_top = highest_top(system.particles());
+    const double z_top = system.highest_top();
     const double plate_ref = system.walls()[kPlate].point.z;
     system.set_wall_motion(
         kPlate,
@@ -833,7 +737,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const double t0 = st.branch_t0;
   st.branch = &system;  // from here on in the checkpoints
   PhaseRunner run(system, observer, p.max_time, bed_run.tally(), bed_run.start(), bed_run.checkpoints());
-  const auto n_kept = static_cast<double>(system.particles().size());
+  const auto n_kept = static_cast<double>(system.n_particles());
   const double t_contact =
       shortest_contact_time(system.params().law, system.params().density, dist.smallest_radius());
   const double relax_min = p.min_relaxation_time > 0.0 ? p.min_relaxation_time : 50.0 * t_contact;
@@ -879,7 +783,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
           "preparation.max_relaxation_time = {} s (kinetic energy {:.3g} J, at rest below {:.3g} J; plate "
           "pressure {:.4g} Pa): the {} law does not hold this density at rest, it creeps, or it needs a "
           "longer preparation.max_relaxation_time; docs/prepare.md",
-          target, p.max_relaxation_time, kinetic_energy(system.particles()),
+          target, p.max_relaxation_time, system.kinetic_energy(),
           p.kinetic_energy_ratio * rest_criterion(system, p).energy_scale,
           std::abs(system.wall_force(kPlate).z) / area,
           p.relax_with_deposition_law ? "deposition's" : "compression's");
@@ -897,7 +801,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
   const dem::ContactCensus census = system.contact_census();
   out.sliding_fraction =
       census.n_touching > 0 ? static_cast<double>(census.n_sliding) / census.n_touching : 0.0;
-  out.kinetic_energy = kinetic_energy(system.particles());
+  out.kinetic_energy = system.kinetic_energy();
   extract_packing(system, pk, run, out);
   out.n_steps = system.step_count();
   st.branch = nullptr;  // a checkpoint from here on is the bed's alone
@@ -908,7 +812,7 @@ PreparedPacking close_and_relax(const dem::DemSystem& bed, const PackingParams& 
 
 /// docs/model.md's procedure for every target (the header): deposition, compression, a closed box per target.
 PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& observer,
-                                      const RunControl& control) {
+                                      const RunControl& control, const PrepPowderMaker& maker) {
   const dem::SizeDistribution& dist = p.distribution;
   const double r_min = dist.smallest_radius();
   const double r_max = dist.largest_radius();
@@ -945,15 +849,14 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   PreparationResult result;
   Jitter jitter(p.seed);
   double wall_before = 0.0;
-  std::optional<dem::DemSystem> resumed_bed, resumed_branch;
+  std::unique_ptr<PrepPowder> resumed_bed, resumed_branch;
   if (control.resume) {
     ArchiveReader& a = *control.resume;
     std::int64_t step = 0;
     archive_run_header(a, RunKind::kPreparation, 0, step);
     const bool has_branch = archive_protocol(a, st, jitter, tally, wall_before, result, p);
-    resumed_bed.emplace(read_engine(a, container_walls(p, plate_start), p.params.n_threads));
-    if (has_branch)
-      resumed_branch.emplace(read_engine(a, container_walls(p, plate_start), p.params.n_threads));
+    resumed_bed = maker.read(a, p.params, container_walls(p, plate_start));
+    if (has_branch) resumed_branch = maker.read(a, p.params, container_walls(p, plate_start));
     if (control.on_resumed) control.on_resumed();
     observer.on_resumed(result);
   }
@@ -983,11 +886,12 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   params.gravity = {0.0, 0.0, -p.gravity};
   params.law = p.deposition_law();
   if (p.deposition_dt > 0.0) params.dt = p.deposition_dt;
-  dem::DemSystem system = resumed_bed
-                              ? std::move(*resumed_bed)
-                              : dem::DemSystem(params, std::move(store), container_walls(p, plate_start));
-  resumed_bed.reset();
-  if (from_cache && !control.resume) system.restore_contact_state(saved_contacts);
+  const std::unique_ptr<PrepPowder> bed =
+      resumed_bed ? std::move(resumed_bed)
+      : from_cache
+          ? maker.make_restored(params, std::move(store), container_walls(p, plate_start), saved_contacts)
+          : maker.make(params, std::move(store), container_walls(p, plate_start));
+  PrepPowder& system = *bed;
   // Steps ahead at the step the system takes now (the deposition's, then the compression's).
   auto steps_for = [&system](double duration) {
     return static_cast<std::int64_t>(std::ceil(std::max(0.0, duration) / system.params().dt));
@@ -1008,8 +912,8 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     archive_run_header(a, RunKind::kPreparation, 0, step);
     double wall = run.seconds();
     archive_protocol(a, st, jitter, tally, wall, result, p);
-    write_engine(a, system);
-    if (st.branch) write_engine(a, *st.branch);
+    system.write_state(a);
+    if (st.branch) st.branch->write_state(a);
   };
 
   // The work still ahead, for the progress line's ETA (particle-steps): the compression from plate height
@@ -1046,7 +950,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     rain_layers(
         system, p, grid, radii, jitter, run, plate_start,
         [&] {
-          const double falling = 0.5 * (static_cast<double>(system.particles().size()) + n_total);
+          const double falling = 0.5 * (static_cast<double>(system.n_particles()) + n_total);
           return falling * steps_for(rain_time - system.time()) + work_ahead(0, expected_bed);
         },
         st.rain_next);
@@ -1068,19 +972,16 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   if (st.stage != ProtocolState::kCompress) {
     if (cache_bed && !from_cache) {
       std::filesystem::create_directories(p.bed_cache_dir);
-      save_bed(bed_path, bed_key, system.particles(), system.contact_state());
+      system.save_bed(bed_path, bed_key);
     }
     result.deposition_time = system.time();
     result.bed_from_cache = from_cache;
     observer.on_phase_end(PackingPhase::settled, system);
-    {
-      const dem::ParticleStore& s = system.particles();
-      result.deposited_height = bed_surface_height(s.position, s.radius, size.x, size.y, grid.pitch);
-      result.deposited_density = particle_volume / (area * result.deposited_height);
-      result.deposited_box_density = packing_density_in_box(s.position, s.radius, Vec3{}, size);
-      result.deposited_profile = density_profile(s, area, result.deposited_height, p.profile_slices);
-      result.deposited_coordination = bed_row(system, p).coordination;
-    }
+    result.deposited_height = system.surface_height(size.x, size.y, grid.pitch);
+    result.deposited_density = particle_volume / (area * result.deposited_height);
+    result.deposited_box_density = system.density_in_box(Vec3{}, size);
+    result.deposited_profile = system.density_profile(area, result.deposited_height, p.profile_slices);
+    result.deposited_coordination = bed_row(system, p).coordination;
     if (result.deposited_box_density > targets.front() - 0.5 * p.tolerance) {
       fail(
           "packing_density {}: below the density the bed settles into, {:.4f} in the cavity's box (the bed: "
@@ -1096,7 +997,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     // 2. Compression: the plate drops to just above the highest particle within one step, then moves down at
     // the compression speed; it would stop L + headroom / 2 above the floor, but the last target comes first.
     const double t0 = system.time();
-    const double approach = highest_top(system.particles()) + 0.01 * r_min;
+    const double approach = system.highest_top() + 0.01 * r_min;
     PDAMP_REQUIRE(approach > z_end,
                   "packing: the deposited bed's top {:.4g} m lies below the cavity's length "
                   "plus half the headroom, {:.4g} m",
@@ -1113,28 +1014,20 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
   const double overlap_limit = p.max_overlap * dist.d50;
   std::uint64_t& k = st.k;
   const double closing_height = size.z * (1.0 + p.closing_strain);
-  auto phi_of_box = [&] {
-    const dem::ParticleStore& s = system.particles();
-    return packing_density_in_box(s.position, s.radius, Vec3{}, size);
-  };
+  auto phi_of_box = [&] { return system.density_in_box(Vec3{}, size); };
   // The volume of the particles that a packing taken now would keep: those below the closing's height.
-  auto volume_below = [&] {
-    const dem::ParticleStore& s = system.particles();
-    double below = 0.0;
-    for (dem::Index i = 0; i < s.size(); ++i)
-      if (s.position[i].z < closing_height) below += sphere_volume(s.radius[i]);
-    return below;
-  };
+  auto volume_below = [&] { return system.volume_below(closing_height); };
   // The packings of every target whose volume the bed below the closing height holds; the first goes on from
   // `branch` when a checkpoint held it.
-  auto take_packings = [&](double below, dem::DemSystem* branch) {
+  auto take_packings = [&](double below, std::unique_ptr<PrepPowder> branch) {
     while (k < targets.size() && (branch || below >= targets[k] * area * size.z)) {
       if (!branch) {
         observer.on_phase_end(PackingPhase::compressed, system);
         st.plan =
             RestPlan{rest_estimate(), work_ahead(k + 1, system.walls()[kPlate].point_at(system.time()).z)};
       }
-      result.packings.push_back(close_and_relax(system, p, targets[k], result, observer, run, st, branch));
+      result.packings.push_back(
+          close_and_relax(system, p, targets[k], result, observer, run, st, std::move(branch)));
       branch = nullptr;
       CompressionRow row;
       const PreparedPacking& made = result.packings.back();
@@ -1158,8 +1051,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
           targets[k], z_end, phi_of_box());
     }
   };
-  if (resumed_branch) take_packings(volume_below(), &*resumed_branch);
-  resumed_branch.reset();
+  if (resumed_branch) take_packings(volume_below(), std::move(resumed_branch));
   while (k < targets.size()) {
     run.step([&] { return work_ahead(k, system.walls()[kPlate].point_at(system.time()).z); });
     if (system.step_count() % kCheckEvery != 0) continue;
@@ -1191,6 +1083,11 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
 
 PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer,
                                    const RunControl& control) {
+  return prepare_packings(p, observer, control, EnginePowderMaker{});
+}
+
+PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer, const RunControl& control,
+                                   const PrepPowderMaker& maker) {
   const dem::SizeDistribution& dist = p.distribution;
   const double pitch = 2.0 * dist.largest_radius();
   const Vec3 size = p.cavity_size;
@@ -1204,14 +1101,14 @@ PreparationResult prepare_packings(const PackingParams& p, PackingObserver& obse
     PDAMP_REQUIRE(k == 0 || targets[k] > targets[k - 1], "packing: the targets must ascend ({} after {})",
                   targets[k], targets[k - 1]);
   }
-  if (p.method == PackingMethod::settle) return settle_and_compress(p, observer, control);
+  if (p.method == PackingMethod::settle) return settle_and_compress(p, observer, control, maker);
   PDAMP_REQUIRE(!control.resume, "packing: the gas fill has no checkpoints to go on from");
   PreparationResult result;
   for (double target : targets) {
     PackingParams one = p;
     one.packing_density = target;
     one.targets.clear();
-    result.packings.push_back(fill_packing(one, observer, control));
+    result.packings.push_back(fill_packing(one, observer, control, maker));
     result.n_steps += result.packings.back().n_steps;
     result.wall_seconds += result.packings.back().wall_seconds;
   }

@@ -36,6 +36,7 @@
 #include "dem/particle_generation.hpp"
 #include "dem/plane_wall.hpp"
 #include "scenario/observer.hpp"
+#include "scenario/prep_powder.hpp"
 
 namespace pdamp::scenario {
 
@@ -53,6 +54,11 @@ double sphere_volume_in_box(const Vec3& centre, double radius, const Vec3& lo, c
 /// volume.
 double packing_density_in_box(const std::vector<Vec3>& centres, const std::vector<double>& radii,
                               const Vec3& lo, const Vec3& hi);
+
+/// The highest particle top (z + r) over the centres in each square column of width `cell` of the
+/// cross-section [0, size.x] x [0, size.y], row by row (0 for an empty column).
+std::vector<double> column_tops(const std::vector<Vec3>& centres, const std::vector<double>& radii,
+                                double size_x, double size_y, double cell);
 
 /// The surface height of a bed on the floor z = 0 in the cross-section [0, size.x] x [0, size.y]: the mean,
 /// over square columns of width `cell`, of the highest particle top (z + r) whose centre lies in the column.
@@ -239,8 +245,9 @@ enum class PackingPhase { settled, compressed, relaxed, filled };
 /// soon as it is ready (so that a long run keeps what it made if a later target fails).
 class PackingObserver : public DemObserver {
  public:
-  virtual void on_phase_end(PackingPhase phase, const dem::DemSystem& system) {}
-  virtual void on_packing(const PreparedPacking& packing, const dem::DemSystem& relaxed) {}
+  /// On every rank of a decomposed preparation (the powder's queries are collective).
+  virtual void on_phase_end(PackingPhase phase, const PrepPowder& powder) {}
+  virtual void on_packing(const PreparedPacking& packing, const PrepPowder& relaxed) {}
   /// A preparation goes on from a checkpoint: `so_far` holds what it had made then (the packings without
   /// their particles, which their files hold).
   virtual void on_resumed(const PreparationResult& so_far) {}
@@ -259,6 +266,10 @@ class PackingObserver : public DemObserver {
 /// once, without one.
 PreparationResult prepare_packings(const PackingParams& params, PackingObserver& observer,
                                    const RunControl& control = {});
+/// The same on the powders `maker` makes: RankPowderMaker decomposes the powder over the ranks (every rank
+/// calls this with the same arguments; each writes its own checkpoint through `control`).
+PreparationResult prepare_packings(const PackingParams& params, PackingObserver& observer,
+                                   const RunControl& control, const PrepPowderMaker& maker);
 
 /// The steps between the points at which a preparation can write a checkpoint.
 inline constexpr std::int64_t kSafeStepEvery = 100;

@@ -8,7 +8,8 @@ interval as a .pvtu of one piece per rank, the pieces together holding every par
 within 1e-9 of its scale (the closure's: the largest term's), the summary's counts equal. The damper likewise:
 monitor.csv, coupling.csv and energy.csv within 1e-9 of their scales, the same damping ratios, the mesh
 snapshots and the particles' pieces in damper.pvd. A structure case and --resume on N ranks are refused with a
-message naming the limitation, a non-zero exit and no summary.json, as is `pdamp prepare` (no packing file). Both cases stopped after a step and resumed
+message naming the limitation, a non-zero exit and no summary.json, as is `pdamp study` (prepare_on_ranks.py
+tests `pdamp prepare` on ranks). Both cases stopped after a step and resumed
 from their per-rank checkpoints give the uninterrupted run's files byte for byte; a resume on another number
 of ranks is refused. Exits non-zero on any failure.
 """
@@ -171,12 +172,12 @@ structure = subprocess.run(mpirun + [pdamp, "run", os.path.join(source, "example
 check(structure.returncode != 0 and "only powder and damper cases (kind: dem, damper) run on several ranks"
       in structure.stderr, f"structure on {n_ranks} ranks: exit {structure.returncode}, {structure.stderr.strip()[:300]}")
 check(not os.path.exists(os.path.join(refused, "summary.json")), "structure refused but a summary.json was written")
-packing = os.path.join(scratch, "refused_packing.csv")
-prepare = subprocess.run(mpirun + [pdamp, "prepare", os.path.join(source, "examples", "packing_quick.yaml"), "--out",
-                                   packing, "--quiet"], capture_output=True, text=True, env=env)
-check(prepare.returncode != 0 and "only pdamp run runs on several ranks" in prepare.stderr,
-      f"prepare on {n_ranks} ranks: exit {prepare.returncode}, {prepare.stderr.strip()[:300]}")
-check(not os.path.exists(packing), "prepare refused but a packing was written")
+study = subprocess.run(mpirun + [pdamp, "study", os.path.join(source, "examples", "study_beam_stiffness.yaml"),
+                                 "--out", os.path.join(scratch, "refused_study"), "--quiet"],
+                       capture_output=True, text=True, env=env)
+check(study.returncode != 0 and "only pdamp run (kind: dem and damper cases) and pdamp prepare run on several ranks"
+      in study.stderr, f"study on {n_ranks} ranks: exit {study.returncode}, {study.stderr.strip()[:300]}")
+check(not os.path.exists(os.path.join(scratch, "refused_study")), "study refused but its folder was written")
 
 # Checkpoints per rank: stopped after a step, each rank's checkpoint_rR.bin; --resume on the same ranks gives
 # the uninterrupted run's files byte for byte; on another number of ranks it is refused, naming both.

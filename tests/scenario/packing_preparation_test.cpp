@@ -10,6 +10,9 @@
 #include <numbers>
 #include <string>
 
+#include <unistd.h>
+
+#include "core/communicator.hpp"
 #include "core/error.hpp"
 #include "dem/contact_law.hpp"
 #include "scenario/bed_cache.hpp"
@@ -147,9 +150,10 @@ struct Recorder : scenario::PackingObserver {
   double box_density = 0.0, coordination = 0.0, kinetic_ratio = 0.0;
   std::vector<scenario::Progress> progress;
   void on_progress(const scenario::Progress& p) override { progress.push_back(p); }
-  void on_phase_end(scenario::PackingPhase phase, const dem::DemSystem& system) override {
+  void on_phase_end(scenario::PackingPhase phase, const scenario::PrepPowder& powder) override {
     phases.push_back(phase);
     if (phase != scenario::PackingPhase::settled) return;
+    const dem::DemSystem& system = *scenario::engine_of(powder);
     const dem::ParticleStore& s = system.particles();
     box_density = scenario::packing_density_in_box(s.position, s.radius, Vec3{}, system_cavity(system));
     coordination = 2.0 * static_cast<double>(system.contact_census().n_touching) / s.size();
@@ -649,3 +653,102 @@ TEST(GasFill, DensityAboveJammingFailsNamingTheOverlapLimit) {
 }
 
 }  // namespace
+
+// The protocol over the powder decomposed on ranks (scenario/prep_powder.hpp), here on the serial
+// communicator: one rank whose engine is rebuilt at every redistribution instead of rebuilding its own list.
+// Every packing and the compression record are the one engine's to the last bit, for a cohesive rain with
+// its own deposition stiffness (the operations: add, remove, law, stiffness, gravity, wall motion, copies of
+// the bed) and for the gas fill (its thermostat's drag between the step's halves); a bed the decomposed
+// powder saves to the bed cache and reads back gives the same packings as the one engine's deposited bed.
+namespace {
+
+scenario::PackingParams cohesive_rain() {
+  scenario::PackingParams p = small_case(0.51, 0.4);
+  p.cavity_size = {0.010, 0.010, 0.020};
+  p.targets = {0.51, 0.53};
+  p.deposition = scenario::DepositionMethod::rain;
+  p.params.law.surface_energy = 0.34;
+  p.params.law.adhesion_distance = 0.02 * p.distribution.r_max;
+  p.params.law.rolling_friction = 0.1;
+  p.deposition_stiffness = 0.5 * p.params.law.normal_stiffness;
+  p.compression_friction = 0.1;
+  p.closing_strain = 0.15;
+  p.tolerance = 0.004;
+  return p;
+}
+
+void expect_same_preparation(const scenario::PreparationResult& a, const scenario::PreparationResult& b) {
+  ASSERT_EQ(a.packings.size(), b.packings.size());
+  for (std::size_t k = 0; k < a.packings.size(); ++k) {
+    const scenario::PreparedPacking &x = a.packings[k], &y = b.packings[k];
+    ASSERT_EQ(x.particles.size(), y.particles.size()) << "packing " << k;
+    for (std::size_t i = 0; i < x.particles.size(); ++i) {
+      EXPECT_EQ(x.particles[i].id, y.particles[i].id);
+      EXPECT_EQ(x.particles[i].position, y.particles[i].position) << "packing " << k << ", particle " << i;
+      EXPECT_EQ(x.particles[i].radius, y.particles[i].radius);
+    }
+    EXPECT_EQ(x.packing_density, y.packing_density);
+    EXPECT_EQ(x.max_overlap, y.max_overlap);
+    EXPECT_EQ(x.mean_coordination, y.mean_coordination);
+    EXPECT_EQ(x.top_pressure, y.top_pressure);
+    EXPECT_EQ(x.density_profile, y.density_profile);
+    EXPECT_EQ(x.n_steps, y.n_steps);
+  }
+  ASSERT_EQ(a.compression.size(), b.compression.size());
+  for (std::size_t r = 0; r < a.compression.size(); ++r) {
+    EXPECT_EQ(a.compression[r].time, b.compression[r].time) << "row " << r;
+    EXPECT_EQ(a.compression[r].packing_density, b.compression[r].packing_density) << "row " << r;
+    EXPECT_EQ(a.compression[r].coordination, b.compression[r].coordination) << "row " << r;
+    // The one quantity summed over the particles in the engine's order, which differs after a rank's
+    // rebuild from the one engine's own reordering: the states are the same bits, the sum's rounding is not.
+    EXPECT_NEAR(a.compression[r].kinetic_energy, b.compression[r].kinetic_energy,
+                1e-12 * a.compression[r].kinetic_energy)
+        << "row " << r;
+  }
+  EXPECT_EQ(a.deposited_height, b.deposited_height);
+  EXPECT_EQ(a.deposited_box_density, b.deposited_box_density);
+  EXPECT_EQ(a.deposited_profile, b.deposited_profile);
+  EXPECT_EQ(a.n_steps, b.n_steps);
+}
+
+}  // namespace
+
+TEST(PreparationOnRanks, OneRankIsTheEnginesPreparationBitForBit) {
+  const scenario::PackingParams params = cohesive_rain();
+  scenario::PackingObserver quiet;
+  const scenario::PreparationResult one = scenario::prepare_packings(params, quiet, {});
+  const scenario::RankPowderMaker ranks(Communicator{}, dem::DecompositionParams{});
+  const scenario::PreparationResult decomposed = scenario::prepare_packings(params, quiet, {}, ranks);
+  ASSERT_EQ(one.packings.size(), 2u);
+  expect_same_preparation(one, decomposed);
+  EXPECT_GT(one.packings[1].n_particles, 100u);
+}
+
+TEST(PreparationOnRanks, GasFillOnOneRankIsTheEnginesBitForBit) {
+  scenario::PackingParams params = small_case(0.45);
+  params.cavity_size = {0.010, 0.010, 0.020};
+  params.method = scenario::PackingMethod::fill;
+  scenario::PackingObserver quiet;
+  const scenario::RankPowderMaker ranks(Communicator{}, dem::DecompositionParams{});
+  expect_same_preparation(scenario::prepare_packings(params, quiet, {}),
+                          scenario::prepare_packings(params, quiet, {}, ranks));
+}
+
+TEST(PreparationOnRanks, BedSavedByTheRanksGivesTheEnginesPackings) {
+  scenario::PackingParams params = cohesive_rain();
+  params.bed_cache_dir = (std::filesystem::temp_directory_path() /
+                          ("pdamp_bed_ranks_" + std::to_string(::getpid())))
+                             .string();
+  std::filesystem::remove_all(params.bed_cache_dir);
+  scenario::PackingObserver quiet;
+  const scenario::RankPowderMaker ranks(Communicator{}, dem::DecompositionParams{});
+  const scenario::PreparationResult deposited = scenario::prepare_packings(params, quiet, {}, ranks);
+  EXPECT_FALSE(deposited.bed_from_cache);
+  const scenario::PreparationResult engine_read = scenario::prepare_packings(params, quiet, {});
+  const scenario::PreparationResult ranks_read = scenario::prepare_packings(params, quiet, {}, ranks);
+  std::filesystem::remove_all(params.bed_cache_dir);
+  EXPECT_TRUE(engine_read.bed_from_cache && ranks_read.bed_from_cache);
+  expect_same_preparation(deposited, ranks_read);
+  // On one rank the file holds the engine's order, so the one engine reads it bit for bit too.
+  expect_same_preparation(deposited, engine_read);
+}

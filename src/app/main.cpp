@@ -31,8 +31,8 @@ int main(int argc, char** argv) {
   }
   int code = 0;
   try {
-    // Only `pdamp run` and `pdamp prepare` divide their work among ranks; any other command on several would do the same work on
-    // each and write the same files from each (docs/scaling.md).
+    // Only `pdamp run` and `pdamp prepare` divide their work among ranks; any other command on several would
+    // do the same work on each and write the same files from each (docs/scaling.md).
     if (!world.is_serial() && !app.got_subcommand("run") && !app.got_subcommand("prepare")) {
       const std::string name = app.get_subcommands().empty() ? "" : app.get_subcommands().front()->get_name();
       throw pdamp::Error(

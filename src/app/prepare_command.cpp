@@ -8,6 +8,10 @@
 // A long preparation checkpoints (docs/reliability.md, "Restart and interruption"): every
 // --checkpoint-minutes of wall time, and on SIGINT or SIGTERM, into the folder's checkpoint.bin (FILE's stem
 // with .checkpoint.bin for one target); the same command with --resume goes on from it bit for bit.
+//
+// Under mpirun (the MPI build) the powder is decomposed over the ranks (docs/scaling.md, "The preparation on
+// ranks"): every rank runs the protocol, rank 0 writes the files and the summary, each rank its checkpoint
+// (checkpoint_rR.bin) and its piece of each VTU snapshot.
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
@@ -382,10 +386,11 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
                            "deposition's first step, or in a gas fill)";
     summary.set("status", "interrupted")
         .set("reason", fmt::format("{}; go on with: {}", e.what(), how))
-        .set("checkpoint", e.checkpointed() ? (world.is_serial() ? checkpoint_path
-                                                                   : layout.rank_checkpoint(0).string() +
-                                                                         fmt::format(" (of {} ranks)", world.size()))
-                                            : "")
+        .set("checkpoint", e.checkpointed()
+                               ? (world.is_serial() ? checkpoint_path
+                                                    : layout.rank_checkpoint(0).string() +
+                                                          fmt::format(" (of {} ranks)", world.size()))
+                               : "")
         .set("checkpoint_step", e.step())
         .set("packing_files", observer.written());
     io::write_text_file(layout.summary.string(), summary.dump());
@@ -487,7 +492,8 @@ void add_prepare_command(CLI::App& app, Action& action, const Communicator& worl
   cmd->add_option("--stop-after-step", options->stop_after_step,
                   "Fault injection: act as if SIGINT arrived after this step (tests)")
       ->check(CLI::Range(std::int64_t{1}, std::numeric_limits<std::int64_t>::max()));
-  cmd->callback([options, &action, world] { action = [options, world] { return prepare(*options, world); }; });
+  cmd->callback(
+      [options, &action, world] { action = [options, world] { return prepare(*options, world); }; });
 }
 
 }  // namespace pdamp::app

@@ -68,8 +68,9 @@ DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params
   initial_total_ = comm_.sum(engine_->energy().initial_total);
 }
 
-DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params, std::vector<PlaneWall> walls,
-                               const DecompositionParams& decomposition, ArchiveReader& a)
+DistributedDem::DistributedDem(const Communicator& comm, const DemParams& params,
+                               std::vector<PlaneWall> walls, const DecompositionParams& decomposition,
+                               ArchiveReader& a)
     : comm_(comm), params_(params), walls_(std::move(walls)), decomposition_params_(decomposition) {
   archive_state(a);
 }

@@ -59,7 +59,6 @@ void use_checkpoint_file(RunControl& control, const std::string& path, Checkpoin
 void use_rank_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
                               std::int64_t stop_after, const Communicator& world);
 
-
 class CheckpointReader {
  public:
   /// Opens and checks the file's magic line, format and engine; the archive is then at the run's state.

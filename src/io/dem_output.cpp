@@ -130,7 +130,8 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& p,
 }
 
 std::string write_particle_pieces(const std::string& stem, int rank, int n_ranks,
-                                  const dem::ParticleStore& particles, const std::vector<int>& contact_counts) {
+                                  const dem::ParticleStore& particles,
+                                  const std::vector<int>& contact_counts) {
   const std::filesystem::path base(stem);
   const std::string name = base.filename().string();
   if (n_ranks == 1) {
@@ -148,8 +149,9 @@ std::string write_particle_pieces(const std::string& stem, int rank, int n_ranks
 std::string write_particle_snapshot(const std::string& directory, int index, int rank, int n_ranks,
                                     const dem::ParticleStore& particles,
                                     const std::vector<int>& contact_counts) {
-  return write_particle_pieces((std::filesystem::path(directory) / fmt::format("particles_{:05d}", index)).string(),
-                               rank, n_ranks, particles, contact_counts);
+  return write_particle_pieces(
+      (std::filesystem::path(directory) / fmt::format("particles_{:05d}", index)).string(), rank, n_ranks,
+      particles, contact_counts);
 }
 
 void DemOutput::on_snapshot(const scenario::PowderView& system, int index) {

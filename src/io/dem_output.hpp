@@ -50,7 +50,8 @@ void write_particle_vtu(const std::string& path, const dem::ParticleStore& parti
 /// the collection of the pieces. Returns the name (without folder) of STEM.vtu or STEM.pvtu (empty on ranks
 /// other than 0).
 std::string write_particle_pieces(const std::string& stem, int rank, int n_ranks,
-                                  const dem::ParticleStore& particles, const std::vector<int>& contact_counts);
+                                  const dem::ParticleStore& particles,
+                                  const std::vector<int>& contact_counts);
 /// Snapshot `index` of the particles in `directory`: particles_NNNNN.vtu on one rank; on several, this rank's
 /// piece particles_NNNNN_rR.vtu and on rank 0 particles_NNNNN.pvtu, the collection of the pieces. Returns the
 /// file name a .pvd lists (empty on ranks other than 0).

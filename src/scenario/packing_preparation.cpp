@@ -475,8 +475,8 @@ CompressionRow bed_row(const PrepPowder& system, const PackingParams& p) {
   row.packing_density = system.density_in_box(Vec3{}, size);
   row.plate_pressure = std::abs(system.wall_force(kPlate).z) / (size.x * size.y);
   const dem::ContactCensus census = system.contact_census();
-  row.coordination =
-      2.0 * static_cast<double>(census.n_touching) / std::max<double>(1.0, static_cast<double>(system.n_particles()));
+  row.coordination = 2.0 * static_cast<double>(census.n_touching) /
+                     std::max<double>(1.0, static_cast<double>(system.n_particles()));
   row.sliding_fraction = census.n_touching > 0
                              ? static_cast<double>(census.n_sliding) / static_cast<double>(census.n_touching)
                              : 0.0;
@@ -691,7 +691,8 @@ bool archive_protocol(Archive& a, ProtocolState& st, Jitter& jitter, WorkTally& 
 /// engine read from a checkpoint, which goes on where st says.
 PreparedPacking close_and_relax(const PrepPowder& bed, const PackingParams& p, double target,
                                 const PreparationResult& result, PackingObserver& observer,
-                                PhaseRunner& bed_run, ProtocolState& st, std::unique_ptr<PrepPowder> resumed) {
+                                PhaseRunner& bed_run, ProtocolState& st,
+                                std::unique_ptr<PrepPowder> resumed) {
   const bool is_resumed = resumed != nullptr;
   const std::unique_ptr<PrepPowder> branch = is_resumed ? std::move(resumed) : bed.clone();
   PrepPowder& system = *branch;
@@ -1086,8 +1087,8 @@ PreparationResult prepare_packings(const PackingParams& p, PackingObserver& obse
   return prepare_packings(p, observer, control, EnginePowderMaker{});
 }
 
-PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer, const RunControl& control,
-                                   const PrepPowderMaker& maker) {
+PreparationResult prepare_packings(const PackingParams& p, PackingObserver& observer,
+                                   const RunControl& control, const PrepPowderMaker& maker) {
   const dem::SizeDistribution& dist = p.distribution;
   const double pitch = 2.0 * dist.largest_radius();
   const Vec3 size = p.cavity_size;

@@ -296,7 +296,8 @@ class RankPowder final : public PrepPowder {
   std::vector<ParticleHeight> heights() const override {
     const std::vector<ParticleHeight> mine = heights_of(particles(), owned());
     std::vector<ParticleHeight> all;
-    for (const auto& from_rank : comm_.exchange_records(std::vector<std::vector<ParticleHeight>>(comm_.size(), mine)))
+    for (const auto& from_rank :
+         comm_.exchange_records(std::vector<std::vector<ParticleHeight>>(comm_.size(), mine)))
       all.insert(all.end(), from_rank.begin(), from_rank.end());
     return all;
   }
@@ -371,7 +372,9 @@ class RankPowder final : public PrepPowder {
   OwnedHere owned() const { return OwnedHere{&powder_.engine().ghost_flags()}; }
 
   /// The particles over all ranks, counted whenever they change (the progress line asks every step).
-  void count() { n_particles_ = static_cast<std::size_t>(comm_.sum(static_cast<std::int64_t>(powder_.n_owned()))); }
+  void count() {
+    n_particles_ = static_cast<std::size_t>(comm_.sum(static_cast<std::int64_t>(powder_.n_owned())));
+  }
 
   Communicator comm_;
   dem::DistributedDem powder_;
@@ -390,7 +393,8 @@ dem::ParticleStore share_of(const Communicator& comm, const dem::ParticleStore& 
 
 }  // namespace
 
-std::unique_ptr<PrepPowder> EnginePowderMaker::make(const dem::DemParams& params, dem::ParticleStore particles,
+std::unique_ptr<PrepPowder> EnginePowderMaker::make(const dem::DemParams& params,
+                                                    dem::ParticleStore particles,
                                                     std::vector<dem::PlaneWall> walls) const {
   return std::make_unique<EnginePowder>(dem::DemSystem(params, std::move(particles), std::move(walls)));
 }
@@ -415,8 +419,8 @@ std::unique_ptr<PrepPowder> EnginePowderMaker::read(ArchiveReader& a, const dem:
 
 std::unique_ptr<PrepPowder> RankPowderMaker::make(const dem::DemParams& params, dem::ParticleStore particles,
                                                   std::vector<dem::PlaneWall> walls) const {
-  return std::make_unique<RankPowder>(
-      comm_, dem::DistributedDem(comm_, params, share_of(comm_, particles), std::move(walls), decomposition_));
+  return std::make_unique<RankPowder>(comm_, dem::DistributedDem(comm_, params, share_of(comm_, particles),
+                                                                 std::move(walls), decomposition_));
 }
 
 std::unique_ptr<PrepPowder> RankPowderMaker::make_restored(const dem::DemParams& params,
@@ -432,15 +436,17 @@ std::unique_ptr<PrepPowder> RankPowderMaker::make_restored(const dem::DemParams&
     particles.force[i] = found->second->force;
     particles.torque[i] = found->second->torque;
   }
-  return std::make_unique<RankPowder>(comm_, dem::DistributedDem(comm_, params, share_of(comm_, particles),
-                                                                 std::move(walls), decomposition_, &contacts));
+  return std::make_unique<RankPowder>(
+      comm_, dem::DistributedDem(comm_, params, share_of(comm_, particles), std::move(walls), decomposition_,
+                                 &contacts));
 }
 
 std::unique_ptr<PrepPowder> RankPowderMaker::read(ArchiveReader& a, const dem::DemParams& params,
                                                   std::vector<dem::PlaneWall> walls) const {
   dem::DemParams head = params;
   archive_head(a, head, walls);
-  return std::make_unique<RankPowder>(comm_, dem::DistributedDem(comm_, head, std::move(walls), decomposition_, a));
+  return std::make_unique<RankPowder>(comm_,
+                                      dem::DistributedDem(comm_, head, std::move(walls), decomposition_, a));
 }
 
 const dem::DemSystem* engine_of(const PrepPowder& powder) {

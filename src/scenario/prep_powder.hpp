@@ -118,7 +118,8 @@ class PrepPowderMaker {
   virtual std::unique_ptr<PrepPowder> make(const dem::DemParams& params, dem::ParticleStore particles,
                                            std::vector<dem::PlaneWall> walls) const = 0;
   /// The same, with the contact state of a saved bed (the particles in the order it was saved).
-  virtual std::unique_ptr<PrepPowder> make_restored(const dem::DemParams& params, dem::ParticleStore particles,
+  virtual std::unique_ptr<PrepPowder> make_restored(const dem::DemParams& params,
+                                                    dem::ParticleStore particles,
                                                     std::vector<dem::PlaneWall> walls,
                                                     const dem::ContactState& contacts) const = 0;
   /// The powder write_state wrote, with these params and walls.

@@ -5,10 +5,12 @@ preparation on ranks").
 Usage: prepare_on_ranks.py PDAMP MPIEXEC N SCRATCH
 The case: a cohesive rain with its own deposition stiffness, two targets, 336 particles, about 119,000 steps.
 On ranks the powder's trajectories part from one process's by rounding (the sums over the ranks are added in
-another order), and a granular bed is chaotic, so the comparison is statistical, with the bounds below:
+another order), and a granular bed is chaotic, so the comparison is statistical. The bounds are about twice
+the spread of one process's preparations over the seeds 1 to 5 (box density of the deposited bed 0.445 to
+0.469, its height 35.4 to 36.7 mm, the packings' counts 215 to 233, their coordination 4.09 to 4.44):
 - the same files (each phase's snapshot a .pvtu of one piece per rank, the pieces holding every particle once);
 - every packing within the preparation's tolerance of its target (the protocol's own check), every particle
-  in the box, the ids distinct, the count within 3 % of one process's;
+  in the box, the ids distinct, the count within 6 % of one process's;
 - the deposited bed's box density within 0.02 and its height within 5 % of one process's;
 - the mean coordination of each packing within 15 % of one process's.
 Stopped during the rain and during the first packing's rest and resumed on N ranks, the preparation writes
@@ -87,7 +89,7 @@ check(abs(da["height_m"] - db["height_m"]) <= 0.05 * da["height_m"],
 for pa, pb in zip(a["packings"], b["packings"]):
     target = pa["target_packing_density"]
     check(abs(pb["packing_density"] - target) <= 0.004, f"target {target}: Phi {pb['packing_density']:.5f}")
-    check(abs(pb["n_particles"] - pa["n_particles"]) <= 0.03 * pa["n_particles"],
+    check(abs(pb["n_particles"] - pa["n_particles"]) <= 0.06 * pa["n_particles"],
           f"target {target}: {pb['n_particles']} particles against {pa['n_particles']}")
     check(abs(pb["mean_coordination"] - pa["mean_coordination"]) <= 0.15 * pa["mean_coordination"],
           f"target {target}: coordination {pb['mean_coordination']:.3f} against {pa['mean_coordination']:.3f}")

@@ -736,9 +736,8 @@ TEST(PreparationOnRanks, GasFillOnOneRankIsTheEnginesBitForBit) {
 
 TEST(PreparationOnRanks, BedSavedByTheRanksGivesTheEnginesPackings) {
   scenario::PackingParams params = cohesive_rain();
-  params.bed_cache_dir = (std::filesystem::temp_directory_path() /
-                          ("pdamp_bed_ranks_" + std::to_string(::getpid())))
-                             .string();
+  params.bed_cache_dir =
+      (std::filesystem::temp_directory_path() / ("pdamp_bed_ranks_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(params.bed_cache_dir);
   scenario::PackingObserver quiet;
   const scenario::RankPowderMaker ranks(Communicator{}, dem::DecompositionParams{});

@@ -207,7 +207,48 @@ ContactState DemSystem::contact_state() const {
   return state;
 }
 
+void DemSystem::rebuild_on(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls,
+                           std::vector<std::uint8_t> ghost, const ContactState& state) {
+  PDAMP_REQUIRE(ghost.empty() || ghost.size() == particles.size(), "{} ghost flags for {} particles",
+                ghost.size(), particles.size());
+  params_ = params;
+  particles_ = std::move(particles);
+  walls_ = std::move(walls);
+  ghost_ = std::move(ghost);
+  choose_laws();
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
+                               [](std::uint8_t k) { return k != 0; });
+  const std::size_t n_wall_slots = walls_.size() * particles_.size();
+  wall_history_.assign(n_wall_slots, ContactHistory{});
+  wall_active_.assign(n_wall_slots, 0);
+  if (params_.law.has_rolling())
+    wall_rolling_.assign(n_wall_slots, RollingHistory{});
+  else
+    wall_rolling_.clear();
+  wall_force_.assign(walls_.size(), Vec3{});
+  wall_point_.resize(walls_.size());
+  wall_normal_.resize(walls_.size());
+  wall_step_.resize(walls_.size());
+  wall_velocity_.resize(walls_.size());
+  wall_moves_.resize(walls_.size());
+  index_at_build_.clear();
+  stale_ = false;
+  // The old list indexes the old particles: emptied (its storage kept), so that the build carries nothing
+  // over.
+  pairs_.offsets.clear();
+  pairs_.partners.clear();
+  rebuild_neighbour_list();
+  restore_histories(state);
+  accumulated_ = EnergyLedger{};
+}
+
 void DemSystem::restore_contact_state(const ContactState& state) {
+  restore_histories(state);
+  accumulated_ = EnergyLedger{};
+  accumulated_.initial_total = energy().current_total();
+}
+
+void DemSystem::restore_histories(const ContactState& state) {
   const Index n = particles_.size();
   std::unordered_map<std::uint64_t, Index> index;
   index.reserve(n);
@@ -265,8 +306,6 @@ void DemSystem::restore_contact_state(const ContactState& state) {
   if (std::any_of(walls_.begin(), walls_.end(),
                   [](const PlaneWall& w) { return w.motion.kind != WallMotion::Kind::fixed; }))
     build_wall_lists();
-  accumulated_ = EnergyLedger{};
-  accumulated_.initial_total = energy().current_total();
 }
 
 void DemSystem::set_gravity(const Vec3& gravity) {
@@ -390,9 +429,13 @@ void DemSystem::rebuild_neighbour_list() {
   slab_offsets_ = sorted.slab_offsets;
   const std::size_t n_walls = walls_.size();
   if (n_walls > 0) {
-    std::vector<ContactHistory> history(wall_history_.size());
-    std::vector<std::uint8_t> active(wall_active_.size());
-    std::vector<RollingHistory> roll(wall_rolling_.size());
+    // Into the spare buffers (every slot is written), which then swap with the current ones.
+    std::vector<ContactHistory>& history = spare_wall_history_;
+    std::vector<std::uint8_t>& active = spare_wall_active_;
+    std::vector<RollingHistory>& roll = spare_wall_rolling_;
+    history.resize(wall_history_.size());
+    active.resize(wall_active_.size());
+    roll.resize(wall_rolling_.size());
     for (Index k = 0; k < n; ++k) {
       for (std::size_t w = 0; w < n_walls; ++w) {
         const std::size_t from = w * n + sorted.order[k], to = w * n + k;

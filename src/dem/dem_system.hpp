@@ -172,6 +172,14 @@ class DemSystem {
   /// whose list was built earlier (its order decides the sums' rounding); once both rebuild their lists at
   /// the same state, as set_stiffness does, it is.
   void restore_contact_state(const ContactState& state);
+  /// The engine built anew on `particles` (with `ghost` flags) under `params` and `walls`, with `state`
+  /// restored, as the constructor followed by restore_contact_state gives it, but in this engine's storage
+  /// (no fresh pages to fault in) and without the constructor's evaluation of the forces, which the state's
+  /// replace: a decomposed powder's redistribution. The ledger starts afresh, its initial total 0.
+  void rebuild_on(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls,
+                  std::vector<std::uint8_t> ghost, const ContactState& state);
+  /// The ledger's accumulated terms (dissipation and wall work) since the ledger started.
+  const EnergyLedger& accumulated() const { return accumulated_; }
   /// Replaces the gravity from the next step on (a preparation that compresses without weight). The
   /// ledger's initial total takes the jump of the gravitational potential, as for set_contact_law.
   void set_gravity(const Vec3& gravity);
@@ -244,6 +252,8 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// restore_contact_state without the ledger.
+  void restore_histories(const ContactState& state);
   /// The wall neighbour lists at the walls' positions now (part of every list build).
   void build_wall_lists();
   /// The wall laws and the kernels for params_.law (the constructor and set_contact_law).
@@ -319,6 +329,9 @@ class DemSystem {
   std::vector<ContactHistory> wall_history_;
   std::vector<std::uint8_t> wall_active_;
   std::vector<RollingHistory> wall_rolling_;
+  std::vector<ContactHistory> spare_wall_history_;  ///< the previous build's, kept for their storage
+  std::vector<std::uint8_t> spare_wall_active_;
+  std::vector<RollingHistory> spare_wall_rolling_;
 
   // Per-step wall kinematics.
   std::vector<Vec3> wall_point_, wall_normal_, wall_step_, wall_velocity_;

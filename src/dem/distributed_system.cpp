@@ -83,7 +83,7 @@ void DistributedDem::update_halo(const ParticleStore& owned) {
 }
 
 void DistributedDem::rebuild(ParticleStore owned, ContactState contacts, bool recompute) {
-  carried_.add_accumulated(engine_->energy());
+  carried_.add_accumulated(engine_->accumulated());
   update_halo(owned);
   redistribute(std::move(owned), std::move(contacts));
   if (recompute) {
@@ -202,8 +202,12 @@ void DistributedDem::redistribute(ParticleStore owned, ContactState contacts, bo
     contacts.bodies.push_back(
         ContactState::Body{layer.particles.id[k], layer.particles.force[k], layer.particles.torque[k]});
   }
-  engine_ = std::make_unique<DemSystem>(params_, std::move(local), walls_, std::move(ghost));
-  if (restore) engine_->restore_contact_state(contacts);
+  if (engine_) {
+    engine_->rebuild_on(params_, std::move(local), walls_, std::move(ghost), contacts);
+  } else {
+    engine_ = std::make_unique<DemSystem>(params_, std::move(local), walls_, std::move(ghost));
+    if (restore) engine_->restore_contact_state(contacts);
+  }
   // The engine must never rebuild its own list (its particle order is what the exchange lists index): a new
   // engine is fresh, its walls' lists built where the walls are now.
   PDAMP_REQUIRE(!engine_->list_is_stale(),
@@ -282,7 +286,7 @@ void DistributedDem::begin_step() {
   lap(timings_.drift);
   if (comm_.any(engine_->list_is_stale())) {
     if (listener_) listener_->before_redistribution(*this);
-    carried_.add_accumulated(engine_->energy());
+    carried_.add_accumulated(engine_->accumulated());
     redistribute(owned_particles(), engine_->contact_state());
     if (listener_) listener_->after_redistribution(*this);
   }

@@ -54,6 +54,48 @@ TEST(DistributedOneRank, APreparationsChangesEqualTheSerialEngineBitForBit) {
   EXPECT_NEAR(e.closure(), s.closure(), 1e-10 * s.dissipated_total());
 }
 
+// DemSystem::rebuild_on, the redistribution's reuse of an engine, against its plain version: a new engine on
+// the same particles, walls and params with the saved state restored. A cohesive, rolling powder in the box,
+// saved while it moves; the reused engine first stepped another powder under another law. The two step on
+// to the same bits, with the same accumulated ledger.
+TEST(DistributedOneRank, RebuildOnIsTheNewEngineWithTheRestoredState) {
+  ContactLaw law = make_law(0.5, 0.4);
+  law.surface_energy = 0.2;
+  law.adhesion_distance = 2e-6;
+  law.rolling_friction = 0.1;
+  const DemParams params = make_params(law, kDt, Vec3{0.0, 0.0, -9.81});
+  DemSystem source(params, thrown_powder(), testing::preparation_box());
+  for (int n = 0; n < 3000; ++n) source.step();
+  const ContactState state = source.contact_state();
+  ASSERT_GT(state.pairs.size(), 10u);
+  ASSERT_GT(state.walls.size(), 5u);
+
+  DemSystem fresh(params, source.particles(), source.walls());
+  fresh.restore_contact_state(state);
+  const ParticleStore other = thrown_powder();
+  ParticleStore fewer;
+  for (Index i = 0; i + 3 < other.size(); ++i) append_particle(fewer, particle_record(other, i));
+  DemSystem reused(make_params(make_law(0.3, 0.2), kDt), fewer, testing::preparation_box());
+  for (int n = 0; n < 500; ++n) reused.step();
+  reused.rebuild_on(params, source.particles(), source.walls(), {}, state);
+  for (int n = 0; n < 2000; ++n) {
+    fresh.step();
+    reused.step();
+  }
+  ASSERT_EQ(fresh.particles().size(), reused.particles().size());
+  for (Index i = 0; i < fresh.particles().size(); ++i) {
+    ASSERT_EQ(fresh.particles().id[i], reused.particles().id[i]);
+    EXPECT_EQ(fresh.particles().position[i], reused.particles().position[i]) << "particle " << i;
+    EXPECT_EQ(fresh.particles().angular_velocity[i], reused.particles().angular_velocity[i]);
+  }
+  const EnergyLedger a = fresh.accumulated(), b = reused.accumulated();
+  EXPECT_GT(a.dissipated_friction, 0.0);
+  EXPECT_EQ(a.dissipated_friction, b.dissipated_friction);
+  EXPECT_EQ(a.dissipated_rolling, b.dissipated_rolling);
+  EXPECT_EQ(a.dissipated_adhesion, b.dissipated_adhesion);
+  EXPECT_EQ(a.wall_work, b.wall_work);
+}
+
 TEST(DistributedOneRank, ArchiveGoesOnBitForBit) {
   const Communicator serial_comm;
   const DemParams params = make_params(make_law(0.5, 0.4), kDt, Vec3{0.0, 0.0, -9.81});

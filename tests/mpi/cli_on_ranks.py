@@ -173,7 +173,7 @@ check(structure.returncode != 0 and "only powder and damper cases (kind: dem, da
       in structure.stderr, f"structure on {n_ranks} ranks: exit {structure.returncode}, {structure.stderr.strip()[:300]}")
 check(not os.path.exists(os.path.join(refused, "summary.json")), "structure refused but a summary.json was written")
 study = subprocess.run(mpirun + [pdamp, "study", os.path.join(source, "examples", "study_beam_stiffness.yaml"),
-                                 "--out", os.path.join(scratch, "refused_study"), "--quiet"],
+                                 "--out", os.path.join(scratch, "refused_study"), "--no-plot"],
                        capture_output=True, text=True, env=env)
 check(study.returncode != 0 and "only pdamp run (kind: dem and damper cases) and pdamp prepare run on several ranks"
       in study.stderr, f"study on {n_ranks} ranks: exit {study.returncode}, {study.stderr.strip()[:300]}")

@@ -16,6 +16,7 @@
 #include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -94,7 +95,9 @@ class PrepareObserver : public scenario::PackingObserver {
     // The deposited bed is one for all targets; the others belong to the target being made.
     const bool shared = phase == scenario::PackingPhase::settled && layout_.folder;
     if (vtu_ && phase != scenario::PackingPhase::relaxed) {
-      const std::string stem = shared ? (layout_.out / "deposited").string() : layout_.vtu_stem(next_target_);
+      // The packings come in the order of the targets: the one being made follows those written.
+      const double target = targets_[std::min(written_.size(), targets_.size() - 1)];
+      const std::string stem = shared ? (layout_.out / "deposited").string() : layout_.vtu_stem(target);
       write_vtu(fmt::format("{}_{}", stem, shared ? "bed" : name), powder);
     }
     // The powder's queries are collective: every rank asks them, rank 0 prints.
@@ -139,7 +142,7 @@ class PrepareObserver : public scenario::PackingObserver {
       written_.push_back(file);
     }
   }
-  void set_next_target(double target) { next_target_ = target; }
+  void set_targets(std::vector<double> targets) { targets_ = std::move(targets); }
   const std::vector<std::string>& written() const { return written_; }
 
  private:
@@ -152,7 +155,7 @@ class PrepareObserver : public scenario::PackingObserver {
   io::ProgressLine& progress_;
   bool quiet_, vtu_, rank0_;
   const PrepareLayout& layout_;
-  double next_target_ = 0.0;
+  std::vector<double> targets_;
   std::vector<std::string> written_;
 };
 
@@ -358,7 +361,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   io::ProgressLine progress("pdamp prepare", o.quiet || !rank0);
   PrepareObserver observer(progress, o.quiet, o.vtu, layout, world.rank());
   const std::vector<double> targets = config.params.target_list();
-  observer.set_next_target(targets.front());
+  observer.set_targets(targets);
   if (!o.quiet && rank0) {
     fmt::print("pdamp prepare: {} particles for packing density {} in a {} x {} x {} m cavity{}\n",
                derived["n_particles"].as<std::size_t>(), fmt::join(targets, ", "),

@@ -57,20 +57,7 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   // The SIMD kernel gathers with 32-bit offsets 3 i.
   PDAMP_REQUIRE(particles_.size() < (1u << 31) / 3, "{} particles: one engine holds fewer than {}",
                 particles_.size(), (1u << 31) / 3);
-  choose_laws();
-  const bool rolling = params_.law.has_rolling();
-  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
-                               [](std::uint8_t k) { return k != 0; });
-  const std::size_t n_wall_slots = walls_.size() * particles_.size();
-  wall_history_.assign(n_wall_slots, ContactHistory{});
-  wall_active_.assign(n_wall_slots, 0);
-  if (rolling) wall_rolling_.assign(n_wall_slots, RollingHistory{});
-  wall_force_.assign(walls_.size(), Vec3{});
-  wall_point_.resize(walls_.size());
-  wall_normal_.resize(walls_.size());
-  wall_step_.resize(walls_.size());
-  wall_velocity_.resize(walls_.size());
-  wall_moves_.resize(walls_.size());
+  set_up_arrays();
   rebuild_neighbour_list();
   // The initial accelerations: forces at x_0 with v_0, histories not advanced, nothing booked.
   std::fill(particles_.force.begin(), particles_.force.end(), Vec3{});
@@ -78,6 +65,25 @@ DemSystem::DemSystem(const DemParams& params, ParticleStore particles, std::vect
   (this->*compute_initial_)(0.0);
   accumulated_ = EnergyLedger{};
   accumulated_.initial_total = energy().current_total();
+}
+
+void DemSystem::set_up_arrays() {
+  choose_laws();
+  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
+                               [](std::uint8_t k) { return k != 0; });
+  const std::size_t n_wall_slots = walls_.size() * particles_.size();
+  wall_history_.assign(n_wall_slots, ContactHistory{});
+  wall_active_.assign(n_wall_slots, 0);
+  if (params_.law.has_rolling())
+    wall_rolling_.assign(n_wall_slots, RollingHistory{});
+  else
+    wall_rolling_.clear();
+  wall_force_.assign(walls_.size(), Vec3{});
+  wall_point_.resize(walls_.size());
+  wall_normal_.resize(walls_.size());
+  wall_step_.resize(walls_.size());
+  wall_velocity_.resize(walls_.size());
+  wall_moves_.resize(walls_.size());
 }
 
 void DemSystem::choose_laws() {
@@ -215,22 +221,7 @@ void DemSystem::rebuild_on(const DemParams& params, ParticleStore particles, std
   particles_ = std::move(particles);
   walls_ = std::move(walls);
   ghost_ = std::move(ghost);
-  choose_laws();
-  has_kinematic_ = std::any_of(particles_.kinematic.begin(), particles_.kinematic.end(),
-                               [](std::uint8_t k) { return k != 0; });
-  const std::size_t n_wall_slots = walls_.size() * particles_.size();
-  wall_history_.assign(n_wall_slots, ContactHistory{});
-  wall_active_.assign(n_wall_slots, 0);
-  if (params_.law.has_rolling())
-    wall_rolling_.assign(n_wall_slots, RollingHistory{});
-  else
-    wall_rolling_.clear();
-  wall_force_.assign(walls_.size(), Vec3{});
-  wall_point_.resize(walls_.size());
-  wall_normal_.resize(walls_.size());
-  wall_step_.resize(walls_.size());
-  wall_velocity_.resize(walls_.size());
-  wall_moves_.resize(walls_.size());
+  set_up_arrays();
   index_at_build_.clear();
   stale_ = false;
   // The old list indexes the old particles: emptied (its storage kept), so that the build carries nothing

@@ -252,6 +252,9 @@ class DemSystem {
   template <bool kAdhesion, bool kRolling, bool kLedger>
   void compute_slab_walls(std::size_t slab, double history_dt);
   void rebuild_neighbour_list();
+  /// The laws, and the per-wall and wall-slot arrays sized for the particles and walls, contacts cleared
+  /// (the constructor and rebuild_on).
+  void set_up_arrays();
   /// restore_contact_state without the ledger.
   void restore_histories(const ContactState& state);
   /// The wall neighbour lists at the walls' positions now (part of every list build).

@@ -73,8 +73,11 @@ check(one.returncode == 0, f"one process: exit {one.returncode}, {one.stderr[-30
 many = prepare(ranks, mpirun, "--vtu")
 check(many.returncode == 0, f"{n_ranks} ranks: exit {many.returncode}, {many.stderr[-300:]}")
 
-# The same files, each snapshot a .pvtu of one piece per rank.
+# The same files, each snapshot a .pvtu of one piece per rank: the deposited bed, and each target's bed as
+# compressed to it and its packing at rest.
 snapshots = sorted(x[:-4] for x in os.listdir(serial) if x.endswith(".vtu"))
+check(snapshots == ["deposited_bed"] + [f"packing_phi{t}_{phase}" for t in ("0.510", "0.530")
+                                        for phase in ("compressed", "relaxed")], f"one process's snapshots {snapshots}")
 expected = sorted([x for x in os.listdir(serial) if not x.endswith(".vtu")] + [s + ".pvtu" for s in snapshots] +
                   [f"{s}_r{r}.vtu" for s in snapshots for r in range(int(n_ranks))])
 check(sorted(os.listdir(ranks)) == expected, f"files: {sorted(os.listdir(ranks))} against {expected}")

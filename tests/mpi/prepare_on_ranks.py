@@ -84,6 +84,11 @@ check(sorted(os.listdir(ranks)) == expected, f"files: {sorted(os.listdir(ranks))
 a = json.load(open(os.path.join(serial, "summary.json")))
 b = json.load(open(os.path.join(ranks, "summary.json")))
 check(b["status"] == "ok" and b["ranks"] == int(n_ranks), f"summary: status {b['status']}, ranks {b.get('ranks')}")
+if a["status"] != "ok" or b["status"] != "ok":
+    for f in failures:
+        print("FAILED:", f)
+    print(f"one process: {a['status']} {a.get('reason', '')}\n{n_ranks} ranks: {b['status']} {b.get('reason', '')}")
+    sys.exit(1)
 da, db = a["deposition"], b["deposition"]
 check(abs(da["box_density"] - db["box_density"]) <= 0.02,
       f"deposited box density {db['box_density']:.4f} against {da['box_density']:.4f}")

@@ -15,8 +15,9 @@ the spread of one process's preparations over the seeds 1 to 5 (box density of t
 - the mean coordination of each packing within 15 % of one process's.
 Stopped during the rain and during the first packing's rest and resumed on N ranks, the preparation writes
 the uninterrupted run's files byte for byte; a resume on N + 1 ranks or on one process is refused, naming
-the counts. The bed cache: the bed the ranks save is read by one process and by the ranks. The gas fill runs
-on the ranks too. Exits non-zero on any failure.
+the counts. The bed cache: the bed the ranks save is read by one process and by the ranks. A target below the
+deposited bed's density fails on the ranks as in one process. The gas fill runs on the ranks too. Exits
+non-zero on any failure.
 """
 import csv
 import json
@@ -162,6 +163,20 @@ for folder, launch in (("cache_save", mpirun), ("cache_one", []), ("cache_ranks"
         check(summary["deposition"]["from_bed_cache"] == (folder != "cache_save"), f"{folder}: from_bed_cache")
         for p in summary["packings"]:
             check(abs(p["packing_density"] - p["target_packing_density"]) <= 0.004, f"{folder}: {p['packing_density']}")
+
+# A target below the density the bed settles into fails on every rank at the same check: rank 0's summary says
+# failed with the reason, no packing file, a non-zero exit, and the job ends.
+loose = os.path.join(scratch, "loose.yaml")
+with open(case) as f, open(loose, "w") as g:
+    g.write(f.read().replace("packing_density: [0.51, 0.53]", "packing_density: [0.30, 0.51]"))
+failed_dir = os.path.join(scratch, "failed")
+failed = subprocess.run(mpirun + [pdamp, "prepare", loose, "--out", failed_dir, "--quiet", "--no-plot"],
+                        capture_output=True, text=True, env=env, timeout=300)
+summary = json.load(open(os.path.join(failed_dir, "summary.json")))
+check(failed.returncode != 0 and summary["status"] == "failed" and
+      "packing_density 0.3: below the density the bed settles into" in summary["reason"],
+      f"a loose target on {n_ranks} ranks: exit {failed.returncode}, {summary['status']}: {summary['reason'][:200]}")
+check(not any(x.endswith(".csv") for x in os.listdir(failed_dir)), f"{failed_dir}: a packing file written")
 
 # The gas fill on ranks.
 fill_case = os.path.join(scratch, "fill.yaml")

@@ -207,7 +207,13 @@ void check_checkpoints(const PrepareLayout& layout, const Communicator& world, b
   int n_written = 0;
   while (fs::exists(layout.rank_checkpoint(n_written))) ++n_written;
   const bool serial_file = fs::exists(layout.checkpoint);
-  const std::string launch = world.is_serial() ? "" : fmt::format("mpirun -np {} ", world.size());
+  if (n_written == 1) {
+    // One process writes checkpoint.bin, so a lone rank file is what is left of a set (a run stopped while
+    // removing its files).
+    throw Error(
+        fmt::format("{} is the only file of an incomplete set of rank checkpoints: delete it to start over",
+                    layout.rank_checkpoint(0).string()));
+  }
   if (!resume) {
     if (serial_file || n_written > 0) {
       throw Error(fmt::format(
@@ -414,6 +420,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
     return kExitRunFailed;
   }
   if (!rank0) {
+    world.barrier();              // rank 0 has written everything: the checkpoints go
     fs::remove(checkpoint_path);  // a finished preparation cannot go on
     return 0;
   }
@@ -450,6 +457,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
     }
   }
   io::write_text_file(layout.summary.string(), summary.dump());
+  world.barrier();              // every rank keeps its checkpoint until the outputs are written
   fs::remove(checkpoint_path);  // a finished preparation cannot go on
   if (!o.quiet) {
     for (const scenario::PreparedPacking& packing : result.packings) {

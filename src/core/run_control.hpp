@@ -32,6 +32,9 @@ struct RunControl {
   ArchiveReader* resume = nullptr;
   /// Called once the run has read its state from `resume` (the file checks that nothing is left).
   std::function<void()> on_resumed;
+  /// On several ranks: whether `due` holds on any rank (collective), so that a decision from the wall clock,
+  /// which each rank reads on its own, is taken by all; empty on one process.
+  std::function<bool(bool due)> on_any_rank;
 
   /// After step `step` of `n_steps`: a checkpoint when one is due or a stop is requested, then the stop
   /// (Interrupted). No checkpoint after the last step: the run is complete.

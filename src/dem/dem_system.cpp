@@ -221,7 +221,11 @@ void DemSystem::rebuild_on(const DemParams& params, ParticleStore particles, std
   particles_ = std::move(particles);
   walls_ = std::move(walls);
   ghost_ = std::move(ghost);
+  // The walls' forces of the last evaluation stay (summed over the ranks they are the powder's still), until
+  // the next evaluation: no evaluation here.
+  std::vector<Vec3> last_wall_force = std::move(wall_force_);
   set_up_arrays();
+  if (last_wall_force.size() == walls_.size()) wall_force_ = std::move(last_wall_force);
   index_at_build_.clear();
   stale_ = false;
   // The old list indexes the old particles: emptied (its storage kept), so that the build carries nothing

@@ -175,7 +175,8 @@ class DemSystem {
   /// The engine built anew on `particles` (with `ghost` flags) under `params` and `walls`, with `state`
   /// restored, as the constructor followed by restore_contact_state gives it, but in this engine's storage
   /// (no fresh pages to fault in) and without the constructor's evaluation of the forces, which the state's
-  /// replace: a decomposed powder's redistribution. The ledger starts afresh, its initial total 0.
+  /// replace: a decomposed powder's redistribution. The ledger starts afresh, its initial total 0; the walls'
+  /// forces are the last evaluation's until the next.
   void rebuild_on(const DemParams& params, ParticleStore particles, std::vector<PlaneWall> walls,
                   std::vector<std::uint8_t> ghost, const ContactState& state);
   /// The ledger's accumulated terms (dissipation and wall work) since the ledger started.

@@ -73,6 +73,7 @@ void use_rank_checkpoint_file(RunControl& control, const std::string& path, Chec
     if (stop_after > 0 && step == stop_after) StopSignals::request(SIGINT);
     return static_cast<int>(world.max(static_cast<std::int64_t>(StopSignals::requested())));
   };
+  control.on_any_rank = [world](bool due) { return world.any(due); };
 }
 
 void expect_one_step(const CheckpointReader& reader, const Communicator& world, const std::string& what) {

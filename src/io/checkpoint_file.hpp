@@ -55,7 +55,8 @@ void use_checkpoint_file(RunControl& control, const std::string& path, Checkpoin
                          std::int64_t stop_after);
 /// The same for one rank of a run on several (docs/scaling.md, "Checkpoints"): each rank writes its own
 /// `path`, first under a new name, and renames it over the last once every rank's new file is whole; a stop
-/// request on any rank stops every rank after the same step.
+/// request on any rank stops every rank after the same step, and a checkpoint due by wall time on any rank
+/// is written by all (RunControl::on_any_rank).
 void use_rank_checkpoint_file(RunControl& control, const std::string& path, CheckpointHeader& header,
                               std::int64_t stop_after, const Communicator& world);
 

@@ -73,10 +73,11 @@ class PrepCheckpoints {
     const bool can_write = state && control_.checkpoint;
     if (signal_ != 0 && !can_write) throw Interrupted(signal_, step, system.time(), false, kDuring);
     if (!can_write || system.step_count() % kSafeStepEvery != 1) return;
-    const bool due =
+    bool due =
         (control_.checkpoint_every > 0 && step - last_step_ >= control_.checkpoint_every) ||
         (control_.checkpoint_wall_seconds > 0.0 &&
          std::chrono::duration<double>(clock::now() - last_).count() >= control_.checkpoint_wall_seconds);
+    if (control_.on_any_rank) due = control_.on_any_rank(due);  // each rank's clock: one decision for all
     if (!due && signal_ == 0) return;
     control_.checkpoint(step, system.time(), state);
     last_step_ = step;
@@ -864,8 +865,14 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
 
   dem::ParticleStore store;
   dem::ContactState saved_contacts;
-  const bool from_cache =
+  bool from_cache =
       resumed_bed ? result.bed_from_cache : cache_bed && load_bed(bed_path, bed_key, store, saved_contacts);
+  if (!resumed_bed && cache_bed) {
+    // Every rank reads the file: the bed comes from the cache only if all found it (a cache on each node's
+    // own disk may hold it on some only).
+    from_cache = maker.on_every_rank(from_cache);
+    if (!from_cache) store = dem::ParticleStore{}, saved_contacts = dem::ContactState{};
+  }
 
   if (resumed_bed) {
     // The engine comes from the checkpoint.

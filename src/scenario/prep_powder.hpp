@@ -125,6 +125,8 @@ class PrepPowderMaker {
   /// The powder write_state wrote, with these params and walls.
   virtual std::unique_ptr<PrepPowder> read(ArchiveReader& a, const dem::DemParams& params,
                                            std::vector<dem::PlaneWall> walls) const = 0;
+  /// Whether `value` holds on every rank (collective on ranks).
+  virtual bool on_every_rank(bool value) const { return value; }
 };
 
 /// One engine: the protocol as it ran before the ranks, to the last bit.
@@ -151,6 +153,7 @@ class RankPowderMaker final : public PrepPowderMaker {
                                             const dem::ContactState& contacts) const override;
   std::unique_ptr<PrepPowder> read(ArchiveReader& a, const dem::DemParams& params,
                                    std::vector<dem::PlaneWall> walls) const override;
+  bool on_every_rank(bool value) const override { return !comm_.any(!value); }
 
  private:
   Communicator comm_;

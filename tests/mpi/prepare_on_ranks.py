@@ -57,7 +57,7 @@ powder:
 
 def prepare(folder, launch, *extra):
     return subprocess.run(launch + [pdamp, "prepare", case, "--out", folder, "--quiet", "--no-plot"] + list(extra),
-                          capture_output=True, text=True, env=env)
+                          capture_output=True, text=True, env=env, timeout=600)
 
 
 def packing(folder, name):
@@ -126,9 +126,11 @@ for s in snapshots:
 
 # Stopped and resumed on the same ranks: the uninterrupted run's files, byte for byte.
 files = ["packing_phi0.510.csv", "packing_phi0.530.csv", "compression.csv"]
-for step in (40100, 80100):
+# The second also writes a checkpoint by wall time every 60 ms: each rank reads its own clock, and all must
+# write at the same step (else they wait for each other in different collectives).
+for step, every in ((40100, []), (80100, ["--checkpoint-minutes", "0.001"])):
     folder = os.path.join(scratch, f"resumed_{step}")
-    stop = prepare(folder, mpirun, "--stop-after-step", str(step))
+    stop = prepare(folder, mpirun, "--stop-after-step", str(step), *every)
     check(stop.returncode == 130, f"stopped after step {step}: exit {stop.returncode}, {stop.stderr[-300:]}")
     written = sorted(x for x in os.listdir(folder) if x.startswith("checkpoint"))
     check(written == [f"checkpoint_r{r}.bin" for r in range(int(n_ranks))], f"{folder}: checkpoints {written}")

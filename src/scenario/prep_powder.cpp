@@ -145,43 +145,72 @@ struct OwnedHere {
   bool operator()(dem::Index i) const { return ghost->empty() || (*ghost)[i] == 0; }
 };
 
-/// One engine: the queries as the protocol computed them before the ranks.
-class EnginePowder final : public PrepPowder {
+/// The stepping and the operations, which one engine and the decomposed powder offer under the same names.
+template <class Powder>
+class ForwardingPowder : public PrepPowder {
  public:
-  explicit EnginePowder(dem::DemSystem system) : system_(std::move(system)) {}
-  std::unique_ptr<PrepPowder> clone() const override { return std::make_unique<EnginePowder>(system_); }
-  void begin_step() override { system_.begin_step(); }
-  void finish_step() override { system_.finish_step(); }
-  double time() const override { return system_.time(); }
-  std::int64_t step_count() const override { return system_.step_count(); }
-  const dem::DemParams& params() const override { return system_.params(); }
-  const std::vector<dem::PlaneWall>& walls() const override { return system_.walls(); }
-  Vec3 wall_force(std::size_t w) const override { return system_.wall_force(w); }
-  double max_overlap() const override { return system_.max_overlap(); }
-  dem::ContactCensus contact_census() const override { return system_.contact_census(); }
-  PairContacts pair_contacts() const override { return list_contacts(system_); }
-  std::size_t n_particles() const override { return system_.particles().size(); }
-  double mass() const override { return mass_of(system_.particles(), kEvery); }
-  double kinetic_energy() const override { return kinetic_energy_of(system_.particles(), kEvery); }
-  double highest_top() const override { return highest_top_of(system_.particles(), kEvery); }
+  explicit ForwardingPowder(Powder powder) : powder_(std::move(powder)) {}
+  void begin_step() override { powder_.begin_step(); }
+  void finish_step() override { powder_.finish_step(); }
+  double time() const override { return powder_.time(); }
+  const dem::DemParams& params() const override { return powder_.params(); }
+  const std::vector<dem::PlaneWall>& walls() const override { return powder_.walls(); }
+  Vec3 wall_force(std::size_t w) const override { return powder_.wall_force(w); }
+  void set_wall_motion(std::size_t w, dem::WallMotion motion) override {
+    powder_.set_wall_motion(w, std::move(motion));
+  }
+  void set_gravity(const Vec3& gravity) override { powder_.set_gravity(gravity); }
+  void set_contact_law(const dem::ContactLaw& law) override { powder_.set_contact_law(law); }
+  void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) override {
+    powder_.set_stiffness(normal_stiffness, tangential_stiffness, dt);
+  }
+  void add_particles(const std::vector<dem::ParticleInit>& particles) override {
+    powder_.add_particles(particles);
+  }
+  void remove_particles(const std::vector<std::uint64_t>& ids) override { powder_.remove_particles(ids); }
+  /// This rank's state: the params and the walls' motions, then the powder's own archive.
+  void write_state(ArchiveWriter& a) override {
+    dem::DemParams params = powder_.params();
+    std::vector<dem::PlaneWall> walls = powder_.walls();
+    archive_head(a, params, walls);
+    powder_.archive_state(a);
+  }
+
+ protected:
+  Powder powder_;
+};
+
+/// One engine: the queries as the protocol computed them before the ranks.
+class EnginePowder final : public ForwardingPowder<dem::DemSystem> {
+ public:
+  explicit EnginePowder(dem::DemSystem system) : ForwardingPowder(std::move(system)) {}
+  std::unique_ptr<PrepPowder> clone() const override { return std::make_unique<EnginePowder>(powder_); }
+  std::int64_t step_count() const override { return powder_.step_count(); }
+  double max_overlap() const override { return powder_.max_overlap(); }
+  dem::ContactCensus contact_census() const override { return powder_.contact_census(); }
+  PairContacts pair_contacts() const override { return list_contacts(powder_); }
+  std::size_t n_particles() const override { return powder_.particles().size(); }
+  double mass() const override { return mass_of(powder_.particles(), kEvery); }
+  double kinetic_energy() const override { return kinetic_energy_of(powder_.particles(), kEvery); }
+  double highest_top() const override { return highest_top_of(powder_.particles(), kEvery); }
   RainTops rain_tops(double landed_speed2) const override {
-    return rain_tops_of(system_.particles(), landed_speed2, kEvery);
+    return rain_tops_of(powder_.particles(), landed_speed2, kEvery);
   }
   double density_in_box(const Vec3& lo, const Vec3& hi) const override {
-    const dem::ParticleStore& s = system_.particles();
+    const dem::ParticleStore& s = powder_.particles();
     return packing_density_in_box(s.position, s.radius, lo, hi);
   }
-  double volume_below(double z) const override { return volume_below_of(system_.particles(), z, kEvery); }
+  double volume_below(double z) const override { return volume_below_of(powder_.particles(), z, kEvery); }
   std::vector<double> density_profile(double area, double height, int n_slices) const override {
-    return profile_of(slice_volumes_of(system_.particles(), height, n_slices, kEvery), area, height);
+    return profile_of(slice_volumes_of(powder_.particles(), height, n_slices, kEvery), area, height);
   }
   double surface_height(double size_x, double size_y, double cell) const override {
-    const dem::ParticleStore& s = system_.particles();
+    const dem::ParticleStore& s = powder_.particles();
     return bed_surface_height(s.position, s.radius, size_x, size_y, cell);
   }
-  std::vector<ParticleHeight> heights() const override { return heights_of(system_.particles(), kEvery); }
+  std::vector<ParticleHeight> heights() const override { return heights_of(powder_.particles(), kEvery); }
   std::vector<dem::ParticleRecord> gathered() const override {
-    const dem::ParticleStore& s = system_.particles();
+    const dem::ParticleStore& s = powder_.particles();
     std::vector<dem::ParticleRecord> out;
     out.reserve(s.size());
     for (dem::Index i = 0; i < s.size(); ++i) out.push_back(dem::particle_record(s, i));
@@ -190,59 +219,33 @@ class EnginePowder final : public PrepPowder {
     return out;
   }
   double flow_fluctuation(double rate, const Vec3& centre) const override {
-    return flow_fluctuation_of(system_.particles(), rate, centre, kEvery);
+    return flow_fluctuation_of(powder_.particles(), rate, centre, kEvery);
   }
   void add_flow_drag(double drag, double rate, const Vec3& centre) override {
-    const dem::ParticleStore& q = system_.particles();
+    const dem::ParticleStore& q = powder_.particles();
     for (dem::Index i = 0; i < q.size(); ++i)
-      system_.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
+      powder_.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
   }
-  void set_wall_motion(std::size_t w, dem::WallMotion motion) override {
-    system_.set_wall_motion(w, std::move(motion));
-  }
-  void set_gravity(const Vec3& gravity) override { system_.set_gravity(gravity); }
-  void set_contact_law(const dem::ContactLaw& law) override { system_.set_contact_law(law); }
-  void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) override {
-    system_.set_stiffness(normal_stiffness, tangential_stiffness, dt);
-  }
-  void add_particles(const std::vector<dem::ParticleInit>& particles) override {
-    system_.add_particles(particles);
-  }
-  void remove_particles(const std::vector<std::uint64_t>& ids) override { system_.remove_particles(ids); }
   void save_bed(const std::string& path, const std::string& key) const override {
-    scenario::save_bed(path, key, system_.particles(), system_.contact_state());
-  }
-  void write_state(ArchiveWriter& a) override {
-    dem::DemParams params = system_.params();
-    std::vector<dem::PlaneWall> walls = system_.walls();
-    archive_head(a, params, walls);
-    system_.archive_state(a);
+    scenario::save_bed(path, key, powder_.particles(), powder_.contact_state());
   }
   int rank() const override { return 0; }
   int n_ranks() const override { return 1; }
-  dem::ParticleStore local_particles() const override { return system_.particles(); }
-  std::vector<int> local_contact_counts() const override { return system_.contact_counts(); }
-  const dem::DemSystem& engine() const { return system_; }
-
- private:
-  dem::DemSystem system_;
+  dem::ParticleStore local_particles() const override { return powder_.particles(); }
+  std::vector<int> local_contact_counts() const override { return powder_.contact_counts(); }
+  const dem::DemSystem& engine() const { return powder_; }
 };
 
 /// The powder on the ranks: each query sums, maximises or counts over this rank's owned particles, then over
 /// the ranks in rank order.
-class RankPowder final : public PrepPowder {
+class RankPowder final : public ForwardingPowder<dem::DistributedDem> {
  public:
-  RankPowder(const Communicator& comm, dem::DistributedDem powder) : comm_(comm), powder_(std::move(powder)) {
+  RankPowder(const Communicator& comm, dem::DistributedDem powder)
+      : ForwardingPowder(std::move(powder)), comm_(comm) {
     count();
   }
   std::unique_ptr<PrepPowder> clone() const override { return std::make_unique<RankPowder>(*this); }
-  void begin_step() override { powder_.begin_step(); }
-  void finish_step() override { powder_.finish_step(); }
-  double time() const override { return powder_.time(); }
   std::int64_t step_count() const override { return powder_.engine().step_count(); }
-  const dem::DemParams& params() const override { return powder_.params(); }
-  const std::vector<dem::PlaneWall>& walls() const override { return powder_.walls(); }
-  Vec3 wall_force(std::size_t w) const override { return powder_.wall_force(w); }
   double max_overlap() const override { return comm_.max(powder_.engine().max_overlap()); }
   dem::ContactCensus contact_census() const override {
     dem::ContactCensus census = powder_.engine().contact_census();
@@ -312,20 +315,12 @@ class RankPowder final : public PrepPowder {
         powder_.add_force(i, (-q.mass[i] * drag) * (q.velocity[i] - rate * (q.position[i] - centre)), Vec3{});
     }
   }
-  void set_wall_motion(std::size_t w, dem::WallMotion motion) override {
-    powder_.set_wall_motion(w, std::move(motion));
-  }
-  void set_gravity(const Vec3& gravity) override { powder_.set_gravity(gravity); }
-  void set_contact_law(const dem::ContactLaw& law) override { powder_.set_contact_law(law); }
-  void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) override {
-    powder_.set_stiffness(normal_stiffness, tangential_stiffness, dt);
-  }
   void add_particles(const std::vector<dem::ParticleInit>& particles) override {
-    powder_.add_particles(particles);
+    ForwardingPowder::add_particles(particles);
     count();
   }
   void remove_particles(const std::vector<std::uint64_t>& ids) override {
-    powder_.remove_particles(ids);
+    ForwardingPowder::remove_particles(ids);
     count();
   }
   /// Rank 0 writes the gathered bed, each rank's particles in its engine's order and the ranks in order
@@ -335,11 +330,9 @@ class RankPowder final : public PrepPowder {
     std::vector<dem::ParticleRecord> mine;
     for (dem::Index i = 0; i < owned_here.size(); ++i) mine.push_back(dem::particle_record(owned_here, i));
     const auto records = comm_.gather_records(mine);
-    dem::ContactState state = powder_.engine().contact_state();
-    const dem::ParticleStore& p = particles();
-    std::unordered_map<std::uint64_t, bool> is_owned;
-    for (dem::Index i = 0; i < p.size(); ++i) is_owned.emplace(p.id[i], owned()(i));
-    std::erase_if(state.walls, [&](const dem::ContactState::Wall& w) { return !is_owned.at(w.id); });
+    // The engine's pairs are those this rank evaluates, and its wall contacts its own particles' (a ghost's
+    // wall slots are never active): each contact once over the ranks.
+    const dem::ContactState state = powder_.engine().contact_state();
     const auto pairs = comm_.gather_records(state.pairs);
     const auto walls = comm_.gather_records(state.walls);
     if (comm_.rank() != 0) return;
@@ -356,12 +349,6 @@ class RankPowder final : public PrepPowder {
     }
     scenario::save_bed(path, key, store, whole);
   }
-  void write_state(ArchiveWriter& a) override {
-    dem::DemParams params = powder_.params();
-    std::vector<dem::PlaneWall> walls = powder_.walls();
-    archive_head(a, params, walls);
-    powder_.archive_state(a);
-  }
   int rank() const override { return comm_.rank(); }
   int n_ranks() const override { return comm_.size(); }
   dem::ParticleStore local_particles() const override { return powder_.owned_particles(); }
@@ -377,7 +364,6 @@ class RankPowder final : public PrepPowder {
   }
 
   Communicator comm_;
-  dem::DistributedDem powder_;
   std::size_t n_particles_ = 0;
 };
 

@@ -246,8 +246,12 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   std::vector<double> smoothed;
   std::span<const double> signal = x;
   if (options.smoothing_fraction > 0.0 && result.extrema.size() >= 3) {
-    const double period = 2.0 * (result.extrema.back().t - result.extrema.front().t) /
-                          static_cast<double>(result.extrema.size() - 1);
+    // From the opening raw extrema only: a decay that has died leaves noise extrema behind, whose spacing
+    // wanders (docs/analysis.md, step 2).
+    const std::size_t m = std::min(result.extrema.size(), std::max<std::size_t>(options.period_extrema, 3));
+    result.period_extrema = m;
+    const double period =
+        2.0 * (result.extrema[m - 1].t - result.extrema.front().t) / static_cast<double>(m - 1);
     const double dt = (t.back() - t[first]) / static_cast<double>(n - 1 - first);
     bool uniform = true;
     for (std::size_t i = first; i + 1 < n; ++i)
@@ -289,6 +293,7 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
           "minima and maxima (noise, or a drifting equilibrium); {} of {} extrema used",
           stop.t, stop.x, keep, result.extrema.size()));
       result.extrema.resize(keep);
+      result.cut_time = stop.t;
     }
   }
   auto count_extrema = [&result] {
@@ -335,6 +340,7 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     if (above == ex.size() || minima_above < 2 || above < 3) break;
     floor_amplitude = floor;
     floor_stop = ex[above].t;
+    result.cut_time = floor_stop;
     result.extrema.resize(above);
     fit();
   }

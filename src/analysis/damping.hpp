@@ -34,6 +34,9 @@ struct DecayOptions {
   /// analyse_decay smooths the signal before it looks for extrema: two centred moving averages, each over
   /// this fraction of the period (estimated from the raw extrema); 0: no smoothing. find_extrema does not.
   double smoothing_fraction = 1.0 / 6.0;
+  /// The period of the smoothing comes from the first this many raw extrema (six periods, what zeta_bar_5
+  /// needs), so that neither the smoothing nor any figure depends on how far the run went on into the noise.
+  std::size_t period_extrema = 13;
   /// Extrema are refined by a least-squares parabola through the 2 h + 1 samples around the extreme sample
   /// (h = 1: the parabola through 3 samples). A larger h averages noise.
   int vertex_half_window = 1;
@@ -75,7 +78,11 @@ struct DampingResult {
   std::size_t n_half_periods = 0;  ///< half periods between the zero crossings used for frequency_hz
   std::vector<CycleDamping> zeta_of_amplitude;  ///< per cycle, in time order, minima and maxima interleaved
   std::size_t smoothing_samples = 1;            ///< samples per moving average (1: not smoothed)
+  std::size_t period_extrema = 0;  ///< raw extrema the smoothing's period came from (DecayOptions)
   double smoothing_gain = 1.0;     ///< gain of the smoothing at frequency_hz, divided out of the amplitudes
+  /// [s] the extremum at which the analysis stopped, at the noise floor or where no level separates the
+  /// minima from the maxima (the notes say which); NaN when it used every extremum it found.
+  double cut_time = kNotAvailable;
   std::vector<std::string> notes;  ///< why a value is NaN
 };
 

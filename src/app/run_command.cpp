@@ -33,6 +33,7 @@
 #include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
+#include "io/record_path.hpp"
 #include "io/structure_config.hpp"
 #include "io/structure_output.hpp"
 #include "scenario/estimate.hpp"
@@ -335,7 +336,7 @@ int run_dem(const CaseSource& source, const RunOptions& options, const std::file
   config.resolved["threads"] = threads;
 
   io::JsonObject summary;
-  summary.set("kind", "dem").set("case", source.file).set("threads", threads);
+  summary.set("kind", "dem").set("case", io::path_in_record(source.file, out_dir)).set("threads", threads);
   io::CheckpointHeader header;
   header.kind = "dem";
   const RunControl control = make_control(
@@ -372,7 +373,10 @@ int run_dem_on_ranks(const CaseSource& source, const RunOptions& options,
     });
   }
   io::JsonObject summary;
-  summary.set("kind", "dem").set("case", source.file).set("threads", threads).set("ranks", world.size());
+  summary.set("kind", "dem")
+      .set("case", io::path_in_record(source.file, out_dir))
+      .set("threads", threads)
+      .set("ranks", world.size());
   return run_in_folder(
       out_dir, config.resolved, summary,
       [&](io::JsonObject& summary) {
@@ -395,7 +399,9 @@ int run_structure(const CaseSource& source, const RunOptions& options, const std
   omp_set_num_threads(threads);  // the element loops use the OpenMP default team size
 
   io::JsonObject summary;
-  summary.set("kind", "structure").set("case", source.file).set("threads", threads);
+  summary.set("kind", "structure")
+      .set("case", io::path_in_record(source.file, out_dir))
+      .set("threads", threads);
   io::CheckpointHeader header;
   header.kind = "structure";
   const RunControl control =
@@ -488,8 +494,8 @@ io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
 
 /// The summary of a finished damper run and its closing message (run_damper and run_damper_on_ranks).
 void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& options,
-                       const scenario::DamperRunResult& result, double packing_seconds,
-                       io::JsonObject& summary) {
+                       const std::filesystem::path& out_dir, const scenario::DamperRunResult& result,
+                       double packing_seconds, io::JsonObject& summary) {
   const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
   // The tip displacement at release: the monitor sample nearest to the release time.
   double tip_release = 0.0;
@@ -523,7 +529,7 @@ void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& opt
       .set("orientation", config.orientation)
       .set("n_particles", result.n_particles)
       .set("phi", config.packing_density)
-      .set("packing", config.packing_source)
+      .set("packing", io::path_in_record(config.packing_source, out_dir))
       .set("packing_meta", packing_meta_json(config))
       .set("max_overlap_m", result.initial_max_overlap)
       .set("max_overlap_end_m", result.max_overlap)
@@ -535,6 +541,9 @@ void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& opt
       .set("powder_dt_s", config.damper.powder.dt)
       .set("substeps", config.damper.coupling.substeps)
       .set("simulated_time_s", result.n_steps * config.damper.dynamics.dt)
+      .set("duration_s", config.damper.duration)
+      .set("stopped_when_decayed", !result.stop_reason.empty())
+      .set("stop_reason", result.stop_reason)
       .set("release_time_s", config.release_time)
       .set("monitor_component", config.component)
       .set("tip_release_m", tip_release)
@@ -583,6 +592,9 @@ void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& opt
         "pdamp run: {} particles, {} free DOFs, {} steps in {:.1f} s, {:.2f} coupling iterations/step\n",
         result.n_particles, result.n_free_dofs, result.n_steps, result.wall_seconds, cs.mean_iterations());
     fmt::print("pdamp run: tip displacement at release {:.4g} m\n", tip_release);
+    if (!result.stop_reason.empty())
+      fmt::print("pdamp run: ended at t = {:.6g} s of {:.6g} s: {}\n",
+                 result.n_steps * config.damper.dynamics.dt, config.damper.duration, result.stop_reason);
   }
 }
 
@@ -638,7 +650,7 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
   omp_set_num_threads(threads);
 
   io::JsonObject summary;
-  summary.set("kind", "damper").set("case", source.file).set("threads", threads);
+  summary.set("kind", "damper").set("case", io::path_in_record(source.file, out_dir)).set("threads", threads);
   io::CheckpointHeader header;
   header.kind = "damper";
   const int code = run_in_folder(out_dir, config.resolved, summary, [&](io::JsonObject& summary) {
@@ -654,7 +666,7 @@ int run_damper(const CaseSource& source, const RunOptions& options, const std::f
                            summary);
     const scenario::DamperRunResult result = scenario::run_damper_case(config.damper, output, control);
     progress.finish();
-    finish_damper_run(config, options, result, packing_seconds, summary);
+    finish_damper_run(config, options, out_dir, result, packing_seconds, summary);
   });
   if (code != 0) return code;
   plot_damper_run(config, options, out_dir);
@@ -696,7 +708,10 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
     });
   }
   io::JsonObject summary;
-  summary.set("kind", "damper").set("case", source.file).set("threads", threads).set("ranks", world.size());
+  summary.set("kind", "damper")
+      .set("case", io::path_in_record(source.file, out_dir))
+      .set("threads", threads)
+      .set("ranks", world.size());
   bool released = false;  // the other ranks wait for the packing until rank 0 releases them
   const int code = run_in_folder(
       out_dir, config.resolved, summary,
@@ -722,7 +737,7 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
                  r.n_reductions > 0 ? double(r.nodes_loaded) / double(r.n_reductions * world.size()) : 0.0)
             .set("interface_nodes", result.n_interface_dofs / 3);
         summary.set("interface_reduction", reduction);
-        finish_damper_run(config, options, result, packing_seconds, summary);
+        finish_damper_run(config, options, out_dir, result, packing_seconds, summary);
       },
       world.size());
   if (!released) world.abort(code != 0 ? code : kExitRunFailed);

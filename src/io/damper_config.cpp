@@ -314,6 +314,11 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   if (config.analysis_from >= d.duration)
     analysis.fail("from", fmt::format("{} s, must be before the end of the run ({} s)", config.analysis_from,
                                       d.duration));
+  // Off by default: a case that asks for a duration runs for it (docs/analysis.md, "Ending a run once the
+  // decay has died").
+  d.stop.enabled = analysis.boolean("stop_when_decayed", false);
+  d.stop.from = config.analysis_from;
+  d.stop.component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
   analysis.finish();
 
   MapReader output = top.map("output", false);

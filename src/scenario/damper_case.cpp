@@ -27,6 +27,12 @@ void archive_damper_loop(Archive& a, std::int64_t n_steps, std::int64_t& step, i
   a("run.monitor_displacement", result.monitor_displacement);
 }
 
+/// The steps between two checks of the decay stop: one period of the empty structure's lowest mode.
+std::int64_t decay_check_every(const DecayStop& stop, double first_mode_hz, double dt) {
+  if (!stop.enabled || !(first_mode_hz > 0.0)) return 0;
+  return std::max<std::int64_t>(1, std::llround(1.0 / (first_mode_hz * dt)));
+}
+
 }  // namespace
 
 DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observer,
@@ -94,6 +100,8 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
     observer.on_snapshot(view, snapshot);
     return snapshot++;
   };
+  const std::int64_t check_every = decay_check_every(damper.stop, result.first_mode_hz, dt);
+  std::int64_t steps_taken = first_step - 1;
   for (std::int64_t k = first_step; k <= n_steps; ++k) {
     system.step();
     // A state that is no longer finite stops the run within its step (docs/reliability.md).
@@ -106,16 +114,23 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
                       k, structure.state().time, bad.substr(4), shot));
     }
     record();
+    // The decay stop (DamperCase::stop): decided from the recorded history alone, so that a resumed run
+    // stops at the same step.
+    const bool last =
+        k == n_steps || (check_every > 0 && k % check_every == 0 &&
+                         decay_has_died(damper.stop, result.time, result.monitor_displacement,
+                                        static_cast<std::size_t>(check_every), &result.stop_reason));
     const auto t_output = Clock::now();
     observer.on_step(view);
-    if (k % series_every == 0 || k == n_steps) observer.on_series(view);
-    if (k % snapshot_every == 0 || k == n_steps) observer.on_snapshot(view, snapshot++);
-    if (k % 20 == 0 || k == n_steps) {
+    if (k % series_every == 0 || last) observer.on_series(view);
+    if (k % snapshot_every == 0 || last) observer.on_snapshot(view, snapshot++);
+    if (k % 20 == 0 || last) {
       observer.on_progress({k, n_steps, structure.state().time,
                             std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0,
                             first_step - 1});
     }
-    control.after_step(k, n_steps, structure.state().time, [&](ArchiveWriter& a) {
+    // The last step writes no checkpoint (as after_step's last step of n_steps).
+    control.after_step(k, last ? k : n_steps, structure.state().time, [&](ArchiveWriter& a) {
       // The checkpoint's wall time is that of every segment so far.
       const double elapsed = std::chrono::duration<double>(Clock::now() - t_run).count();
       wall_before += elapsed;
@@ -126,9 +141,11 @@ DamperRunResult run_damper_case(const DamperCase& damper, DamperObserver& observ
       system.archive_state(a);
     });
     in_output += Clock::now() - t_output;
+    steps_taken = k;
+    if (last) break;
   }
   result.output_seconds = std::chrono::duration<double>(in_output).count();
-  result.n_steps = n_steps;
+  result.n_steps = steps_taken;
   result.wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count() + wall_before;
   result.coupling = system.statistics();
   result.structure = structure.statistics();
@@ -262,6 +279,10 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
   result.setup_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   const auto t_run = Clock::now();
   Clock::duration in_output{};
+  // Rank 0 alone knows the structure's lowest mode; every rank needs the check's interval.
+  const std::int64_t check_every =
+      decay_check_every(damper.stop, comm.max(root ? result.first_mode_hz : 0.0), dt);
+  std::int64_t steps_taken = first_step - 1;
   for (std::int64_t k = first_step; k <= n_steps; ++k) {
     system.step();
     // A state that is no longer finite stops the run within its step on every rank.
@@ -280,13 +301,19 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
     }
     const auto t_output = Clock::now();
     on_step();
-    report(k % series_every == 0 || k == n_steps, k % snapshot_every == 0 || k == n_steps);
-    if (root && (k % 20 == 0 || k == n_steps)) {
+    // The decay stop: rank 0 decides from its history, every rank learns it.
+    const bool died =
+        check_every > 0 && k % check_every == 0 &&
+        comm.any(root && decay_has_died(damper.stop, result.time, result.monitor_displacement,
+                                        static_cast<std::size_t>(check_every), &result.stop_reason));
+    const bool last = k == n_steps || died;
+    report(k % series_every == 0 || last, k % snapshot_every == 0 || last);
+    if (root && (k % 20 == 0 || last)) {
       observer.on_progress({k, n_steps, system.time(),
                             std::chrono::duration<double>(Clock::now() - t_run).count(), 0.0, 0.0,
                             first_step - 1});
     }
-    control.after_step(k, n_steps, system.time(), [&](ArchiveWriter& a) {
+    control.after_step(k, last ? k : n_steps, system.time(), [&](ArchiveWriter& a) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - t_run).count();
       wall_before += elapsed;
       std::int64_t step = k;
@@ -296,9 +323,11 @@ DamperRunResult run_damper_case_on_ranks(const Communicator& comm, const DamperC
       system.archive_state(a);
     });
     in_output += Clock::now() - t_output;
+    steps_taken = k;
+    if (last) break;
   }
   result.output_seconds = std::chrono::duration<double>(in_output).count();
-  result.n_steps = n_steps;
+  result.n_steps = steps_taken;
   result.wall_seconds = comm.max(std::chrono::duration<double>(Clock::now() - t0).count() + wall_before);
   result.coupling = system.statistics();
   if (root) result.structure = structure->statistics();

@@ -14,6 +14,7 @@
 #include "fem/dynamics.hpp"
 #include "fem/mesh.hpp"
 #include "fem/structure.hpp"
+#include "scenario/decay_stop.hpp"
 #include "scenario/observer.hpp"
 
 namespace pdamp::scenario {
@@ -31,6 +32,7 @@ struct DamperCase {
   double series_interval = 0.0;     ///< s between energy rows; monitor.csv has every step
   double snapshot_interval = 0.0;   ///< s between VTU snapshots; 0: first and last only
   std::string monitor = "monitor";  ///< one-node set whose displacement is recorded
+  DecayStop stop;                   ///< ending before `duration` once the decay has died (off by default)
 };
 
 /// What the observer of a damper run sees: one process's coupled system (SystemView), or on several ranks
@@ -92,7 +94,8 @@ class DamperObserver {
 };
 
 struct DamperRunResult {
-  std::int64_t n_steps = 0;
+  std::int64_t n_steps = 0;  ///< the steps taken: fewer than the duration's when the decay stop ended the run
+  std::string stop_reason;   ///< why the run ended before its duration (DamperCase::stop), or empty
   std::int64_t resumed_from_step = 0;  ///< the checkpoint's step when the run went on from one, else 0
   double wall_seconds = 0.0;           ///< over all segments of a resumed run
   double setup_seconds = 0.0;          ///< model set-up and the factor's analysis, before the first step

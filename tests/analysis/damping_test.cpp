@@ -206,7 +206,10 @@ TEST(DecayAnalysis, StopsAtTheNoiseFloorAndSaysSo) {
   no_floor.amplitude_floor_fraction = 0.0;
   const DampingResult all = analyse_decay(s.t, s.x, no_floor);
   EXPECT_GT(all.zeta_of_amplitude.size(), r.zeta_of_amplitude.size());
-  EXPECT_GT(worst_cycle(all), 0.05);
+  // Without the floor the cycles in the noise are off by 0.011 here, against 6e-5 with it. (0.44 while the
+  // smoothing's period came from every raw extremum: the noise's extrema shortened it, and the smoothing let
+  // more noise through; it now comes from the opening extrema, docs/analysis.md step 2.)
+  EXPECT_GT(worst_cycle(all), 0.005);
   std::printf("noise floor: %zu of %zu extrema kept; worst per-cycle error %.2g (without the floor %.2g)\n",
               r.extrema.size(), all.extrema.size(), worst_cycle(r), worst_cycle(all));
 }

@@ -33,6 +33,31 @@ print("ok")
 )");
   const CommandResult check = shell(python() + " check.py");
   EXPECT_EQ(check.exit_code, 0) << check.err << read_file(dir_ / "out/summary.json");
+
+  // The same run ended once its decay has died (analysis.stop_when_decayed, docs/analysis.md): the demo's
+  // decay reaches the noise floor at 16 ms of 30, so the run ends early, on the packing cached above, with
+  // the figures of the whole run to the last digit.
+  write("stop.yaml",
+        replaced(read_file(demo), "output: {", "analysis: {stop_when_decayed: true}\noutput: {"));
+  const CommandResult stop = shell("PDAMP_PACKING_CACHE=" + quoted((dir_ / "packings").string()) + " " +
+                                   quoted(PDAMP_BINARY) + " run stop.yaml --out stop --no-plot </dev/null");
+  ASSERT_EQ(stop.exit_code, 0) << stop.err;
+  EXPECT_NE(stop.out.find("the decay died"), std::string::npos) << stop.out;
+  write("check_stop.py", R"(import json
+full = json.load(open("out/summary.json"))
+stop = json.load(open("stop/summary.json"))
+assert stop["status"] == "ok" and stop["stopped_when_decayed"] is True, stop
+assert not full["stopped_when_decayed"] and full["n_steps"] == 4000, full["n_steps"]
+assert 2000 < stop["n_steps"] < 0.8 * full["n_steps"], stop["n_steps"]
+assert abs(stop["simulated_time_s"] - stop["n_steps"] * stop["dt_s"]) < 1e-12 and stop["duration_s"] == 0.03
+for key in ("zeta_1", "zeta_2", "zeta_bar_5", "frequency_hz"):
+    assert stop[key] == full[key], (key, stop[key], full[key])
+rows = open("stop/monitor.csv").read().splitlines()
+assert len(rows) == 1 + stop["n_steps"] + 1, (len(rows), stop["n_steps"])
+print("ok")
+)");
+  const CommandResult check_stop = shell(python() + " check_stop.py");
+  EXPECT_EQ(check_stop.exit_code, 0) << check_stop.err << read_file(dir_ / "stop/summary.json");
 }
 
 }  // namespace

@@ -119,9 +119,11 @@ packing:
     distribution: {d50: 1.0e-3}
     arrangement: grid
     region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]}
-analysis: {from: 2.5e-4}
+analysis: {from: 2.5e-4, stop_when_decayed: true}
 output: {snapshot_interval: 2.5e-4, series_interval: 2.5e-5}
 """)
+# stop_when_decayed: this decay stays above the noise floor, so the run goes its whole 400 steps; on the ranks
+# the check is collective every period, which must neither hang nor end the ranks at different steps.
 serial_d, ranks_d = os.path.join(scratch, "damper_serial"), os.path.join(scratch, "damper_ranks")
 subprocess.run([pdamp, "run", damper_case, "--out", serial_d, "--quiet", "--no-plot"], check=True, env=env)
 subprocess.run(mpirun + [pdamp, "run", damper_case, "--out", ranks_d, "--quiet", "--no-plot"], check=True, env=env)

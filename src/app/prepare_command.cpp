@@ -36,6 +36,7 @@
 #include "io/packing_files.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
+#include "io/record_path.hpp"
 #include "scenario/estimate.hpp"
 
 namespace pdamp::app {
@@ -274,6 +275,10 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
         "contact)\n",
         o.case_file, derived["n_particles"].as<std::size_t>(), derived["grid_height"].as<double>(),
         config.params.params.dt, derived["steps_per_shortest_contact"].as<double>());
+    if (derived["deposition_dt"]) {
+      fmt::print("  the deposition at its own k_N {:.5g} N/m and dt {:.4g} s\n",
+                 derived["deposition_normal_stiffness"].as<double>(), derived["deposition_dt"].as<double>());
+    }
     fmt::print("  estimate: {}; {:.3g} GB free now\n",
                scenario::describe(
                    scenario::estimate_run(derived["n_particles"].as<double>(), 0.0, 0.0, threads), threads),
@@ -358,12 +363,17 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   }
 
   io::JsonObject summary;
+  // Paths relative to the summary's folder (docs/workflow.md, "Paths in records").
+  const fs::path record_dir = layout.summary.parent_path();
+  auto in_record = [&record_dir](const std::vector<std::string>& paths) {
+    return io::paths_in_record(paths, record_dir);
+  };
   summary.set("kind", "packing")
-      .set("case", o.case_file)
-      .set("out", layout.out.string())
+      .set("case", io::path_in_record(o.case_file, record_dir))
+      .set("out", io::path_in_record(layout.out, record_dir))
       .set("threads", threads)
       .set("ranks", world.size());
-  if (!layout.folder) summary.set("file", layout.out.string());
+  if (!layout.folder) summary.set("file", io::path_in_record(layout.out, record_dir));
   io::ProgressLine progress("pdamp prepare", o.quiet || !rank0);
   PrepareObserver observer(progress, o.quiet, o.vtu, layout, world.rank());
   const std::vector<double> targets = config.params.target_list();
@@ -401,7 +411,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
                                                           fmt::format(" (of {} ranks)", world.size()))
                                : "")
         .set("checkpoint_step", e.step())
-        .set("packing_files", observer.written());
+        .set("packing_files", in_record(observer.written()));
     io::write_text_file(layout.summary.string(), summary.dump());
     fmt::print(stderr, "\npdamp prepare: interrupted: {}\npdamp prepare: go on with: {}\n", e.what(), how);
     return 128 + e.signal();
@@ -414,7 +424,9 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
       fmt::print(stderr, "pdamp prepare: rank {}: failed: {}\n", world.rank(), e.what());
       return kExitRunFailed;
     }
-    summary.set("status", "failed").set("reason", e.what()).set("packing_files", observer.written());
+    summary.set("status", "failed")
+        .set("reason", e.what())
+        .set("packing_files", in_record(observer.written()));
     io::write_text_file(layout.summary.string(), summary.dump());
     fmt::print(stderr, "pdamp prepare: failed: {}\n", e.what());
     return kExitRunFailed;
@@ -429,7 +441,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   summary.set("status", "ok")
       .set("reason", "")
       .set("resumed_from_step", resume ? resume->header().step : 0)
-      .set("packing_files", observer.written())
+      .set("packing_files", in_record(observer.written()))
       .set("peak_rss_mb", peak_rss_mb());
   if (layout.folder) {
     summary.set("packings", packings);
@@ -450,7 +462,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   if (layout.folder && !result.compression.empty()) {
     const std::string csv = (layout.out / "compression.csv").string();
     write_compression_csv(csv, result, observer.written());
-    summary.set("compression", csv);
+    summary.set("compression", io::path_in_record(csv, record_dir));
     if (o.plot) {
       io::run_plot_script(io::scripts_directory(PDAMP_SOURCE_DIR) + "/plot_compression.py",
                           fmt::format("'{}' '{}'", csv, (layout.out / "compression.png").string()));

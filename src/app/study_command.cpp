@@ -23,6 +23,7 @@
 #include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
+#include "io/record_path.hpp"
 #include "io/study_config.hpp"
 #include "io/study_results.hpp"
 
@@ -296,21 +297,31 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
 }
 
 int run_study(const StudyOptions& options) {
-  io::StudyConfig config = io::read_study_file(options.study_file);
   const fs::path out_dir = options.out_dir.empty() ? fs::path("results") / fs::path(options.study_file).stem()
                                                    : fs::path(options.out_dir);
+  // The variants' case files name their files relative to their folders (docs/workflow.md, "Paths in
+  // records"), so that a study committed with its results goes on from any clone.
+  io::StudyConfig config = io::read_study_file(options.study_file, (out_dir / "variants").string());
+  // The same variants with absolute file names, for `pdamp check` in a scratch folder.
+  io::StudyConfig checked = io::read_study_file(options.study_file);
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int threads = options.threads > 0 ? options.threads : std::max(1, cores / options.jobs);
   const std::string executable = fs::read_symlink("/proc/self/exe").string();
   // The prepared packings' folder in the variants' values.
   const fs::path prepared = fs::absolute(out_dir / "packings").lexically_normal();
-  const std::string placeholder = io::kPreparedPlaceholder;
-  for (io::StudyVariant& variant : config.variants) {
-    for (std::size_t at = variant.case_text.find(placeholder); at != std::string::npos;
-         at = variant.case_text.find(placeholder, at + prepared.string().size())) {
-      variant.case_text.replace(at, placeholder.size(), prepared.string());
+  // As a variant's case names it: from the variant's folder.
+  const std::string prepared_name = io::path_in_record(prepared, out_dir / "variants" / "variant");
+  auto name_prepared = [](io::StudyConfig& study, const std::string& name) {
+    const std::string placeholder = io::kPreparedPlaceholder;
+    for (io::StudyVariant& variant : study.variants) {
+      for (std::size_t at = variant.case_text.find(placeholder); at != std::string::npos;
+           at = variant.case_text.find(placeholder, at + name.size())) {
+        variant.case_text.replace(at, placeholder.size(), name);
+      }
     }
-  }
+  };
+  name_prepared(config, prepared_name);
+  name_prepared(checked, prepared.string());
   // Packings prepared anew invalidate every variant run on the earlier ones, although their case files (which
   // only name the folder) are unchanged.
   bool packings_new = false;
@@ -323,7 +334,7 @@ int run_study(const StudyOptions& options) {
     if (done == Preparation::kInterrupted) return 128 + (stop_signal != 0 ? stop_signal : SIGINT);
     packings_new = done == Preparation::kRan;
   }
-  if (!options.dry_run || config.prepare_file.empty()) check_variants(config, executable, options.jobs);
+  if (!options.dry_run || config.prepare_file.empty()) check_variants(checked, executable, options.jobs);
 
   const std::size_t n_variants = config.variants.size();
   std::vector<bool> done(n_variants);
@@ -344,7 +355,10 @@ int run_study(const StudyOptions& options) {
   }
 
   fs::create_directories(out_dir / "variants");
-  io::write_yaml_file((out_dir / "study.resolved.yaml").string(), config.resolved);
+  YAML::Node resolved = YAML::Clone(config.resolved);  // its files named from the study's folder
+  resolved["base"] = io::path_in_record(config.base_file, out_dir);
+  if (!config.prepare_file.empty()) resolved["prepare"] = io::path_in_record(config.prepare_file, out_dir);
+  io::write_yaml_file((out_dir / "study.resolved.yaml").string(), resolved);
   std::vector<ChildProcess> runs;
   std::vector<std::size_t> run_variant;  // the variant of each run
   std::vector<std::size_t> resumed;      // variants that go on from their checkpoints
@@ -433,7 +447,7 @@ int run_study(const StudyOptions& options) {
     if (results.back().status != "ok") failed.push_back(config.variants[v].label);
   }
   io::write_text_file((out_dir / "study.csv").string(), io::study_csv(config, results));
-  io::write_text_file((out_dir / "study.md").string(), io::study_markdown(config, results));
+  io::write_text_file((out_dir / "study.md").string(), io::study_markdown(config, results, out_dir));
   const std::vector<std::string> plots =
       options.plot ? plot_study(config, results, out_dir) : std::vector<std::string>{};
   if (options.plot && plots.empty())

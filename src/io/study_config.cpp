@@ -10,6 +10,7 @@
 
 #include "core/error.hpp"
 #include "io/config_reader.hpp"
+#include "io/record_path.hpp"
 
 namespace pdamp::io {
 namespace {
@@ -129,11 +130,14 @@ bool is_file_key(const std::string& key) {
   return key == "file" || key == "gmsh" || (key.size() > 5 && key.compare(key.size() - 5, 5, "_file") == 0);
 }
 
-/// Makes relative file names absolute, so that a case written elsewhere still finds its files. A value counts
-/// as a file name when its key says so (file, gmsh, *_file), or when it looks like one (has a '.' or '/', is
-/// not a number) and names an existing file next to the case; the latter covers keys of case kinds this code
-/// does not know. Names starting with {prepared} are left as they are.
-YAML::Node with_absolute_files(const YAML::Node& node, const std::string& key, const fs::path& dir) {
+/// Resolves relative file names against `dir`, so that a case written elsewhere still finds its files: made
+/// relative to `case_dir`, the folder the case is written to (docs/workflow.md, "Paths in records"), or
+/// absolute when `case_dir` is empty. A value counts as a file name when its key says so (file, gmsh,
+/// *_file), or when it looks like one (has a '.' or '/', is not a number) and names an existing file next to
+/// the case; the latter covers keys of case kinds this code does not know. Names starting with {prepared} are
+/// left as they are.
+YAML::Node with_absolute_files(const YAML::Node& node, const std::string& key, const fs::path& dir,
+                               const fs::path& case_dir) {
   if (node.IsScalar()) {
     const std::string& text = node.Scalar();
     const fs::path path(text);
@@ -142,19 +146,21 @@ YAML::Node with_absolute_files(const YAML::Node& node, const std::string& key, c
     if (text.rfind(kPreparedPlaceholder, 0) == 0) return node;
     const bool looks_like_file =
         text.find_first_of("./") != std::string::npos && fs::is_regular_file(dir / path);
-    if (is_file_key(key) || looks_like_file) return YAML::Node((dir / path).lexically_normal().string());
-    return node;
+    if (!is_file_key(key) && !looks_like_file) return node;
+    const fs::path resolved = (dir / path).lexically_normal();
+    return YAML::Node(case_dir.empty() ? resolved.string() : path_in_record(resolved, case_dir));
   }
   if (node.IsMap()) {
     YAML::Node out(YAML::NodeType::Map);
     for (auto it = node.begin(); it != node.end(); ++it)
-      out[it->first.Scalar()] = with_absolute_files(it->second, it->first.Scalar(), dir);
+      out[it->first.Scalar()] = with_absolute_files(it->second, it->first.Scalar(), dir, case_dir);
     out.SetStyle(node.Style());
     return out;
   }
   if (node.IsSequence()) {
     YAML::Node out(YAML::NodeType::Sequence);
-    for (std::size_t k = 0; k < node.size(); ++k) out.push_back(with_absolute_files(node[k], key, dir));
+    for (std::size_t k = 0; k < node.size(); ++k)
+      out.push_back(with_absolute_files(node[k], key, dir, case_dir));
     out.SetStyle(node.Style());
     return out;
   }
@@ -234,7 +240,7 @@ struct VariedKey {
 };
 
 std::vector<VariedKey> read_vary(MapReader& top, const YAML::Node& base, const std::string& base_file,
-                                 const fs::path& study_dir, YAML::Node resolved) {
+                                 const fs::path& study_dir, const fs::path& case_dir, YAML::Node resolved) {
   top.allow("vary");
   if (!top.has("vary")) top.fail("vary", "missing, expected a mapping of key paths to lists of values");
   const YAML::Node vary = top.node()["vary"];
@@ -272,7 +278,7 @@ std::vector<VariedKey> read_vary(MapReader& top, const YAML::Node& base, const s
     const std::string last_key = varied.steps.back().is_index() ? "" : varied.steps.back().key;
     for (std::size_t k = 0; k < list.size(); ++k) {
       check_value_type(list[k], base_value, fmt::format("{}[{}]", where, k));
-      varied.values.push_back(with_absolute_files(YAML::Clone(list[k]), last_key, study_dir));
+      varied.values.push_back(with_absolute_files(YAML::Clone(list[k]), last_key, study_dir, case_dir));
       varied.texts.push_back(value_text(list[k]));
     }
     resolved[varied.path] = YAML::Clone(list);
@@ -393,7 +399,9 @@ std::string value_text(const YAML::Node& value) {
 }
 
 StudyConfig read_study(const YAML::Node& study, const std::string& study_file, const YAML::Node& base,
-                       const std::string& base_file) {
+                       const std::string& base_file, const std::string& variants_dir) {
+  // Every variant's folder lies directly in variants_dir: a path relative to one of them is relative to all.
+  const fs::path case_dir = variants_dir.empty() ? fs::path() : fs::path(variants_dir) / "variant";
   StudyConfig config;
   config.file = study_file;
   config.base_file = fs::absolute(base_file).lexically_normal().string();
@@ -430,7 +438,8 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
       config.prepare_file = prepare.string();
       resolved["prepare"] = config.prepare_file;
     }
-    const std::vector<VariedKey> keys = read_vary(top, base, base_file, study_dir, resolved["vary"]);
+    const std::vector<VariedKey> keys =
+        read_vary(top, base, base_file, study_dir, case_dir, resolved["vary"]);
     for (const VariedKey& key : keys) config.varied_keys.push_back(key.path);
     config.combine = top.choice("combine", "product", {"product", "zip"});
 
@@ -475,7 +484,7 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
     }
 
     const std::string label_pattern = top.text("label", "");
-    const YAML::Node base_with_files = with_absolute_files(base, "", base_dir);
+    const YAML::Node base_with_files = with_absolute_files(base, "", base_dir, case_dir);
     const std::size_t n_variants = choices.size() * std::max<std::size_t>(1, seeds.size());
     std::map<std::string, std::size_t> label_owner;
     for (const std::vector<std::size_t>& choice : choices) {
@@ -506,10 +515,14 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
                                "or {{index}}",
                                owner->second + 1, index + 1, variant.label));
         }
-        variant.case_text = fmt::format("# Variant {} of the study {}: {}\n# base case: {}\n", variant.label,
-                                        fs::absolute(study_file).lexically_normal().string(),
-                                        fmt::join(assigned, ", "), config.base_file) +
-                            emit(tree);
+        auto named = [&case_dir](const fs::path& file) {
+          return case_dir.empty() ? fs::absolute(file).lexically_normal().string()
+                                  : path_in_record(file, case_dir);
+        };
+        variant.case_text =
+            fmt::format("# Variant {} of the study {}: {}\n# base case: {}\n", variant.label,
+                        named(study_file), fmt::join(assigned, ", "), named(config.base_file)) +
+            emit(tree);
         config.variants.push_back(std::move(variant));
       }
     }
@@ -568,7 +581,7 @@ StudyConfig read_study(const YAML::Node& study, const std::string& study_file, c
   return config;
 }
 
-StudyConfig read_study_file(const std::string& study_file) {
+StudyConfig read_study_file(const std::string& study_file, const std::string& variants_dir) {
   const YAML::Node study = load_yaml_file(study_file);
   if (!study.IsMap()) throw Error(fmt::format("{}: expected a mapping with kind: study", study_file));
   YAML::Node scratch;
@@ -585,7 +598,7 @@ StudyConfig read_study_file(const std::string& study_file) {
   base_file = base_file.lexically_normal();
   if (!fs::is_regular_file(base_file))
     throw Error(fmt::format("{}: base: '{}', no such file ({})", study_file, base_name, base_file.string()));
-  return read_study(study, study_file, load_yaml_file(base_file.string()), base_file.string());
+  return read_study(study, study_file, load_yaml_file(base_file.string()), base_file.string(), variants_dir);
 }
 
 namespace {

@@ -67,12 +67,14 @@ struct StudyConfig {
 inline constexpr const char* kPreparedPlaceholder = "{prepared}";
 
 /// Reads and validates a study and expands it into variants. `study_file` and `base_file` only name the files
-/// (for messages and for resolving relative paths); the trees are given.
+/// (for messages and for resolving relative paths); the trees are given. The variants' files are named
+/// relative to their folders in `variants_dir` (docs/workflow.md, "Paths in records"), or absolute when it is
+/// empty.
 StudyConfig read_study(const YAML::Node& study, const std::string& study_file, const YAML::Node& base,
-                       const std::string& base_file);
+                       const std::string& base_file, const std::string& variants_dir = "");
 
 /// Loads the study file and its base case, then read_study().
-StudyConfig read_study_file(const std::string& study_file);
+StudyConfig read_study_file(const std::string& study_file, const std::string& variants_dir = "");
 
 /// A YAML value as one line of text: the scalar as written, or a flow sequence or mapping.
 std::string value_text(const YAML::Node& value);

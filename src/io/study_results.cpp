@@ -1,5 +1,7 @@
 #include "io/study_results.hpp"
 
+#include "io/record_path.hpp"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -186,13 +188,15 @@ std::string study_csv(const StudyConfig& config, const std::vector<VariantResult
   return out;
 }
 
-std::string study_markdown(const StudyConfig& config, const std::vector<VariantResult>& results) {
+std::string study_markdown(const StudyConfig& config, const std::vector<VariantResult>& results,
+                           const std::string& record_dir) {
   const std::vector<std::size_t> columns = markdown_columns(config);
   const bool seeds = !config.seed_key.empty();
   const std::size_t n_ok = static_cast<std::size_t>(
       std::count_if(results.begin(), results.end(), [](const VariantResult& r) { return r.status == "ok"; }));
-  std::string out = fmt::format("# Study {}\n\nBase case `{}` ({}), {} variants, {} ok.\n\n", config.file,
-                                config.base_file, config.base_kind, config.variants.size(), n_ok);
+  std::string out = fmt::format(
+      "# Study {}\n\nBase case `{}` ({}), {} variants, {} ok.\n\n", path_in_record(config.file, record_dir),
+      path_in_record(config.base_file, record_dir), config.base_kind, config.variants.size(), n_ok);
 
   std::vector<std::string> header{"label"};
   header.insert(header.end(), config.varied_keys.begin(), config.varied_keys.end());

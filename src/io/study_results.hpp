@@ -34,7 +34,10 @@ std::string study_csv(const StudyConfig& config, const std::vector<VariantResult
 
 /// study.md: a Markdown table of the damping ratios (or of every collected key when none is a zeta) per
 /// variant, and with seeds their mean (min to max) per combination of varied values.
-std::string study_markdown(const StudyConfig& config, const std::vector<VariantResult>& results);
+/// The files it names are relative to `record_dir`, the study's folder (docs/workflow.md, "Paths in
+/// records").
+std::string study_markdown(const StudyConfig& config, const std::vector<VariantResult>& results,
+                           const std::string& record_dir = ".");
 
 /// A CSV field, quoted when it holds a comma, quote or line break.
 std::string csv_field(const std::string& text);

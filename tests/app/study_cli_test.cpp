@@ -172,9 +172,10 @@ TEST_F(StudyCli, TableHasOneRowPerVariantAndPeakTipDisplacementIsLinearInLoad) {
     EXPECT_GT(stiff, 0.3 * soft) << pressure;
   }
 
-  // The variant's case names the load file by its absolute path; the Markdown table has a row per variant.
+  // The variant's case names the load file from its own folder (docs/workflow.md, "Paths in records"); the
+  // Markdown table has a row per variant.
   const std::string variant_case = read_file(dir_ / "out" / "variants" / rows[0].at("label") / "case.yaml");
-  EXPECT_NE(variant_case.find((dir_ / "cases" / "ramp.csv").string()), std::string::npos) << variant_case;
+  EXPECT_NE(variant_case.find("curve_file: ../../../cases/ramp.csv"), std::string::npos) << variant_case;
   const std::string table = read_file(dir_ / "out" / "study.md");
   for (const Row& row : rows)
     EXPECT_NE(table.find("| " + row.at("label") + " |"), std::string::npos) << table;
@@ -249,6 +250,42 @@ collect: [status, monitor.peak_ux]
     EXPECT_NEAR(std::stod(rows[k].at("monitor.peak_ux")) / reference, factors[k], 3e-3)
         << rows[k].at("label");
   }
+}
+
+// The records name their files relative to their own folders (docs/workflow.md, "Paths in records"): no file
+// of the study holds the machine's path to it, and the study moved elsewhere (a clone of the repository that
+// holds it) goes on from there and runs nothing again; its variants still find the base case's load file.
+TEST_F(StudyCli, AStudyMovedElsewhereGoesOnWithoutRunningAgain) {
+  fs::create_directories(dir_ / "a" / "cases");
+  write("a/cases/beam.yaml", kBeam);
+  write("a/cases/ramp.csv", kRamp);
+  write("a/loads.yaml", kLoadStudy);
+  const CommandResult first = pdamp("study a/loads.yaml --out a/out --no-plot");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const std::string here = fs::absolute(dir_).lexically_normal().string();
+  int files = 0;
+  for (const fs::directory_entry& e : fs::recursive_directory_iterator(dir_ / "a" / "out")) {
+    if (!e.is_regular_file()) continue;
+    ++files;
+    EXPECT_EQ(read_file(e.path()).find(here), std::string::npos) << e.path() << " names " << here;
+  }
+  EXPECT_GT(files, 20);
+  fs::rename(dir_ / "a", dir_ / "b");
+  const CommandResult second = pdamp("study b/loads.yaml --out b/out --no-plot");
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  std::size_t skipped = 0;
+  for (std::size_t at = second.err.find("skip "); at != std::string::npos;
+       at = second.err.find("skip ", at + 1))
+    ++skipped;
+  EXPECT_EQ(skipped, 6u) << second.err;
+  EXPECT_NE(second.err.find("6 done before; running 0 "), std::string::npos) << second.err;
+  // A variant run again in the new place finds the load file through its case's relative name.
+  fs::remove_all(dir_ / "b" / "out" / "variants" / "E175000000000_p100000");
+  const CommandResult third = pdamp("study b/loads.yaml --out b/out --no-plot");
+  ASSERT_EQ(third.exit_code, 0) << third.err;
+  const std::vector<Row> rows = read_csv(dir_ / "b" / "out" / "study.csv");
+  ASSERT_EQ(rows.size(), 6u);
+  for (const Row& row : rows) EXPECT_EQ(row.at("status"), "ok") << row.at("label");
 }
 
 TEST_F(StudyCli, UnknownVaryKeyIsRefusedWithTheKeysAllowedThere) {

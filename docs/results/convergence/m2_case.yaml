@@ -20,6 +20,6 @@ monitor: monitor
 powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4, poisson: 0.27, surface_energy: 0}
 newton: {residual_tolerance: 1.0e-2, increment_tolerance: 1.0e-5}
 packing:
-  file: "/work/runs/conv4/convergence/packings/packing_phi0.580.csv"
+  file: "(outside the repository)/runs/conv4/convergence/packings/packing_phi0.580.csv"
 coupling: {tolerance: 1.0e-3, predictor: taylor, substeps: 2}
 output: {snapshot_interval: 1.5e-3}

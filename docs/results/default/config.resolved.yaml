@@ -40,7 +40,7 @@ orientation: upright
 interface: cavity
 packing:
   max_wall_overlap: 0.10000000000000001
-  file: /work/wt-prepare/results/packing_default.csv
+  file: (outside the repository)/wt-prepare/results/packing_default.csv
   max_initial_overlap: 0.10000000000000001
   place: cavity
 powder:

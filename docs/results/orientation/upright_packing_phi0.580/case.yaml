@@ -1,5 +1,5 @@
 # Copied from the packing-density study's 0.58 variant (bit-identical: friction_0.4 reran it byte for byte)
-# base case: /work/main/examples/studies/damper_prepared_base.yaml
+# base case: ../../../../examples/studies/damper_prepared_base.yaml
 kind: damper
 threads: 2
 orientation: upright
@@ -20,6 +20,6 @@ loads:
 monitor: monitor
 powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4, poisson: 0.27, surface_energy: 0}
 packing:
-  file: "/work/runs/s6/orientation/packings/packing_phi0.580.csv"
+  file: "(outside the repository)/runs/s6/orientation/packings/packing_phi0.580.csv"
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

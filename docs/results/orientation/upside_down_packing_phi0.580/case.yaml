@@ -1,5 +1,5 @@
-# Variant upside_down_packing_phi0.580 of the study /work/main/examples/studies/orientation.yaml: orientation = upside_down, packing.file = /work/runs/s6/orientation/packings/packing_phi0.580.csv
-# base case: /work/main/examples/studies/damper_prepared_base.yaml
+# Variant upside_down_packing_phi0.580 of the study ../../../../examples/studies/orientation.yaml: orientation = upside_down, packing.file = (outside the repository)/runs/s6/orientation/packings/packing_phi0.580.csv
+# base case: ../../../../examples/studies/damper_prepared_base.yaml
 kind: damper
 threads: 2
 orientation: upside_down
@@ -20,6 +20,6 @@ loads:
 monitor: monitor
 powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4, poisson: 0.27, surface_energy: 0}
 packing:
-  file: "/work/runs/s6/orientation/packings/packing_phi0.580.csv"
+  file: "(outside the repository)/runs/s6/orientation/packings/packing_phi0.580.csv"
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

@@ -1,5 +1,5 @@
-# Variant phi0.56 of the study /work/main/examples/studies/phi_d50_1mm_even.yaml: packing.prepare.packing_density = 0.56, packing.prepare.preparation = {method: fill}
-# base case: /work/main/examples/damper_default.yaml
+# Variant phi0.56 of the study ../../../../examples/studies/phi_d50_1mm_even.yaml: packing.prepare.packing_density = 0.56, packing.prepare.preparation = {method: fill}
+# base case: ../../../../examples/damper_default.yaml
 kind: damper
 threads: 2
 orientation: upright

@@ -1,5 +1,5 @@
-# Variant phi0.60 of the study /work/main/examples/studies/phi_d50_1mm_even.yaml: packing.prepare.packing_density = 0.60, packing.prepare.preparation = {surface_energy: 0}
-# base case: /work/main/examples/damper_default.yaml
+# Variant phi0.60 of the study ../../../../examples/studies/phi_d50_1mm_even.yaml: packing.prepare.packing_density = 0.60, packing.prepare.preparation = {surface_energy: 0}
+# base case: ../../../../examples/damper_default.yaml
 kind: damper
 threads: 2
 orientation: upright

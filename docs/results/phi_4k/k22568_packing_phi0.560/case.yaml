@@ -1,5 +1,5 @@
-# Variant k22568_packing_phi0.560 of the study /work/main/examples/studies/stiffness_phi_4k.yaml: powder.stiffness = 22568, packing.file = /work/runs/s10/phi4k/packings/packing_phi0.560.csv
-# base case: /work/main/examples/studies/damper_prepared_base.yaml
+# Variant k22568_packing_phi0.560 of the study ../../../../examples/studies/stiffness_phi_4k.yaml: powder.stiffness = 22568, packing.file = (outside the repository)/runs/s10/phi4k/packings/packing_phi0.560.csv
+# base case: ../../../../examples/studies/damper_prepared_base.yaml
 kind: damper
 threads: 2
 orientation: upright
@@ -20,6 +20,6 @@ loads:
 monitor: monitor
 powder: {density: 8000, stiffness: 22568, restitution: 0.4, friction: 0.4, poisson: 0.27, surface_energy: 0}
 packing:
-  file: "/work/runs/s10/phi4k/packings/packing_phi0.560.csv"
+  file: "(outside the repository)/runs/s10/phi4k/packings/packing_phi0.560.csv"
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

@@ -1,5 +1,5 @@
-# Variant packing_phi0.570 of the study /work/runs/phi_reordered.yaml: packing.file = /work/runs/phi_study3/packings/packing_phi0.570.csv
-# base case: /work/main/examples/studies/damper_prepared_base.yaml
+# Variant packing_phi0.570 of the study (outside the repository)/runs/phi_reordered.yaml: packing.file = (outside the repository)/runs/phi_study3/packings/packing_phi0.570.csv
+# base case: ../../../../examples/studies/damper_prepared_base.yaml
 kind: damper
 threads: 2
 orientation: upright
@@ -20,6 +20,6 @@ loads:
 monitor: monitor
 powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4, poisson: 0.27, surface_energy: 0}
 packing:
-  file: "/work/runs/phi_study3/packings/packing_phi0.570.csv"
+  file: "(outside the repository)/runs/phi_study3/packings/packing_phi0.570.csv"
 coupling: {tolerance: 1.0e-3, predictor: taylor}
 output: {snapshot_interval: 1.5e-3}

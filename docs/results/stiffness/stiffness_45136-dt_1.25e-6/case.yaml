@@ -1,5 +1,5 @@
-# Variant stiffness_45136-dt_1.25e-6 of the study /work/main/examples/studies/stiffness.yaml: powder.stiffness = 45136, time.dt = 1.25e-6
-# base case: /work/main/examples/studies/damper_stiffness_base.yaml
+# Variant stiffness_45136-dt_1.25e-6 of the study ../../../../examples/studies/stiffness.yaml: powder.stiffness = 45136, time.dt = 1.25e-6
+# base case: ../../../../examples/studies/damper_stiffness_base.yaml
 kind: damper
 threads: 2
 orientation: upright

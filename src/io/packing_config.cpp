@@ -200,6 +200,15 @@ PackingConfig read_packing_case(const YAML::Node& root) {
                             deposition_stiffness, p.params.dt, t_deposit));
     }
   }
+  // The deposition's own resolution (docs/prepare.md, "The phases' time steps"): the cohesive rain needs its
+  // landing contacts resolved (7.5 steps per shortest contact make the bed of 15, fewer densify it), while
+  // the compression, the closing and the rests may run at time.steps_per_contact. Read only when given, as
+  // above.
+  if (prep.has("steps_per_contact")) {
+    const double spc = prep.number("steps_per_contact", at_least(5.0));
+    const double t_deposit = scenario::shortest_contact_time(p.deposition_law(), p.params.density, r_min);
+    p.deposition_dt = t_deposit / spc;
+  }
   p.deposition = prep.choice("deposition", "grid", {"grid", "rain"}) == "rain"
                      ? scenario::DepositionMethod::rain
                      : scenario::DepositionMethod::grid;
@@ -229,6 +238,19 @@ PackingConfig read_packing_case(const YAML::Node& root) {
   if (p.max_relaxation_time <= p.min_relaxation_time)
     prep.fail("max_relaxation_time", fmt::format("{}, must exceed min_relaxation_time ({})",
                                                  p.max_relaxation_time, p.min_relaxation_time));
+  // Read only when given, so that the resolved tree (and the packing cache's key) of a case without it stays
+  // as it was.
+  if (prep.has("gravity_ramp")) {
+    p.gravity_ramp = prep.number("gravity_ramp", at_least(0.0));
+    if (p.gravity_ramp > 0.0 && p.compression_gravity)
+      prep.fail("gravity_ramp", fmt::format("{} s: the weight comes back onto the closed boxes only after a "
+                                            "compression without it; set preparation.compression.gravity: "
+                                            "false, or gravity_ramp: 0",
+                                            p.gravity_ramp));
+    if (p.gravity_ramp >= p.max_relaxation_time)
+      prep.fail("gravity_ramp", fmt::format("{} s, must be shorter than max_relaxation_time ({} s)",
+                                            p.gravity_ramp, p.max_relaxation_time));
+  }
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
   p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));

@@ -763,22 +763,34 @@ PreparedPacking close_and_relax(const PrepPowder& bed, const PackingParams& p, d
     }
   }
   // The closed box rests with the deposition's law if so asked: the plate closed it with the compression's.
+  // Gravity comes back at once, or along the ramp (PackingParams::gravity_ramp), set every kRampEvery steps
+  // from the time since the rest began, so that a resumed rest sets what the uninterrupted one did.
+  const bool ramp = !p.compression_gravity && p.gravity_ramp > 0.0;
+  constexpr std::int64_t kRampEvery = 10;
+  static_assert(kSafeStepEvery % kRampEvery == 0, "a checkpoint step must be a ramp step");
+  auto ramp_gravity = [&](double since) {
+    const double s = since >= p.gravity_ramp ? 1.0 : 0.5 * (1.0 - std::cos(kPi * since / p.gravity_ramp));
+    system.set_gravity(Vec3{0.0, 0.0, -s * p.gravity});
+  };
   if (!st.branch_resting) {
     if (p.relax_with_deposition_law) system.set_contact_law(p.params.law);
-    if (!p.compression_gravity) system.set_gravity(Vec3{0.0, 0.0, -p.gravity});
+    if (!p.compression_gravity && !ramp) system.set_gravity(Vec3{0.0, 0.0, -p.gravity});
     st.branch_t1 = system.time();
     st.branch_resting = 1;
   }
   const double t1 = st.branch_t1;
+  const double rest_min = ramp ? std::max(relax_min, p.gravity_ramp) : relax_min;
   while (true) {
     const double so_far = system.time() - t1;
+    if (ramp && so_far <= p.gravity_ramp + kRampEvery * dt && system.step_count() % kRampEvery == 0)
+      ramp_gravity(so_far);
     run.step([&] {
       return n_kept *
-                 (steps_for(std::max(t1 + relax_min, t0 + plan.rest_time) - system.time()) + kCheckEvery) +
+                 (steps_for(std::max(t1 + rest_min, t0 + plan.rest_time) - system.time()) + kCheckEvery) +
              plan.work_after;
     });
     if (system.step_count() % kCheckEvery != 0) continue;
-    if (system.time() - t1 >= relax_min && at_rest(system, p, true)) break;
+    if (system.time() - t1 >= rest_min && at_rest(system, p, true)) break;
     if (so_far > p.max_relaxation_time) {
       fail(
           "packing_density {}: the closed box did not come to rest within "

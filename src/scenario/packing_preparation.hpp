@@ -102,11 +102,15 @@ struct PackingParams {
   double deceleration_time = 0.02;    ///< the plate slows down to rest over this time [s]
   double min_relaxation_time = 0.0;   ///< at least this long at the fixed plate [s]; 0: 50 contact times
   double max_relaxation_time = 0.25;  ///< a packing that is not at rest after this long fails [s]
-  double max_overlap = 0.05;          ///< largest overlap allowed while compressing, / D50
-  double max_time = 2.0;              ///< simulated time limit of the whole preparation [s]
-  int profile_slices = 10;            ///< slices of the density profile along the cavity's length
-  double fill_time = 0.05;            ///< fill: duration of the affine compression [s]
-  double gas_velocity = 0.2;          ///< fill: initial velocities uniform in [-a, a] per axis [m/s]
+  /// With compression_gravity false: the weight put back onto each closed box over this time, along a half
+  /// cosine (docs/prepare.md, "The rests"), instead of at once (0, the reference). A step load rings the
+  /// column's bulk mode for most of the rest; a ramp over a few of its periods does not.
+  double gravity_ramp = 0.0;  ///< [s]
+  double max_overlap = 0.05;  ///< largest overlap allowed while compressing, / D50
+  double max_time = 2.0;      ///< simulated time limit of the whole preparation [s]
+  int profile_slices = 10;    ///< slices of the density profile along the cavity's length
+  double fill_time = 0.05;    ///< fill: duration of the affine compression [s]
+  double gas_velocity = 0.2;  ///< fill: initial velocities uniform in [-a, a] per axis [m/s]
   DepositionMethod deposition = DepositionMethod::grid;
   double rain_speed = 0.2;   ///< rain: downward speed of each inserted layer [m/s]
   double drop_height = 0.0;  ///< rain: insertion height above the landed bed's surface [m]; 0: 2 r_max

@@ -173,6 +173,47 @@ TEST_F(PrepareCli, StepsPerContactSetsTheStepFromTheShortestContact) {
   EXPECT_NE(both.err.find("give either time.dt or time.steps_per_contact"), std::string::npos) << both.err;
 }
 
+// The phases' own settings (docs/prepare.md, "The phases' time steps" and "The rests"): the deposition's
+// steps per contact give it its own dt, shown by --check; a gravity ramp needs a weightless compression and
+// must end before max_relaxation_time; each refusal names the key and the value.
+TEST_F(PrepareCli, TheDepositionsStepAndTheGravityRampAreCheckedAndShown) {
+  auto with_preparation = [](const std::string& keys) {
+    std::string text = kSmallCase;
+    const std::string old = "preparation: {compression: {friction: 0.2}, closing_strain: 0.15}";
+    return text.replace(text.find(old), old.size(), "preparation: {closing_strain: 0.15, " + keys + "}");
+  };
+  std::ofstream(dir_ / "own_dt.yaml")
+      << with_preparation("compression: {friction: 0.2}, steps_per_contact: 10") +
+             "time: {steps_per_contact: 5}\n";
+  const CommandResult own = pdamp("prepare own_dt.yaml --check");
+  ASSERT_EQ(own.exit_code, 0) << own.err;
+  EXPECT_NE(own.out.find("(5.0 per shortest contact)"), std::string::npos) << own.out;
+  // Twice the compression's steps per contact: half its dt.
+  const std::size_t at = own.out.find(" dt "), dep = own.out.find("and dt ");
+  ASSERT_NE(dep, std::string::npos) << own.out;
+  EXPECT_NEAR(std::stod(own.out.substr(dep + 7)), 0.5 * std::stod(own.out.substr(at + 4)),
+              1e-3 * std::stod(own.out.substr(at + 4)))
+      << own.out;
+  std::ofstream(dir_ / "few_dep.yaml") << with_preparation("steps_per_contact: 4");
+  const CommandResult few = pdamp("prepare few_dep.yaml --check");
+  EXPECT_EQ(few.exit_code, 2);
+  EXPECT_NE(few.err.find("preparation.steps_per_contact: 4, must be >= 5"), std::string::npos) << few.err;
+  std::ofstream(dir_ / "ramp_gravity.yaml") << with_preparation("gravity_ramp: 0.02");
+  const CommandResult with_gravity = pdamp("prepare ramp_gravity.yaml --check");
+  EXPECT_EQ(with_gravity.exit_code, 2);
+  EXPECT_NE(with_gravity.err.find("preparation.gravity_ramp: 0.02 s: the weight comes back"),
+            std::string::npos)
+      << with_gravity.err;
+  std::ofstream(dir_ / "ramp_long.yaml") << with_preparation(
+      "gravity_ramp: 0.5, max_relaxation_time: 0.25, compression: {friction: 0.2, gravity: false}");
+  const CommandResult too_long = pdamp("prepare ramp_long.yaml --check");
+  EXPECT_EQ(too_long.exit_code, 2);
+  EXPECT_NE(too_long.err.find("preparation.gravity_ramp: 0.5 s, must be shorter than max_relaxation_time"),
+            std::string::npos)
+      << too_long.err;
+  EXPECT_FALSE(fs::exists(dir_ / "results"));
+}
+
 // --bed-cache (docs/prepare.md, "The bed cache"): a deposition at its own stiffness is saved by the first
 // preparation and read by the next, which writes the same packings to the byte; a deposition at the powder's
 // own stiffness has nothing to save, and the option is refused.

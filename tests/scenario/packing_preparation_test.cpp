@@ -527,6 +527,42 @@ TEST(PackingPreparation, WeightlessCompressionFillsATallBoxEvenlyAtALooseTarget)
       even.density_profile[9], even.top_pressure, slumped.density_profile[9]);
 }
 
+// The weight put back onto a weightlessly compressed box along a ramp (preparation.gravity_ramp,
+// docs/prepare.md "The rests"). Both rests end at rest under the whole weight (the floor carries it and the
+// plate's force; a ramp that stopped short would fail this), with the same packing: in this 28 mm column the
+// step's ringing is short, so the two rests differ only by the ramp's gentler load (measured: plate 34.05
+// / 34.00 kPa, coordination 4.847 / 4.859). Where the ramp saves time, in the 110 mm column of the studies,
+// is measured by validation/prep_shortcuts/ (docs/prepare.md).
+TEST(PackingPreparation, GravityRampPutsTheWholeWeightBackAndKeepsThePacking) {
+  auto prepared = [](double ramp) {
+    scenario::PackingParams params = small_case(0.58, 0.4);
+    params.compression_friction = 0.2;
+    params.compression_gravity = false;
+    params.relax_with_deposition_law = true;
+    params.max_relaxation_time = 1.0;
+    params.gravity_ramp = ramp;
+    Recorder recorder;
+    return scenario::prepare_packing(params, recorder);
+  };
+  const scenario::PreparedPacking step = prepared(0.0), ramped = prepared(0.01);
+  for (const scenario::PreparedPacking* p : {&step, &ramped}) {
+    EXPECT_NEAR(p->packing_density, 0.58, 1e-3);
+    double mass = 0.0;
+    for (const auto& q : p->particles) mass += 4.0 / 3.0 * kPi * q.radius * q.radius * q.radius * 8000.0;
+    const double weight_pressure = mass * 9.81 / (0.014 * 0.014);
+    EXPECT_NEAR(p->bottom_pressure - p->top_pressure, weight_pressure,
+                0.01 * (weight_pressure + p->top_pressure));
+  }
+  EXPECT_GT(ramped.relaxation_time, 0.01) << "the rest lasts at least the ramp";
+  EXPECT_NEAR(ramped.top_pressure, step.top_pressure, 0.02 * step.top_pressure);
+  EXPECT_NEAR(ramped.mean_coordination, step.mean_coordination, 0.03);
+  EXPECT_NEAR(ramped.sliding_fraction, step.sliding_fraction, 0.01);
+  std::printf(
+      "rest (closing included): step %.4f s, ramp %.4f s; plate %.4g / %.4g Pa; coordination %.4f / %.4f\n",
+      step.relaxation_time, ramped.relaxation_time, step.top_pressure, ramped.top_pressure,
+      step.mean_coordination, ramped.mean_coordination);
+}
+
 TEST(PackingPreparation, DensityAboveJammingFailsNamingTheOverlapLimit) {
   Recorder recorder;
   try {

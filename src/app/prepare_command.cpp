@@ -276,7 +276,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
         o.case_file, derived["n_particles"].as<std::size_t>(), derived["grid_height"].as<double>(),
         config.params.params.dt, derived["steps_per_shortest_contact"].as<double>());
     if (derived["deposition_dt"]) {
-      fmt::print("  the deposition at its own k_N {:.5g} N/m and dt {:.4g} s\n",
+      fmt::print("  the deposition: k_N {:.5g} N/m, its own dt {:.4g} s\n",
                  derived["deposition_normal_stiffness"].as<double>(), derived["deposition_dt"].as<double>());
     }
     fmt::print("  estimate: {}; {:.3g} GB free now\n",

@@ -189,9 +189,9 @@ TEST_F(PrepareCli, TheDepositionsStepAndTheGravityRampAreCheckedAndShown) {
   ASSERT_EQ(own.exit_code, 0) << own.err;
   EXPECT_NE(own.out.find("(5.0 per shortest contact)"), std::string::npos) << own.out;
   // Twice the compression's steps per contact: half its dt.
-  const std::size_t at = own.out.find(" dt "), dep = own.out.find("and dt ");
+  const std::size_t at = own.out.find(" dt "), dep = own.out.find("its own dt ");
   ASSERT_NE(dep, std::string::npos) << own.out;
-  EXPECT_NEAR(std::stod(own.out.substr(dep + 7)), 0.5 * std::stod(own.out.substr(at + 4)),
+  EXPECT_NEAR(std::stod(own.out.substr(dep + 11)), 0.5 * std::stod(own.out.substr(at + 4)),
               1e-3 * std::stod(own.out.substr(at + 4)))
       << own.out;
   std::ofstream(dir_ / "few_dep.yaml") << with_preparation("steps_per_contact: 4");

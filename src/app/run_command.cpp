@@ -496,7 +496,7 @@ io::JsonObject packing_meta_json(const io::DamperCaseConfig& config) {
 void finish_damper_run(const io::DamperCaseConfig& config, const RunOptions& options,
                        const std::filesystem::path& out_dir, const scenario::DamperRunResult& result,
                        double packing_seconds, io::JsonObject& summary) {
-  const int component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
+  const int component = config.component_axis;
   // The tip displacement at release: the monitor sample nearest to the release time.
   double tip_release = 0.0;
   {

@@ -310,6 +310,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   config.release_time = release_time(d.structure);
   MapReader analysis = top.map("analysis", false);
   config.component = analysis.choice("component", "ux", {"ux", "uy", "uz"});
+  config.component_axis = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
   config.analysis_from = analysis.number("from", config.release_time, at_least(0.0));
   if (config.analysis_from >= d.duration)
     analysis.fail("from", fmt::format("{} s, must be before the end of the run ({} s)", config.analysis_from,
@@ -318,7 +319,7 @@ DamperCaseConfig read_damper_case(const YAML::Node& root, const std::string& bas
   // decay has died").
   d.stop.enabled = analysis.boolean("stop_when_decayed", false);
   d.stop.from = config.analysis_from;
-  d.stop.component = config.component == "ux" ? 0 : (config.component == "uy" ? 1 : 2);
+  d.stop.component = config.component_axis;
   analysis.finish();
 
   MapReader output = top.map("output", false);

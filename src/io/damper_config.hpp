@@ -22,6 +22,7 @@ struct DamperCaseConfig {
   std::string orientation;       ///< upright, upside_down, horizontal, or custom (gravity given)
   double release_time = 0.0;     ///< s: when the last load drops to zero (the start of the damping analysis)
   std::string component = "ux";  ///< the monitor component analysed
+  int component_axis = 0;        ///< the same as an index: 0 ux, 1 uy, 2 uz
   double analysis_from = 0.0;    ///< s: the analysis starts here (default: the release time)
   Vec3 cavity_lo, cavity_hi;     ///< bounding box of the interface faces
   std::string measured_file;     ///< a measured decay (CSV t,u) overlaid on the decay plot; empty: none

@@ -63,7 +63,7 @@ target_link_libraries(pdamp_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSE_C
 
 # Each module is a library; its sources are every .cpp in its folder, so modules grow without touching this file.
 # The dependency graph (docs/architecture.md) is enforced by the link lines below: core <- dem, fem, analysis
-# <- coupling <- scenario <- io <- app.
+# <- coupling <- scenario <- io <- runs <- app.
 function(pdamp_module name)
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
   if(sources)
@@ -104,10 +104,13 @@ pdamp_module(scenario)
 pdamp_link(scenario pdamp_coupling pdamp_analysis)
 pdamp_module(io)
 pdamp_link(io pdamp_scenario yaml-cpp)
+pdamp_module(runs)
+pdamp_link(runs pdamp_io)
+target_compile_definitions(pdamp_runs PRIVATE PDAMP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/app/*.cpp)
 add_executable(pdamp ${app_sources})
-target_link_libraries(pdamp PRIVATE pdamp_io CLI11::CLI11)
+target_link_libraries(pdamp PRIVATE pdamp_runs CLI11::CLI11)
 target_compile_definitions(pdamp PRIVATE PDAMP_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
 if(PDAMP_BUILD_TESTS)

@@ -32,6 +32,7 @@ pdamp_test_suite(coupling pdamp_coupling)
 pdamp_test_suite(scenario pdamp_scenario)
 pdamp_test_suite(io pdamp_io)
 pdamp_test_suite(app pdamp_io)
+pdamp_test_suite(runs pdamp_runs)
 
 # The MPI tests (docs/scaling.md): built only with PDAMP_MPI, each run on 1, 2 and 3 ranks. The machines have
 # two cores, so 3 ranks oversubscribe; CI runs as root, which OpenMPI refuses unless told.

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "core/communicator.hpp"
+#include "runs/run_life.hpp"
 
 namespace pdamp::app {
 
@@ -21,13 +22,8 @@ void add_prepare_command(CLI::App& app, Action& action, const Communicator& worl
 void add_study_command(CLI::App& app, Action& action);
 void add_analyze_commands(CLI::App& app, Action& action);  // analyze and analytic
 
-/// The packing cache of the runs in `runs_folder` (a study's variants, or the runs beside one run's folder):
-/// `runs_folder/packings`, or where $PDAMP_PACKING_CACHE says. Damper runs keep the packings they prepare
-/// there, and depositions at their own stiffness their beds (docs/prepare.md, "The bed cache").
-std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs_folder);
-
-/// Exit codes: 0 success, 1 the run failed, 2 bad input or usage.
-inline constexpr int kExitRunFailed = 1;
-inline constexpr int kExitBadInput = 2;
+using runs::kExitBadInput;
+using runs::kExitRunFailed;
+using runs::packing_cache_of_runs_in;
 
 }  // namespace pdamp::app

@@ -309,6 +309,13 @@ void DemSystem::set_gravity(const Vec3& gravity) {
   accumulated_.initial_total += energy().current_total() - energy_before;
 }
 
+void DemSystem::scale_rotational_inertia(double factor) {
+  PDAMP_REQUIRE(factor > 0.0, "scale_rotational_inertia: factor {} must be > 0", factor);
+  const double energy_before = energy().current_total();
+  for (double& w : particles_.inverse_inertia) w /= factor;  // kinematic particles keep their 0
+  accumulated_.initial_total += energy().current_total() - energy_before;
+}
+
 bool DemSystem::walls_moved_half_skin() const {
   const double limit2 = 0.25 * params_.skin * params_.skin;
   for (std::size_t k = 0; k < walls_.size(); ++k) {
@@ -965,7 +972,7 @@ EnergyLedger DemSystem::energy() const {
     if (p.kinematic[i] || (ghosts && ghost_[i])) continue;  // driven particles are boundaries, like walls
     ledger.kinetic_translational += 0.5 * p.mass[i] * norm2(p.velocity[i]);
     ledger.kinetic_rotational +=
-        0.5 * 0.4 * p.mass[i] * p.radius[i] * p.radius[i] * norm2(p.angular_velocity[i]);
+        0.5 * norm2(p.angular_velocity[i]) / p.inverse_inertia[i];  // the inertia the particle moves with
     ledger.gravitational -= p.mass[i] * dot(params_.gravity, p.position[i]);
   }
   auto add = [&ledger](const ContactEnergy& e) {

@@ -184,6 +184,12 @@ class DemSystem {
   /// Replaces the gravity from the next step on (a preparation that compresses without weight). The
   /// ledger's initial total takes the jump of the gravitational potential, as for set_contact_law.
   void set_gravity(const Vec3& gravity);
+  /// Multiplies every particle's rotational inertia by `factor` (> 0) from the next step on: a quasi-static
+  /// device of the packing preparation (docs/prepare.md, "The phases' time steps"), which slows the
+  /// rotational modes that a packing at rest holds at the explicit scheme's stability limit. The static
+  /// states do not depend on the inertia. The ledger counts the rotational kinetic energy at the inertia the
+  /// particles move with, and its initial total takes the jump.
+  void scale_rotational_inertia(double factor);
   /// Selects the SIMD batch kernel for pair contacts (default) or the scalar reference kernel (tests). Choose
   /// before the first step: the reference kernel leaves the stored gaps of pairs that stay apart untouched,
   /// which the batch kernel's ledger would read.

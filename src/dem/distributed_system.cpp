@@ -176,6 +176,10 @@ void DistributedDem::set_gravity(const Vec3& gravity) {
   });
 }
 
+void DistributedDem::scale_rotational_inertia(double factor) {
+  booking_the_jump([&] { engine_->scale_rotational_inertia(factor); });
+}
+
 void DistributedDem::set_wall_motion(std::size_t w, WallMotion motion) {
   PDAMP_REQUIRE(w < walls_.size(), "set_wall_motion: wall {} of {}", w, walls_.size());
   engine_->set_wall_motion(w, motion);

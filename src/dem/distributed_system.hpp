@@ -94,6 +94,8 @@ class DistributedDem {
   /// the forces recomputed at the current state.
   void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt);
   void set_gravity(const Vec3& gravity);
+  /// DemSystem::scale_rotational_inertia on every rank (the owned particles and the ghosts).
+  void scale_rotational_inertia(double factor);
   void set_wall_motion(std::size_t w, WallMotion motion);
   const DemParams& params() const { return params_; }
   const std::vector<PlaneWall>& walls() const { return walls_; }

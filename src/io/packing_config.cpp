@@ -251,6 +251,8 @@ PackingConfig read_packing_case(const YAML::Node& root) {
       prep.fail("gravity_ramp", fmt::format("{} s, must be shorter than max_relaxation_time ({} s)",
                                             p.gravity_ramp, p.max_relaxation_time));
   }
+  if (prep.has("rotational_inertia_scale"))
+    p.rotational_inertia_scale = prep.number("rotational_inertia_scale", in_range(1.0, 100.0));
   p.max_overlap = prep.number("max_overlap", 0.05, greater_than(0.0));
   p.tolerance = prep.number("tolerance", 1e-3, greater_than(0.0));
   p.profile_slices = static_cast<int>(prep.integer("profile_slices", 10, 1));

@@ -150,6 +150,8 @@ void write_packing_file(const std::string& path, const scenario::PreparedPacking
               {"dt", p.deposition_dt > 0.0 ? p.deposition_dt : p.params.dt}});
   }
   if (!std::isnan(p.bed_target)) e << YAML::Key << "bed_target" << YAML::Value << p.bed_target;
+  if (p.rotational_inertia_scale != 1.0)
+    e << YAML::Key << "rotational_inertia_scale" << YAML::Value << p.rotational_inertia_scale;
   flow_map(e, "preparation",
            {{"friction", law.friction},
             {"surface_energy", law.surface_energy},

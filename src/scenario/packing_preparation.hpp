@@ -106,6 +106,12 @@ struct PackingParams {
   /// cosine (docs/prepare.md, "The rests"), instead of at once (0, the reference). A step load rings the
   /// column's bulk mode for most of the rest; a ramp over a few of its periods does not.
   double gravity_ramp = 0.0;  ///< [s]
+  /// The particles' rotational inertia multiplied by this from the compression on (the compression, the
+  /// closings and the rests; the deposition keeps the spheres' own): a quasi-static device (docs/prepare.md,
+  /// "The phases' time steps"). At the protocol's 7.5 steps per shortest contact the rotational modes of a
+  /// packing at rest lie beyond the explicit scheme's damped stability limit, and its contacts slide for
+  /// numerical reasons; four times the inertia halves those modes' frequencies. 1: none.
+  double rotational_inertia_scale = 1.0;
   double max_overlap = 0.05;  ///< largest overlap allowed while compressing, / D50
   double max_time = 2.0;      ///< simulated time limit of the whole preparation [s]
   int profile_slices = 10;    ///< slices of the density profile along the cavity's length

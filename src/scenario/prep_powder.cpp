@@ -160,6 +160,7 @@ class ForwardingPowder : public PrepPowder {
     powder_.set_wall_motion(w, std::move(motion));
   }
   void set_gravity(const Vec3& gravity) override { powder_.set_gravity(gravity); }
+  void scale_rotational_inertia(double factor) override { powder_.scale_rotational_inertia(factor); }
   void set_contact_law(const dem::ContactLaw& law) override { powder_.set_contact_law(law); }
   void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) override {
     powder_.set_stiffness(normal_stiffness, tangential_stiffness, dt);

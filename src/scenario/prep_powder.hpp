@@ -91,6 +91,8 @@ class PrepPowder {
   // Changes between steps (DemSystem's operations of the same names).
   virtual void set_wall_motion(std::size_t w, dem::WallMotion motion) = 0;
   virtual void set_gravity(const Vec3& gravity) = 0;
+  /// DemSystem::scale_rotational_inertia.
+  virtual void scale_rotational_inertia(double factor) = 0;
   virtual void set_contact_law(const dem::ContactLaw& law) = 0;
   virtual void set_stiffness(double normal_stiffness, double tangential_stiffness, double dt) = 0;
   /// Every rank passes the whole list.

@@ -214,6 +214,62 @@ TEST_F(PrepareCli, TheDepositionsStepAndTheGravityRampAreCheckedAndShown) {
   EXPECT_FALSE(fs::exists(dir_ / "results"));
 }
 
+// The closed boxes' time step (docs/prepare.md, "The phases' time steps"): at 7.5 steps per shortest contact
+// a cohesive box at rest has a tenth of its contacts at the Coulomb limit, not because the packing slides but
+// because its rotational modes lie beyond the explicit scheme's damped stability limit; four times the
+// rotational inertia from the compression on (preparation.rotational_inertia_scale) halves those modes'
+// frequencies, and, as at 15 steps per contact, almost no contact slides. All three share the rain (at 7.5).
+// Measured on this 12 x 12 x 40 mm box (D50 2 mm, 625 particles): sliding 0.114 / 0 / 0. The plate pressure
+// of so small a box scatters by a third between realisations (6.2 / 6.4 / 8.5 kPa here), so the test holds to
+// the sliding; the pressures are compared on the proxy and at full size (docs/prepare.md).
+TEST_F(PrepareCli, FourTimesTheRotationalInertiaKeepsAClosedBoxFromSlidingAtTheCoarseStep) {
+  const std::string base = R"(kind: packing
+packing_density: 0.52
+threads: 1
+cavity: {size: [0.012, 0.012, 0.04]}
+time: {steps_per_contact: STEPS, max_duration: 8}
+powder:
+  stiffness: 11284
+  distribution: {d50: 2.0e-3}
+preparation:
+  deposition: rain
+  surface_energy: 1.36
+  rolling_friction: 0.1
+  compression: {surface_energy: 1.36, rolling_friction: 0.03, friction: 0.15, gravity: false}
+  relaxation_law: deposition
+  max_relaxation_time: 1.0
+  rotational_inertia_scale: SCALE
+  steps_per_contact: 7.5
+)";
+  auto prepared = [&](const std::string& name, const std::string& steps, const std::string& scale) {
+    std::ofstream(dir_ / (name + ".yaml")) << replaced(replaced(base, "STEPS", steps), "SCALE", scale);
+    const CommandResult r = pdamp("prepare " + name + ".yaml --out " + name + ".csv --quiet --no-plot");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const std::string text = read_file(dir_ / (name + ".csv"));
+    auto field = [&](const std::string& key) {
+      const std::size_t at = text.find("# " + key + ": ");
+      return at == std::string::npos ? -1.0 : std::stod(text.substr(at + key.size() + 4));
+    };
+    return std::pair{field("sliding_fraction"), field("top_pressure")};
+  };
+  const auto [sliding_coarse, plate_coarse] = prepared("coarse", "7.5", "1");
+  const auto [sliding_inertia, plate_inertia] = prepared("inertia", "7.5", "4");
+  const auto [sliding_fine, plate_fine] = prepared("fine", "15", "1");
+  EXPECT_GT(sliding_coarse, 0.05) << "the coarse step's numerical sliding";
+  EXPECT_LT(sliding_inertia, 0.005);
+  EXPECT_LT(sliding_fine, 0.005);
+  EXPECT_GT(plate_inertia, 0.0);
+  EXPECT_GT(plate_fine, 0.0);
+  std::printf("sliding %.4f / %.4f / %.4f, plate %.5g / %.5g / %.5g Pa\n", sliding_coarse, sliding_inertia,
+              sliding_fine, plate_coarse, plate_inertia, plate_fine);
+  EXPECT_NE(read_file(dir_ / "inertia.csv").find("rotational_inertia_scale: 4"), std::string::npos);
+
+  std::ofstream(dir_ / "light.yaml") << replaced(replaced(base, "STEPS", "7.5"), "SCALE", "0.5");
+  const CommandResult light = pdamp("prepare light.yaml --check");
+  EXPECT_EQ(light.exit_code, 2);
+  EXPECT_NE(light.err.find("preparation.rotational_inertia_scale: 0.5"), std::string::npos) << light.err;
+}
+
 // --bed-cache (docs/prepare.md, "The bed cache"): a deposition at its own stiffness is saved by the first
 // preparation and read by the next, which writes the same packings to the byte; a deposition at the powder's
 // own stiffness has nothing to save, and the option is refused.

@@ -1,7 +1,10 @@
 // Single contacts against closed-form results: head-on and oblique impacts, rolling, adhesion.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
+#include <cstdio>
 #include <numbers>
 
 #include "dem/contact_theory.hpp"
@@ -127,6 +130,68 @@ TEST(Rolling, SlidingSphereStartsRollingAtTwoSeventhsTime) {
   }
   EXPECT_NEAR(t_measured, t_roll, 1e-2 * t_roll);
   EXPECT_NEAR(system.particles().velocity[0].x, 5.0 / 7.0 * v0, 1e-2 * 5.0 / 7.0 * v0);
+}
+
+// The explicit scheme's stability limit for the tangential spring-dashpot acting on a sphere's rotation
+// (docs/prepare.md, "The phases' time steps"). A sphere resting on a wall and sticking there has a slip mode,
+// s = x - r theta: both its mass and its rotational inertia (0.4 m r^2) move against k_T and d_T, so
+// s'' = -(k_T s + d_T s') (1/m + r^2/I), omega_t^2 = 3.5 k_T / m, and the damping ratio is
+// zeta_t = 3.5 d_T / (2 m omega_t), 0.57 for e = 0.4 (the normal mode's is 0.28). The velocity Verlet step
+// evaluates the dashpot with the half-step velocity, so for this mode it is leapfrog with a lagged damping,
+// stable for dt omega < 2 (sqrt(1 + zeta^2) - zeta): here dt < 0.676 sqrt(m / k_N), less than half the
+// normal mode's limit (1.52 sqrt(m / k_N)). 5 % below the limit a small slip dies out; 5 % above it grows
+// by 1.20 per step, as the leapfrog's amplification predicts, until the Coulomb limit holds it and the
+// contact slides. This is why a packing at rest, whose spheres are held in rotation by five or six such
+// contacts, needs a finer step than the head-on contact time suggests.
+TEST(Stability, TheSlipModeOfASphereOnAWallHasTheDampedLeapfrogsLimit) {
+  const double g = 9.81, e = 0.4, mu = 10.0;  // mu large: the slip stays stuck while it grows
+  const ContactLaw law = make_law(e, mu);
+  const double m = sphere_mass(kRadius);
+  const double omega_t = std::sqrt(3.5 * law.tangential_stiffness / m);
+  const double zeta_t = 3.5 * normal_damping(law, m) / (2.0 * m * omega_t);
+  EXPECT_NEAR(zeta_t, 0.5702, 1e-3);
+  const double dt_limit = 2.0 * (std::sqrt(1.0 + zeta_t * zeta_t) - zeta_t) / omega_t;
+  // The slip's amplification per step in the linear range (steps 10 to 40), and the largest slip of steps 90
+  // to 99, against the initial slip.
+  struct Growth {
+    double per_step = 0.0, after_100 = 0.0;
+  };
+  auto slip_growth = [&](double dt) {
+    const double v0 = 1e-7;
+    const double rest_height = kRadius - m * g / law.normal_stiffness;
+    ParticleInit a{0, {0, 0, rest_height}, {v0, 0, 0}, {}, kRadius};
+    DemSystem system(make_params(law, dt, {0, 0, -g}), make_store({a}), {make_wall("floor", {}, {0, 0, 1})});
+    Growth out;
+    double at_10 = 0.0;
+    for (int s = 1; s <= 100; ++s) {
+      system.step();
+      const Vec3 v = system.particles().velocity[0];
+      const Vec3 w = system.particles().angular_velocity[0];
+      const double slip = std::abs(v.x - w.y * kRadius);
+      if (s == 10) at_10 = slip;
+      if (s == 40) out.per_step = std::pow(slip / at_10, 1.0 / 30.0);
+      if (s >= 90) out.after_100 = std::max(out.after_100, slip / v0);
+    }
+    return out;
+  };
+  // The leapfrog's amplification of this mode: the largest root of l^2 - (2 - h^2 - 2 zeta h) l + 1 - 2 zeta
+  // h, h = dt omega_t.
+  auto predicted = [&](double dt) {
+    const double h = dt * omega_t, trace = 2.0 - h * h - 2.0 * zeta_t * h, det = 1.0 - 2.0 * zeta_t * h;
+    const std::complex<double> root = std::sqrt(std::complex<double>(trace * trace - 4.0 * det));
+    return std::max(std::abs(0.5 * (trace + root)), std::abs(0.5 * (trace - root)));
+  };
+  const Growth below = slip_growth(0.95 * dt_limit), above = slip_growth(1.05 * dt_limit);
+  EXPECT_LT(below.after_100, 1e-3) << "5 % below the limit the slip dies out";
+  EXPECT_GT(above.after_100, 1e3) << "5 % above the limit the slip grows";
+  EXPECT_NEAR(above.per_step, predicted(1.05 * dt_limit), 0.01 * predicted(1.05 * dt_limit));
+  EXPECT_NEAR(below.per_step, predicted(0.95 * dt_limit), 0.02 * predicted(0.95 * dt_limit));
+  std::printf(
+      "dt limit %.4g s (%.4f sqrt(m/k_N)); per step: %.4f (predicted %.4f) at 0.95, %.4f (%.4f) at 1.05; "
+      "slip "
+      "after 100 steps x %.3g and x %.3g\n",
+      dt_limit, dt_limit * std::sqrt(law.normal_stiffness / m), below.per_step, predicted(0.95 * dt_limit),
+      above.per_step, predicted(1.05 * dt_limit), below.after_100, above.after_100);
 }
 
 TEST(RollingResistance, RollingSphereDeceleratesAtFiveSeventhsMuRG) {

@@ -21,6 +21,7 @@ void start_compression(PrepPowder& system, const PackingParams& p, double plate_
       kPlate, compression_motion(t0, p.params.dt, plate_start, approach, z_end, p.compression_speed, 0.0));
   system.set_contact_law(p.compression_law());
   if (!p.compression_gravity) system.set_gravity(Vec3{});
+  if (p.rotational_inertia_scale != 1.0) system.scale_rotational_inertia(p.rotational_inertia_scale);
 }
 
 void compress(PrepPowder& system, const PackingParams& p, PhaseRunner& run, ProtocolState& st,

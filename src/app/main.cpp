@@ -3,16 +3,41 @@
 #include <fmt/format.h>
 
 #include <exception>
+#include <memory>
+#include <regex>
+#include <string>
 
 #include "app/commands.hpp"
 #include "core/communicator.hpp"
 #include "core/error.hpp"
+
+namespace {
+
+/// CLI11's help without the values a flag sets ("--no-plot{false}" is shown as "--no-plot").
+class Help : public CLI::Formatter {
+ public:
+  std::string make_option_name(const CLI::Option* opt, bool is_positional) const override {
+    static const std::regex flag_value(R"(\{[^}]*\})");
+    return std::regex_replace(CLI::Formatter::make_option_name(opt, is_positional), flag_value, "");
+  }
+};
+
+/// The subcommands' names, comma-separated.
+std::string command_names(CLI::App& app) {
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  return names;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // MPI for the whole process when built with it (docs/scaling.md); otherwise the single serial process.
   const pdamp::MpiSession mpi(&argc, &argv);
   const pdamp::Communicator world = mpi.world();
   CLI::App app{"pdamp: DEM-FEM simulation of particle dampers", "pdamp"};
+  app.formatter(std::make_shared<Help>());  // before the subcommands, which take their parent's formatter
   app.require_subcommand(1);
   app.set_version_flag("--version", "pdamp " PDAMP_VERSION);
   pdamp::app::Action action;
@@ -23,6 +48,18 @@ int main(int argc, char** argv) {
   pdamp::app::add_prepare_command(app, action, world);
   pdamp::app::add_study_command(app, action);
   pdamp::app::add_analyze_commands(app, action);
+  // A first word that names no command: CLI11 would only say that a subcommand is required.
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string first = argv[1];
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      known = known || sub->get_name() == first;
+    if (!known) {
+      fmt::print(stderr, "pdamp: error: unknown command '{}'; the commands are {} (pdamp --help)\n", first,
+                 command_names(app));
+      return pdamp::app::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -32,6 +32,7 @@
 #include "io/config_reader.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
+#include "io/output_path.hpp"
 #include "io/packing_config.hpp"
 #include "io/packing_files.hpp"
 #include "io/plot.hpp"
@@ -307,6 +308,9 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
                     "--out {}",
                     layout.out.string(), (layout.out / "packing.csv").string()));
   }
+  io::check_output_folder(
+      layout.folder || !layout.out.has_parent_path() ? layout.out : layout.out.parent_path(), "--out",
+      layout.out);
   if (layout.folder) {
     if (rank0) fs::create_directories(layout.out);
     layout.summary = layout.out / "summary.json";
@@ -494,7 +498,9 @@ void add_prepare_command(CLI::App& app, Action& action, const Communicator& worl
       "prepare",
       "Prepare a powder packing (kind: packing): settle, compress to the target density, write it");
   cmd->add_option("case", options->case_file, "Packing case (YAML)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", options->out_file, "Packing file to write (default: results/<case name>.csv)");
+  cmd->add_option("--out", options->out_file,
+                  "FILE|DIR: the packing file of one target, or the folder of a list of targets' packings "
+                  "(default: results/<case name>.csv, or results/<case name>/ for a list)");
   cmd->add_option("--threads", options->threads, "OpenMP threads (default: the case's threads, else 1)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option(
@@ -505,7 +511,7 @@ void add_prepare_command(CLI::App& app, Action& action, const Communicator& worl
   cmd->add_flag("--check", options->check_only, "Validate the case and print the plan, without running");
   cmd->add_flag("--vtu", options->vtu,
                 "Also write ParaView snapshots <out>_settled/_compressed/_relaxed.vtu");
-  cmd->add_flag("--no-plot{false}", options->plot, "No compression.png");
+  cmd->add_flag("!--no-plot", options->plot, "No compression.png");
   cmd->add_flag(
       "--resume", options->resume,
       "Go on from the checkpoint an interrupted preparation left beside --out (docs/reliability.md)");

@@ -20,6 +20,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/config_reader.hpp"
 #include "io/json.hpp"
+#include "io/output_path.hpp"
 #include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
@@ -304,6 +305,10 @@ int run_study(const StudyOptions& options) {
   io::StudyConfig config = io::read_study_file(options.study_file, (out_dir / "variants").string());
   // The same variants with absolute file names, for `pdamp check` in a scratch folder.
   io::StudyConfig checked = io::read_study_file(options.study_file);
+  if (fs::exists(out_dir) && !fs::is_directory(out_dir))
+    throw Error(
+        fmt::format("--out {}: a file of that name exists; a study writes a folder", out_dir.string()));
+  io::check_output_folder(out_dir, "--out");
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int threads = options.threads > 0 ? options.threads : std::max(1, cores / options.jobs);
   const std::string executable = fs::read_symlink("/proc/self/exe").string();

@@ -64,6 +64,46 @@ std::string MapReader::shown(const YAML::Node& value) const {
   return "nothing";
 }
 
+namespace {
+
+/// The edit distance of a and b: insertions, deletions, substitutions and swaps of two neighbouring letters
+/// (the optimal string alignment distance).
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  const std::size_t n = a.size(), m = b.size();
+  std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+  for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= n; ++i) {
+    for (std::size_t j = 1; j <= m; ++j) {
+      d[i][j] =
+          std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  }
+  return d[n][m];
+}
+
+/// Two keys one could mistype for the other: at most two edits apart, and fewer than half the shorter's
+/// length.
+bool near_miss(const std::string& a, const std::string& b) {
+  const std::size_t d = edit_distance(a, b);
+  return a != b && d <= 2 && 2 * d < std::min(a.size(), b.size());
+}
+
+}  // namespace
+
+std::string MapReader::missing(const std::string& key, const std::string& expected) const {
+  std::string text = "missing, expected " + expected;
+  if (!node_ || !node_.IsMap()) return text;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string given = it->first.Scalar();
+    if (near_miss(given, key))
+      return text + fmt::format("; unknown key '{}' beside it (did you mean '{}'?)", given, key);
+  }
+  return text;
+}
+
 void MapReader::allow(const std::string& key) {
   known_.push_back(key);
 }
@@ -91,7 +131,7 @@ double MapReader::as_number(const std::string& key, const YAML::Node& value) con
 double MapReader::number(const std::string& key, const NumberCheck& check) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (!value || value->IsNull()) fail(key, "missing, expected a number");
+  if (!value || value->IsNull()) fail(key, missing(key, "a number"));
   const double v = as_number(key, *value);
   if (check) {
     const std::string problem = check(v);
@@ -145,7 +185,7 @@ bool MapReader::boolean(const std::string& key, bool fallback) {
 std::string MapReader::text(const std::string& key) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (!value || value->IsNull()) fail(key, "missing, expected a text value");
+  if (!value || value->IsNull()) fail(key, missing(key, "a text value"));
   if (!value->IsScalar()) fail(key, fmt::format("{}, expected a text value", shown(*value)));
   resolved_[key] = value->Scalar();
   return value->Scalar();
@@ -172,7 +212,7 @@ std::string MapReader::choice(const std::string& key, const std::string& fallbac
 std::vector<double> MapReader::numbers(const std::string& key) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (!value || value->IsNull()) fail(key, "missing, expected a list of numbers");
+  if (!value || value->IsNull()) fail(key, missing(key, "a list of numbers"));
   if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of numbers", shown(*value)));
   std::vector<double> out;
   for (std::size_t k = 0; k < value->size(); ++k)
@@ -201,7 +241,7 @@ std::vector<std::int64_t> MapReader::integers(const std::string& key) {
 Vec3 MapReader::vec3(const std::string& key) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (!value || value->IsNull()) fail(key, "missing, expected a list of 3 numbers [x, y, z]");
+  if (!value || value->IsNull()) fail(key, missing(key, "a list of 3 numbers [x, y, z]"));
   if (!value->IsSequence() || value->size() != 3) {
     fail(key, fmt::format("{}, expected a list of 3 numbers [x, y, z]",
                           value->IsSequence() ? fmt::format("a list of {}", value->size()) : shown(*value)));
@@ -224,7 +264,7 @@ Vec3 MapReader::vec3(const std::string& key, Vec3 fallback) {
 std::vector<Vec3> MapReader::vec3_list(const std::string& key) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (!value || value->IsNull()) fail(key, "missing, expected a list of [x, y, z] triples");
+  if (!value || value->IsNull()) fail(key, missing(key, "a list of [x, y, z] triples"));
   if (!value->IsSequence()) fail(key, fmt::format("{}, expected a list of [x, y, z] triples", shown(*value)));
   std::vector<Vec3> out;
   for (std::size_t k = 0; k < value->size(); ++k) {
@@ -243,7 +283,7 @@ std::vector<Vec3> MapReader::vec3_list(const std::string& key) {
 MapReader MapReader::map(const std::string& key, bool required) {
   known_.push_back(key);
   const std::optional<YAML::Node> value = find(key);
-  if (required && (!value || value->IsNull())) fail(key, "missing, expected a mapping");
+  if (required && (!value || value->IsNull())) fail(key, missing(key, "a mapping"));
   YAML::Node child = resolved_[key];
   return MapReader(value ? *value : YAML::Node(), path_of(key), child);
 }
@@ -271,7 +311,13 @@ void MapReader::finish() const {
       std::vector<std::string> allowed = known_;
       std::sort(allowed.begin(), allowed.end());
       allowed.erase(std::unique(allowed.begin(), allowed.end()), allowed.end());
-      throw Error(fmt::format("{}: unknown key; allowed here: {}", path_of(key), fmt::join(allowed, ", ")));
+      std::string nearest;
+      for (const std::string& a : allowed)
+        if (near_miss(key, a) && (nearest.empty() || edit_distance(key, a) < edit_distance(key, nearest)))
+          nearest = a;
+      const std::string hint = nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest);
+      throw Error(
+          fmt::format("{}: unknown key; allowed here: {}{}", path_of(key), fmt::join(allowed, ", "), hint));
     }
   }
 }
@@ -361,8 +407,8 @@ YAML::Node load_yaml_file(const std::string& file) {
 
 std::string case_kind(const YAML::Node& root, const std::string& file) {
   YAML::Node resolved;
-  MapReader top(root, "", resolved);
   try {
+    MapReader top(root, "", resolved);  // a top level that is no mapping fails here, named with the file
     return top.choice("kind", "", {"dem", "structure", "damper", "packing", "study"});
   } catch (const Error& e) {
     throw Error(fmt::format("{}: {}", file, e.what()));

@@ -67,6 +67,10 @@ class MapReader {
  private:
   std::optional<YAML::Node> find(const std::string& key) const;
   std::string shown(const YAML::Node& value) const;
+  /// "missing, expected <expected>", and the key of this mapping that looks like a misspelling of `key` (an
+  /// edit distance of at most two), if there is one: "unknown key 'fricton' beside it (did you mean
+  /// 'friction'?)".
+  std::string missing(const std::string& key, const std::string& expected) const;
   double as_number(const std::string& key, const YAML::Node& value) const;
 
   YAML::Node node_;

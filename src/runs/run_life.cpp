@@ -32,6 +32,7 @@
 #include "io/dem_config.hpp"
 #include "io/dem_output.hpp"
 #include "io/json.hpp"
+#include "io/output_path.hpp"
 #include "io/packing_config.hpp"
 #include "io/plot.hpp"
 #include "io/progress.hpp"
@@ -774,6 +775,7 @@ void claim_out_folder(const std::filesystem::path& out_dir, bool force, bool qui
   if (fs::exists(out_dir) && !fs::is_directory(out_dir))
     throw Error(
         fmt::format("--out {}: a file of that name exists; the output is a folder", out_dir.string()));
+  io::check_output_folder(out_dir, "--out");
   if (!fs::is_directory(out_dir)) return;
   const bool holds_run = fs::exists(out_dir / "summary.json") || fs::exists(out_dir / "config.resolved.yaml");
   if (!holds_run) return;

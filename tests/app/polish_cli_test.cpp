@@ -1,0 +1,125 @@
+// Issue 29's rough edges of the command line, each as a new user met it on c58ff28 (docs/reliability.md, the
+// table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, a misspelt key, a
+// YAML file whose top level is a list, an unknown command, and the help text's flag values.
+#include <string>
+
+#include "cli_support.hpp"
+
+namespace {
+
+using namespace pdamp::testing_cli;
+
+const std::string kPowder = R"(kind: dem
+time: {dt: 2.5e-6, duration: 2.5e-4}
+powder: {density: 8000, stiffness: 5642, restitution: 0.4, friction: 0.4}
+particles:
+  generate:
+    distribution: {d50: 1.0e-3, sigma: 0.2707, r_min: 0.353414e-3, r_max: 0.707385e-3}
+    arrangement: random
+    count: 20
+    region: {min: [0, 0, 0.0005], max: [0.006, 0.006, 0.010]}
+    seed: 3
+walls:
+  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
+)";
+
+const std::string kPacking = R"(kind: packing
+packing_density: 0.58
+powder:
+  distribution: {d50: 2.5e-3}
+)";
+
+class PolishCli : public ScratchTest {};
+
+// Item 1: each was "pdamp: internal error: filesystem error: ..." with exit 1. /sys stands for a folder one
+// cannot write in: root may write in a folder of mode 0555, not there.
+TEST_F(PolishCli, AnOutputUnderAFileOrInAFolderPdampCannotWriteInIsAUsageError) {
+  write("powder.yaml", kPowder);
+  write("packing.yaml", kPacking);
+  write("afile", "a file");
+  struct Case {
+    std::string arguments, message;
+  };
+  const Case cases[] = {
+      {"run powder.yaml --out afile/sub --quiet", "--out afile/sub: "},
+      {"prepare packing.yaml --out afile/p.csv --quiet", "--out afile/p.csv: "},
+      {"run powder.yaml --out /sys/pdamp_polish/sub --quiet",
+       "--out /sys/pdamp_polish/sub: cannot write in /sys"},
+      {"prepare packing.yaml --out /sys/pdamp_polish/p.csv --quiet",
+       "--out /sys/pdamp_polish/p.csv: cannot write in /sys"},
+  };
+  for (const Case& c : cases) {
+    const CommandResult r = pdamp(c.arguments);
+    EXPECT_EQ(r.exit_code, 2) << c.arguments << "\n" << r.err;
+    EXPECT_NE(r.err.find("pdamp: error: " + c.message), std::string::npos) << c.arguments << "\n" << r.err;
+    EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+  }
+  EXPECT_NE(pdamp("run powder.yaml --out afile/sub --quiet").err.find("afile is a file, not a folder"),
+            std::string::npos);
+  EXPECT_EQ(read_file(dir_ / "afile"), "a file");
+}
+
+// Item 5: "powder.friction: missing" said nothing of the 'fricton' beside it.
+TEST_F(PolishCli, AMisspeltKeyIsNamedWithTheNearestAllowedSpelling) {
+  write("required.yaml", replaced(kPowder, "friction: 0.4", "fricton: 0.4"));
+  const CommandResult required = pdamp("check required.yaml");
+  EXPECT_EQ(required.exit_code, 2);
+  EXPECT_NE(required.err.find("required.yaml: powder.friction: missing, expected a number; unknown key "
+                              "'fricton' beside it (did you mean 'friction'?)"),
+            std::string::npos)
+      << required.err;
+  write("swapped.yaml", replaced(kPowder, "time:", "tiem:"));
+  const CommandResult swapped = pdamp("check swapped.yaml");
+  EXPECT_NE(swapped.err.find("time: missing, expected a mapping; unknown key 'tiem' beside it (did you mean "
+                             "'time'?)"),
+            std::string::npos)
+      << swapped.err;
+  write("optional.yaml", kPowder + "neighbour: {skinn: 1.0e-4}\n");
+  const CommandResult optional = pdamp("check optional.yaml");
+  EXPECT_EQ(optional.exit_code, 2);
+  EXPECT_NE(optional.err.find("neighbour.skinn: unknown key; allowed here:"), std::string::npos)
+      << optional.err;
+  EXPECT_NE(optional.err.find(" (did you mean 'skin'?)\n"), std::string::npos) << optional.err;
+  write("far.yaml", kPowder + "neighbour: {colour: 1}\n");
+  EXPECT_EQ(pdamp("check far.yaml").err.find("did you mean"), std::string::npos)
+      << "no guess for a key nothing allowed resembles";
+}
+
+// Item 6: "(top level): a list, expected a mapping" named no file.
+TEST_F(PolishCli, AFileWhoseTopLevelIsAListIsNamed) {
+  write("list.yaml", "- kind: dem\n- time: 1\n");
+  for (const std::string command : {"check", "run", "prepare"}) {
+    const CommandResult r = pdamp(command + " list.yaml");
+    EXPECT_EQ(r.exit_code, 2) << command;
+    EXPECT_NE(r.err.find("list.yaml: (top level): a list, expected a mapping"), std::string::npos)
+        << command << ": " << r.err;
+  }
+}
+
+// Item 7: "A subcommand is required".
+TEST_F(PolishCli, AnUnknownCommandIsNamedWithTheRealOnes) {
+  const CommandResult r = pdamp("nosuchcmd case.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(
+      r.err.find("unknown command 'nosuchcmd'; the commands are run, check, modes, bench, prepare, study, "
+                 "analyze, analytic"),
+      std::string::npos)
+      << r.err;
+  EXPECT_EQ(pdamp("--version").exit_code, 0) << "an option first is not a command";
+}
+
+// Item 8: "--no-plot{false}", "--rebuild{false}", and prepare --out as "Packing file".
+TEST_F(PolishCli, HelpShowsFlagsWithoutTheirValuesAndPrepareOutAsFileOrFolder) {
+  for (const std::string command : {"run", "prepare", "study", "bench dem"}) {
+    const CommandResult r = pdamp(command + " --help");
+    EXPECT_EQ(r.exit_code, 0) << command;
+    EXPECT_EQ(r.out.find("{false}"), std::string::npos) << command << ":\n" << r.out;
+    EXPECT_EQ(r.out.find("{true}"), std::string::npos) << command << ":\n" << r.out;
+  }
+  EXPECT_NE(pdamp("run --help").out.find("  --no-plot "), std::string::npos);
+  EXPECT_NE(pdamp("bench dem --help").out.find("  --rebuild "), std::string::npos);
+  EXPECT_NE(pdamp("prepare --help").out.find("--out TEXT                  FILE|DIR"), std::string::npos)
+      << pdamp("prepare --help").out;
+}
+
+}  // namespace

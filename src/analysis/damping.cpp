@@ -276,6 +276,10 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   // A decay that sinks into the noise, or whose equilibrium drifts (a settling powder changes the static
   // sag), ends in extrema on one side of any level: the analysis keeps the longest opening run of extrema
   // that one level separates, and says where it stopped.
+  // The cut where no level lies between the minima and the maxima, if any: its note, time and the extrema it
+  // saw. A noise floor that cuts earlier replaces that note by one that says both (the earlier cut applies).
+  std::size_t level_note = std::string::npos, level_total = 0;
+  double level_stop = 0.0;
   if (options.equilibrium_method == EquilibriumMethod::kDecayFit && result.extrema.size() >= 3) {
     std::size_t keep = 0;
     double highest_minimum = -std::numeric_limits<double>::infinity();
@@ -288,6 +292,9 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
     }
     if (keep < result.extrema.size() && keep >= 3) {
       const Extremum& stop = result.extrema[keep];
+      level_note = result.notes.size();
+      level_stop = stop.t;
+      level_total = result.extrema.size();
       result.notes.push_back(fmt::format(
           "analysis stops at t = {:.6g} s: from that extremum on (x = {:.3g} m) no level lies between all "
           "minima and maxima (noise, or a drifting equilibrium); {} of {} extrema used",
@@ -403,11 +410,16 @@ DampingResult analyse_decay(std::span<const double> t, std::span<const double> x
   for (const Extremum& e : result.extrema)
     if (e.is_minimum) result.minima_amplitudes.push_back(x_eq - e.x);
   if (floor_amplitude > 0.0) {
+    const bool both = level_note != std::string::npos;
+    if (both) result.notes.erase(result.notes.begin() + static_cast<std::ptrdiff_t>(level_note));
     result.notes.push_back(fmt::format(
         "analysis stops at t = {:.6g} s: from there the amplitudes lie below the noise floor, {} of the "
-        "first ({:.3g} m); {} of {} extrema used",
+        "first ({:.3g} m); {} of {} extrema used{}",
         floor_stop, options.amplitude_floor_fraction, floor_amplitude / result.smoothing_gain, ex.size(),
-        found));
+        both ? level_total : found,
+        both ? fmt::format(" (from t = {:.6g} s on no level lies between all minima and maxima either)",
+                           level_stop)
+             : std::string()));
   }
 
   const std::vector<double>& a = result.minima_amplitudes;

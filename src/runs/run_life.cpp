@@ -777,14 +777,30 @@ void claim_out_folder(const std::filesystem::path& out_dir, bool force, bool qui
         fmt::format("--out {}: a file of that name exists; the output is a folder", out_dir.string()));
   io::check_output_folder(out_dir, "--out");
   if (!fs::is_directory(out_dir)) return;
-  const bool holds_run = fs::exists(out_dir / "summary.json") || fs::exists(out_dir / "config.resolved.yaml");
-  if (!holds_run) return;
+  // What marks an earlier run, as it is there: its record, and the checkpoints of one that did not finish.
+  std::vector<std::string> held;
+  for (const char* name : {"summary.json", "config.resolved.yaml", io::kCheckpointName})
+    if (fs::exists(out_dir / name)) held.emplace_back(name);
+  int n_rank_checkpoints = 0;
+  while (fs::exists(rank_checkpoint(out_dir, n_rank_checkpoints))) ++n_rank_checkpoints;
+  if (n_rank_checkpoints > 0) held.push_back(fmt::format("checkpoint_r0..{}.bin", n_rank_checkpoints - 1));
+  if (held.empty()) return;
   if (!force) {
-    throw Error(
-        fmt::format("--out {}: holds an earlier run (summary.json, config.resolved.yaml); give another "
-                    "folder, or --force "
-                    "to remove that run's files first (pdamp's outputs only; other files stay)",
-                    out_dir.string()));
+    const bool finished = fs::exists(out_dir / "summary.json");
+    const bool resumable = fs::exists(out_dir / io::kCheckpointName) || n_rank_checkpoints > 0;
+    std::string go_on;
+    if (!finished && resumable) {
+      go_on = fmt::format(
+          "; it ended without its summary.json (killed?), and {}pdamp run --resume {} goes on "
+          "from its last checkpoint",
+          n_rank_checkpoints > 0 ? fmt::format("mpirun -np {} ", n_rank_checkpoints) : "", out_dir.string());
+    } else if (!finished) {
+      go_on = "; it ended without its summary.json (killed?) and left no checkpoint to go on from";
+    }
+    throw Error(fmt::format(
+        "--out {}: holds an earlier run ({}){}; give another folder, or --force to remove that run's files "
+        "first (pdamp's outputs only; other files stay)",
+        out_dir.string(), fmt::join(held, ", "), go_on));
   }
   std::size_t removed = 0;
   for (const fs::directory_entry& entry : fs::directory_iterator(out_dir)) {

@@ -2,6 +2,8 @@
 // the damping ratio and frequency of a viscous decay about an offset equilibrium, per-cycle damping of a
 // decay whose rate changes with amplitude, robustness to noise and coarse sampling, and refusals of short
 // signals.
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -176,6 +178,28 @@ TEST(DecayAnalysis, NoiseLevelWigglesAreNotExtrema) {
   EXPECT_NEAR(r.frequency_hz, damped_hz(zeta), 1e-3 * damped_hz(zeta));
 }
 
+// Both cuts at once (issue 29, item 10): a decay into noise whose equilibrium then jumps (a settling powder
+// changes the static sag), so that from some time on no level lies between the minima and the maxima, while
+// the noise floor cuts earlier. The floor's cut applies, and one note says so and names the other rule's
+// time; the figures are the decay's.
+TEST(DecayAnalysis, OneNoteSaysWhereTheAnalysisStopsWhenBothRulesCut) {
+  const double zeta = 0.15, period = 1.0 / kNaturalHz;
+  Series s = with_noise(viscous_decay(zeta, 0.3, 14.0 * period), 1e-5 * kAmplitude, 11);
+  for (std::size_t i = 0; i < s.t.size(); ++i)
+    if (s.t[i] > 9.0 * period)  // the static sag moves, and the beam rings on about it at noise level
+      s.x[i] += kAmplitude * (2e-3 + 5e-5 * std::sin(2.0 * std::numbers::pi * kNaturalHz * s.t[i]));
+  const DampingResult r = analyse_decay(s.t, s.x);
+  std::vector<std::string> stops;
+  for (const std::string& note : r.notes)
+    if (note.starts_with("analysis stops at")) stops.push_back(note);
+  ASSERT_EQ(stops.size(), 1u) << fmt::format("{}", fmt::join(r.notes, "\n"));
+  EXPECT_NE(stops[0].find("lie below the noise floor"), std::string::npos) << stops[0];
+  EXPECT_NE(stops[0].find("no level lies between all minima and maxima either"), std::string::npos)
+      << stops[0];
+  EXPECT_NEAR(r.zeta_bar_5, zeta, 1e-3);
+  EXPECT_LT(r.cut_time, 9.0 * period) << "the floor cuts before the jump";
+}
+
 // A decay that sinks into noise (white noise of 1e-5 of the first amplitude, as a damper's tip carries the
 // powder's jitter): the per-cycle table and the frequency stop at the noise floor, 3e-3 of the first
 // amplitude, and a note says where; above it every cycle has the decay's ratio. Without the floor the last
@@ -189,12 +213,17 @@ TEST(DecayAnalysis, StopsAtTheNoiseFloorAndSaysSo) {
     return worst;
   };
   const DampingResult r = analyse_decay(s.t, s.x);
-  // The tail of pure noise also has extrema on one side of any level: that rule stops the analysis first.
   const auto floor_note = std::find_if(r.notes.begin(), r.notes.end(), [](const std::string& note) {
     return note.find("lie below the noise floor") != std::string::npos;
   });
   ASSERT_NE(floor_note, r.notes.end());
   EXPECT_NE(floor_note->find("noise floor, 0.003 of the first"), std::string::npos) << *floor_note;
+  // One note says where the analysis stops, the cut that applies (issue 29, item 10: there were two, the
+  // level's at a later time and the floor's, and a reader could not tell which held for the figures).
+  EXPECT_EQ(std::count_if(r.notes.begin(), r.notes.end(),
+                          [](const std::string& note) { return note.starts_with("analysis stops at"); }),
+            1)
+      << fmt::format("{}", fmt::join(r.notes, "\n"));
   const double first = std::abs(r.extrema.front().x - r.equilibrium);
   for (const CycleDamping& c : r.zeta_of_amplitude) EXPECT_GE(c.amplitude, 3e-3 * first);
   EXPECT_EQ(r.zeta_of_amplitude.size(), r.extrema.size() - 2);

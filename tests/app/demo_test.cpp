@@ -22,6 +22,9 @@ s = json.load(open("out/summary.json"))
 assert s["status"] == "ok", s
 assert abs(s["phi"] - 0.58) <= 1e-3, s["phi"]
 assert s["n_particles"] > 1000, s["n_particles"]
+# The README states the demo's particle count (issue 29, item 11: it said 1,566 of 1,570).
+readme = " ".join(open(os.path.join(os.environ["PDAMP_SOURCE_DIR"], "README.md")).read().split())
+assert "{:,} particles of D50 = 3 mm".format(s["n_particles"]) in readme, s["n_particles"]
 for key in ("zeta_1", "zeta_2", "zeta_bar_5"):
     assert s[key] is not None and 0.0 < s[key] < 0.5, (key, s[key])
 assert 400.0 < s["frequency_hz"] < 1000.0, s["frequency_hz"]
@@ -31,7 +34,8 @@ assert 1e-5 < abs(s["tip_release_m"]) < 1e-4, s["tip_release_m"]
 assert os.path.getsize("out/decay.png") > 10000 or not os.path.exists("/usr/lib/python3/dist-packages/matplotlib")
 print("ok")
 )");
-  const CommandResult check = shell(python() + " check.py");
+  const CommandResult check =
+      shell("PDAMP_SOURCE_DIR=" + quoted(PDAMP_SOURCE_DIR) + " " + python() + " check.py");
   EXPECT_EQ(check.exit_code, 0) << check.err << read_file(dir_ / "out/summary.json");
 
   // The same run ended once its decay has died (analysis.stop_when_decayed, docs/analysis.md): the demo's

@@ -1,6 +1,6 @@
 // Issue 29's rough edges of the command line, each as a new user met it on c58ff28 (docs/reliability.md, the
-// table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, a misspelt key, a
-// YAML file whose top level is a list, an unknown command, and the help text's flag values.
+// table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, a folder left by a
+// killed run, a misspelt key, a YAML file whose top level is a list, an unknown command, and the help text.
 #include <string>
 
 #include "cli_support.hpp"
@@ -57,6 +57,38 @@ TEST_F(PolishCli, AnOutputUnderAFileOrInAFolderPdampCannotWriteInIsAUsageError) 
   EXPECT_NE(pdamp("run powder.yaml --out afile/sub --quiet").err.find("afile is a file, not a folder"),
             std::string::npos);
   EXPECT_EQ(read_file(dir_ / "afile"), "a file");
+}
+
+// Item 3: a folder left by a killed run (kill -9: its record and checkpoint, no summary.json) was said to
+// hold "summary.json, config.resolved.yaml"; it now names what is there and how to go on.
+TEST_F(PolishCli, AFolderLeftByAKilledRunNamesItsFilesAndTheResume) {
+  write("powder.yaml", kPowder);
+  fs::create_directories(dir_ / "killed");
+  write("killed/config.resolved.yaml", "kind: dem\n");
+  write("killed/checkpoint.bin", "a checkpoint");
+  write("killed/energy.csv", "time\n");
+  const CommandResult killed = pdamp("run powder.yaml --out killed --quiet");
+  EXPECT_EQ(killed.exit_code, 2);
+  EXPECT_NE(
+      killed.err.find("--out killed: holds an earlier run (config.resolved.yaml, checkpoint.bin); it ended "
+                      "without its summary.json (killed?), and pdamp run --resume killed goes on from its "
+                      "last checkpoint"),
+      std::string::npos)
+      << killed.err;
+  fs::remove(dir_ / "killed/checkpoint.bin");
+  const CommandResult lost = pdamp("run powder.yaml --out killed --quiet");
+  EXPECT_NE(lost.err.find("holds an earlier run (config.resolved.yaml); it ended without its summary.json "
+                          "(killed?) and left no checkpoint"),
+            std::string::npos)
+      << lost.err;
+  fs::create_directories(dir_ / "ranks");
+  write("ranks/config.resolved.yaml", "kind: dem\n");
+  write("ranks/checkpoint_r0.bin", "rank 0");
+  write("ranks/checkpoint_r1.bin", "rank 1");
+  const CommandResult ranks = pdamp("run powder.yaml --out ranks --quiet");
+  EXPECT_NE(ranks.err.find("(config.resolved.yaml, checkpoint_r0..1.bin)"), std::string::npos) << ranks.err;
+  EXPECT_NE(ranks.err.find("mpirun -np 2 pdamp run --resume ranks"), std::string::npos) << ranks.err;
+  EXPECT_EQ(read_file(dir_ / "killed/energy.csv"), "time\n") << "a refused run leaves the folder as it was";
 }
 
 // Item 5: "powder.friction: missing" said nothing of the 'fricton' beside it.

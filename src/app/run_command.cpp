@@ -14,6 +14,7 @@
 #include "app/commands.hpp"
 #include "core/error.hpp"
 #include "fem/modes.hpp"
+#include "fem/structure.hpp"
 #include "io/config_reader.hpp"
 #include "io/damper_config.hpp"
 #include "io/dem_config.hpp"
@@ -46,6 +47,18 @@ void print_not_generated() {
       io::kCheckGenerates);
 }
 
+/// The structural time step against the structure's lowest mode, as `pdamp run` checks it at its set-up: the
+/// steps per period, and run's warning on stderr when they are too few.
+void print_time_step_check(const fem::Mesh& mesh, const fem::StructureParams& structure, double dt) {
+  const fem::StructuralModel model(mesh, structure);
+  const double first_mode_hz = fem::first_natural_frequency(model);
+  if (std::isfinite(first_mode_hz))
+    fmt::print("  time step: {:.4g} s, {:.3g} steps per period of the structure's lowest mode ({:.5g} Hz)\n",
+               dt, 1.0 / (first_mode_hz * dt), first_mode_hz);
+  const std::string warning = runs::first_mode_warning(first_mode_hz, dt);
+  if (!warning.empty()) fmt::print(stderr, "pdamp check: warning: {}\n", warning);
+}
+
 int check_case(const std::string& file) {
   const YAML::Node root = io::load_yaml_file(file);
   const std::string kind = io::case_kind(root, file);
@@ -68,6 +81,7 @@ int check_case(const std::string& file) {
     });
     fmt::print("{}: valid structure case, {} nodes, {} elements, {} steps\n", file, config.mesh.n_nodes(),
                config.mesh.n_elements(), config.resolved["derived"]["n_steps"].as<std::int64_t>());
+    print_time_step_check(config.mesh, config.structure, config.dynamics.dt);
     print_estimate(scenario::estimate_run(0.0, config.resolved["derived"]["n_steps"].as<double>(),
                                           3.0 * config.mesh.n_nodes(), config.threads),
                    config.threads);
@@ -105,6 +119,7 @@ int check_case(const std::string& file) {
           derived["n_steps"].as<std::int64_t>());
       if (config.damper.particles.empty()) print_not_generated();
     }
+    print_time_step_check(config.damper.mesh, config.damper.structure, config.damper.dynamics.dt);
     const double particles = config.prepare ? config.packing_resolved["derived"]["n_particles"].as<double>()
                                             : derived["n_particles"].as<double>();
     print_estimate(

@@ -130,23 +130,12 @@ int run_as_other_rank(const std::filesystem::path& out_dir, const Communicator& 
 /// The time step against the structure's lowest mode (docs/fem.md, "Unresolved modes"): recorded in the
 /// summary, and a warning on stderr and in `warnings` when a period has fewer than 20 steps.
 void check_first_mode(double first_mode_hz, double dt, io::JsonObject& summary) {
-  const double steps = 1.0 / (first_mode_hz * dt);
-  summary.set("first_mode_hz", first_mode_hz).set("steps_per_first_mode", steps);
+  summary.set("first_mode_hz", first_mode_hz).set("steps_per_first_mode", 1.0 / (first_mode_hz * dt));
   std::vector<std::string> warnings;
-  if (!std::isfinite(first_mode_hz)) {
-    warnings.push_back(
-        "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked against "
-        "it");
-    fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
-  } else if (steps < fem::kMinStepsPerFirstPeriod) {
-    warnings.push_back(fmt::format(
-        "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, "
-        "fewer "
-        "than {:.0f}: generalized-alpha damps and slows such a mode (docs/fem.md, \"Unresolved modes\"); "
-        "take dt <= {:.4g} s",
-        dt, first_mode_hz, steps, fem::kMinStepsPerFirstPeriod,
-        1.0 / (fem::kMinStepsPerFirstPeriod * first_mode_hz)));
-    fmt::print(stderr, "pdamp run: warning: {}\n", warnings.back());
+  const std::string warning = first_mode_warning(first_mode_hz, dt);
+  if (!warning.empty()) {
+    warnings.push_back(warning);
+    fmt::print(stderr, "pdamp run: warning: {}\n", warning);
   }
   summary.set("warnings", warnings);
 }
@@ -833,6 +822,20 @@ std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs
   const char* shared = std::getenv("PDAMP_PACKING_CACHE");
   return shared && *shared ? std::filesystem::path(shared)
                            : std::filesystem::absolute(runs_folder) / "packings";
+}
+
+std::string first_mode_warning(double first_mode_hz, double dt) {
+  if (!std::isfinite(first_mode_hz))
+    return "the structure's lowest mode could not be computed (no supports?), so time.dt is not checked "
+           "against it";
+  const double steps = 1.0 / (first_mode_hz * dt);
+  if (steps >= fem::kMinStepsPerFirstPeriod) return "";
+  return fmt::format(
+      "time.dt {:.4g} s resolves the structure's lowest mode ({:.5g} Hz) with {:.3g} steps per period, fewer "
+      "than {:.0f}: generalized-alpha damps and slows such a mode (docs/fem.md, \"Unresolved modes\"); take "
+      "dt <= {:.4g} s",
+      dt, first_mode_hz, steps, fem::kMinStepsPerFirstPeriod,
+      1.0 / (fem::kMinStepsPerFirstPeriod * first_mode_hz));
 }
 
 int run_case(const RunOptions& options, const Communicator& world) {

@@ -54,6 +54,12 @@ std::filesystem::path packing_cache(const std::filesystem::path& out_dir);
 /// A run's folder when --out is not given: results/<case name>.
 std::filesystem::path default_out_folder(const std::string& case_file);
 
+/// The warning of a structural time step that resolves the structure's lowest mode (Hz) with fewer than
+/// fem::kMinStepsPerFirstPeriod steps per period (docs/fem.md, "Unresolved modes"), or of a mode that could
+/// not be computed; empty when dt resolves it. `pdamp run` records it in the summary, `pdamp check` prints
+/// it.
+std::string first_mode_warning(double first_mode_hz, double dt);
+
 /// Runs `read`, prefixing any error with the case file's name.
 template <typename Read>
 auto read_or_name_file(const std::string& file, Read read) {

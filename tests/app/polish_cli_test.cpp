@@ -1,6 +1,7 @@
 // Issue 29's rough edges of the command line, each as a new user met it on c58ff28 (docs/reliability.md, the
 // table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, a folder left by a
-// killed run, a misspelt key, a YAML file whose top level is a list, an unknown command, and the help text.
+// killed run, check's silence on a coarse structural step, a misspelt key, a YAML file whose top level is a
+// list, an unknown command, and the help text.
 #include <string>
 
 #include "cli_support.hpp"
@@ -89,6 +90,38 @@ TEST_F(PolishCli, AFolderLeftByAKilledRunNamesItsFilesAndTheResume) {
   EXPECT_NE(ranks.err.find("(config.resolved.yaml, checkpoint_r0..1.bin)"), std::string::npos) << ranks.err;
   EXPECT_NE(ranks.err.find("mpirun -np 2 pdamp run --resume ranks"), std::string::npos) << ranks.err;
   EXPECT_EQ(read_file(dir_ / "killed/energy.csv"), "time\n") << "a refused run leaves the folder as it was";
+}
+
+// Item 4: `check` was silent about a structural dt that `run` warns about. A solid 4 x 4 x 40 mm cantilever
+// (its lowest mode near 2 kHz) at dt = 1e-4 s has about 5 steps per period.
+TEST_F(PolishCli, CheckGivesRunsWarningOfAStructuralStepThatDoesNotResolveTheLowestMode) {
+  const std::string structure = R"(kind: structure
+time: {dt: DT, duration: 2.0e-3, rho_inf: 0.8}
+mesh:
+  box: {size: [0.004, 0.004, 0.040], element_size: 0.002}
+material: {density: 8000, youngs_modulus: 175.0e9, poisson: 0.27}
+clamp: [{node_set: clamp}]
+monitor: monitor
+)";
+  write("coarse.yaml", replaced(structure, "DT", "1.0e-4"));
+  write("fine.yaml", replaced(structure, "DT", "2.5e-6"));
+  const CommandResult coarse = pdamp("check coarse.yaml");
+  EXPECT_EQ(coarse.exit_code, 0) << coarse.err;
+  EXPECT_NE(coarse.err.find("pdamp check: warning: time.dt 0.0001 s resolves the structure's lowest mode ("),
+            std::string::npos)
+      << coarse.err;
+  EXPECT_NE(coarse.err.find("fewer than 20"), std::string::npos) << coarse.err;
+  EXPECT_NE(coarse.out.find("steps per period of the structure's lowest mode"), std::string::npos)
+      << coarse.out;
+  const CommandResult run = pdamp("run coarse.yaml --out run --quiet --no-plot");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  // The same words as run's warning, after each program's name.
+  const std::string words = coarse.err.substr(coarse.err.find("time.dt"));
+  EXPECT_NE(run.err.find(words.substr(0, words.find('\n'))), std::string::npos) << run.err << "\n"
+                                                                                << coarse.err;
+  const CommandResult fine = pdamp("check fine.yaml");
+  EXPECT_EQ(fine.exit_code, 0);
+  EXPECT_EQ(fine.err.find("warning"), std::string::npos) << fine.err;
 }
 
 // Item 5: "powder.friction: missing" said nothing of the 'fricton' beside it.

@@ -19,8 +19,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <memory>
+#include <regex>
 #include <thread>
 
 #include "app/commands.hpp"
@@ -55,6 +57,7 @@ struct PrepareOptions {
   bool vtu = false;
   bool plot = true;
   bool resume = false;               ///< go on from the checkpoint beside the outputs
+  bool force = false;                ///< replace an earlier preparation's files at --out
   double checkpoint_minutes = 15.0;  ///< wall time between checkpoints; 0: only on a stop
   std::int64_t stop_after_step = 0;  ///< fault injection: act as if SIGINT arrived after this step
 };
@@ -202,6 +205,60 @@ io::JsonObject packing_json(const scenario::PreparedPacking& r) {
   return j;
 }
 
+/// What an earlier preparation wrote where this one writes (docs/workflow.md, "The output folder"): for a
+/// list of targets the folder's packing files, record, compression table and plot, checkpoints and
+/// snapshots; for one target the packing file and the files beside it named after its stem.
+std::vector<fs::path> earlier_preparation(const PrepareLayout& layout) {
+  std::vector<fs::path> found;
+  if (layout.folder) {
+    if (!fs::is_directory(layout.out)) return found;
+    static const std::regex written(
+        R"((summary\.json|resolved\.yaml|compression\.(csv|png)|packing_phi[0-9.]+\.csv(\.tmp)?|)"
+        R"(checkpoint(_r[0-9]+)?\.bin(\.new)?(\.tmp)?|.*_(settled|compressed|relaxed|deposited)[_r0-9]*\.p?vtu))");
+    for (const fs::directory_entry& entry : fs::directory_iterator(layout.out))
+      if (entry.is_regular_file() && std::regex_match(entry.path().filename().string(), written))
+        found.push_back(entry.path());
+    std::sort(found.begin(), found.end());
+    return found;
+  }
+  for (const fs::path& p : {layout.out, layout.summary, layout.resolved, layout.checkpoint})
+    if (fs::is_regular_file(p)) found.push_back(p);
+  return found;
+}
+
+/// --out before a fresh preparation, as `pdamp run` treats its folder: a file pdamp did not write is left
+/// alone (refused, --force or not); an earlier preparation's files are refused unless --force, which removes
+/// them and nothing else (on rank 0, of a preparation on several ranks).
+void claim_preparation_output(const PrepareLayout& layout, bool force, bool quiet, bool rank0) {
+  if (!layout.folder && fs::is_regular_file(layout.out)) {
+    std::ifstream in(layout.out);
+    std::string first;
+    std::getline(in, first);
+    if (first.rfind("# format: pdamp packing", 0) != 0) {
+      throw Error(
+          fmt::format("--out {}: a file pdamp did not write (no '# format: pdamp packing' header); pdamp "
+                      "leaves it alone, "
+                      "--force or not: give another name",
+                      layout.out.string()));
+    }
+  }
+  const std::vector<fs::path> earlier = earlier_preparation(layout);
+  if (earlier.empty()) return;
+  std::vector<std::string> names;
+  for (const fs::path& p : earlier) names.push_back(p.filename().string());
+  if (!force) {
+    throw Error(fmt::format(
+        "--out {}: holds an earlier preparation ({}); give another {}, or --force to remove its files first "
+        "(pdamp's outputs only; other files stay)",
+        layout.out.string(), fmt::join(names, ", "), layout.folder ? "folder" : "name"));
+  }
+  if (!rank0) return;  // every rank refuses alike; rank 0 removes
+  for (const fs::path& p : earlier) fs::remove(p);
+  if (!quiet)
+    fmt::print("pdamp prepare: --force: removed {} files of the earlier preparation at {}\n", earlier.size(),
+               layout.out.string());
+}
+
 /// The checkpoints of a preparation on this many ranks and where they are: checks that a --resume finds the
 /// set an interrupted run on as many ranks left, and that a fresh start finds none.
 void check_checkpoints(const PrepareLayout& layout, const Communicator& world, bool resume,
@@ -308,9 +365,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
                     "--out {}",
                     layout.out.string(), (layout.out / "packing.csv").string()));
   }
-  io::check_output_folder(
-      layout.folder || !layout.out.has_parent_path() ? layout.out : layout.out.parent_path(), "--out",
-      layout.out);
+  io::check_output_folder(layout.folder ? layout.out : layout.out.parent_path(), "--out", layout.out);
   if (layout.folder) {
     if (rank0) fs::create_directories(layout.out);
     layout.summary = layout.out / "summary.json";
@@ -329,7 +384,8 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   std::unique_ptr<io::CheckpointReader> resume;
   const std::string again = fmt::format("pdamp prepare {} --out {}", o.case_file, layout.out.string());
   world.barrier();  // the folder exists
-  check_checkpoints(layout, world, o.resume, again);
+  check_checkpoints(layout, world, o.resume, again);  // an interrupted preparation is named as such first
+  if (!o.resume) claim_preparation_output(layout, o.force, o.quiet, rank0);
   const std::string checkpoint_path =
       (world.is_serial() ? layout.checkpoint : layout.rank_checkpoint(world.rank())).string();
   if (o.resume) {
@@ -512,6 +568,9 @@ void add_prepare_command(CLI::App& app, Action& action, const Communicator& worl
   cmd->add_flag("--vtu", options->vtu,
                 "Also write ParaView snapshots <out>_settled/_compressed/_relaxed.vtu");
   cmd->add_flag("!--no-plot", options->plot, "No compression.png");
+  cmd->add_flag("--force", options->force,
+                "Replace an earlier preparation at --out (removes its files only; a file pdamp did not write "
+                "stays)");
   cmd->add_flag(
       "--resume", options->resume,
       "Go on from the checkpoint an interrupted preparation left beside --out (docs/reliability.md)");

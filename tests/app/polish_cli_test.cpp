@@ -1,7 +1,7 @@
 // Issue 29's rough edges of the command line, each as a new user met it on c58ff28 (docs/reliability.md, the
-// table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, a folder left by a
-// killed run, check's silence on a coarse structural step, a misspelt key, a YAML file whose top level is a
-// list, an unknown command, and the help text.
+// table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, prepare's --out, a
+// folder left by a killed run, check's silence on a coarse structural step, a misspelt key, a YAML file whose
+// top level is a list, an unknown command, and the help text.
 #include <string>
 
 #include "cli_support.hpp"
@@ -58,6 +58,51 @@ TEST_F(PolishCli, AnOutputUnderAFileOrInAFolderPdampCannotWriteInIsAUsageError) 
   EXPECT_NE(pdamp("run powder.yaml --out afile/sub --quiet").err.find("afile is a file, not a folder"),
             std::string::npos);
   EXPECT_EQ(read_file(dir_ / "afile"), "a file");
+}
+
+// Item 2: prepare --out follows run's rule. On c58ff28 a single target overwrote any file of that name, and
+// a list of targets reran into its own earlier folder without a word.
+TEST_F(PolishCli, PrepareRefusesAnEarlierOutputUnlessForcedAndNeverTouchesAFileItDidNotWrite) {
+  const std::string one = R"(kind: packing
+packing_density: 0.565
+cavity: {size: [0.012, 0.012, 0.03]}
+powder:
+  distribution: {d50: 2.0e-3}
+preparation: {stiffness: 3000, deposition: grid}
+)";
+  write("one.yaml", one);
+  write("list.yaml", replaced(one, "packing_density: 0.565", "packing_density: [0.565, 0.57]"));
+  write("mine.csv", "the user's table\n");
+  const CommandResult foreign = pdamp("prepare one.yaml --out mine.csv --quiet --no-plot --force");
+  EXPECT_EQ(foreign.exit_code, 2);
+  EXPECT_NE(foreign.err.find("--out mine.csv: a file pdamp did not write"), std::string::npos) << foreign.err;
+  EXPECT_EQ(read_file(dir_ / "mine.csv"), "the user's table\n");
+
+  ASSERT_EQ(pdamp("prepare one.yaml --out p.csv --quiet --no-plot").exit_code, 0);
+  const CommandResult again = pdamp("prepare one.yaml --out p.csv --quiet --no-plot");
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(
+      again.err.find("--out p.csv: holds an earlier preparation (p.csv, p.summary.json, p.resolved.yaml)"),
+      std::string::npos)
+      << again.err;
+  EXPECT_NE(again.err.find("--force"), std::string::npos);
+  EXPECT_EQ(pdamp("prepare one.yaml --out p.csv --quiet --no-plot --force").exit_code, 0);
+  EXPECT_NE(read_file(dir_ / "p.csv").find("# format: pdamp packing"), std::string::npos);
+
+  ASSERT_EQ(pdamp("prepare list.yaml --out list --quiet --no-plot").exit_code, 0);
+  write("list/notes.txt", "the user's notes");
+  const CommandResult rerun = pdamp("prepare list.yaml --out list --quiet --no-plot");
+  EXPECT_EQ(rerun.exit_code, 2);
+  EXPECT_NE(rerun.err.find("--out list: holds an earlier preparation (compression.csv, packing_phi0.565.csv, "
+                           "packing_phi0.570.csv, resolved.yaml, summary.json)"),
+            std::string::npos)
+      << rerun.err;
+  const CommandResult forced = pdamp("prepare list.yaml --out list --no-plot --force");
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_NE(forced.out.find("--force: removed 5 files of the earlier preparation"), std::string::npos)
+      << forced.out;
+  EXPECT_EQ(read_file(dir_ / "list/notes.txt"), "the user's notes");
+  EXPECT_TRUE(fs::exists(dir_ / "list/packing_phi0.570.csv"));
 }
 
 // Item 3: a folder left by a killed run (kill -9: its record and checkpoint, no summary.json) was said to

@@ -386,6 +386,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   world.barrier();  // the folder exists
   check_checkpoints(layout, world, o.resume, again);  // an interrupted preparation is named as such first
   if (!o.resume) claim_preparation_output(layout, o.force, o.quiet, rank0);
+  world.barrier();  // every rank has looked at --out before rank 0 writes there
   const std::string checkpoint_path =
       (world.is_serial() ? layout.checkpoint : layout.rank_checkpoint(world.rank())).string();
   if (o.resume) {

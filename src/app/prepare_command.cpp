@@ -383,7 +383,7 @@ int prepare(const PrepareOptions& o, const Communicator& world) {
   const std::uint64_t hash = io::case_hash(config.resolved, 0);
   std::unique_ptr<io::CheckpointReader> resume;
   const std::string again = fmt::format("pdamp prepare {} --out {}", o.case_file, layout.out.string());
-  world.barrier();  // the folder exists
+  world.barrier();                                    // the folder exists
   check_checkpoints(layout, world, o.resume, again);  // an interrupted preparation is named as such first
   if (!o.resume) claim_preparation_output(layout, o.force, o.quiet, rank0);
   world.barrier();  // every rank has looked at --out before rank 0 writes there

@@ -20,7 +20,8 @@ namespace pdamp::scenario::prep {
 double compression_end(const PackingParams& p, double headroom);
 
 /// The switch from the deposited bed to the compression: the powder's stiffness and dt, the plate's motion
-/// from plate_start, the compression's law and gravity, and the rotational inertia's scale. Fails when the bed's top lies below the plate's stop.
+/// from plate_start, the compression's law and gravity, and the rotational inertia's scale. Fails when the
+/// bed's top lies below the plate's stop.
 void start_compression(PrepPowder& system, const PackingParams& p, double plate_start, double z_end);
 
 /// The compression until every target's packing is taken: each check step records the bed and calls

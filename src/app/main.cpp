@@ -1,11 +1,14 @@
 // pdamp: particle-damper simulation. Parses the command line, runs the chosen subcommand, and turns any error
 // into a message on stderr and a non-zero exit code.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <exception>
 #include <memory>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "core/communicator.hpp"
@@ -22,11 +25,11 @@ class Help : public CLI::Formatter {
   }
 };
 
-/// The subcommands' names, comma-separated.
-std::string command_names(CLI::App& app) {
-  std::string names;
+/// The subcommands' names, in the order they were added.
+std::vector<std::string> command_names(CLI::App& app) {
+  std::vector<std::string> names;
   for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-    names += (names.empty() ? "" : ", ") + sub->get_name();
+    names.push_back(sub->get_name());
   return names;
 }
 
@@ -50,13 +53,10 @@ int main(int argc, char** argv) {
   pdamp::app::add_analyze_commands(app, action);
   // A first word that names no command: CLI11 would only say that a subcommand is required.
   if (argc > 1 && argv[1][0] != '-') {
-    const std::string first = argv[1];
-    bool known = false;
-    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
-      known = known || sub->get_name() == first;
-    if (!known) {
-      fmt::print(stderr, "pdamp: error: unknown command '{}'; the commands are {} (pdamp --help)\n", first,
-                 command_names(app));
+    const std::vector<std::string> names = command_names(app);
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      fmt::print(stderr, "pdamp: error: unknown command '{}'; the commands are {} (pdamp --help)\n", argv[1],
+                 fmt::join(names, ", "));
       return pdamp::app::kExitBadInput;
     }
   }

@@ -19,7 +19,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <memory>
 #include <regex>
@@ -231,14 +230,16 @@ std::vector<fs::path> earlier_preparation(const PrepareLayout& layout) {
 /// them and nothing else (on rank 0, of a preparation on several ranks).
 void claim_preparation_output(const PrepareLayout& layout, bool force, bool quiet, bool rank0) {
   if (!layout.folder && fs::is_regular_file(layout.out)) {
-    std::ifstream in(layout.out);
-    std::string first;
-    std::getline(in, first);
-    if (first.rfind("# format: pdamp packing", 0) != 0) {
+    bool pdamps = false;
+    try {
+      pdamps = io::read_packing_header(layout.out.string()).has_value();
+    } catch (const Error&) {
+      // a '#' header that is no YAML, or a damaged one: not a packing pdamp wrote
+    }
+    if (!pdamps) {
       throw Error(
           fmt::format("--out {}: a file pdamp did not write (no '# format: pdamp packing' header); pdamp "
-                      "leaves it alone, "
-                      "--force or not: give another name",
+                      "leaves it alone, --force or not: give another name",
                       layout.out.string()));
     }
   }

@@ -84,11 +84,17 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return d[n][m];
 }
 
-/// Two keys one could mistype for the other: at most two edits apart, and fewer than half the shorter's
-/// length.
-bool near_miss(const std::string& a, const std::string& b) {
-  const std::size_t d = edit_distance(a, b);
-  return a != b && d <= 2 && 2 * d < std::min(a.size(), b.size());
+/// Of `candidates`, the one nearest to `key` that one could mistype for it (at most two edits apart, and
+/// fewer than half the shorter's length), or empty.
+std::string nearest_key(const std::string& key, const std::vector<std::string>& candidates) {
+  std::string nearest;
+  std::size_t best = 0;
+  for (const std::string& c : candidates) {
+    const std::size_t d = edit_distance(key, c);
+    if (c == key || d > 2 || 2 * d >= std::min(key.size(), c.size())) continue;
+    if (nearest.empty() || d < best) nearest = c, best = d;
+  }
+  return nearest;
 }
 
 }  // namespace
@@ -96,12 +102,11 @@ bool near_miss(const std::string& a, const std::string& b) {
 std::string MapReader::missing(const std::string& key, const std::string& expected) const {
   std::string text = "missing, expected " + expected;
   if (!node_ || !node_.IsMap()) return text;
-  for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string given = it->first.Scalar();
-    if (near_miss(given, key))
-      return text + fmt::format("; unknown key '{}' beside it (did you mean '{}'?)", given, key);
-  }
-  return text;
+  std::vector<std::string> given;
+  for (auto it = node_.begin(); it != node_.end(); ++it) given.push_back(it->first.Scalar());
+  const std::string typo = nearest_key(key, given);
+  if (typo.empty()) return text;
+  return text + fmt::format("; unknown key '{}' beside it (did you mean '{}'?)", typo, key);
 }
 
 void MapReader::allow(const std::string& key) {
@@ -311,10 +316,7 @@ void MapReader::finish() const {
       std::vector<std::string> allowed = known_;
       std::sort(allowed.begin(), allowed.end());
       allowed.erase(std::unique(allowed.begin(), allowed.end()), allowed.end());
-      std::string nearest;
-      for (const std::string& a : allowed)
-        if (near_miss(key, a) && (nearest.empty() || edit_distance(key, a) < edit_distance(key, nearest)))
-          nearest = a;
+      const std::string nearest = nearest_key(key, allowed);
       const std::string hint = nearest.empty() ? "" : fmt::format(" (did you mean '{}'?)", nearest);
       throw Error(
           fmt::format("{}: unknown key; allowed here: {}{}", path_of(key), fmt::join(allowed, ", "), hint));

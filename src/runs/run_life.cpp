@@ -95,6 +95,13 @@ std::filesystem::path rank_checkpoint(const std::filesystem::path& dir, int rank
   return dir / fmt::format("checkpoint_r{}.bin", rank);
 }
 
+/// How many ranks' checkpoints (checkpoint_r0.bin, checkpoint_r1.bin, ...) the folder holds, counted from 0.
+int count_rank_checkpoints(const std::filesystem::path& dir) {
+  int n = 0;
+  while (std::filesystem::exists(rank_checkpoint(dir, n))) ++n;
+  return n;
+}
+
 /// make_control for one rank of a run on several: each rank writes its own checkpoint_rR.bin, first under a
 /// new name, and renames it over the last once every rank's new file is whole; a stop request on any rank
 /// stops every rank after the same step. A resume checks that the ranks' checkpoints are of one step.
@@ -712,8 +719,7 @@ int resume_case(const RunOptions& options) {
 int resume_case_on_ranks(const RunOptions& options, const Communicator& world) {
   namespace fs = std::filesystem;
   const fs::path dir = resume_folder(options);
-  int n_written = 0;
-  while (fs::exists(rank_checkpoint(dir, n_written))) ++n_written;
+  const int n_written = count_rank_checkpoints(dir);
   if (n_written == 0) {
     throw Error(fmt::format(
         "--resume {} on {} ranks: {}", dir.string(), world.size(),
@@ -770,8 +776,7 @@ void claim_out_folder(const std::filesystem::path& out_dir, bool force, bool qui
   std::vector<std::string> held;
   for (const char* name : {"summary.json", "config.resolved.yaml", io::kCheckpointName})
     if (fs::exists(out_dir / name)) held.emplace_back(name);
-  int n_rank_checkpoints = 0;
-  while (fs::exists(rank_checkpoint(out_dir, n_rank_checkpoints))) ++n_rank_checkpoints;
+  const int n_rank_checkpoints = count_rank_checkpoints(out_dir);
   if (n_rank_checkpoints > 0) held.push_back(fmt::format("checkpoint_r0..{}.bin", n_rank_checkpoints - 1));
   if (held.empty()) return;
   if (!force) {

@@ -468,8 +468,7 @@ PreparationResult settle_and_compress(const PackingParams& p, PackingObserver& o
     }
     prep::require_reachable(system, p, st, z_end);
   };
-  if (resumed_branch)
-    take_packings(system.volume_below(size.z * (1.0 + p.closing_strain)), std::move(resumed_branch));
+  if (resumed_branch) take_packings(system.volume_below(prep::closing_height(p)), std::move(resumed_branch));
   prep::compress(
       system, p, run, st, result, [&] { return work_ahead(st.k, plate_height()); },
       [&](double below) { take_packings(below, nullptr); });

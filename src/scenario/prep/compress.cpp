@@ -31,7 +31,7 @@ void compress(PrepPowder& system, const PackingParams& p, PhaseRunner& run, Prot
   const double area = size.x * size.y;
   const std::vector<double> targets = p.target_list();
   const double overlap_limit = p.max_overlap * p.distribution.d50;
-  const double closing_height = size.z * (1.0 + p.closing_strain);
+  const double below_height = closing_height(p);
   constexpr std::int64_t kCheckEvery = 50;
   static_assert(kSafeStepEvery % kCheckEvery == 0, "a checkpoint step must not be a check step");
   while (st.k < targets.size()) {
@@ -40,7 +40,7 @@ void compress(PrepPowder& system, const PackingParams& p, PhaseRunner& run, Prot
     const double overlap = system.max_overlap();
     const double phi = system.density_in_box(Vec3{}, size);
     // The volume of the particles that a packing taken now would keep: those below the closing's height.
-    const double below = system.volume_below(closing_height);
+    const double below = system.volume_below(below_height);
     if (overlap > overlap_limit) {
       fail(
           "packing_density {} is out of reach: with the plate at {:.4g} m (Phi {:.4f} in the cavity's box) "

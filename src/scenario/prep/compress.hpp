@@ -16,6 +16,11 @@
 
 namespace pdamp::scenario::prep {
 
+/// The height below which the particles of a packing taken now lie: L (1 + closing_strain).
+inline double closing_height(const PackingParams& p) {
+  return p.cavity_size.z * (1.0 + p.closing_strain);
+}
+
 /// The plate's stop: L plus half the headroom above the floor.
 double compression_end(const PackingParams& p, double headroom);
 

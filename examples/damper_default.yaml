@@ -2,7 +2,7 @@
 # 18 x 18 x 110 mm from z = 2 mm, hex8 of 1 mm, clamped at z = 0) completely filled with powder of D50 = 1 mm
 # at Phi = 58 % (34,256 particles), upright (gravity -z). A side load of 1e5 Pa on x = 0 is ramped over
 # 5 ms, held 1 ms and released at 6 ms; the beam then rings down freely until 30 ms. The packing is prepared
-# first (pdamp prepare's procedure, docs/prepare.md) and cached in results/packings/ (about 15 minutes on two
+# first (pdamp prepare's procedure, docs/prepare.md) and cached in the packing cache (docs/workflow.md; about 15 minutes on two
 # cores, estimated from the measured phases of docs/performance.md, "Preparation"; the packing-density study prepares its eleven packings from one bed, examples/studies/phi_d50_1mm.yaml).
 kind: damper
 threads: 2

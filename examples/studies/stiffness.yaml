@@ -5,7 +5,7 @@
 # stiffness, from the protocol's own bed (damper_stiffness_base.yaml, docs/prepare.md "A deposition at its
 # own stiffness"): the compression and the rest at 0.58 take 1.4 to 4 times the steps of the default's. The
 # bed is rained once, by the first variant (about 15 minutes on two cores), and read by the others from
-# results/packings/ (docs/prepare.md, "The bed cache"), where the packings are cached too.
+# the packing cache (docs/prepare.md, "The bed cache"), where the packings are cached too.
 kind: study
 base: damper_stiffness_base.yaml
 combine: zip

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "core/communicator.hpp"
+#include "runs/packing_cache.hpp"
 #include "runs/run_life.hpp"
 
 namespace pdamp::app {
@@ -21,9 +22,9 @@ void add_bench_command(CLI::App& app, Action& action);
 void add_prepare_command(CLI::App& app, Action& action, const Communicator& world);
 void add_study_command(CLI::App& app, Action& action);
 void add_analyze_commands(CLI::App& app, Action& action);  // analyze and analytic
+void add_cache_command(CLI::App& app, Action& action);
 
 using runs::kExitBadInput;
 using runs::kExitRunFailed;
-using runs::packing_cache_of_runs_in;
 
 }  // namespace pdamp::app

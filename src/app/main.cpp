@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   pdamp::app::add_prepare_command(app, action, world);
   pdamp::app::add_study_command(app, action);
   pdamp::app::add_analyze_commands(app, action);
+  pdamp::app::add_cache_command(app, action);
   // A first word that names no command: CLI11 would only say that a subcommand is required.
   if (argc > 1 && argv[1][0] != '-') {
     const std::vector<std::string> names = command_names(app);

@@ -105,11 +105,16 @@ int check_case(const std::string& file) {
     });
     const YAML::Node derived = config.resolved["derived"];
     if (config.prepare) {
+      const std::filesystem::path cached = packing_cache() / io::packing_cache_name(config);
       fmt::print(
-          "{}: valid damper case, packing prepared at run time (phi {:.4f}) as {} in the packing cache, {} "
-          "elements, {} steps\n",
-          file, config.packing_density, io::packing_cache_name(config), config.damper.mesh.n_elements(),
-          derived["n_steps"].as<std::int64_t>());
+          "{}: valid damper case, packing prepared at run time (phi {:.4f}), {} elements, {} steps; its "
+          "packing "
+          "{} {} ({})\n",
+          file, config.packing_density, config.damper.mesh.n_elements(),
+          derived["n_steps"].as<std::int64_t>(), cached.filename().string(),
+          std::filesystem::exists(cached) ? "is in the packing cache"
+                                          : "is not in the packing cache yet: the run prepares it first",
+          cached.parent_path().string());
     } else {
       fmt::print(
           "{}: valid damper case, {:.0f} particles (phi {:.4f} of the cavity's bounding box), {} elements, "
@@ -179,7 +184,7 @@ int modes(const std::string& file, int count, int threads, bool with_powder_mass
     if (with_powder_mass && config.prepare) {
       // The packing as a run into the default folder would find it (prepared there now if it is not).
       io::ProgressLine preparing("pdamp modes: packing", false);
-      io::ensure_packing(config, packing_cache(default_out_folder(file)).string(), threads, &preparing);
+      io::ensure_packing(config, packing_cache().string(), threads, &preparing);
       preparing.finish();
     }
     model.emplace(std::move(config.damper.mesh), config.damper.structure);

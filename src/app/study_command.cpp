@@ -262,11 +262,11 @@ Preparation prepare_packings(const io::StudyConfig& config, const fs::path& fold
     prepare.append_log = true;
     fmt::print(stderr, "pdamp study: the preparation goes on from its checkpoint in {}\n", folder.string());
   }
-  // A deposition at its own stiffness is saved in, or read from, the variants' packing cache, beside the beds
-  // their own preparations save (docs/prepare.md, "The bed cache").
+  // A deposition at its own stiffness is saved in, or read from, the packing cache, beside the beds the
+  // damper runs' own preparations save (docs/prepare.md, "The bed cache").
   if (io::read_packing_case(io::load_yaml_file(config.prepare_file)).params.deposition_differs()) {
     prepare.argv.push_back("--bed-cache");
-    prepare.argv.push_back(packing_cache_of_runs_in(folder.parent_path() / "variants").string());
+    prepare.argv.push_back(runs::packing_cache().string());
   }
   prepare.log_file = (folder.parent_path() / "packings.log").string();
   fmt::print(stderr, "pdamp study: preparing the packings of {} (log: {})\n", config.prepare_file,

@@ -260,6 +260,7 @@ scenario::PreparedPacking packing_from_header(const YAML::Node& meta, const std:
     packing.bottom_pressure = number("bottom_pressure");
     packing.mean_coordination = number("mean_coordination");
     if (meta["sliding_fraction"]) packing.sliding_fraction = number("sliding_fraction");
+    packing.n_particles = meta["n_particles"].as<std::size_t>();
     scenario::PackingParams& p = packing.params;
     p.cavity_size = packing.box_size;
     p.packing_density = number("target_packing_density");

@@ -39,6 +39,7 @@
 #include "io/record_path.hpp"
 #include "io/structure_config.hpp"
 #include "io/structure_output.hpp"
+#include "runs/packing_cache.hpp"
 #include "scenario/estimate.hpp"
 
 namespace pdamp::runs {
@@ -550,7 +551,7 @@ double prepare_packing_of_run(io::DamperCaseConfig& config, const RunOptions& op
   if (!config.prepare) return 0.0;
   io::ProgressLine preparing("pdamp run: packing", options.quiet);
   const auto t0 = std::chrono::steady_clock::now();
-  io::ensure_packing(config, packing_cache(out_dir).string(), threads, &preparing);
+  io::ensure_packing(config, packing_cache().string(), threads, &preparing);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   io::write_yaml_file((out_dir / "config.resolved.yaml").string(), config.resolved);
   if (!options.quiet)
@@ -627,7 +628,7 @@ int run_damper_on_ranks(const CaseSource& source, const RunOptions& options,
   };
   if (!root) {
     world.barrier();  // rank 0 has the packing in the cache
-    io::ensure_packing(config, packing_cache(out_dir).string(), threads, nullptr);
+    io::ensure_packing(config, packing_cache().string(), threads, nullptr);
     const RunControl control = control_for();
     return run_as_other_rank(out_dir, world, [&] {
       io::JsonObject unused;
@@ -815,18 +816,8 @@ bool written_by_a_run(const std::string& name) {
   return std::regex_match(name, pattern);
 }
 
-std::filesystem::path packing_cache(const std::filesystem::path& out_dir) {
-  return packing_cache_of_runs_in(std::filesystem::absolute(out_dir).parent_path());
-}
-
 std::filesystem::path default_out_folder(const std::string& case_file) {
   return std::filesystem::path("results") / std::filesystem::path(case_file).stem();
-}
-
-std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs_folder) {
-  const char* shared = std::getenv("PDAMP_PACKING_CACHE");
-  return shared && *shared ? std::filesystem::path(shared)
-                           : std::filesystem::absolute(runs_folder) / "packings";
 }
 
 std::string first_mode_warning(double first_mode_hz, double dt) {

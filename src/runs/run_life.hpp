@@ -45,12 +45,6 @@ void claim_out_folder(const std::filesystem::path& out_dir, bool force, bool qui
 /// ParaView files. `--force` removes these and nothing else.
 bool written_by_a_run(const std::string& name);
 
-/// The packing cache of the runs in `runs_folder` (a study's variants, or the runs beside one run's folder):
-/// `runs_folder/packings`, or where $PDAMP_PACKING_CACHE says. Damper runs keep the packings they prepare
-/// there, and depositions at their own stiffness their beds (docs/prepare.md, "The bed cache").
-std::filesystem::path packing_cache_of_runs_in(const std::filesystem::path& runs_folder);
-/// Where a run in `out_dir` caches the packings it prepares: beside its folder.
-std::filesystem::path packing_cache(const std::filesystem::path& out_dir);
 /// A run's folder when --out is not given: results/<case name>.
 std::filesystem::path default_out_folder(const std::string& case_file);
 

@@ -90,6 +90,8 @@ class ScratchTest : public testing::Test {
             "_" + testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
+    // Each test's own packing cache: nothing is read from, or left in, the user's (docs/workflow.md).
+    setenv("PDAMP_PACKING_CACHE", (dir_ / ".packing_cache").c_str(), 1);
   }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir_);

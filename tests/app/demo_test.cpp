@@ -10,6 +10,13 @@ using namespace pdamp::testing_cli;
 
 class Demo : public ScratchTest {};
 
+// "1" when this build is the one `make run` makes: gcc, no sanitizer.
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+constexpr const char* kMakeRunsCompiler = "1";
+#else
+constexpr const char* kMakeRunsCompiler = "0";
+#endif
+
 TEST_F(Demo, QuickDemoRunsThePipelineToDampingRatiosAndAPlot) {
   const std::string demo = std::string(PDAMP_SOURCE_DIR) + "/examples/demo_damper.yaml";
   const CommandResult r = shell("PDAMP_PACKING_CACHE=" + quoted((dir_ / "packings").string()) + " " +
@@ -22,9 +29,18 @@ s = json.load(open("out/summary.json"))
 assert s["status"] == "ok", s
 assert abs(s["phi"] - 0.58) <= 1e-3, s["phi"]
 assert s["n_particles"] > 1000, s["n_particles"]
-# The README states the demo's particle count (issue 29, item 11: it said 1,566 of 1,570).
+# The README states the demo's particle count (issue 29, item 11: it said 1,566 of 1,570): the count of the
+# build `make run` makes (gcc). Another compiler rounds differently, its rain settles other grains, and its
+# count (clang's sanitizer build: 1,573) lies within 0.5 % of the README's.
+import re
 readme = " ".join(open(os.path.join(os.environ["PDAMP_SOURCE_DIR"], "README.md")).read().split())
-assert "{:,} particles of D50 = 3 mm".format(s["n_particles"]) in readme, s["n_particles"]
+stated = re.search(r"([0-9,]+) particles of D50 = 3 mm", readme)
+assert stated, "the README states no demo particle count"
+stated = int(stated.group(1).replace(",", ""))
+if os.environ["PDAMP_EXACT_BUILD"] == "1":
+    assert stated == s["n_particles"], (stated, s["n_particles"])
+else:
+    assert abs(stated - s["n_particles"]) <= 0.005 * stated, (stated, s["n_particles"])
 for key in ("zeta_1", "zeta_2", "zeta_bar_5"):
     assert s[key] is not None and 0.0 < s[key] < 0.5, (key, s[key])
 assert 400.0 < s["frequency_hz"] < 1000.0, s["frequency_hz"]
@@ -34,8 +50,8 @@ assert 1e-5 < abs(s["tip_release_m"]) < 1e-4, s["tip_release_m"]
 assert os.path.getsize("out/decay.png") > 10000 or not os.path.exists("/usr/lib/python3/dist-packages/matplotlib")
 print("ok")
 )");
-  const CommandResult check =
-      shell("PDAMP_SOURCE_DIR=" + quoted(PDAMP_SOURCE_DIR) + " " + python() + " check.py");
+  const CommandResult check = shell("PDAMP_SOURCE_DIR=" + quoted(PDAMP_SOURCE_DIR) +
+                                    " PDAMP_EXACT_BUILD=" + kMakeRunsCompiler + " " + python() + " check.py");
   EXPECT_EQ(check.exit_code, 0) << check.err << read_file(dir_ / "out/summary.json");
 
   // The same run ended once its decay has died (analysis.stop_when_decayed, docs/analysis.md): the demo's

@@ -1,8 +1,9 @@
 // Issue 29's rough edges of the command line, each as a new user met it on c58ff28 (docs/reliability.md, the
 // table's rows of issue 29): an --out under a file or in a folder pdamp cannot write in, prepare's --out, a
 // folder left by a killed run, check's silence on a coarse structural step, a misspelt key, a YAML file whose
-// top level is a list, an unknown command, and the help text.
+// top level is a list, an unknown command, the help text, and the two packing caches.
 #include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 
@@ -63,12 +64,14 @@ TEST_F(PolishCli, AnOutputUnderAFileOrInAFolderPdampCannotWriteInIsAUsageError) 
 // Item 2: prepare --out follows run's rule. On c58ff28 a single target overwrote any file of that name, and
 // a list of targets reran into its own earlier folder without a word.
 TEST_F(PolishCli, PrepareRefusesAnEarlierOutputUnlessForcedAndNeverTouchesAFileItDidNotWrite) {
+  // 510 grains of 2 mm: the largest overlap of so small a box depends on the rounding, 0.047 D50 at 0.57 in
+  // gcc's build and 0.082 in clang's, so the bound is set well above both; this test is about --out.
   const std::string one = R"(kind: packing
 packing_density: 0.565
 cavity: {size: [0.012, 0.012, 0.03]}
 powder:
   distribution: {d50: 2.0e-3}
-preparation: {stiffness: 3000, deposition: grid}
+preparation: {stiffness: 3000, deposition: grid, max_overlap: 0.15}
 )";
   write("one.yaml", one);
   write("list.yaml", replaced(one, "packing_density: 0.565", "packing_density: [0.565, 0.57]"));
@@ -212,7 +215,7 @@ TEST_F(PolishCli, AnUnknownCommandIsNamedWithTheRealOnes) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(
       r.err.find("unknown command 'nosuchcmd'; the commands are run, check, modes, bench, prepare, study, "
-                 "analyze, analytic"),
+                 "analyze, analytic, cache"),
       std::string::npos)
       << r.err;
   EXPECT_EQ(pdamp("--version").exit_code, 0) << "an option first is not a command";
@@ -230,6 +233,85 @@ TEST_F(PolishCli, HelpShowsFlagsWithoutTheirValuesAndPrepareOutAsFileOrFolder) {
   EXPECT_NE(pdamp("bench dem --help").out.find("  --rebuild "), std::string::npos);
   EXPECT_NE(pdamp("prepare --help").out.find("--out TEXT                  FILE|DIR"), std::string::npos)
       << pdamp("prepare --help").out;
+}
+
+// Item 9: `modes --with-powder-mass` cached a prepared packing under ./results/packings and `run --out X`
+// under X/../packings, so the same packing was prepared twice. There is one cache now, the user's
+// ($PDAMP_PACKING_CACHE, else $XDG_CACHE_HOME/pdamp/packings, else ~/.cache/pdamp/packings), and `pdamp cache
+// list|clear` shows and empties it.
+TEST_F(PolishCli, ModesAndRunsAnywhereShareOnePackingCacheThatCacheListsAndClears) {
+  // 120-odd grains of 1 mm: one grain is 0.006 of the cavity, so the tolerance allows a grain either way
+  // (clang's build reaches 0.5589, gcc's 0.5600); this test is about where the packing goes.
+  write("damper.yaml", replaced(kSmallDamper, R"(packing:
+  generate:
+    distribution: {d50: 1.0e-3}
+    arrangement: grid
+    region: {min: [0.001, 0.001, 0.002], max: [0.005, 0.005, 0.018]})",
+                                R"(packing:
+  prepare:
+    packing_density: 0.56
+    cavity: {size: [0.004, 0.004, 0.016]}
+    preparation: {deposition: grid, friction: 0.2, tolerance: 0.01}
+    powder: {distribution: {d50: 1.0e-3}})"));
+  const std::string xdg = "env -u PDAMP_PACKING_CACHE XDG_CACHE_HOME=" + quoted((dir_ / "xdg").string()) +
+                          " " + quoted(PDAMP_BINARY) + " ";
+  const fs::path cache = dir_ / "xdg" / "pdamp" / "packings";
+  const CommandResult before = shell(xdg + "check damper.yaml </dev/null");
+  ASSERT_EQ(before.exit_code, 0) << before.err;
+  EXPECT_NE(
+      before.out.find("is not in the packing cache yet: the run prepares it first (" + cache.string() + ")"),
+      std::string::npos)
+      << before.out;
+  const CommandResult modes = shell(xdg + "modes damper.yaml --count 1 --with-powder-mass </dev/null");
+  ASSERT_EQ(modes.exit_code, 0) << modes.err;
+  auto files = [](const fs::path& folder) {
+    std::vector<std::string> names;
+    if (fs::is_directory(folder))
+      for (const fs::directory_entry& e : fs::directory_iterator(folder))
+        names.push_back(e.path().filename());
+    return names;
+  };
+  ASSERT_EQ(files(cache).size(), 1u) << "modes prepares the packing into the cache";
+  const fs::path packing = cache / files(cache).front();
+  const auto made = fs::last_write_time(packing);
+  EXPECT_NE(shell(xdg + "check damper.yaml </dev/null").out.find("is in the packing cache"),
+            std::string::npos);
+  const CommandResult run = shell(xdg + "run damper.yaml --out elsewhere/run --quiet --no-plot </dev/null");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(files(cache).size(), 1u) << "the run reads the packing modes prepared";
+  EXPECT_EQ(fs::last_write_time(packing), made);
+  EXPECT_FALSE(fs::exists(dir_ / "elsewhere" / "packings"));
+  EXPECT_FALSE(fs::exists(dir_ / "results" / "packings"));
+  EXPECT_NE(read_file(dir_ / "elsewhere/run/config.resolved.yaml").find(packing.filename().string()),
+            std::string::npos);
+
+  const CommandResult list = shell(xdg + "cache list </dev/null");
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  EXPECT_NE(list.out.find("packing cache: " + cache.string()), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find(packing.filename().string()), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find("D50 1 mm"), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find("(target 0.56), seed 1"), std::string::npos) << list.out;
+  EXPECT_NE(list.out.find("1 file, "), std::string::npos) << list.out;
+  write("xdg/pdamp/packings/notes.txt", "the user's");
+  const CommandResult clear = shell(xdg + "cache clear </dev/null");
+  ASSERT_EQ(clear.exit_code, 0) << clear.err;
+  EXPECT_NE(clear.out.find("removed 1 file ("), std::string::npos) << clear.out;
+  EXPECT_FALSE(fs::exists(packing));
+  EXPECT_EQ(read_file(cache / "notes.txt"), "the user's") << "clear removes only what pdamp wrote";
+
+  // Without XDG_CACHE_HOME: ~/.cache/pdamp/packings; a relative XDG_CACHE_HOME is ignored, as the XDG rule
+  // says.
+  const CommandResult home =
+      shell("env -u PDAMP_PACKING_CACHE XDG_CACHE_HOME=relative HOME=" + quoted((dir_ / "home").string()) +
+            " " + quoted(PDAMP_BINARY) + " cache list </dev/null");
+  EXPECT_NE(
+      home.out.find("packing cache: " + (dir_ / "home/.cache/pdamp/packings").string() + "\n0 files, 0.0 MB"),
+      std::string::npos)
+      << home.out;
+  const CommandResult nowhere = shell("env -u PDAMP_PACKING_CACHE -u XDG_CACHE_HOME -u HOME " +
+                                      quoted(PDAMP_BINARY) + " cache list </dev/null");
+  EXPECT_EQ(nowhere.exit_code, 2);
+  EXPECT_NE(nowhere.err.find("set PDAMP_PACKING_CACHE"), std::string::npos) << nowhere.err;
 }
 
 }  // namespace

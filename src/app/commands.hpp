@@ -6,7 +6,6 @@
 #include <functional>
 
 #include "core/communicator.hpp"
-#include "runs/packing_cache.hpp"
 #include "runs/run_life.hpp"
 
 namespace pdamp::app {

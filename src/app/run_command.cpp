@@ -21,6 +21,7 @@
 #include "io/packing_config.hpp"
 #include "io/progress.hpp"
 #include "io/structure_config.hpp"
+#include "runs/packing_cache.hpp"
 #include "runs/run_life.hpp"
 #include "scenario/estimate.hpp"
 

@@ -27,6 +27,7 @@
 #include "io/record_path.hpp"
 #include "io/study_config.hpp"
 #include "io/study_results.hpp"
+#include "runs/packing_cache.hpp"
 
 namespace pdamp::app {
 namespace {

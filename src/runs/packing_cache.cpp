@@ -18,6 +18,13 @@ std::string environment(const char* name) {
   return value ? std::string(value) : std::string();
 }
 
+/// Whether a file in the cache is one pdamp writes there: packing_<hash>.csv, bed_<hash>.bin, and the partial
+/// files (<name>.<pid>.part) a killed preparation leaves.
+bool written_to_the_cache(const std::string& name) {
+  static const std::regex pattern(R"((packing_[0-9a-f]{16}\.csv|bed_[0-9a-f]{16}\.bin)(\.[0-9]+\.part)?)");
+  return std::regex_match(name, pattern);
+}
+
 }  // namespace
 
 std::filesystem::path packing_cache() {
@@ -34,11 +41,6 @@ std::filesystem::path packing_cache() {
       "the packing cache has no folder: set PDAMP_PACKING_CACHE (or XDG_CACHE_HOME or HOME) to where pdamp "
       "may "
       "keep the packings it prepares (docs/workflow.md, \"The packing cache\")");
-}
-
-bool written_to_the_cache(const std::string& name) {
-  static const std::regex pattern(R"((packing_[0-9a-f]{16}\.csv|bed_[0-9a-f]{16}\.bin)(\.[0-9]+\.part)?)");
-  return std::regex_match(name, pattern);
 }
 
 std::vector<CacheEntry> cache_entries(const std::filesystem::path& folder) {

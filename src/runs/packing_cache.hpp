@@ -18,10 +18,6 @@ namespace pdamp::runs {
 /// folder, as a shell would. Throws pdamp::Error, naming the variables, when none of them is set.
 std::filesystem::path packing_cache();
 
-/// Whether a file in the cache is one pdamp writes there: packing_<hash>.csv, bed_<hash>.bin, and the
-/// partial files (<name>.<pid>.part) a killed preparation leaves. `pdamp cache clear` removes these only.
-bool written_to_the_cache(const std::string& name);
-
 /// One file of the cache.
 struct CacheEntry {
   std::filesystem::path path;
@@ -33,7 +29,9 @@ struct CacheEntry {
   std::optional<scenario::PreparedPacking> header;
 };
 
-/// The cache's files pdamp wrote, newest first; none when the folder does not exist.
+/// The cache's files pdamp wrote (packing_<hash>.csv, bed_<hash>.bin, and the <name>.<pid>.part a killed
+/// preparation leaves), newest first; none when the folder does not exist. `pdamp cache clear` removes these
+/// and nothing else.
 std::vector<CacheEntry> cache_entries(const std::filesystem::path& folder);
 
 }  // namespace pdamp::runs
